@@ -1,0 +1,44 @@
+cmake_minimum_required(VERSION 3.25)
+project(hsc_trainer
+  VERSION 0.1.0
+  DESCRIPTION "Clinical session application for robot-mediated motor training with hybrid shared control"
+  LANGUAGES C CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(HSC_WERROR "Treat compiler warnings in our own code as errors" ON)
+option(HSC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(HSC_BUILD_TESTS "Build the GoogleTest suite" ON)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+include(HscTargets)
+
+if(HSC_SANITIZE)
+  # The whole build, generated and test code included, so that every frame is instrumented.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+
+# One library target per folder; each folder's CMakeLists.txt says what it may depend on
+# (DESIGN §2). Order follows the dependency graph.
+add_subdirectory(core)
+add_subdirectory(protocols)
+add_subdirectory(storage)
+add_subdirectory(device)
+add_subdirectory(ui)
+add_subdirectory(app)
+
+if(HSC_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
