@@ -15,9 +15,13 @@ const char* __asan_default_options() {
 #endif
 }
 
-const char* __ubsan_default_options() { return "print_stacktrace=1:halt_on_error=1"; }
+const char* __ubsan_default_options() {
+  return "print_stacktrace=1:halt_on_error=1";
+}
 
 // LeakSanitizer suppressions for third-party code only; never for our own leaks.
-const char* __lsan_default_suppressions() { return ""; }
+const char* __lsan_default_suppressions() {
+  return "";
+}
 
 }  // extern "C"
