@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <stdexcept>
+#include <thread>
 
 #include "hsc/tests/support/temp_dir.hpp"
 
@@ -92,6 +93,19 @@ TEST(ChildProcess, DestructorStopsAndReapsARunningChild) {
     pid = child->pid();
   }
   EXPECT_EQ(kill(pid, 0), -1);
+}
+
+TEST(ChildProcess, ChildGetsSigtermWhenTheStartingThreadEnds) {
+  // PR_SET_PDEATHSIG follows the thread that forked: a child started from a helper thread ends
+  // with it. This is what keeps a crashed test from leaving a device process behind.
+  std::unique_ptr<ChildProcess> child;
+  std::thread starter([&] { child = ChildProcess::Start({"/bin/sh", "-c", "exec sleep 30"}); });
+  starter.join();
+  ASSERT_NE(child, nullptr);
+  const auto status = child->WaitForExit(milliseconds(10000));
+  ASSERT_TRUE(status.has_value()) << "the child outlived the thread that started it";
+  EXPECT_FALSE(status->exited);
+  EXPECT_EQ(status->signal, SIGTERM);
 }
 
 TEST(ChildProcess, PassesEnvironmentAndWorkingDirectory) {
