@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 namespace hsc::test {
@@ -27,12 +28,21 @@ class DomainLease {
   DomainLease(const DomainLease&) = delete;
   DomainLease& operator=(const DomainLease&) = delete;
 
+  /// Takes exactly `id` if no process holds it; nothing otherwise.
+  /// @throws std::runtime_error when the lock directory is unusable.
+  static std::optional<DomainLease> TryTake(int id);
+
   int id() const { return id_; }
 
   /// The directory holding the lock files.
   static std::string LockDirectory();
 
  private:
+  DomainLease(int id, int fd) : id_(id), fd_(fd) {}
+  static std::string EnsureLockDirectory();
+  // The descriptor holding the lock on `id`, or -1 when another process holds it.
+  static int Lock(const std::string& dir, int id);
+
   int id_ = -1;
   int fd_ = -1;
 };

@@ -62,16 +62,16 @@ TEST(DomainLease, IdOfADeadProcessIsFreedByTheKernel) {
   const int held = ParseDomainLine(*line);
   kill(probe->pid(), SIGKILL);  // no chance to clean up: only the kernel can release the lock
   ASSERT_TRUE(probe->WaitForExit(milliseconds(10000)));
-  // Take leases until the freed id comes back; it must, since nothing else holds it now
-  // except, possibly, other test processes running in parallel.
-  std::vector<DomainLease> leases;
-  bool found = false;
-  for (int i = 0; i <= DomainLease::kLastTestDomain - DomainLease::kFirstTestDomain && !found;
-       ++i) {
-    leases.emplace_back();
-    found = leases.back().id() == held;
-  }
-  EXPECT_TRUE(found) << "domain " << held << " stayed locked after its holder died";
+  EXPECT_TRUE(DomainLease::TryTake(held).has_value())
+      << "domain " << held << " stayed locked after its holder died";
+}
+
+TEST(DomainLease, HeldIdCannotBeTakenByAnotherProcess) {
+  auto probe = ChildProcess::Start({HSC_DOMAIN_LEASE_PROBE});
+  const auto line = probe->WaitForLine("domain ", milliseconds(10000));
+  ASSERT_TRUE(line) << probe->Output();
+  EXPECT_FALSE(DomainLease::TryTake(ParseDomainLine(*line)).has_value());
+  EXPECT_TRUE(probe->Stop().Succeeded());
 }
 
 TEST(DomainLease, UniqueDomainIdIsStableWithinAProcess) {
