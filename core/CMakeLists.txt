@@ -1,6 +1,8 @@
 # hsc_core: the control science. Pure computation: the standard library, Eigen and Boost.Math
 # headers only; no I/O, threads, DDS, OpenCV or SQLite (tests/architecture checks the includes).
 # Eigen is PUBLIC by design: the task state, inputs and horizons are Eigen types in the API.
-add_library(hsc_core INTERFACE)
-hsc_include_root(hsc_core core INTERFACE)
-target_link_libraries(hsc_core INTERFACE Eigen3::Eigen)
+add_library(hsc_core STATIC
+  model/cart_pendulum.cpp)
+hsc_include_root(hsc_core core PUBLIC)
+hsc_target_warnings(hsc_core)
+target_link_libraries(hsc_core PUBLIC Eigen3::Eigen)

@@ -55,3 +55,11 @@ hsc_add_gtest(NAME hsc_architecture_tests LABEL core
   SOURCES architecture/core_includes_test.cpp
   LIBS hsc_test_support)
 target_compile_definitions(hsc_architecture_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# --- one folder of tests per source folder ----------------------------------------------------
+add_subdirectory(core)
+add_subdirectory(protocols)
+add_subdirectory(storage)
+add_subdirectory(device)
+add_subdirectory(ui)
+add_subdirectory(app)

@@ -1,0 +1,65 @@
+#include "hsc/core/model/cart_pendulum.hpp"
+
+#include <cmath>
+#include <numbers>
+
+namespace hsc::core {
+
+double WrapAngle(double angle_rad) {
+  constexpr double kPi = std::numbers::pi;
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
+  double wrapped = std::fmod(angle_rad + kPi, kTwoPi);
+  if (wrapped <= 0.0) wrapped += kTwoPi;
+  return wrapped - kPi;
+}
+
+double CouplingTerm(const CartPendulumParams& params, double theta_rad, double u) {
+  const double c = std::cos(theta_rad);
+  return params.coupling == Coupling::kPaper ? u * c : -u * c / params.length_m;
+}
+
+State Dynamics(const CartPendulumParams& params, const State& x, double u) {
+  const double l = params.length_m;
+  const double viscous = params.damping / (params.mass_kg * l * l);
+  State f;
+  f[kTheta] = x[kThetaDot];
+  f[kThetaDot] = params.gravity_mps2 / l * std::sin(x[kTheta]) +
+                 CouplingTerm(params, x[kTheta], u) - viscous * x[kThetaDot];
+  f[kCartPos] = x[kCartVel];
+  f[kCartVel] = u;
+  return f;
+}
+
+void DynamicsJacobians(const CartPendulumParams& params, const State& x, double u, StateJacobian* a,
+                       InputJacobian* b) {
+  const double l = params.length_m;
+  const double s = std::sin(x[kTheta]);
+  const double c = std::cos(x[kTheta]);
+  const bool paper = params.coupling == Coupling::kPaper;
+  a->setZero();
+  (*a)(kTheta, kThetaDot) = 1.0;
+  (*a)(kThetaDot, kTheta) = params.gravity_mps2 / l * c + (paper ? -u * s : u * s / l);
+  (*a)(kThetaDot, kThetaDot) = -params.damping / (params.mass_kg * l * l);
+  (*a)(kCartPos, kCartVel) = 1.0;
+  b->setZero();
+  (*b)[kThetaDot] = paper ? c : -c / l;
+  (*b)[kCartVel] = 1.0;
+}
+
+State Rk4Step(const CartPendulumParams& params, const State& x, double u, double dt_s) {
+  const State k1 = Dynamics(params, x, u);
+  const State k2 = Dynamics(params, x + 0.5 * dt_s * k1, u);
+  const State k3 = Dynamics(params, x + 0.5 * dt_s * k2, u);
+  const State k4 = Dynamics(params, x + dt_s * k3, u);
+  State next = x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  next[kTheta] = WrapAngle(next[kTheta]);
+  return next;
+}
+
+double BobOffsetX(const CartPendulumParams& params, double theta_rad) {
+  const double offset = params.length_m * std::sin(theta_rad);
+  return params.coupling == Coupling::kPaper ? -offset : offset;
+}
+
+}  // namespace hsc::core

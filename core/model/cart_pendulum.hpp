@@ -1,0 +1,60 @@
+#pragma once
+
+// The cart-pendulum task model (DESIGN §3, the paper's eq. 4): state, parameters, dynamics,
+// analytic Jacobians, RK4 and angle wrapping. Pure computation; every function is real-time
+// safe (no allocation, no I/O).
+
+#include <Eigen/Core>
+
+namespace hsc::core {
+
+/// State x = [θ (rad, 0 upright, wrapped to (−π, π]), θ̇ (rad/s), x_c (m), ẋ_c (m/s)].
+using State = Eigen::Matrix<double, 4, 1>;
+/// D_x f, 4×4.
+using StateJacobian = Eigen::Matrix<double, 4, 4>;
+/// D_u f for the scalar cart acceleration, 4×1.
+using InputJacobian = Eigen::Matrix<double, 4, 1>;
+
+/// Indices into State.
+enum StateIndex : int { kTheta = 0, kThetaDot = 1, kCartPos = 2, kCartVel = 3 };
+
+/// How the cart's acceleration u enters the pendulum's angular acceleration.
+///  - kPaper:    c(u, θ) =  u cos θ      (the paper's eq. 4; the default). Drawn with the bob at
+///               (x_c − l sin θ, l cos θ).
+///  - kPhysical: c(u, θ) = −u cos θ / l  (the lab's code). Drawn with the bob at
+///               (x_c + l sin θ, l cos θ).
+/// Either way, accelerating the cart to the right tips an upright pendulum to the left.
+enum class Coupling { kPaper, kPhysical };
+
+/// Every parameter of the task model. Stored with each trial.
+struct CartPendulumParams {
+  double gravity_mps2 = 9.81;
+  double length_m = 2.0;
+  double mass_kg = 0.1;
+  double damping = 0.1;  ///< b in b/(m l²) θ̇, N·m·s/rad.
+  Coupling coupling = Coupling::kPaper;
+  double u_sat_mps2 = 20.0;  ///< Saturation of the cart acceleration input.
+};
+
+/// Wraps an angle to (−π, π].
+double WrapAngle(double angle_rad);
+
+/// c(u, θ) and its derivatives for the chosen coupling.
+double CouplingTerm(const CartPendulumParams& params, double theta_rad, double u);
+
+/// f(x, u).
+State Dynamics(const CartPendulumParams& params, const State& x, double u);
+
+/// Analytic D_x f (a) and D_u f (b) at (x, u).
+void DynamicsJacobians(const CartPendulumParams& params, const State& x, double u, StateJacobian* a,
+                       InputJacobian* b);
+
+/// One classical Runge–Kutta step of length dt_s with u held constant; θ is wrapped after the
+/// step.
+State Rk4Step(const CartPendulumParams& params, const State& x, double u, double dt_s);
+
+/// Horizontal offset of the bob from the cart for the chosen coupling (m): −l sin θ for kPaper,
+/// +l sin θ for kPhysical. The bob's height above the pivot is l cos θ in both.
+double BobOffsetX(const CartPendulumParams& params, double theta_rad);
+
+}  // namespace hsc::core

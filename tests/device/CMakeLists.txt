@@ -1,0 +1,1 @@
+# Tests of device/ (label device): one test file per source file, mirroring its path.
