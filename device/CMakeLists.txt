@@ -4,3 +4,4 @@
 add_library(hsc_device INTERFACE)
 hsc_include_root(hsc_device device INTERFACE)
 target_link_libraries(hsc_device INTERFACE hsc_core)
+add_subdirectory(dds)

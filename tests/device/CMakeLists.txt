@@ -1,1 +1,2 @@
 # Tests of device/ (label device): one test file per source file, mirroring its path.
+add_subdirectory(dds)
