@@ -1,5 +1,9 @@
 # The operator application `hsc`: CLI, session runner, demo, simulate, timing self-test.
+# hsc_app holds everything but main(), so tests link the same code the program runs.
 # May depend on every hsc_* library, CLI11, spdlog/fmt (PRIVATE).
-add_library(hsc_app INTERFACE)
-hsc_include_root(hsc_app app INTERFACE)
-target_link_libraries(hsc_app INTERFACE hsc_core hsc_protocols hsc_storage hsc_device hsc_ui)
+add_library(hsc_app STATIC
+  session/session_state_machine.cpp
+  session/task_integrator.cpp)
+hsc_include_root(hsc_app app PUBLIC)
+hsc_target_warnings(hsc_app)
+target_link_libraries(hsc_app PUBLIC hsc_core hsc_protocols hsc_storage hsc_device hsc_ui)

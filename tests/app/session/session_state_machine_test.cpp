@@ -1,0 +1,168 @@
+#include "hsc/app/session/session_state_machine.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+namespace hsc::app {
+namespace {
+
+std::vector<PlannedTrial> TwoSetsOfTwo() {
+  return {{0, 0}, {0, 1}, {1, 0}, {1, 1}};
+}
+
+RunnerTimings Timings() {
+  RunnerTimings timings;
+  timings.countdown_s = 3.0;
+  timings.trial_s = 30.0;
+  timings.rest_between_trials_s = 5.0;
+  timings.rest_between_sets_s = 60.0;
+  return timings;
+}
+
+TEST(SessionStateMachine, WaitsForTheOperatorThenCountsDownAndStartsTheFirstTrial) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  EXPECT_EQ(machine.state(), RunnerState::kReady);
+  EXPECT_FALSE(machine.Advance(100.0, true).trial_started);
+  EXPECT_EQ(machine.state(), RunnerState::kReady);
+  machine.Handle(OperatorCommand::kStart, 100.0);
+  EXPECT_EQ(machine.state(), RunnerState::kCountdown);
+  EXPECT_FALSE(machine.Advance(102.9, true).trial_started);
+  const RunnerEvents events = machine.Advance(103.0, true);
+  EXPECT_TRUE(events.trial_started);
+  EXPECT_EQ(events.plan_index, 0);
+  EXPECT_EQ(events.attempt, 1);
+  EXPECT_EQ(machine.state(), RunnerState::kTrial);
+  EXPECT_EQ(machine.filter_mode(), device::FilterMode::kTrial);
+}
+
+TEST(SessionStateMachine, RestLastsUntilBothTheRestTimeAndReHomingAreDone) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  machine.Advance(3.0, true);
+  const RunnerEvents done = machine.Advance(33.0, false);
+  EXPECT_TRUE(done.trial_completed);
+  EXPECT_EQ(machine.state(), RunnerState::kRest);
+  EXPECT_EQ(machine.filter_mode(), device::FilterMode::kRehome);
+  machine.Advance(40.0, false);
+  EXPECT_EQ(machine.state(), RunnerState::kRest) << "the arm is not home yet";
+  machine.Advance(40.0, true);
+  EXPECT_EQ(machine.state(), RunnerState::kCountdown);
+  EXPECT_EQ(machine.plan_index(), 1);
+}
+
+TEST(SessionStateMachine, ASetBreakSeparatesSetsAndWaitsForTheOperatorUnlessScripted) {
+  for (bool scripted : {false, true}) {
+    RunnerTimings timings = Timings();
+    timings.auto_continue = scripted;
+    SessionStateMachine machine(TwoSetsOfTwo(), timings);
+    machine.Handle(OperatorCommand::kStart, 0.0);
+    machine.Advance(3.0, true);
+    machine.Advance(33.0, true);
+    machine.Advance(38.0, true);
+    machine.Advance(41.0, true);
+    machine.Advance(71.0, true);
+    ASSERT_EQ(machine.state(), RunnerState::kSetBreak);
+    machine.Advance(131.0, true);
+    if (scripted) {
+      EXPECT_EQ(machine.state(), RunnerState::kCountdown);
+    } else {
+      EXPECT_EQ(machine.state(), RunnerState::kSetBreak);
+      machine.Handle(OperatorCommand::kStart, 140.0);
+      EXPECT_EQ(machine.state(), RunnerState::kCountdown);
+    }
+    EXPECT_EQ(machine.current().set_index, 1);
+  }
+}
+
+TEST(SessionStateMachine, AnAbortedTrialIsRunAgainAsTheNextAttemptOfTheSamePosition) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  machine.Advance(3.0, true);
+  const RunnerEvents aborted = machine.Handle(OperatorCommand::kAbortTrial, 10.0);
+  EXPECT_TRUE(aborted.trial_aborted);
+  EXPECT_EQ(aborted.plan_index, 0);
+  EXPECT_EQ(aborted.attempt, 1);
+  EXPECT_EQ(aborted.abort_reason, "aborted by the operator");
+  EXPECT_EQ(machine.state(), RunnerState::kRest);
+  machine.Advance(15.0, true);
+  const RunnerEvents again = machine.Advance(18.0, true);
+  EXPECT_TRUE(again.trial_started);
+  EXPECT_EQ(again.plan_index, 0);
+  EXPECT_EQ(again.attempt, 2);
+}
+
+TEST(SessionStateMachine, AFaultAbortsTheTrialAndOnlyTheOperatorsResetLeavesIt) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  machine.Advance(3.0, true);
+  const RunnerEvents fault = machine.OnFault("watchdog: no command for 100 ms", 5.0);
+  EXPECT_TRUE(fault.trial_aborted);
+  EXPECT_EQ(fault.abort_reason, "watchdog: no command for 100 ms");
+  EXPECT_EQ(machine.state(), RunnerState::kFaulted);
+  EXPECT_EQ(machine.filter_mode(), device::FilterMode::kIdle);
+  EXPECT_TRUE(machine.Handle(OperatorCommand::kStart, 6.0).refused);
+  machine.Advance(100.0, true);
+  EXPECT_EQ(machine.state(), RunnerState::kFaulted);
+  EXPECT_FALSE(machine.Handle(OperatorCommand::kReset, 101.0).refused);
+  EXPECT_EQ(machine.state(), RunnerState::kReady);
+  machine.Handle(OperatorCommand::kStart, 102.0);
+  EXPECT_TRUE(machine.Advance(105.0, true).trial_started);
+  EXPECT_EQ(machine.attempt(), 2);
+}
+
+TEST(SessionStateMachine, PauseDuringATrialAbortsItAndStartResumesWithACountdown) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  machine.Advance(3.0, true);
+  EXPECT_TRUE(machine.Handle(OperatorCommand::kPause, 4.0).trial_aborted);
+  EXPECT_EQ(machine.state(), RunnerState::kPaused);
+  machine.Handle(OperatorCommand::kStart, 50.0);
+  EXPECT_EQ(machine.state(), RunnerState::kCountdown);
+}
+
+TEST(SessionStateMachine, RunsEveryPlannedTrialOnceAndEndsDone) {
+  RunnerTimings timings = Timings();
+  timings.auto_continue = true;
+  SessionStateMachine machine(TwoSetsOfTwo(), timings);
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  int started = 0;
+  int completed = 0;
+  for (int step = 0; step < 100000 && !machine.finished(); ++step) {
+    const RunnerEvents events = machine.Advance(step * 0.1, true);
+    started += events.trial_started ? 1 : 0;
+    completed += events.trial_completed ? 1 : 0;
+  }
+  EXPECT_EQ(machine.state(), RunnerState::kDone);
+  EXPECT_EQ(started, 4);
+  EXPECT_EQ(completed, 4);
+}
+
+TEST(SessionStateMachine, QuitEndsEarlyAndAbortsARunningTrial) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  machine.Advance(3.0, true);
+  const RunnerEvents events = machine.Handle(OperatorCommand::kQuit, 4.0);
+  EXPECT_TRUE(events.trial_aborted);
+  EXPECT_EQ(machine.state(), RunnerState::kQuit);
+  EXPECT_TRUE(machine.Handle(OperatorCommand::kQuit, 5.0).refused);
+}
+
+TEST(SessionStateMachine, ResumedSessionStartsAtTheGivenPositionAndAttempt) {
+  SessionStateMachine machine(TwoSetsOfTwo(), Timings(), 2, 3);
+  machine.Handle(OperatorCommand::kStart, 0.0);
+  const RunnerEvents events = machine.Advance(3.0, true);
+  EXPECT_EQ(events.plan_index, 2);
+  EXPECT_EQ(events.attempt, 3);
+}
+
+TEST(SessionStateMachine, RefusesAnEmptyPlanAStartOutsideItAndAZeroTrialDuration) {
+  EXPECT_THROW(SessionStateMachine({}, Timings()), std::invalid_argument);
+  EXPECT_THROW(SessionStateMachine(TwoSetsOfTwo(), Timings(), 4), std::invalid_argument);
+  RunnerTimings zero = Timings();
+  zero.trial_s = 0.0;
+  EXPECT_THROW(SessionStateMachine(TwoSetsOfTwo(), zero), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hsc::app
