@@ -1,2 +1,36 @@
 # device/dds: the IDL and its generated types, the DDS participant factory, the nact3d-device
-# executable and the app-side DDS device link. Fast DDS stays PRIVATE to these targets.
+# executable and the app-side device links. Fast DDS stays PRIVATE to these targets.
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_program(HSC_FASTDDSGEN fastddsgen REQUIRED)
+
+# --- IDL types, generated at build time into the build tree ----------------------------------
+set(idl_file ${CMAKE_CURRENT_SOURCE_DIR}/device_topics.idl)
+set(idl_out ${CMAKE_CURRENT_BINARY_DIR}/idl)
+set(idl_sources
+  ${idl_out}/device_topics.h
+  ${idl_out}/device_topics.cxx
+  ${idl_out}/device_topicsPubSubTypes.h
+  ${idl_out}/device_topicsPubSubTypes.cxx)
+add_custom_command(
+  OUTPUT ${idl_sources}
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${idl_out}
+  COMMAND ${HSC_FASTDDSGEN} -replace -d ${idl_out} ${idl_file}
+  DEPENDS ${idl_file}
+  COMMENT "fastddsgen device_topics.idl"
+  VERBATIM)
+
+# Internal to device/: only device/dds sources and its tests/benchmarks include these.
+add_library(hsc_device_idl STATIC ${idl_sources})
+target_include_directories(hsc_device_idl SYSTEM PUBLIC ${idl_out})
+target_link_libraries(hsc_device_idl PUBLIC fastrtps fastcdr)
+set_target_properties(hsc_device_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# --- DDS layer: conversions, participant factory, device node, DDS link ----------------------
+add_library(hsc_device_dds STATIC
+  idl_conversions.cpp
+  participant_factory.cpp)
+hsc_target_warnings(hsc_device_dds)
+target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)
+target_compile_definitions(hsc_device_dds PRIVATE
+  HSC_DEFAULT_DDS_PROFILE="${CMAKE_SOURCE_DIR}/assets/dds/default-loopback.xml")
