@@ -114,8 +114,7 @@ struct DeviceStatus {
   std::uint32_t latched_faults = kFaultNone;
   std::uint64_t last_acked_command_id = 0;
   bool last_command_ok = true;
-  std::array<char, 160>
-      last_command_reason{};  ///< Why the last command was refused, or a fault's reason.
+  std::array<char, 160> last_command_reason{};  ///< Why the last command was refused ("" if ok).
   std::uint64_t ticks = 0;
   std::uint64_t overruns = 0;
   double period_error_p50_s = 0.0;
@@ -123,8 +122,10 @@ struct DeviceStatus {
   double period_error_max_s = 0.0;
   bool sched_fifo_granted = false;
   bool mlockall_granted = false;
-  std::uint64_t commands_ignored = 0;  ///< Stale, duplicated or out-of-order FilterCommands.
-  std::uint64_t sensor_faults = 0;     ///< Force samples rejected as invalid.
+  std::uint64_t commands_ignored = 0;    ///< Stale, duplicated or out-of-order FilterCommands.
+  std::uint64_t sensor_faults = 0;       ///< Force samples rejected as invalid.
+  std::array<char, 160> fault_reason{};  ///< Why the latest latched fault was raised ("" if none).
+  std::uint64_t samples_dropped = 0;     ///< Samples lost because nobody collected them in time.
 };
 
 }  // namespace hsc::device
