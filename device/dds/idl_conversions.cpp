@@ -111,6 +111,8 @@ void ToIdl(const DeviceStatus& in, idl::DeviceStatus& out) {
   out.mlockall_granted(in.mlockall_granted);
   out.commands_ignored(in.commands_ignored);
   out.sensor_faults(in.sensor_faults);
+  CopyText(in.fault_reason, out.fault_reason());
+  out.samples_dropped(in.samples_dropped);
 }
 
 void FromIdl(const idl::TaskState& in, core::TaskState& out) {
@@ -193,6 +195,8 @@ WireError FromIdl(const idl::DeviceStatus& in, DeviceStatus& out) {
   out.mlockall_granted = in.mlockall_granted();
   out.commands_ignored = in.commands_ignored();
   out.sensor_faults = in.sensor_faults();
+  CopyText(in.fault_reason(), out.fault_reason);
+  out.samples_dropped = in.samples_dropped();
   return WireError::kOk;
 }
 

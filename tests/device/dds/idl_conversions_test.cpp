@@ -176,6 +176,9 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   in.mlockall_granted = false;
   in.commands_ignored = 4;
   in.sensor_faults = 6;
+  const std::string fault = "watchdog: no valid command for 100 ms";
+  std::memcpy(in.fault_reason.data(), fault.data(), fault.size());
+  in.samples_dropped = 8;
   idl::DeviceStatus wire;
   ToIdl(in, wire);
   const idl::DeviceStatus received = ThroughCdr<idl::DeviceStatusPubSubType>(wire);
@@ -196,6 +199,8 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   EXPECT_FALSE(out.mlockall_granted);
   EXPECT_EQ(out.commands_ignored, 4u);
   EXPECT_EQ(out.sensor_faults, 6u);
+  EXPECT_EQ(std::string(out.fault_reason.data()), fault);
+  EXPECT_EQ(out.samples_dropped, 8u);
 }
 
 TEST(IdlConversions, UnknownModeOctetsAreRefused) {
