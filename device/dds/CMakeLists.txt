@@ -28,8 +28,10 @@ set_target_properties(hsc_device_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- DDS layer: conversions, participant factory, device node, DDS link ----------------------
 add_library(hsc_device_dds STATIC
+  dds_entities.cpp
   idl_conversions.cpp
-  participant_factory.cpp)
+  participant_factory.cpp
+  topic_qos.cpp)
 hsc_target_warnings(hsc_device_dds)
 target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)
 target_compile_definitions(hsc_device_dds PRIVATE

@@ -4,3 +4,10 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
     idl_conversions_test.cpp
     participant_factory_test.cpp
   LIBS hsc_device_dds hsc_device_idl hsc_test_support_dds fastrtps)
+
+# The bare Fast DDS ping-pong the lockstep step round trip is measured against (not a test).
+find_package(CLI11 REQUIRED)
+add_executable(hsc_dds_pingpong dds_pingpong_main.cpp)
+hsc_target_warnings(hsc_dds_pingpong)
+target_link_libraries(hsc_dds_pingpong PRIVATE hsc_device_dds hsc_device_idl fastrtps CLI11::CLI11)
+hsc_sanitizer_defaults(hsc_dds_pingpong FAST_DDS)

@@ -1,0 +1,48 @@
+#include "hsc/device/dds/dds_entities.hpp"
+
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <stdexcept>
+
+namespace hsc::device {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+
+fdds::Topic* MakeTopic(fdds::DomainParticipant& participant, fdds::TypeSupport type,
+                       const std::string& name) {
+  const std::string type_name = type.get_type_name();
+  if (participant.find_type(type_name).empty() &&
+      type.register_type(&participant) != ReturnCode_t::RETCODE_OK) {
+    throw std::runtime_error("DDS type '" + type_name + "' of topic '" + name +
+                             "' could not be registered");
+  }
+  fdds::Topic* topic = participant.create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (topic == nullptr) throw std::runtime_error("DDS topic '" + name + "' could not be created");
+  return topic;
+}
+
+fdds::DataWriter* MakeWriter(fdds::Publisher& publisher, fdds::Topic& topic,
+                             const fdds::DataWriterQos& qos, fdds::DataWriterListener* listener,
+                             const fdds::StatusMask& mask) {
+  fdds::DataWriter* writer = publisher.create_datawriter(&topic, qos, listener, mask);
+  if (writer == nullptr) {
+    throw std::runtime_error("DDS writer of topic '" + topic.get_name() +
+                             "' could not be created (QoS refused)");
+  }
+  return writer;
+}
+
+fdds::DataReader* MakeReader(fdds::Subscriber& subscriber, fdds::Topic& topic,
+                             const fdds::DataReaderQos& qos, fdds::DataReaderListener* listener,
+                             const fdds::StatusMask& mask) {
+  fdds::DataReader* reader = subscriber.create_datareader(&topic, qos, listener, mask);
+  if (reader == nullptr) {
+    throw std::runtime_error("DDS reader of topic '" + topic.get_name() +
+                             "' could not be created (QoS refused)");
+  }
+  return reader;
+}
+
+}  // namespace hsc::device

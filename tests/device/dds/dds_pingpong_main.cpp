@@ -1,0 +1,254 @@
+// hsc_dds_pingpong: the bare Fast DDS round trip that the lockstep step is measured against.
+//
+//   hsc_dds_pingpong --domain N [--profile FILE.xml] [--round-trips 10000] [--samples 17]
+//
+// The ping side starts its echo side as a child process (this program with --role echo),
+// then sends a FilterCommand and waits for a DeviceSamples batch of --samples samples with the
+// same sequence number, --round-trips times (after a short warm-up). Same generated types, same
+// QoS, same participant factory and profile as the device and its link; no device loop, no
+// hand-off between threads on the echo side (it replies from the DDS listener). Prints
+//   bare_pingpong round_trips=… lost=… p50_us=… p99_us=… max_us=…
+// A reply missing for a second counts as lost (the measurement never hangs).
+
+#include <signal.h>
+#include <spawn.h>
+#include <sys/prctl.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <CLI/CLI.hpp>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdio>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "device_topicsPubSubTypes.h"
+#include "hsc/device/dds/dds_entities.hpp"
+#include "hsc/device/dds/participant_factory.hpp"
+#include "hsc/device/dds/topic_qos.hpp"
+#include "hsc/device/messages.hpp"
+#include "latency_stats.hpp"
+
+extern char** environ;
+
+namespace hsc::device {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using eprosima::fastrtps::types::ReturnCode_t;
+
+constexpr const char* kPingTopic = "hsc_bench_Ping";
+constexpr const char* kPongTopic = "hsc_bench_Pong";
+
+std::atomic<bool> g_stop{false};
+void OnSignal(int) {
+  g_stop = true;
+}
+
+struct Options {
+  std::string role = "ping";
+  int domain = -1;
+  std::string profile;
+  int round_trips = 10000;
+  int samples = 17;
+};
+
+// Echo side: every command is answered from the listener with a batch of the same seq.
+class Echo : public fdds::DataReaderListener {
+ public:
+  Echo(fdds::DataWriter* writer, int samples) : writer_(writer) {
+    reply_.samples().resize(static_cast<std::size_t>(samples));
+    for (int i = 0; i < samples; ++i) {
+      reply_.samples()[static_cast<std::size_t>(i)].tick(i);
+      reply_.samples()[static_cast<std::size_t>(i)].time_s(0.001 * i);
+    }
+  }
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&command_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      reply_.seq(command_.seq());
+      writer_->write(&reply_);
+    }
+  }
+
+ private:
+  fdds::DataWriter* writer_;
+  idl::FilterCommand command_;
+  idl::DeviceSamples reply_;
+};
+
+// Ping side: the newest reply's seq, handed to the waiting main thread.
+class Pong : public fdds::DataReaderListener {
+ public:
+  void on_data_available(fdds::DataReader* reader) override {
+    fdds::SampleInfo info;
+    while (reader->take_next_sample(&reply_, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      {
+        const std::lock_guard lock(mutex_);
+        last_seq_ = reply_.seq();
+      }
+      changed_.notify_one();
+    }
+  }
+  bool WaitFor(std::uint64_t seq, std::chrono::milliseconds timeout) {
+    std::unique_lock lock(mutex_);
+    return changed_.wait_for(lock, timeout, [&] { return last_seq_ >= seq; });
+  }
+
+ private:
+  idl::DeviceSamples reply_;
+  std::mutex mutex_;
+  std::condition_variable changed_;
+  std::uint64_t last_seq_ = 0;
+};
+
+struct Endpoints {
+  ParticipantPtr participant;
+  fdds::DataWriter* writer = nullptr;
+  fdds::DataReader* reader = nullptr;
+};
+
+Endpoints Make(const Options& options, bool ping, fdds::DataReaderListener* listener) {
+  const TopicTiming timing{1.0, 1.0};
+  Endpoints e;
+  const DdsProfile profile =
+      options.profile.empty() ? DefaultDdsProfile() : DdsProfile{options.profile, ""};
+  e.participant = CreateParticipant(profile, options.domain);
+  fdds::Topic* ping_topic =
+      MakeTopic(*e.participant, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kPingTopic);
+  fdds::Topic* pong_topic =
+      MakeTopic(*e.participant, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kPongTopic);
+  fdds::Publisher* publisher = e.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  fdds::Subscriber* subscriber = e.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (ping) {
+    e.writer = MakeWriter(*publisher, *ping_topic, FilterCommandWriterQos(*publisher, timing));
+    e.reader = MakeReader(*subscriber, *pong_topic, DeviceSamplesReaderQos(*subscriber, timing),
+                          listener, fdds::StatusMask::data_available());
+  } else {
+    e.writer = MakeWriter(*publisher, *pong_topic, DeviceSamplesWriterQos(*publisher, timing));
+    e.reader = MakeReader(*subscriber, *ping_topic, FilterCommandReaderQos(*subscriber, timing),
+                          listener, fdds::StatusMask::data_available());
+  }
+  return e;
+}
+
+bool Matched(const Endpoints& e) {
+  fdds::PublicationMatchedStatus pub;
+  fdds::SubscriptionMatchedStatus sub;
+  e.writer->get_publication_matched_status(pub);
+  e.reader->get_subscription_matched_status(sub);
+  return pub.current_count > 0 && sub.current_count > 0;
+}
+
+int RunEcho(const Options& options) {
+  prctl(PR_SET_PDEATHSIG, SIGTERM);
+  // The listener needs the writer, the writer needs the participant: make, then attach.
+  Endpoints e = Make(options, false, nullptr);
+  Echo echo(e.writer, options.samples);
+  e.reader->set_listener(&echo, fdds::StatusMask::data_available());
+  std::printf("echo ready\n");
+  std::fflush(stdout);
+  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  e.reader->set_listener(nullptr);
+  return 0;
+}
+
+int RunPing(const Options& options, const char* self) {
+  Pong pong;
+  Endpoints e = Make(options, true, &pong);
+
+  const std::string domain = std::to_string(options.domain);
+  const std::string samples = std::to_string(options.samples);
+  std::vector<std::string> args = {self,   "--role",    "echo", "--domain",
+                                   domain, "--samples", samples};
+  if (!options.profile.empty()) {
+    args.push_back("--profile");
+    args.push_back(options.profile);
+  }
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t child = -1;
+  if (posix_spawn(&child, self, nullptr, nullptr, argv.data(), environ) != 0) {
+    std::fprintf(stderr, "hsc_dds_pingpong: could not start the echo process %s\n", self);
+    return 1;
+  }
+  int code = 0;
+  const auto match_deadline = Clock::now() + std::chrono::seconds(20);
+  while (!Matched(e) && Clock::now() < match_deadline && !g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!Matched(e)) {
+    std::fprintf(stderr, "hsc_dds_pingpong: the echo process was not discovered in 20 s\n");
+    code = 1;
+  } else {
+    idl::FilterCommand command;
+    command.ticks_to_advance(17);
+    std::vector<double> round_trips_us;
+    round_trips_us.reserve(static_cast<std::size_t>(options.round_trips));
+    std::size_t lost = 0;
+    constexpr int kWarmUp = 200;
+    std::uint64_t seq = 0;
+    for (int i = 0; i < kWarmUp + options.round_trips && !g_stop; ++i) {
+      command.seq(++seq);
+      const auto start = Clock::now();
+      e.writer->write(&command);
+      const bool got = pong.WaitFor(seq, std::chrono::milliseconds(1000));
+      const auto end = Clock::now();
+      if (i < kWarmUp) continue;
+      if (!got) {
+        ++lost;
+        continue;
+      }
+      round_trips_us.push_back(std::chrono::duration<double, std::micro>(end - start).count());
+    }
+    LatencySummary summary = Summarize(round_trips_us);
+    PrintSummary("bare_pingpong", summary, lost);
+  }
+  e.reader->set_listener(nullptr);
+  kill(child, SIGTERM);
+  int status = 0;
+  waitpid(child, &status, 0);
+  return code;
+}
+
+}  // namespace
+}  // namespace hsc::device
+
+int main(int argc, char** argv) {
+  hsc::device::Options options;
+  CLI::App app{"Bare Fast DDS ping-pong of the lockstep step's message sizes"};
+  app.add_option("--role", options.role, "ping (measures; starts the echo) or echo")
+      ->check(CLI::IsMember({"ping", "echo"}));
+  app.add_option("--domain", options.domain, "DDS domain id")
+      ->required()
+      ->check(CLI::Range(0, 232));
+  app.add_option("--profile", options.profile, "Fast DDS XML profile (default: loopback only)");
+  app.add_option("--round-trips", options.round_trips, "measured round trips")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--samples", options.samples, "samples per reply batch")
+      ->check(CLI::Range(1, hsc::device::kMaxSamplesPerBatch));
+  CLI11_PARSE(app, argc, argv);
+
+  struct sigaction action {};
+  action.sa_handler = hsc::device::OnSignal;
+  sigaction(SIGTERM, &action, nullptr);
+  sigaction(SIGINT, &action, nullptr);
+  try {
+    if (options.role == "echo") return hsc::device::RunEcho(options);
+    return hsc::device::RunPing(options, "/proc/self/exe");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "hsc_dds_pingpong: %s\n", e.what());
+    return 1;
+  }
+}
