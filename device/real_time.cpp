@@ -1,0 +1,47 @@
+#include "hsc/device/real_time.hpp"
+
+#include <pthread.h>
+#include <sched.h>
+#include <sys/mman.h>
+
+#include <cerrno>
+#include <cstring>
+
+namespace hsc::device {
+
+namespace {
+
+constexpr std::size_t kStackPrefaultBytes = 128 * 1024;
+
+// Touches the stack so its pages are resident (and, after mlockall, locked) before the loop
+// needs them.
+void PrefaultStack() {
+  unsigned char stack[kStackPrefaultBytes];
+  for (std::size_t i = 0; i < kStackPrefaultBytes; i += 512) {
+    *static_cast<volatile unsigned char*>(&stack[i]) = 0;
+  }
+}
+
+}  // namespace
+
+RealTimeGrant TryRealTimeSetup(int priority) {
+  RealTimeGrant grant;
+  if (mlockall(MCL_CURRENT | MCL_FUTURE) == 0) {
+    grant.mlockall_granted = true;
+  } else {
+    grant.mlockall_error = std::strerror(errno);
+  }
+  PrefaultStack();
+  sched_param param{};
+  param.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (rc == 0) {
+    grant.sched_fifo_granted = true;
+    grant.sched_priority = priority;
+  } else {
+    grant.sched_fifo_error = std::strerror(rc);
+  }
+  return grant;
+}
+
+}  // namespace hsc::device
