@@ -6,6 +6,8 @@
 
 #include <Eigen/Core>
 
+#include <string_view>
+
 namespace hsc::core {
 
 /// State x = [θ (rad, 0 upright, wrapped to (−π, π]), θ̇ (rad/s), x_c (m), ẋ_c (m/s)].
@@ -26,6 +28,11 @@ enum StateIndex : int { kTheta = 0, kThetaDot = 1, kCartPos = 2, kCartVel = 3 };
 /// Either way, accelerating the cart to the right tips an upright pendulum to the left.
 enum class Coupling { kPaper, kPhysical };
 
+/// "paper" or "physical".
+std::string_view ToString(Coupling coupling);
+/// Inverse of ToString; throws std::invalid_argument naming the text and the accepted values.
+Coupling ParseCoupling(std::string_view text);
+
 /// Every parameter of the task model. Stored with each trial.
 struct CartPendulumParams {
   double gravity_mps2 = 9.81;
@@ -35,6 +42,10 @@ struct CartPendulumParams {
   Coupling coupling = Coupling::kPaper;
   double u_sat_mps2 = 20.0;  ///< Saturation of the cart acceleration input.
 };
+
+/// Throws std::invalid_argument naming the field when a parameter is not finite or not
+/// positive.
+void Validate(const CartPendulumParams& params);
 
 /// Wraps an angle to (−π, π].
 double WrapAngle(double angle_rad);

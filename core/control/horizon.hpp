@@ -1,0 +1,60 @@
+#pragma once
+
+// A trajectory over the receding horizon: nodes t_k = t0 + k h (k = 0…N), the input held
+// constant on [t_k, t_{k+1}), the predicted states, and (when computed) the adjoint of the state
+// cost along it. Sized once (at setup); filling it is real-time safe.
+//
+// The horizon integrator is RK4 with the input held over each step. It gets the sin/cos of each
+// RK4 stage's angle from the node's by angle addition (exact to rounding for the small stage
+// increments, std::sin/std::cos otherwise), so a horizon costs one std::sin/std::cos pair.
+
+#include <span>
+#include <vector>
+
+#include "hsc/core/control/cost.hpp"
+#include "hsc/core/model/cart_pendulum.hpp"
+
+namespace hsc::core {
+
+/// Predicted trajectory. θ in `x` is continuous along the horizon (not wrapped), so that
+/// interpolation between nodes is smooth; the costs wrap it.
+struct Horizon {
+  double step_s = 0.0;               ///< h.
+  int steps = 0;                     ///< N.
+  std::vector<State> x;              ///< N + 1 nodes.
+  std::vector<double> sin_theta;     ///< sin θ at the nodes.
+  std::vector<double> cos_theta;     ///< cos θ at the nodes.
+  std::vector<double> u;             ///< N inputs (m/s²), u[k] on [t_k, t_{k+1}).
+  std::vector<double> cost_to_node;  ///< Accumulated running cost at each node (N + 1).
+  double cost = 0.0;                 ///< Total cost (running + terminal) of the last simulation.
+  std::vector<State> rho;            ///< Adjoint of the state cost at the nodes (N + 1).
+  bool adjoint_valid = false;        ///< rho belongs to the current x and u.
+};
+
+/// Sizes a horizon of `steps` steps of `step_s` (allocates; setup only).
+void ResizeHorizon(int steps, double step_s, Horizon* horizon);
+
+/// Simulates from node `from` (nodes 0…from and cost_to_node[0…from] are taken as they are)
+/// with h.u, accumulating ∫ l(x) + ½ r_control u² dt by the trapezoid rule on l and exactly on
+/// the piecewise-constant input term, plus m at the end. Stops early, returning false, as soon
+/// as the accumulated cost reaches `cost_limit` (the running cost only grows); otherwise sets
+/// h.cost and returns true. Pass r_control = 0 for the state cost alone. Real-time safe.
+bool SimulateHorizon(const CartPendulumParams& model, const CostParams& cost, double r_control,
+                     int from, double cost_limit, Horizon* horizon);
+
+/// Starts a horizon at x0 (θ wrapped, its sin/cos computed exactly). Real-time safe.
+void SetHorizonStart(const State& x0, Horizon* horizon);
+
+/// Integrates the adjoint of the state cost backwards along the horizon's trajectory:
+/// ρ̇ = −∇l(x) − D_x f(x, u)ᵀ ρ, ρ(t0 + T) = ∇m(x(t0 + T)), by RK4 with the state between nodes
+/// from cubic Hermite interpolation. Writes N + 1 values to rho. Real-time safe.
+void ComputeAdjoint(const CartPendulumParams& model, const CostParams& cost, const Horizon& horizon,
+                    std::span<State> rho);
+
+/// ∫ over [t_k, t_{k+1}] of ρ(t)ᵀ ∂f/∂u(x(t)) dt by Simpson's rule (midpoint values by cubic
+/// Hermite interpolation): the sensitivity of the state cost to the input on step k. Real-time
+/// safe.
+double InputSensitivityOverStep(const CartPendulumParams& model, const CostParams& cost,
+                                const Horizon& horizon, std::span<const State> rho, int k);
+
+}  // namespace hsc::core

@@ -1,0 +1,21 @@
+#pragma once
+
+// Offline re-evaluation of a recorded trial (DESIGN §3): re-runs the nominal controller along
+// the recorded states and judges the recorded inputs with any criterion. Because the live path
+// is deterministic, re-evaluating with the live parameters reproduces every live decision bit
+// for bit; with another criterion it compares criteria on identical inputs. Not real-time.
+
+#include <span>
+#include <vector>
+
+#include "hsc/core/filter/shared_control.hpp"
+
+namespace hsc::core {
+
+/// One decision per recorded tick, from the state and u_user of that tick, starting from a
+/// reset controller. Throws std::invalid_argument when the lengths differ or params are bad.
+std::vector<Decision> ReEvaluateTrial(const SharedControlParams& params,
+                                      std::span<const State> states,
+                                      std::span<const double> u_user);
+
+}  // namespace hsc::core

@@ -1,0 +1,55 @@
+#pragma once
+
+// One filter tick in one call (DESIGN §3 and §4): the nominal controller at x, the applied
+// criterion on u_user, the hybrid filter, and optionally a shadow criterion that is evaluated
+// and recorded but never applied. Deterministic and, after construction, free of heap
+// allocation: Decide is real-time safe.
+
+#include "hsc/core/control/nominal_controller.hpp"
+#include "hsc/core/filter/criterion.hpp"
+#include "hsc/core/filter/hybrid_filter.hpp"
+
+namespace hsc::core {
+
+/// Everything a filter tick depends on. Stored with each trial.
+struct SharedControlParams {
+  NominalControllerParams controller;
+  CriterionParams criterion;  ///< Applied (kind kNone: unassisted, everything accepted).
+  CriterionParams shadow;     ///< Evaluated, never applied (kind kNone: no shadow).
+  HybridFilterParams filter;
+};
+
+/// One tick's outcome, flat so it maps one-to-one onto a stored sample.
+struct Decision {
+  bool accepted = true;          ///< The applied criterion's verdict.
+  double criterion_value = 0.0;  ///< MIG integral, OCIP inner product, 0 for None.
+  double u_c = 0.0;              ///< Nominal controller output (m/s²).
+  double u_applied = 0.0;        ///< What the filter lets through (m/s²).
+  ControllerMode controller_mode = ControllerMode::kSac;
+  bool shadow_evaluated = false;
+  bool shadow_accepted = true;
+  double shadow_value = 0.0;
+};
+
+class SharedControl {
+ public:
+  /// Validates, solves the LQR and sizes every buffer. Throws std::invalid_argument.
+  explicit SharedControl(const SharedControlParams& params);
+
+  /// Start of a trial (controller back to its initial state). Real-time safe.
+  void Reset();
+
+  /// One tick at state x with the participant's input u_user (m/s²). Real-time safe.
+  Decision Decide(const State& x, double u_user);
+
+  const NominalController& controller() const { return controller_; }
+  const SharedControlParams& params() const { return params_; }
+
+ private:
+  SharedControlParams params_;
+  NominalController controller_;
+  Criterion criterion_;
+  Criterion shadow_;
+};
+
+}  // namespace hsc::core

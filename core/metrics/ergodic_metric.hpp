@@ -1,0 +1,30 @@
+#pragma once
+
+// The ergodic metric (Mathew & Mezić 2011) of a (θ, θ̇) trajectory against a Dirac delta at
+// (0, 0), on the cosine basis of the rectangle [−L_θ, L_θ] × [−L_θ̇, L_θ̇]:
+//   F_k(x) = ∏_i cos(k_i π (x_i + L_i) / (2 L_i)) / h_k,  h_k² = ∫ ∏_i cos²(…) dx,
+//   Λ_k = (1 + ‖k‖²)^(−3/2),  c_k = mean over samples of F_k,  φ_k = F_k(0, 0),
+//   ε = Σ_k Λ_k (c_k − φ_k)²,  k_i = 0 … K − 1.
+// θ is wrapped, θ̇ clamped to the domain.
+
+#include <span>
+
+#include "hsc/core/metrics/trial_metrics.hpp"
+
+namespace hsc::core {
+
+/// h_k (analytic): ∏_i sqrt(2 L_i) for k_i = 0, sqrt(L_i) otherwise.
+double ErgodicBasisNorm(const MetricParams& params, int k_theta, int k_theta_dot);
+
+/// F_k at (θ, θ̇) (wrapped, clamped).
+double ErgodicBasisFunction(const MetricParams& params, int k_theta, int k_theta_dot,
+                            double theta_rad, double theta_dot_radps);
+
+/// c_k for every k, row-major (index k_theta · K + k_theta_dot); coefficients.size() == K².
+void ErgodicCoefficients(const MetricParams& params, std::span<const State> states,
+                         std::span<double> coefficients);
+
+/// ε. Throws std::invalid_argument for an empty trajectory or bad parameters.
+double ErgodicMetric(const MetricParams& params, std::span<const State> states);
+
+}  // namespace hsc::core
