@@ -2,6 +2,17 @@
 # headers only; no I/O, threads, DDS, OpenCV or SQLite (tests/architecture checks the includes).
 # Eigen is PUBLIC by design: the task state, inputs and horizons are Eigen types in the API.
 add_library(hsc_core STATIC
+  control/cost.cpp
+  control/horizon.cpp
+  control/lqr.cpp
+  control/nominal_controller.cpp
+  control/sac.cpp
+  filter/criterion.cpp
+  filter/hybrid_filter.cpp
+  filter/offline_reevaluation.cpp
+  filter/shared_control.cpp
+  metrics/ergodic_metric.cpp
+  metrics/trial_metrics.cpp
   model/cart_pendulum.cpp)
 hsc_include_root(hsc_core core PUBLIC)
 hsc_target_warnings(hsc_core)

@@ -45,6 +45,12 @@ bool SimulateHorizon(const CartPendulumParams& model, const CostParams& cost, do
 /// Starts a horizon at x0 (θ wrapped, its sin/cos computed exactly). Real-time safe.
 void SetHorizonStart(const State& x0, Horizon* horizon);
 
+/// Closed-loop rollout from the start node under u_k = clamp(−gain · x̃_k, ±u_sat) (x̃ with the
+/// wrapped angle), storing the inputs as the horizon's open-loop schedule; accumulates the cost
+/// like SimulateHorizon with cost.r_control. Real-time safe.
+void SimulateLinearFeedback(const CartPendulumParams& model, const CostParams& cost,
+                            const Eigen::Matrix<double, 1, 4>& gain, Horizon* horizon);
+
 /// Integrates the adjoint of the state cost backwards along the horizon's trajectory:
 /// ρ̇ = −∇l(x) − D_x f(x, u)ᵀ ρ, ρ(t0 + T) = ∇m(x(t0 + T)), by RK4 with the state between nodes
 /// from cubic Hermite interpolation. Writes N + 1 values to rho. Real-time safe.

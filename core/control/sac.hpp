@@ -4,7 +4,8 @@
 // workspace: SacWorkspace is sized once from the parameters; SacStep is real-time safe (no
 // allocation, no exceptions).
 
-#include <string_view>
+#include <span>
+#include <vector>
 
 #include "hsc/core/control/cost.hpp"
 #include "hsc/core/control/horizon.hpp"
@@ -43,7 +44,9 @@ struct SacWorkspace {
   SacWorkspace() = default;
   SacWorkspace(const SacParams& params, double period_s);
 
-  Horizon buffers[2];         ///< Nominal and candidate; `kept` says which one holds the plan.
+  Horizon buffers[2];  ///< Nominal and candidate; `kept` says which one holds the plan.
+  std::vector<double> time_penalty;  ///< (t_k − t0)^β at the nodes.
+  std::vector<int> duration_steps;   ///< λ0 ω^k in whole steps (≥ 1), k = 0 … L − 1.
   int kept = 0;               ///< Index of the kept plan (schedule, its states, maybe its adjoint).
   bool has_schedule = false;  ///< False after Reset: the first nominal schedule is zero.
 };
@@ -69,6 +72,6 @@ void SeedSacSchedule(std::span<const double> schedule, SacWorkspace* workspace);
 /// One SAC step at state x: steps 1–9. The kept plan is workspace->buffers[workspace->kept]
 /// (its adjoint is valid when no action was inserted). Real-time safe.
 void SacStep(const CartPendulumParams& model, const CostParams& cost, const SacParams& params,
-             double period_s, const State& x, SacWorkspace* workspace, SacStepInfo* info);
+             const State& x, SacWorkspace* workspace, SacStepInfo* info);
 
 }  // namespace hsc::core

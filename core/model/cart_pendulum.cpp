@@ -2,8 +2,43 @@
 
 #include <cmath>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace hsc::core {
+
+std::string_view ToString(Coupling coupling) {
+  return coupling == Coupling::kPaper ? "paper" : "physical";
+}
+
+Coupling ParseCoupling(std::string_view text) {
+  if (text == "paper") return Coupling::kPaper;
+  if (text == "physical") return Coupling::kPhysical;
+  throw std::invalid_argument("coupling: '" + std::string(text) +
+                              "' is not a coupling; expected 'paper' or 'physical'");
+}
+
+namespace {
+
+void RequirePositive(const char* field, double value) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string("cart-pendulum parameter ") + field + " = " +
+                                std::to_string(value) + ": expected a finite value > 0");
+  }
+}
+
+}  // namespace
+
+void Validate(const CartPendulumParams& params) {
+  RequirePositive("gravity_mps2", params.gravity_mps2);
+  RequirePositive("length_m", params.length_m);
+  RequirePositive("mass_kg", params.mass_kg);
+  RequirePositive("u_sat_mps2", params.u_sat_mps2);
+  if (!std::isfinite(params.damping) || params.damping < 0.0) {
+    throw std::invalid_argument("cart-pendulum parameter damping = " +
+                                std::to_string(params.damping) + ": expected a finite value >= 0");
+  }
+}
 
 double WrapAngle(double angle_rad) {
   constexpr double kPi = std::numbers::pi;
