@@ -1,5 +1,11 @@
 # Tests of core/ (label core): one test file per source file, mirroring its path.
 hsc_add_gtest(NAME hsc_core_tests LABEL core
   SOURCES
+    control/cost_test.cpp
+    control/horizon_test.cpp
+    control/lqr_test.cpp
+    control/nominal_controller_test.cpp
+    control/sac_test.cpp
     model/cart_pendulum_test.cpp
   LIBS hsc_core hsc_test_support)
+target_include_directories(hsc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
