@@ -58,6 +58,16 @@ device::FilterMode SessionStateMachine::filter_mode() const {
   }
 }
 
+namespace {
+// Session time is a sum of tick lengths; a tolerance far below one device tick keeps a
+// duration of exactly N ticks from ending one tick late through rounding.
+constexpr double kTimeTolerance_s = 1e-9;
+}  // namespace
+
+bool SessionStateMachine::Elapsed(double now_s, double duration_s) const {
+  return time_in_state(now_s) + kTimeTolerance_s >= duration_s;
+}
+
 double SessionStateMachine::remaining_s(double now_s) const {
   double length = 0.0;
   switch (state_) {
@@ -120,7 +130,7 @@ RunnerEvents SessionStateMachine::Advance(double now_s, bool rehome_done) {
   RunnerEvents events;
   switch (state_) {
     case RunnerState::kCountdown:
-      if (time_in_state(now_s) >= timings_.countdown_s) {
+      if (Elapsed(now_s, timings_.countdown_s)) {
         Enter(RunnerState::kTrial, now_s);
         events.trial_started = true;
         events.plan_index = index_;
@@ -128,15 +138,15 @@ RunnerEvents SessionStateMachine::Advance(double now_s, bool rehome_done) {
       }
       break;
     case RunnerState::kTrial:
-      if (time_in_state(now_s) >= timings_.trial_s) events = CompleteTrial(now_s);
+      if (Elapsed(now_s, timings_.trial_s)) events = CompleteTrial(now_s);
       break;
     case RunnerState::kRest:
-      if (time_in_state(now_s) >= timings_.rest_between_trials_s && rehome_done) {
+      if (Elapsed(now_s, timings_.rest_between_trials_s) && rehome_done) {
         Enter(RunnerState::kCountdown, now_s);
       }
       break;
     case RunnerState::kSetBreak:
-      if (time_in_state(now_s) >= timings_.rest_between_sets_s && rehome_done) {
+      if (Elapsed(now_s, timings_.rest_between_sets_s) && rehome_done) {
         if (timings_.auto_continue) {
           Enter(RunnerState::kCountdown, now_s);
         } else {

@@ -90,10 +90,18 @@ class SessionStateMachine {
   /// Seconds left of the countdown, trial, rest or break (0 in untimed states).
   double remaining_s(double now_s) const;
   const std::string& fault_reason() const { return fault_reason_; }
+  /// Whether nothing happens until the operator acts (ready, paused, a set break that has
+  /// ended, a fault).
+  bool waiting_for_operator() const {
+    return state_ == RunnerState::kReady || state_ == RunnerState::kPaused ||
+           state_ == RunnerState::kFaulted ||
+           (state_ == RunnerState::kSetBreak && after_set_break_wait_);
+  }
   bool finished() const { return state_ == RunnerState::kDone || state_ == RunnerState::kQuit; }
 
  private:
   void Enter(RunnerState state, double now_s);
+  bool Elapsed(double now_s, double duration_s) const;
   RunnerEvents AbortRunningTrial(const std::string& reason);
   RunnerEvents CompleteTrial(double now_s);
 
