@@ -1,0 +1,111 @@
+#include "hsc/core/filter/offline_reevaluation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <bit>
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <vector>
+
+namespace hsc::core {
+namespace {
+
+struct RecordedTrial {
+  std::vector<State> states;
+  std::vector<double> u_user;
+  std::vector<Decision> live;
+};
+
+// A live closed-loop trial: the plant driven by the filter's u_applied, a noisy participant.
+RecordedTrial RecordLiveTrial(const SharedControlParams& params, int ticks) {
+  SharedControl filter(params);
+  filter.Reset();
+  RecordedTrial trial;
+  std::mt19937 rng(99);
+  std::normal_distribution<double> noise(0.0, 5.0);
+  State x(std::numbers::pi, 0.0, 0.0, 0.0);
+  double last_u_c = 0.0;
+  for (int k = 0; k < ticks; ++k) {
+    const double u_user = 0.8 * last_u_c + noise(rng);
+    const Decision d = filter.Decide(x, u_user);
+    trial.states.push_back(x);
+    trial.u_user.push_back(u_user);
+    trial.live.push_back(d);
+    last_u_c = d.u_c;
+    x = Rk4Step(params.controller.model, x, d.u_applied, params.controller.period_s);
+  }
+  return trial;
+}
+
+void ExpectBitIdentical(const Decision& a, const Decision& b, std::size_t k) {
+  EXPECT_EQ(a.accepted, b.accepted) << k;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.criterion_value),
+            std::bit_cast<std::uint64_t>(b.criterion_value))
+      << k;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.u_c), std::bit_cast<std::uint64_t>(b.u_c)) << k;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.u_applied), std::bit_cast<std::uint64_t>(b.u_applied))
+      << k;
+  EXPECT_EQ(a.controller_mode, b.controller_mode) << k;
+  EXPECT_EQ(a.shadow_evaluated, b.shadow_evaluated) << k;
+  EXPECT_EQ(a.shadow_accepted, b.shadow_accepted) << k;
+  EXPECT_EQ(std::bit_cast<std::uint64_t>(a.shadow_value),
+            std::bit_cast<std::uint64_t>(b.shadow_value))
+      << k;
+}
+
+class OfflineTest : public ::testing::TestWithParam<std::tuple<CriterionKind, MigNominal>> {};
+
+TEST_P(OfflineTest, ReproducesEveryLiveDecisionBitForBit) {
+  SharedControlParams params;
+  params.criterion.kind = std::get<0>(GetParam());
+  params.criterion.mig_nominal = std::get<1>(GetParam());
+  params.shadow.kind = CriterionKind::kOcip;
+  const RecordedTrial trial = RecordLiveTrial(params, 1200);
+  const std::vector<Decision> offline = ReEvaluateTrial(params, trial.states, trial.u_user);
+  ASSERT_EQ(offline.size(), trial.live.size());
+  int rejected = 0;
+  for (std::size_t k = 0; k < offline.size(); ++k) {
+    ExpectBitIdentical(offline[k], trial.live[k], k);
+    rejected += !trial.live[k].accepted;
+  }
+  // The trial exercised both verdicts.
+  EXPECT_GT(rejected, 10);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Criteria, OfflineTest,
+    ::testing::Values(std::make_tuple(CriterionKind::kMig, MigNominal::kZero),
+                      std::make_tuple(CriterionKind::kMig, MigNominal::kController),
+                      std::make_tuple(CriterionKind::kOcip, MigNominal::kZero)));
+
+TEST(OfflineReEvaluation, AnotherCriterionIsJudgedOnTheSameInputsAndControllerOutputs) {
+  SharedControlParams live;
+  live.criterion.kind = CriterionKind::kMig;
+  const RecordedTrial trial = RecordLiveTrial(live, 600);
+  SharedControlParams other = live;
+  other.criterion.kind = CriterionKind::kOcip;
+  const std::vector<Decision> ocip = ReEvaluateTrial(other, trial.states, trial.u_user);
+  int differ = 0;
+  for (std::size_t k = 0; k < ocip.size(); ++k) {
+    // The nominal controller does not depend on the criterion.
+    EXPECT_EQ(ocip[k].u_c, trial.live[k].u_c) << k;
+    differ += ocip[k].accepted != trial.live[k].accepted;
+  }
+  EXPECT_GT(differ, 0);
+}
+
+TEST(OfflineReEvaluation, RejectsMismatchedLengthsNamingThem) {
+  const std::vector<State> states(3, State::Zero());
+  const std::vector<double> inputs(2, 0.0);
+  try {
+    ReEvaluateTrial(SharedControlParams{}, states, inputs);
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("3 states but 2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hsc::core

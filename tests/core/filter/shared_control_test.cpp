@@ -1,0 +1,154 @@
+#include "hsc/core/filter/shared_control.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "closed_loop.hpp"
+#include "hsc/tests/support/allocation_counter.hpp"
+
+namespace hsc::core {
+namespace {
+
+SharedControlParams WithCriterion(CriterionKind kind, MigNominal nominal = MigNominal::kZero) {
+  SharedControlParams params;
+  params.controller = NominalControllerDefaults();
+  params.criterion.kind = kind;
+  params.criterion.mig_nominal = nominal;
+  return params;
+}
+
+// A participant-like input: the controller's push, scaled, delayed and noisy, often wrong.
+struct SyntheticInput {
+  std::mt19937 rng{5};
+  std::normal_distribution<double> noise{0.0, 4.0};
+  double Next(double u_c) { return 0.6 * u_c + noise(rng); }
+};
+
+class AllocationTest
+    : public ::testing::TestWithParam<std::tuple<CriterionKind, MigNominal, CriterionKind>> {};
+
+TEST_P(AllocationTest, ADecisionAllocatesNothingAfterConstruction) {
+  const auto [kind, nominal, shadow] = GetParam();
+  SharedControlParams params = WithCriterion(kind, nominal);
+  params.shadow.kind = shadow;
+  SharedControl filter(params);
+  filter.Reset();
+  SyntheticInput input;
+  State x(std::numbers::pi, 0.0, 0.0, 0.0);
+  double u_c = 0.0;
+  // Through the swing-up (SAC), the handover and the LQR phase.
+  std::uint64_t allocations = 0;
+  int sac_ticks = 0, lqr_ticks = 0;
+  for (int k = 0; k < 900; ++k) {
+    const double u_user = input.Next(u_c);
+    Decision decision;
+    {
+      hsc::test::ScopedAllocationCounter counter;
+      decision = filter.Decide(x, u_user);
+      allocations += counter.allocations();
+    }
+    (decision.controller_mode == ControllerMode::kSac ? sac_ticks : lqr_ticks)++;
+    u_c = decision.u_c;
+    // Drive the plant with u_c so the run covers both controller modes.
+    x = Rk4Step(params.controller.model, x, decision.u_c, params.controller.period_s);
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(sac_ticks, 50);
+  EXPECT_GT(lqr_ticks, 50);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Criteria, AllocationTest,
+    ::testing::Values(
+        std::make_tuple(CriterionKind::kMig, MigNominal::kZero, CriterionKind::kNone),
+        std::make_tuple(CriterionKind::kMig, MigNominal::kController, CriterionKind::kOcip),
+        std::make_tuple(CriterionKind::kOcip, MigNominal::kZero, CriterionKind::kNone),
+        std::make_tuple(CriterionKind::kNone, MigNominal::kZero, CriterionKind::kMig)));
+
+// Advances a reset filter along a swing-up until its next decision has u_c ≠ 0; returns the
+// state of that tick (the filter is left just before deciding it).
+State AdvanceToNonZeroOutput(SharedControl* filter) {
+  const NominalControllerParams& params = filter->params().controller;
+  filter->Reset();
+  State x(std::numbers::pi, 0.0, 0.0, 0.0);
+  for (int k = 0; k < 600; ++k) {
+    SharedControl probe = *filter;
+    if (probe.Decide(x, 0.0).u_c != 0.0) return x;
+    const double u_c = filter->Decide(x, 0.0).u_c;
+    x = Rk4Step(params.model, x, u_c, params.period_s);
+  }
+  ADD_FAILURE() << "the controller output stayed zero";
+  return x;
+}
+
+TEST(SharedControl, AppliesTheCriterionsVerdictThroughTheFilter) {
+  SharedControl filter(WithCriterion(CriterionKind::kOcip));
+  const State x = AdvanceToNonZeroOutput(&filter);
+  SharedControl probe = filter;
+  const double u_c = probe.Decide(x, 0.0).u_c;
+  const double agree = std::copysign(30.0, u_c);
+  SharedControl accepting = filter;
+  const Decision accepted = accepting.Decide(x, agree);
+  EXPECT_TRUE(accepted.accepted);
+  EXPECT_EQ(accepted.u_applied, std::copysign(20.0, u_c));
+  EXPECT_DOUBLE_EQ(accepted.criterion_value, u_c * agree);
+  SharedControl rejecting = filter;
+  const Decision rejected = rejecting.Decide(x, -agree);
+  EXPECT_FALSE(rejected.accepted);
+  EXPECT_EQ(rejected.u_applied, 0.0);
+  EXPECT_FALSE(rejected.shadow_evaluated);
+}
+
+TEST(SharedControl, ReplaceModeAppliesTheControllerOutput) {
+  SharedControlParams params = WithCriterion(CriterionKind::kOcip);
+  params.filter.on_reject = RejectAction::kReplaceWithController;
+  SharedControl filter(params);
+  const State x = AdvanceToNonZeroOutput(&filter);
+  SharedControl probe = filter;
+  const double u_c = probe.Decide(x, 0.0).u_c;
+  const Decision d = filter.Decide(x, -std::copysign(5.0, u_c));
+  EXPECT_FALSE(d.accepted);
+  EXPECT_NE(d.u_applied, 0.0);
+  EXPECT_EQ(d.u_applied, u_c);
+}
+
+TEST(SharedControl, ShadowCriterionIsRecordedButNeverApplied) {
+  SharedControlParams params = WithCriterion(CriterionKind::kNone);
+  params.shadow.kind = CriterionKind::kMig;
+  SharedControl filter(params);
+  filter.Reset();
+  SyntheticInput input;
+  State x(std::numbers::pi, 0.0, 0.0, 0.0);
+  int shadow_rejections = 0;
+  for (int k = 0; k < 300; ++k) {
+    const double u_user = input.Next(0.0);
+    const Decision d = filter.Decide(x, u_user);
+    EXPECT_TRUE(d.accepted);
+    EXPECT_TRUE(d.shadow_evaluated);
+    EXPECT_EQ(d.u_applied, std::clamp(u_user, -20.0, 20.0));
+    shadow_rejections += !d.shadow_accepted;
+    x = Rk4Step(params.controller.model, x, d.u_applied, params.controller.period_s);
+  }
+  // A noisy participant gets some inputs the shadow MIG would reject.
+  EXPECT_GT(shadow_rejections, 30);
+}
+
+TEST(SharedControl, RejectsBadCriterionParametersNamingTheField) {
+  SharedControlParams params = WithCriterion(CriterionKind::kOcip);
+  params.shadow.ocip_indifference_mps2 = -1.0;
+  try {
+    SharedControl filter(params);
+    FAIL() << "expected an exception";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("ocip_indifference_mps2"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace hsc::core
