@@ -10,6 +10,8 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core
     filter/hybrid_filter_test.cpp
     filter/offline_reevaluation_test.cpp
     filter/shared_control_test.cpp
+    metrics/ergodic_metric_test.cpp
+    metrics/trial_metrics_test.cpp
     model/cart_pendulum_test.cpp
   LIBS hsc_core hsc_test_support)
 target_include_directories(hsc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

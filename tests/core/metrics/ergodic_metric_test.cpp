@@ -1,0 +1,90 @@
+#include "hsc/core/metrics/ergodic_metric.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <vector>
+
+namespace hsc::core {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(ErgodicMetric, UniformSpreadOverTheDomainLeavesOnlyTheGoalsCoefficients) {
+  const MetricParams params;
+  // Midpoints of a 40 × 40 grid over [−π, π] × [−10, 10]: the time average of every
+  // non-constant cosine basis function is exactly zero.
+  std::vector<State> states;
+  const int n = 40;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      states.emplace_back(-kPi + (i + 0.5) * 2.0 * kPi / n, -10.0 + (j + 0.5) * 20.0 / n, 0, 0);
+    }
+  }
+  const int k_max = params.ergodic_basis_per_dim;
+  std::vector<double> c(k_max * k_max);
+  ErgodicCoefficients(params, states, c);
+  for (int k = 1; k < k_max * k_max; ++k) EXPECT_NEAR(c[k], 0.0, 1e-12) << k;
+  // ε = Σ_{k≠0} Λ_k φ_k² with φ_k = F_k(0, 0), written out from the definition.
+  double expected = 0.0;
+  for (int i = 0; i < k_max; ++i) {
+    for (int j = 0; j < k_max; ++j) {
+      if (i == 0 && j == 0) continue;
+      const double h =
+          std::sqrt((i == 0 ? 2.0 : 1.0) * kPi) * std::sqrt((j == 0 ? 2.0 : 1.0) * 10.0);
+      const double phi = std::cos(i * kPi / 2.0) * std::cos(j * kPi / 2.0) / h;
+      expected += std::pow(1.0 + i * i + j * j, -1.5) * phi * phi;
+    }
+  }
+  EXPECT_NEAR(ErgodicMetric(params, states), expected, 1e-12);
+  EXPECT_GT(expected, 0.0);
+}
+
+TEST(ErgodicMetric, StayingAtTheGoalScoresZero) {
+  const std::vector<State> states(100, State::Zero());
+  EXPECT_NEAR(ErgodicMetric(MetricParams{}, states), 0.0, 1e-15);
+}
+
+TEST(ErgodicCoefficients, MatchBruteForceEvaluationOfTheDefinition) {
+  MetricParams params;
+  params.ergodic_basis_per_dim = 7;
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> angle(-6.0, 6.0);   // wrapped by the metric
+  std::uniform_real_distribution<double> rate(-14.0, 14.0);  // clamped beyond ±10
+  std::vector<State> states;
+  for (int i = 0; i < 500; ++i) states.emplace_back(angle(rng), rate(rng), 0.0, 0.0);
+  std::vector<double> c(49);
+  ErgodicCoefficients(params, states, c);
+  for (int i = 0; i < 7; ++i) {
+    for (int j = 0; j < 7; ++j) {
+      // h_k by quadrature of the definition (the midpoint rule is exact for these cosines).
+      const int m = 2000;
+      double h2 = 0.0;
+      for (int a = 0; a < m; ++a) {
+        for (int b = 0; b < m; b += 50) {
+          const double x = -kPi + (a + 0.5) * 2.0 * kPi / m;
+          const double y = -10.0 + (b + 0.5) * 20.0 / m;
+          const double f =
+              std::cos(i * kPi * (x + kPi) / (2.0 * kPi)) * std::cos(j * kPi * (y + 10.0) / 20.0);
+          h2 += f * f * (2.0 * kPi / m) * (20.0 / m) * 50.0;
+        }
+      }
+      const double h = std::sqrt(h2);
+      EXPECT_NEAR(ErgodicBasisNorm(params, i, j), h, 1e-9 * h);
+      double sum = 0.0;
+      for (const State& s : states) {
+        const double theta = std::remainder(s[kTheta], 2.0 * kPi);
+        const double rate_clamped = std::fmax(-10.0, std::fmin(10.0, s[kThetaDot]));
+        sum += std::cos(i * kPi * (theta + kPi) / (2.0 * kPi)) *
+               std::cos(j * kPi * (rate_clamped + 10.0) / 20.0);
+      }
+      const double brute = sum / states.size() / ErgodicBasisNorm(params, i, j);
+      EXPECT_NEAR(c[i * 7 + j], brute, 1e-12) << i << "," << j;
+    }
+  }
+}
+
+}  // namespace
+}  // namespace hsc::core
