@@ -15,3 +15,11 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core
     model/cart_pendulum_test.cpp
   LIBS hsc_core hsc_test_support)
 target_include_directories(hsc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+
+# Benchmark of the filter tick (built, not run by ctest): hsc_core_bench --benchmark_format=json
+find_package(benchmark REQUIRED)
+add_executable(hsc_core_bench bench/core_bench.cpp)
+target_link_libraries(hsc_core_bench PRIVATE hsc_core benchmark::benchmark)
+target_include_directories(hsc_core_bench PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+hsc_target_warnings(hsc_core_bench)
+hsc_sanitizer_defaults(hsc_core_bench)
