@@ -301,7 +301,11 @@ void DeviceLoop::RehomeModel() {
     dv[i] = desired - v_mps_[i];
   }
   const double dv_norm = Norm(dv);
-  const double dv_max = config_.rehome_accel_mps2 * dt;
+  // Faster than the safe speed (re-home asked while moving): brake as hard as a hold does.
+  const double accel = speed_now > config_.rehome_speed_mps
+                           ? std::max(config_.rehome_accel_mps2, config_.hold_decel_mps2)
+                           : config_.rehome_accel_mps2;
+  const double dv_max = accel * dt;
   const double scale = dv_norm > dv_max ? dv_max / dv_norm : 1.0;
   for (int i = 0; i < 3; ++i) {
     const double v0 = v_mps_[i];

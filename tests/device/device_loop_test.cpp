@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <string>
 
@@ -196,6 +198,488 @@ TEST(DeviceLoop, ZeroHeapAllocationsOnTheRealTimePath) {
   }
   EXPECT_EQ(counter.allocations(), 0u);
   EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+}
+
+// --- watchdog ---------------------------------------------------------------------------------
+
+TEST(DeviceLoop, WatchdogTripsAtTheLeaseNotBefore) {
+  Rig rig(test::LockstepConfig());  // 100 ms lease, 1 ms ticks
+  rig.Control(ControlKind::kEnable);
+  rig.Command(0);  // feeds at the current device time
+  rig.loop->RunTicks(99);
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+  rig.loop->RunTicks(1);
+  const auto status = rig.loop->Status();
+  EXPECT_EQ(status.mode, DeviceMode::kSafeHold);
+  EXPECT_NE(status.latched_faults & kFaultWatchdog, 0u);
+  EXPECT_NE(std::string(status.fault_reason.data()).find("watchdog"), std::string::npos);
+}
+
+TEST(DeviceLoop, WatchdogStaysLatchedUntilResetThenOnlyEnableEnables) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  rig.Command(0);
+  rig.loop->RunTicks(150);
+  ASSERT_EQ(rig.loop->Status().mode, DeviceMode::kSafeHold);
+  // Commands resume: still latched, forces ignored.
+  rig.ideal.force_n = {30.0, 0.0, 0.0};
+  for (const auto& s : rig.Run(200)) {
+    EXPECT_EQ(s.mode, DeviceMode::kSafeHold);
+    EXPECT_NE(s.faults & kFaultWatchdog, 0u);
+    EXPECT_FALSE(s.accepted);
+  }
+  const auto refused = rig.Control(ControlKind::kEnable);
+  EXPECT_FALSE(refused.last_command_ok);
+  EXPECT_EQ(refused.mode, DeviceMode::kSafeHold);
+  const auto reset = rig.Control(ControlKind::kReset);
+  EXPECT_TRUE(reset.last_command_ok);
+  EXPECT_EQ(reset.mode, DeviceMode::kDisabled);
+  EXPECT_EQ(reset.latched_faults, 0u);
+  EXPECT_EQ(rig.Control(ControlKind::kEnable).mode, DeviceMode::kEnabled);
+}
+
+TEST(DeviceLoop, SafeHoldRampsTheVelocityToZeroAndIgnoresForce) {
+  auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {40.0, 0.0, 0.0};
+  const double v0 = rig.Run(200).back().v_mps;
+  ASSERT_GT(v0, 0.3);
+  rig.Command(0);
+  rig.loop->RunTicks(100);  // watchdog trips on the last of these
+  ASSERT_EQ(rig.loop->Status().mode, DeviceMode::kSafeHold);
+  DeviceSampleBatch batch;
+  double previous = 0.0;
+  while (rig.loop->CollectSamples(&batch) > 0) previous = batch.samples[batch.count - 1].v_mps;
+  ASSERT_GT(previous, 0.3);
+  const auto hold = rig.Run(800);
+  for (const auto& s : hold) {
+    EXPECT_LE(s.v_mps, previous + 1e-15);
+    EXPECT_GE(previous - s.v_mps, -1e-15);
+    EXPECT_LE(previous - s.v_mps, config.hold_decel_mps2 * config.period_s + 1e-12);
+    previous = s.v_mps;
+  }
+  EXPECT_EQ(hold.back().v_mps, 0.0);
+}
+
+TEST(DeviceLoop, IdleAndRehomeCommandsKeepTheWatchdogFed) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  rig.Run(2000, FilterMode::kIdle);
+  rig.Run(2000, FilterMode::kRehome);
+  rig.Run(2000, FilterMode::kTrial, false);
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+  EXPECT_EQ(rig.loop->Status().latched_faults, 0u);
+}
+
+TEST(DeviceLoop, LockstepWallClockLeaseCatchesADeadApp) {
+  Rig rig(test::LockstepConfig());  // 2 s wall-clock lease
+  rig.Control(ControlKind::kEnable);
+  rig.Command(16);
+  rig.wall.AdvanceNs(SecondsToNs(1.999));
+  rig.loop->Service();
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+  rig.wall.AdvanceNs(SecondsToNs(0.001));
+  rig.loop->Service();
+  const auto status = rig.loop->Status();
+  EXPECT_EQ(status.mode, DeviceMode::kSafeHold);
+  EXPECT_NE(status.latched_faults & kFaultLockstepDeadline, 0u);
+  EXPECT_EQ(status.latched_faults & kFaultWatchdog, 0u);
+}
+
+TEST(DeviceLoop, RealTimeWatchdogRunsOnTheLoopClock) {
+  auto config = test::LockstepConfig();
+  config.clock_mode = ClockMode::kRealTime;
+  config.watchdog_lease_s = 0.05;
+  Rig rig(config);
+  DeviceControl enable;
+  enable.command_id = 1;
+  enable.kind = ControlKind::kEnable;
+  rig.loop->PostControl(enable);
+  rig.loop->RunTicks(1);   // enable fed the lease at the start of this tick (t = 1 ms)
+  rig.loop->RunTicks(49);  // t = 50 ms: 49 ms since the feed
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+  rig.loop->RunTicks(1);
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kSafeHold);
+}
+
+// --- commands and controls -------------------------------------------------------------------
+
+TEST(DeviceLoop, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  FilterCommand command;
+  command.mode = FilterMode::kTrial;
+  command.ticks_to_advance = 5;
+  DeviceSampleBatch reply;
+  command.seq = 10;
+  EXPECT_TRUE(rig.loop->Lockstep(command, &reply).applied);
+  EXPECT_EQ(reply.count, 5u);
+  for (const std::uint64_t seq : {10u, 9u, 3u, 0u}) {  // duplicate, out of order, stale, zero
+    command.seq = seq;
+    const auto result = rig.loop->Lockstep(command, &reply);
+    EXPECT_FALSE(result.applied) << seq;
+    EXPECT_EQ(result.ticks_run, 0u);
+    EXPECT_EQ(reply.count, 0u);
+  }
+  command.seq = 11;
+  command.ticks_to_advance = kMaxSamplesPerBatch + 1;  // more than one reply can carry
+  EXPECT_FALSE(rig.loop->Lockstep(command, &reply).applied);
+  command.ticks_to_advance = 3;
+  EXPECT_TRUE(rig.loop->Lockstep(command, &reply).applied);
+  EXPECT_EQ(reply.seq, 11u);
+  EXPECT_EQ(rig.loop->Status().commands_ignored, 5u);
+  EXPECT_EQ(rig.loop->tick(), 8);
+}
+
+TEST(DeviceLoop, RealTimeStaleCommandsDoNotChangeTheAcceptance) {
+  auto config = test::LockstepConfig();
+  config.clock_mode = ClockMode::kRealTime;
+  Rig rig(config);
+  DeviceControl enable;
+  enable.command_id = 1;
+  enable.kind = ControlKind::kEnable;
+  rig.loop->PostControl(enable);
+  FilterCommand command;
+  command.mode = FilterMode::kTrial;
+  command.seq = 5;
+  command.accept = false;
+  rig.loop->PostFilterCommand(command);
+  command.seq = 4;  // late duplicate of an older decision
+  command.accept = true;
+  rig.loop->PostFilterCommand(command);
+  rig.loop->RunTicks(3);
+  DeviceSampleBatch batch;
+  ASSERT_EQ(rig.loop->CollectSamples(&batch), 3u);
+  EXPECT_EQ(batch.seq, 5u);
+  EXPECT_FALSE(batch.samples[2].accepted);
+  EXPECT_EQ(rig.loop->Status().commands_ignored, 1u);
+}
+
+TEST(DeviceLoop, UnknownControlIsRefusedWithAReasonAndAcknowledgedById) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl control;
+  control.command_id = 77;
+  control.kind = static_cast<ControlKind>(42);
+  rig.loop->PostControl(control);
+  rig.loop->Service();
+  const auto status = rig.loop->Status();
+  EXPECT_EQ(status.last_acked_command_id, 77u);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("42"), std::string::npos);
+  EXPECT_EQ(status.mode, DeviceMode::kDisabled);
+}
+
+TEST(DeviceLoop, InvalidSettingsAreRefusedWithAReason) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl inertia;
+  inertia.kind = ControlKind::kSetInertia;
+  for (const double kg : {-1.0, std::nan(""), 1e6}) {
+    inertia.inertia_kg = kg;
+    const auto status = rig.Control(inertia);
+    EXPECT_FALSE(status.last_command_ok) << kg;
+    EXPECT_NE(std::string(status.last_command_reason.data()).find("inertia"), std::string::npos);
+  }
+  DeviceControl limits;
+  limits.kind = ControlKind::kSetLimits;
+  limits.limits.x_max_m = 0.9;  // beyond the 0.6 m reach about the shoulder
+  auto status = rig.Control(limits);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("hardware"), std::string::npos);
+  limits.limits = WorkspaceLimits{};
+  limits.limits.max_force_n = 5000.0;  // more than the device can push
+  EXPECT_FALSE(rig.Control(limits).last_command_ok);
+  limits.limits = WorkspaceLimits{};
+  limits.limits.x_min_m = 0.2;  // does not contain the start
+  EXPECT_FALSE(rig.Control(limits).last_command_ok);
+  limits.limits = WorkspaceLimits{};
+  limits.limits.x_min_m = -0.3;
+  limits.limits.x_max_m = 0.3;
+  EXPECT_TRUE(rig.Control(limits).last_command_ok);
+  inertia.inertia_kg = 8.0;
+  EXPECT_TRUE(rig.Control(inertia).last_command_ok);
+  rig.Control(ControlKind::kEnable);
+  inertia.inertia_kg = 1.0;
+  EXPECT_FALSE(rig.Control(inertia).last_command_ok);  // not while enabled
+}
+
+TEST(DeviceLoop, SetInertiaChangesTheAdmittanceMass) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl inertia;
+  inertia.kind = ControlKind::kSetInertia;
+  inertia.inertia_kg = 18.0;  // M = 20 kg
+  ASSERT_TRUE(rig.Control(inertia).last_command_ok);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {10.0, 0.0, 0.0};
+  const auto s = rig.Run(1).back();
+  EXPECT_NEAR(s.u_user_mps2, 10.0 * 10.0 / 20.0, 1e-12);
+}
+
+TEST(DeviceLoop, ParticipantModelsAreRefusedOnRealHardware) {
+  Rig rig(test::LockstepConfig());  // no ParticipantPort
+  DeviceControl control;
+  control.kind = ControlKind::kSetParticipantModel;
+  std::snprintf(control.participant_spec.data(), control.participant_spec.size(), "none");
+  const auto status = rig.Control(control);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("simulated"), std::string::npos);
+}
+
+TEST(DeviceLoop, SetParticipantModelReplacesTheModelOrRefusesABadSpec) {
+  auto config = test::LockstepConfig();
+  SimulatedArmParams arm_params;
+  arm_params.force_noise_n = 0.0;
+  SimulatedArm arm(arm_params);
+  Rig rig(config, &arm, &arm);
+  DeviceControl control;
+  control.kind = ControlKind::kSetParticipantModel;
+  std::snprintf(control.participant_spec.data(), control.participant_spec.size(),
+                "synthetic:skill=2");
+  auto status = rig.Control(control);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("skill=2"), std::string::npos);
+  std::snprintf(control.participant_spec.data(), control.participant_spec.size(),
+                "synthetic:skill=0.8,seed=4");
+  EXPECT_TRUE(rig.Control(control).last_command_ok);
+  rig.Control(ControlKind::kEnable);
+  FilterCommand command;
+  command.mode = FilterMode::kTrial;
+  command.ticks_to_advance = 16;
+  command.task_state.x << 3.0, 1.0, 0.0, 0.0;  // swinging, far from upright
+  DeviceSampleBatch reply;
+  double max_force = 0.0;
+  for (int i = 0; i < 40; ++i) {
+    command.seq = ++rig.seq;
+    rig.loop->Lockstep(command, &reply);
+    for (std::uint32_t k = 0; k < reply.count; ++k) {
+      max_force = std::max(max_force, std::abs(reply.samples[k].force_n[0]));
+    }
+  }
+  EXPECT_GT(max_force, 1.0);  // somebody is pushing now
+  control.command_id = 0;
+  EXPECT_FALSE(rig.Control(control).last_command_ok);  // not while enabled
+}
+
+// --- sensors ---------------------------------------------------------------------------------
+
+TEST(DeviceLoop, InvalidForceSamplesAreIgnoredCountedAndReported) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  const double bad[] = {std::nan(""), HUGE_VAL, -HUGE_VAL, 6000.0, -1e9};
+  int count = 0;
+  for (const double value : bad) {
+    for (int axis = 0; axis < 3; ++axis) {
+      rig.ideal.force_n = {0.0, 0.0, 0.0};
+      rig.ideal.force_n[static_cast<std::size_t>(axis)] = value;
+      const auto s = rig.Run(1).back();
+      ++count;
+      EXPECT_NE(s.faults & kFaultSensor, 0u);
+      EXPECT_EQ(s.force_n, (Vec3{0.0, 0.0, 0.0}));
+      EXPECT_EQ(s.v_mps, 0.0);
+      EXPECT_EQ(s.p_m, 0.0);
+    }
+  }
+  const auto status = rig.loop->Status();
+  EXPECT_EQ(status.sensor_faults, static_cast<std::uint64_t>(count));
+  EXPECT_EQ(status.mode, DeviceMode::kEnabled);  // momentary, not latched
+  rig.ideal.force_n = {1.0, 0.0, 0.0};
+  EXPECT_EQ(rig.Run(1).back().faults & kFaultSensor, 0u);
+}
+
+TEST(DeviceLoop, ZeroSensorRemovesAConstantOffset) {
+  auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.ideal.force_n = {3.0, -2.0, 1.0};  // nobody pushes, the sensor reads an offset
+  ASSERT_TRUE(rig.Control(ControlKind::kZeroSensor).last_command_ok);
+  rig.Run(config.zero_sensor_ticks);
+  rig.Control(ControlKind::kEnable);
+  const auto s = rig.Run(50).back();
+  for (const double f : s.force_n) EXPECT_NEAR(f, 0.0, 1e-12);
+  EXPECT_NEAR(s.p_m, 0.0, 1e-12);
+}
+
+TEST(DeviceLoop, ForceMagnitudeIsClampedToTheLimit) {
+  auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {3000.0, 0.0, 4000.0};  // 5 kN: a sensor-valid but huge push
+  const auto s = rig.Run(1).back();
+  EXPECT_NE(s.faults & kFaultForceClamp, 0u);
+  const double norm = std::hypot(s.force_n[0], s.force_n[1], s.force_n[2]);
+  EXPECT_NEAR(norm, config.limits.max_force_n, 1e-9);
+  EXPECT_NEAR(s.force_n[0] / s.force_n[2], 0.75, 1e-12);  // direction kept
+}
+
+// --- limits against a participant pushing as hard as it can --------------------------------
+
+/// Pushes with a fixed force, whatever it sees.
+class ConstantPush final : public Participant {
+ public:
+  explicit ConstantPush(const Vec3& force_n) : force_n_(force_n) {}
+  void ObserveTaskState(const core::TaskState&) override {}
+  Vec3 HandleForce(const HandleState&) override { return force_n_; }
+
+ private:
+  Vec3 force_n_;
+};
+
+TEST(DeviceLoop, WallsAndLimitsHoldAgainstMaximalPushesInEveryDirection) {
+  auto config = test::LockstepConfig();
+  config.limits.max_force_n = config.hardware.max_force_n;  // let the whole 4.7 kN through
+  config.limits.max_speed_mps = 1.0;
+  for (int ix = -1; ix <= 1; ++ix) {
+    for (int iy = -1; iy <= 1; ++iy) {
+      for (int iz = -1; iz <= 1; ++iz) {
+        if (ix == 0 && iy == 0 && iz == 0) continue;
+        const double n = std::sqrt(static_cast<double>(ix * ix + iy * iy + iz * iz));
+        const Vec3 push{4700.0 * ix / n, 4700.0 * iy / n, 4700.0 * iz / n};
+        SimulatedArmParams arm_params;
+        SimulatedArm arm(arm_params, std::make_unique<ConstantPush>(push));
+        Rig rig(config, &arm, &arm);
+        rig.Control(ControlKind::kEnable);
+        for (const auto& s : rig.Run(3000)) {
+          ASSERT_GE(s.p_m, config.limits.x_min_m) << ix << iy << iz;
+          ASSERT_LE(s.p_m, config.limits.x_max_m) << ix << iy << iz;
+          ASSERT_LE(std::abs(s.v_mps), config.limits.max_speed_mps + 1e-12);
+          ASSERT_LE(std::hypot(s.force_n[0], s.force_n[1], s.force_n[2]),
+                    config.hardware.max_force_n + 1e-9);
+          ASSERT_GE(s.measured_p_m, config.limits.x_min_m - config.measured_position_tolerance_m);
+          ASSERT_LE(s.measured_p_m, config.limits.x_max_m + config.measured_position_tolerance_m);
+        }
+        // The arm itself never left the hardware workspace.
+        const Vec3 p = arm.position_m();
+        const auto& sh = config.hardware.shoulder_m;
+        const double reach = std::hypot(p[0] - sh[0], p[1] - sh[1], p[2] - sh[2]);
+        EXPECT_LE(reach, config.hardware.workspace_radius_m + 0.01) << ix << iy << iz;
+        EXPECT_GE(p[1], sh[1] - 0.01);
+        if (ix != 0) {
+          // Pushed against a wall it stays there (no bounce, no creep through).
+          EXPECT_NEAR(p[0], ix > 0 ? config.limits.x_max_m : config.limits.x_min_m, 0.01);
+        }
+      }
+    }
+  }
+}
+
+// --- re-homing ---------------------------------------------------------------------------------
+
+TEST(DeviceLoop, RehomeDrivesTheArmBackAtASafeSpeedAndSaysWhenDone) {
+  auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {20.0, 0.0, 0.0};
+  rig.Run(600, FilterMode::kIdle);
+  const double away = rig.Run(1, FilterMode::kIdle).back().p_m;
+  ASSERT_GT(away, 0.2);
+  rig.ideal.force_n = {-15.0, 0.0, 0.0};  // a participant not relaxing: ignored
+  bool done = false;
+  bool slowed = false;  // first it brakes from the speed it had, then it never exceeds the safe one
+  int ticks = 0;
+  double previous_speed = HUGE_VAL;
+  while (!done && ticks < 20000) {
+    for (const auto& s : rig.Run(16, FilterMode::kRehome)) {
+      const double speed = std::abs(s.v_mps);
+      slowed = slowed || speed <= config.rehome_speed_mps;
+      if (slowed) {
+        EXPECT_LE(speed, config.rehome_speed_mps + 1e-12);
+      } else {
+        EXPECT_LT(speed, previous_speed);
+      }
+      previous_speed = speed;
+      done = done || s.rehome_done;
+      EXPECT_FALSE(s.accepted);
+    }
+    ticks += 16;
+  }
+  ASSERT_TRUE(done);
+  const auto after = rig.Run(16, FilterMode::kRehome).back();
+  EXPECT_TRUE(after.rehome_done);
+  EXPECT_EQ(after.p_m, config.start_position_m[0]);
+  EXPECT_EQ(after.v_mps, 0.0);
+  EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
+  // A new re-home request starts again from "not done".
+  rig.ideal.force_n = {20.0, 0.0, 0.0};
+  rig.Run(300, FilterMode::kIdle);
+  EXPECT_FALSE(rig.Run(1, FilterMode::kRehome).back().rehome_done);
+}
+
+// --- determinism and period statistics --------------------------------------------------------
+
+TEST(DeviceLoop, SameSeedsGiveBitIdenticalSamples) {
+  auto run = [](std::uint64_t seed) {
+    auto config = test::LockstepConfig();
+    SimulatedArmParams arm_params;
+    arm_params.seed = seed;
+    SimulatedArm arm(arm_params, std::make_unique<SyntheticParticipant>(
+                                     ParticipantContextFor(config), 0.4, seed));
+    Rig rig(config, &arm, &arm);
+    rig.Control(ControlKind::kEnable);
+    std::vector<DeviceSample> all;
+    FilterCommand command;
+    command.mode = FilterMode::kTrial;
+    DeviceSampleBatch reply;
+    for (int i = 0; i < 300; ++i) {
+      command.seq = static_cast<std::uint64_t>(i + 1);
+      command.ticks_to_advance = (i % 3 == 2) ? 16 : 17;
+      command.accept = (i % 5) != 0;
+      command.task_state.x << 3.1 - 0.01 * i, std::sin(0.1 * i), 0.0, 0.0;
+      rig.loop->Lockstep(command, &reply);
+      all.insert(all.end(), reply.samples.begin(), reply.samples.begin() + reply.count);
+    }
+    return all;
+  };
+  const auto a = run(5);
+  const auto b = run(5);
+  const auto c = run(6);
+  ASSERT_EQ(a.size(), b.size());
+  bool all_equal = true;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    all_equal = all_equal && std::memcmp(&a[i].force_n, &b[i].force_n, sizeof a[i].force_n) == 0 &&
+                a[i].p_m == b[i].p_m && a[i].v_mps == b[i].v_mps &&
+                a[i].measured_p_m == b[i].measured_p_m && a[i].u_user_mps2 == b[i].u_user_mps2;
+  }
+  EXPECT_TRUE(all_equal);
+  bool any_different = false;
+  for (std::size_t i = 0; i < a.size(); ++i) any_different |= a[i].force_n[0] != c[i].force_n[0];
+  EXPECT_TRUE(any_different);
+}
+
+/// A clock that wakes late by a scripted amount.
+class LateClock final : public Clock {
+ public:
+  std::int64_t NowNs() const override { return now_ns_; }
+  void SleepUntilNs(std::int64_t deadline_ns) override {
+    now_ns_ = std::max(now_ns_, deadline_ns) + lateness_ns;
+  }
+  std::int64_t lateness_ns = 0;
+
+ private:
+  std::int64_t now_ns_ = 0;
+};
+
+TEST(DeviceLoop, CountsPeriodErrorsAndOverrunsFromTheClock) {
+  auto config = test::LockstepConfig();
+  LateClock clock;
+  SimulatedClock wall;
+  test::IdealArm arm(config.period_s);
+  DeviceLoop loop(config, 1, arm, clock, wall);
+  clock.lateness_ns = 50'000;  // 50 µs late on every tick
+  loop.RunTicks(990);
+  clock.lateness_ns = 3'000'000;  // then ten 3 ms stalls
+  loop.RunTicks(10);
+  loop.Service();
+  EXPECT_EQ(loop.period_stats().count(), 1000u);
+  EXPECT_NEAR(loop.period_stats().Quantile(0.5), 50e-6, PeriodStats::kBinWidthS);
+  EXPECT_GE(loop.period_stats().max_s(), 3e-3);
+  EXPECT_EQ(loop.counters().overruns, 10u);
+  DeviceSampleBatch batch;
+  std::uint32_t with_overrun_bit = 0;
+  while (loop.CollectSamples(&batch) > 0) {
+    for (std::uint32_t i = 0; i < batch.count; ++i) {
+      with_overrun_bit += (batch.samples[i].faults & kFaultOverrun) != 0 ? 1u : 0u;
+    }
+  }
+  EXPECT_EQ(with_overrun_bit, 10u);
 }
 
 }  // namespace
