@@ -123,12 +123,19 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
   seen(core::kCartPos) += profile_.cart_noise_m * rng_.Normal();
   seen(core::kCartVel) += profile_.cart_rate_noise_mps * rng_.Normal();
   seen(core::kTheta) = core::WrapAngle(seen(core::kTheta));
-  // Forward model: where the task is now, given what was seen and what this person is doing.
-  double remaining = std::max(0.0, now_s - frame.time_s);
-  while (remaining > 1e-12) {
-    const double h = std::min(kPredictionStepS, remaining);
-    seen = core::Rk4Step(context_.task, seen, intended_u_, h);
-    remaining -= h;
+  // Forward model: where the task is now, given what was seen and what this person has been
+  // doing since (piecewise-constant intentions, each step ending at the next change).
+  double t = frame.time_s;
+  while (now_s - t > 1e-12) {
+    double step_end = std::min(now_s, t + kPredictionStepS);
+    const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
+    for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
+      const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
+      if (push.time_s <= t + 1e-12) break;
+      step_end = std::min(step_end, push.time_s);
+    }
+    seen = core::Rk4Step(context_.task, seen, IntentionAt(t), step_end - t);
+    t = step_end;
   }
   const double theta = std::abs(seen(core::kTheta));
   if (balancing_) {
@@ -143,6 +150,17 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
   }
   if (now_s < wrong_until_s_) u = -u;
   intended_u_ = u;
+  pushes_[static_cast<std::size_t>(pushes_written_ % kPushHistory)] = Push{now_s, u};
+  ++pushes_written_;
+}
+
+double SyntheticParticipant::IntentionAt(double t_s) const {
+  const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
+  for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
+    const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
+    if (push.time_s <= t_s + 1e-12) return push.u;
+  }
+  return 0.0;
 }
 
 Vec3 SyntheticParticipant::HandleForce(const HandleState& handle) {

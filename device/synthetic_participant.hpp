@@ -8,8 +8,9 @@
 //
 // How it works, per displayed frame that has become old enough (now − delay):
 //  perceive the frame with noise → predict it forward by the delay with the task model and
-//  its own intended push (an internal forward model) → choose swing-up or balance
-//  (hysteresis) → intended cart acceleration. Per device tick: force = gain · (M/k_cart · u
+//  the pushes it intended since (an internal forward model with an efference copy) → choose
+//  swing-up or balance (hysteresis) → intended cart acceleration. Per device tick: force = gain ·
+//  (M/k_cart · u
 //  + D · v_handle), through a 40 ms muscle lag, plus low-pass motor noise, limited to
 //  max_force_n.
 
@@ -63,6 +64,7 @@ class SyntheticParticipant final : public Participant {
   bool balancing() const { return balancing_; }
 
   static constexpr int kFrameCapacity = 128;  ///< Displayed frames remembered (> delay × rate).
+  static constexpr int kPushHistory = 64;     ///< Own recent intentions (efference copy).
 
  private:
   struct Frame {
@@ -70,6 +72,8 @@ class SyntheticParticipant final : public Participant {
     core::State x = core::State::Zero();
   };
   void Perceive(const Frame& frame, double now_s);
+  /// The intention in force at time t_s (from the efference copy; 0 before any).
+  double IntentionAt(double t_s) const;
 
   ParticipantContext context_;
   SkillProfile profile_;
@@ -80,6 +84,12 @@ class SyntheticParticipant final : public Participant {
   std::int64_t frames_used_ = 0;     // frames [0, frames_used_) are perceived
   double last_time_s_;
   double intended_u_ = 0.0;
+  struct Push {
+    double time_s = 0.0;
+    double u = 0.0;
+  };
+  std::array<Push, kPushHistory> pushes_{};  // ring: the intentions and when they began
+  std::int64_t pushes_written_ = 0;
   bool balancing_ = false;
   double wrong_until_s_ = -1.0;
   double force_x_n_ = 0.0;

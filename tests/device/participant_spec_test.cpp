@@ -1,0 +1,69 @@
+#include "hsc/device/participant_spec.hpp"
+
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "hsc/device/synthetic_participant.hpp"
+
+namespace hsc::device {
+namespace {
+
+std::string Refusal(std::string_view text) {
+  try {
+    ParseParticipantSpec(text);
+  } catch (const std::invalid_argument& error) {
+    return error.what();
+  }
+  return "";
+}
+
+TEST(ParticipantSpec, ParsesEveryForm) {
+  EXPECT_EQ(ParseParticipantSpec("none").kind, ParticipantKind::kNone);
+  const auto synthetic = ParseParticipantSpec("synthetic:skill=0.75,seed=12");
+  EXPECT_EQ(synthetic.kind, ParticipantKind::kSynthetic);
+  EXPECT_EQ(synthetic.skill, 0.75);
+  EXPECT_EQ(synthetic.seed, 12u);
+  const auto defaults = ParseParticipantSpec("synthetic");
+  EXPECT_EQ(defaults.skill, 0.5);
+  EXPECT_EQ(defaults.seed, 1u);
+  EXPECT_EQ(ParseParticipantSpec("synthetic:seed=3").seed, 3u);
+  const auto replay = ParseParticipantSpec("replay:/data/trial 3.csv");
+  EXPECT_EQ(replay.kind, ParticipantKind::kReplay);
+  EXPECT_EQ(replay.file, "/data/trial 3.csv");
+}
+
+TEST(ParticipantSpec, RefusalsNameTheSpecAndWhatWasExpected) {
+  for (const char* text :
+       {"synthetic:skill=abc", "synthetic:skill=1.5", "synthetic:seed=-1", "synthetic:colour=red",
+        "synthetic:skill", "bogus", "replay:", "synthetic;skill=1", ""}) {
+    const std::string why = Refusal(text);
+    EXPECT_NE(why.find("participant spec \"" + std::string(text) + "\""), std::string::npos) << why;
+    EXPECT_NE(why.find("expected"), std::string::npos) << why;
+  }
+  EXPECT_NE(Refusal("synthetic:skill=1.5").find("[0, 1]"), std::string::npos);
+}
+
+TEST(ParticipantSpec, MakesTheNamedModel) {
+  const ParticipantContext context;
+  auto synthetic = MakeParticipant("synthetic:skill=0.25,seed=4", context);
+  auto* person = dynamic_cast<SyntheticParticipant*>(synthetic.get());
+  ASSERT_NE(person, nullptr);
+  EXPECT_EQ(person->profile().delay_s, SkillProfileFor(0.25).delay_s);
+  EXPECT_NE(dynamic_cast<NoParticipant*>(MakeParticipant("none", context).get()), nullptr);
+  EXPECT_THROW(MakeParticipant("replay:/nonexistent/trial.csv", context), std::runtime_error);
+}
+
+TEST(ParticipantSpec, ContextComesFromTheDeviceConfig) {
+  DeviceConfig config;
+  config.inertia_kg = 7.0;
+  config.k_cart = 8.0;
+  const auto context = ParticipantContextFor(config);
+  EXPECT_EQ(context.effective_mass_kg, config.arm_mass_kg + 7.0);
+  EXPECT_EQ(context.k_cart, 8.0);
+  EXPECT_EQ(context.max_force_n, config.limits.max_force_n);
+}
+
+}  // namespace
+}  // namespace hsc::device

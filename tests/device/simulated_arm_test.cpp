@@ -1,0 +1,107 @@
+#include "hsc/device/simulated_arm.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <stdexcept>
+
+namespace hsc::device {
+namespace {
+
+class ConstantPush final : public Participant {
+ public:
+  explicit ConstantPush(double force_n) : force_n_(force_n) {}
+  void ObserveTaskState(const core::TaskState& state) override { seen_theta = state.x(0); }
+  Vec3 HandleForce(const HandleState&) override { return {force_n_, 0.0, 0.0}; }
+  double seen_theta = 0.0;
+
+ private:
+  double force_n_;
+};
+
+TEST(SimulatedArm, VelocityTracksTheCommandAsAFirstOrderLag) {
+  SimulatedArmParams params;
+  params.force_noise_n = 0.0;
+  SimulatedArm arm(params);
+  const double tau = params.velocity_time_constant_s;
+  const double dt = params.period_s;
+  for (int k = 1; k <= 50; ++k) {
+    ArmReading reading;
+    arm.Read(&reading);
+    arm.CommandVelocity({0.2, 0.0, -0.1});
+    const double t = k * dt;
+    EXPECT_NEAR(arm.velocity_mps()[0], 0.2 * (1.0 - std::exp(-t / tau)), 1e-12);
+    EXPECT_NEAR(arm.position_m()[0], 0.2 * (t - tau * (1.0 - std::exp(-t / tau))), 1e-12);
+    EXPECT_NEAR(arm.velocity_mps()[2], -0.1 * (1.0 - std::exp(-t / tau)), 1e-12);
+  }
+}
+
+TEST(SimulatedArm, SensorNoiseIsSeededWithTheGivenSpread) {
+  SimulatedArmParams params;
+  params.force_noise_n = 0.5;
+  params.seed = 9;
+  SimulatedArm a(params, std::make_unique<ConstantPush>(3.0));
+  SimulatedArm b(params, std::make_unique<ConstantPush>(3.0));
+  double sum = 0.0;
+  double sum2 = 0.0;
+  constexpr int kN = 20000;
+  for (int i = 0; i < kN; ++i) {
+    ArmReading ra;
+    ArmReading rb;
+    a.Read(&ra);
+    b.Read(&rb);
+    ASSERT_EQ(ra.force_n, rb.force_n);
+    const double e = ra.force_n[0] - 3.0;
+    sum += e;
+    sum2 += e * e;
+    a.CommandVelocity({});
+    b.CommandVelocity({});
+  }
+  EXPECT_NEAR(sum / kN, 0.0, 0.02);
+  EXPECT_NEAR(std::sqrt(sum2 / kN), 0.5, 0.02);
+}
+
+TEST(SimulatedArm, ReplacedParticipantPushesFromTheNextRead) {
+  SimulatedArmParams params;
+  params.force_noise_n = 0.0;
+  SimulatedArm arm(params, std::make_unique<ConstantPush>(1.0));
+  ArmReading reading;
+  arm.Read(&reading);
+  EXPECT_EQ(reading.force_n[0], 1.0);
+  auto second = std::make_unique<ConstantPush>(2.0);
+  ConstantPush* second_ptr = second.get();
+  arm.ReplaceParticipant(std::move(second));
+  arm.ReplaceParticipant(std::make_unique<ConstantPush>(4.0));  // supersedes the 2 N one
+  arm.Read(&reading);
+  EXPECT_EQ(reading.force_n[0], 4.0);
+  (void)second_ptr;
+  arm.ReplaceParticipant(nullptr);  // nobody
+  arm.Read(&reading);
+  EXPECT_EQ(reading.force_n[0], 0.0);
+  arm.SetExternalForce({0.0, 5.0, 0.0});
+  arm.Read(&reading);
+  EXPECT_EQ(reading.force_n[1], 5.0);
+}
+
+TEST(SimulatedArm, TaskStateReachesTheParticipant) {
+  SimulatedArmParams params;
+  auto push = std::make_unique<ConstantPush>(0.0);
+  ConstantPush* seen = push.get();
+  SimulatedArm arm(params, std::move(push));
+  core::TaskState state;
+  state.x(0) = 1.25;
+  arm.ObserveTaskState(state);
+  EXPECT_EQ(seen->seen_theta, 1.25);
+}
+
+TEST(SimulatedArm, BadParametersAreRefused) {
+  SimulatedArmParams params;
+  params.velocity_time_constant_s = 0.0;
+  EXPECT_THROW(SimulatedArm{params}, std::invalid_argument);
+  params = SimulatedArmParams{};
+  params.force_noise_n = -1.0;
+  EXPECT_THROW(SimulatedArm{params}, std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace hsc::device
