@@ -28,11 +28,23 @@ set_target_properties(hsc_device_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- DDS layer: conversions, participant factory, device node, DDS link ----------------------
 add_library(hsc_device_dds STATIC
+  dds_device_link.cpp
   dds_entities.cpp
+  device_host.cpp
+  device_link.cpp
+  device_node.cpp
   idl_conversions.cpp
+  in_process_device_link.cpp
   participant_factory.cpp
   topic_qos.cpp)
 hsc_target_warnings(hsc_device_dds)
 target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)
 target_compile_definitions(hsc_device_dds PRIVATE
   HSC_DEFAULT_DDS_PROFILE="${CMAKE_SOURCE_DIR}/assets/dds/default-loopback.xml")
+
+# --- the device process ----------------------------------------------------------------------
+find_package(CLI11 REQUIRED)
+add_executable(nact3d-device nact3d_device_main.cpp)
+hsc_target_warnings(nact3d-device)
+target_link_libraries(nact3d-device PRIVATE hsc_device_dds CLI11::CLI11)
+hsc_sanitizer_defaults(nact3d-device FAST_DDS)

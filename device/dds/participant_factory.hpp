@@ -11,19 +11,11 @@
 #include <memory>
 #include <string>
 
+#include "hsc/device/dds/dds_profile.hpp"
+
 namespace hsc::device {
 
 namespace fdds = eprosima::fastdds::dds;
-
-/// Which XML profile file a participant is made from.
-struct DdsProfile {
-  std::string xml_file;             ///< Path of a Fast DDS XML profile file.
-  std::string participant_profile;  ///< Participant profile in it; empty: the file's default.
-};
-
-/// The shipped default, `assets/dds/default-loopback.xml`: loopback only (UDPv4 on 127.0.0.1
-/// and shared memory, multicast off, unicast initial peers on 127.0.0.1).
-DdsProfile DefaultDdsProfile();
 
 /// Deletes the participant's entities and the participant.
 struct ParticipantDeleter {

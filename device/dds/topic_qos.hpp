@@ -10,6 +10,8 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/subscriber/qos/DataReaderQos.hpp>
 
+#include "hsc/device/dds/dds_profile.hpp"
+
 namespace hsc::device {
 
 namespace fdds = eprosima::fastdds::dds;
@@ -19,13 +21,6 @@ inline constexpr const char* kFilterCommandTopic = "hsc_FilterCommand";
 inline constexpr const char* kTaskStateTopic = "hsc_TaskState";
 inline constexpr const char* kDeviceControlTopic = "hsc_DeviceControl";
 inline constexpr const char* kDeviceStatusTopic = "hsc_DeviceStatus";
-
-/// The timing parts of the QoS: liveliness lease (both sides announce at a third of it) and
-/// the FilterCommand deadline. Tests under load use longer ones.
-struct TopicTiming {
-  double liveliness_lease_s = 0.1;
-  double filter_command_deadline_s = 0.1;
-};
 
 /// The history depth of the reliable keep-last sample and command topics.
 inline constexpr int kKeepLastDepth = 16;

@@ -5,6 +5,15 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
     participant_factory_test.cpp
   LIBS hsc_device_dds hsc_device_idl hsc_test_support_dds fastrtps)
 
+# Tests that start the real nact3d-device (integration: one device process per case).
+hsc_add_gtest(NAME hsc_device_dds_process_tests LABEL device USES_FAST_DDS TIMEOUT 60
+  SOURCES
+    device_link_test.cpp
+  LIBS hsc_device_dds hsc_test_support_dds)
+target_compile_definitions(hsc_device_dds_process_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_device_dds_process_tests nact3d-device)
+
 # The bare Fast DDS ping-pong the lockstep step round trip is measured against (not a test).
 find_package(CLI11 REQUIRED)
 add_executable(hsc_dds_pingpong dds_pingpong_main.cpp)

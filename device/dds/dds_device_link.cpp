@@ -1,0 +1,320 @@
+#include "hsc/device/dds/dds_device_link.hpp"
+
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <algorithm>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "device_topicsPubSubTypes.h"
+#include "hsc/device/dds/dds_entities.hpp"
+#include "hsc/device/dds/idl_conversions.hpp"
+#include "hsc/device/dds/participant_factory.hpp"
+#include "hsc/device/dds/topic_qos.hpp"
+
+namespace hsc::device {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+using WallClock = std::chrono::steady_clock;
+
+struct DdsDeviceLink::Impl {
+  // What the receiving threads share with the app thread (guarded by mutex).
+  struct Shared {
+    DeviceStatus status;
+    bool have_status = false;
+    bool alive = false;
+    LinkHealth health;
+    std::uint64_t awaiting_seq = 0;  // lockstep: the step waiting for its reply (0: none)
+    bool reply_ready = false;
+    DeviceSampleBatch reply;
+    DeviceSampleBatch pending;  // real time: samples not yet taken
+  };
+
+  class SamplesListener final : public fdds::DataReaderListener {
+   public:
+    explicit SamplesListener(Impl& impl) : impl_(impl) {}
+    void on_data_available(fdds::DataReader* reader) override {
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&wire_, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) impl_.OnSamples(wire_);
+      }
+    }
+
+   private:
+    Impl& impl_;
+    idl::DeviceSamples wire_;
+  };
+
+  class StatusListener final : public fdds::DataReaderListener {
+   public:
+    explicit StatusListener(Impl& impl) : impl_(impl) {}
+    void on_data_available(fdds::DataReader* reader) override {
+      fdds::SampleInfo info;
+      while (reader->take_next_sample(&wire_, &info) == ReturnCode_t::RETCODE_OK) {
+        if (info.valid_data) impl_.OnStatus(wire_);
+      }
+    }
+    void on_liveliness_changed(fdds::DataReader*,
+                               const fdds::LivelinessChangedStatus& status) override {
+      impl_.OnLiveliness(status.alive_count > 0);
+    }
+
+   private:
+    Impl& impl_;
+    idl::DeviceStatus wire_;
+  };
+
+  explicit Impl(const DdsDeviceLinkOptions& o)
+      : options(o), samples_listener(*this), status_listener(*this) {
+    participant = CreateParticipant(options.profile, options.domain_id);
+    auto& p = *participant;
+    fdds::Topic* samples_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
+    fdds::Topic* command_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
+    fdds::Topic* task_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
+    fdds::Topic* control_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
+    fdds::Topic* status_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
+    fdds::Publisher* publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    fdds::Subscriber* subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher == nullptr || subscriber == nullptr) {
+      throw std::runtime_error("DDS publisher or subscriber of the device link not created");
+    }
+    const TopicTiming& t = options.timing;
+    command_writer = MakeWriter(*publisher, *command_topic, FilterCommandWriterQos(*publisher, t));
+    task_writer = MakeWriter(*publisher, *task_topic, TaskStateWriterQos(*publisher));
+    control_writer = MakeWriter(*publisher, *control_topic, DeviceControlWriterQos(*publisher, t));
+    samples_reader = MakeReader(*subscriber, *samples_topic, DeviceSamplesReaderQos(*subscriber, t),
+                                &samples_listener, fdds::StatusMask::data_available());
+    status_reader = MakeReader(
+        *subscriber, *status_topic, DeviceStatusReaderQos(*subscriber, t), &status_listener,
+        fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed());
+  }
+
+  ~Impl() {
+    samples_reader->set_listener(nullptr);
+    status_reader->set_listener(nullptr);
+    participant.reset();
+  }
+
+  void OnSamples(const idl::DeviceSamples& wire) {
+    {
+      const std::lock_guard lock(mutex);
+      if (FromIdl(wire, scratch) != WireError::kOk) {
+        ++shared.health.replies_invalid;
+        return;
+      }
+      if (options.lockstep) {
+        if (shared.awaiting_seq != 0 && scratch.seq == shared.awaiting_seq) {
+          shared.reply = scratch;
+          shared.reply_ready = true;
+        } else {
+          ++shared.health.replies_late;
+          return;
+        }
+      } else {
+        DeviceSampleBatch& pending = shared.pending;
+        pending.seq = scratch.seq;
+        pending.incarnation_id = scratch.incarnation_id;
+        const std::uint32_t room = kMaxSamplesPerBatch - pending.count;
+        const std::uint32_t n = std::min(room, scratch.count);
+        std::copy_n(scratch.samples.begin(), n, pending.samples.begin() + pending.count);
+        pending.count += n;
+        if (n < scratch.count) ++shared.health.batches_dropped;
+      }
+    }
+    changed.notify_all();
+  }
+
+  void OnStatus(const idl::DeviceStatus& wire) {
+    {
+      const std::lock_guard lock(mutex);
+      DeviceStatus status;
+      if (FromIdl(wire, status) != WireError::kOk) return;
+      if (status.incarnation_id != shared.health.incarnation_id) {
+        shared.health.incarnation_id = status.incarnation_id;
+        ++shared.health.incarnations_seen;
+      }
+      shared.status = status;
+      shared.have_status = true;
+      shared.alive = true;
+      shared.health.connected = true;
+    }
+    changed.notify_all();
+  }
+
+  void OnLiveliness(bool alive) {
+    {
+      const std::lock_guard lock(mutex);
+      if (shared.alive && !alive) ++shared.health.lost_count;
+      shared.alive = alive && shared.have_status;
+      shared.health.connected = shared.alive;
+    }
+    changed.notify_all();
+  }
+
+  bool WritersMatched() const {
+    fdds::PublicationMatchedStatus command;
+    fdds::PublicationMatchedStatus control;
+    command_writer->get_publication_matched_status(command);
+    control_writer->get_publication_matched_status(control);
+    return command.current_count > 0 && control.current_count > 0;
+  }
+
+  // For calls that need a live device: kOk, kNotConnected or kDeviceLost. Lock held.
+  LinkResult Reachable() const {
+    if (shared.health.incarnations_seen == 0) return LinkResult::kNotConnected;
+    return shared.alive ? LinkResult::kOk : LinkResult::kDeviceLost;
+  }
+
+  DdsDeviceLinkOptions options;
+  SamplesListener samples_listener;
+  StatusListener status_listener;
+  ParticipantPtr participant;
+  fdds::DataWriter* command_writer = nullptr;
+  fdds::DataWriter* task_writer = nullptr;
+  fdds::DataWriter* control_writer = nullptr;
+  fdds::DataReader* samples_reader = nullptr;
+  fdds::DataReader* status_reader = nullptr;
+
+  mutable std::mutex mutex;
+  std::condition_variable changed;
+  Shared shared;
+  DeviceSampleBatch scratch;  // guarded by mutex
+
+  // App thread only.
+  std::uint64_t next_command_id =
+      static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  idl::FilterCommand command_wire;
+  idl::TaskState task_wire;
+  idl::DeviceControl control_wire;
+};
+
+DdsDeviceLink::DdsDeviceLink(const DdsDeviceLinkOptions& options)
+    : impl_(std::make_unique<Impl>(options)) {}
+
+DdsDeviceLink::~DdsDeviceLink() = default;
+
+bool DdsDeviceLink::lockstep() const {
+  return impl_->options.lockstep;
+}
+
+LinkResult DdsDeviceLink::WaitForDevice(std::chrono::milliseconds timeout) {
+  const auto deadline = WallClock::now() + timeout;
+  while (true) {
+    // Fast DDS's own locks are taken outside ours: its threads call us holding them.
+    const bool matched = impl_->WritersMatched();
+    {
+      const std::lock_guard lock(impl_->mutex);
+      if (matched && impl_->shared.have_status && impl_->shared.alive) return LinkResult::kOk;
+    }
+    if (WallClock::now() >= deadline) return LinkResult::kTimeout;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+}
+
+ControlAck DdsDeviceLink::SendControl(const DeviceControl& control,
+                                      std::chrono::milliseconds timeout) {
+  ControlAck ack;
+  ack.command_id = ++impl_->next_command_id;
+  {
+    const std::lock_guard lock(impl_->mutex);
+    ack.result = impl_->Reachable();
+    if (ack.result != LinkResult::kOk) return ack;
+  }
+  DeviceControl sent = control;
+  sent.command_id = ack.command_id;
+  ToIdl(sent, impl_->control_wire);
+  impl_->control_writer->write(&impl_->control_wire);
+  std::unique_lock lock(impl_->mutex);
+  const bool acked = impl_->changed.wait_for(lock, timeout, [&] {
+    return impl_->shared.status.last_acked_command_id == ack.command_id || !impl_->shared.alive;
+  });
+  if (impl_->shared.status.last_acked_command_id == ack.command_id) {
+    ack.result = impl_->shared.status.last_command_ok ? LinkResult::kOk : LinkResult::kRefused;
+    ack.reason = impl_->shared.status.last_command_reason;
+  } else {
+    ack.result = acked ? LinkResult::kDeviceLost : LinkResult::kTimeout;
+  }
+  return ack;
+}
+
+LinkResult DdsDeviceLink::Step(const FilterCommand& command, DeviceSampleBatch* reply,
+                               std::chrono::milliseconds timeout) {
+  if (!impl_->options.lockstep) return LinkResult::kWrongMode;
+  {
+    const std::lock_guard lock(impl_->mutex);
+    const LinkResult reachable = impl_->Reachable();
+    if (reachable != LinkResult::kOk) return reachable;
+    impl_->shared.awaiting_seq = command.seq;
+    impl_->shared.reply_ready = false;
+    ++impl_->shared.health.commands_sent;
+  }
+  ToIdl(command, impl_->command_wire);
+  impl_->command_writer->write(&impl_->command_wire);
+  std::unique_lock lock(impl_->mutex);
+  impl_->changed.wait_for(lock, timeout,
+                          [&] { return impl_->shared.reply_ready || !impl_->shared.alive; });
+  impl_->shared.awaiting_seq = 0;
+  if (impl_->shared.reply_ready) {
+    impl_->shared.reply_ready = false;
+    *reply = impl_->shared.reply;
+    return LinkResult::kOk;
+  }
+  ++impl_->shared.health.replies_missing;
+  return impl_->shared.alive ? LinkResult::kTimeout : LinkResult::kDeviceLost;
+}
+
+LinkResult DdsDeviceLink::SendCommand(const FilterCommand& command) {
+  if (impl_->options.lockstep) return LinkResult::kWrongMode;
+  {
+    const std::lock_guard lock(impl_->mutex);
+    const LinkResult reachable = impl_->Reachable();
+    if (reachable != LinkResult::kOk) return reachable;
+    ++impl_->shared.health.commands_sent;
+  }
+  ToIdl(command, impl_->command_wire);
+  impl_->command_writer->write(&impl_->command_wire);
+  return LinkResult::kOk;
+}
+
+void DdsDeviceLink::SendTaskState(const core::TaskState& state) {
+  ToIdl(state, impl_->task_wire);
+  impl_->task_writer->write(&impl_->task_wire);
+}
+
+std::uint32_t DdsDeviceLink::TakeSamples(DeviceSampleBatch* batch) {
+  std::unique_lock lock(impl_->mutex, std::try_to_lock);
+  if (!lock.owns_lock()) {
+    batch->count = 0;
+    return 0;
+  }
+  DeviceSampleBatch& pending = impl_->shared.pending;
+  batch->seq = pending.seq;
+  batch->incarnation_id = pending.incarnation_id;
+  batch->count = pending.count;
+  std::copy_n(pending.samples.begin(), pending.count, batch->samples.begin());
+  pending.count = 0;
+  return batch->count;
+}
+
+DeviceStatus DdsDeviceLink::Status() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->shared.status;
+}
+
+LinkHealth DdsDeviceLink::Health() const {
+  const std::lock_guard lock(impl_->mutex);
+  return impl_->shared.health;
+}
+
+}  // namespace hsc::device

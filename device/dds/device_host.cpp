@@ -1,0 +1,145 @@
+#include "hsc/device/dds/device_host.hpp"
+
+#include <unistd.h>
+
+#include <atomic>
+#include <cstring>
+#include <random>
+#include <stdexcept>
+#include <thread>
+
+#include "hsc/device/clock.hpp"
+#include "hsc/device/participant_spec.hpp"
+#include "hsc/device/real_time.hpp"
+#include "hsc/device/simulated_arm.hpp"
+
+namespace hsc::device {
+
+std::uint64_t NewIncarnationId() {
+  std::random_device entropy;
+  std::uint64_t id = (static_cast<std::uint64_t>(entropy()) << 32) ^ entropy();
+  id ^= static_cast<std::uint64_t>(std::chrono::system_clock::now().time_since_epoch().count());
+  id ^= static_cast<std::uint64_t>(getpid()) << 48;
+  return id == 0 ? 1 : id;
+}
+
+namespace {
+
+SimulatedArmParams ArmParams(const DeviceHostOptions& options) {
+  SimulatedArmParams params;
+  params.period_s = options.config.period_s;
+  params.start_position_m = options.config.start_position_m;
+  params.seed = options.arm_seed;
+  return params;
+}
+
+}  // namespace
+
+struct DeviceHost::Impl {
+  Impl(const DeviceHostOptions& options, std::uint64_t incarnation)
+      : lockstep(options.config.clock_mode == ClockMode::kLockstep),
+        incarnation_id(incarnation),
+        arm(ArmParams(options),
+            MakeParticipant(options.participant_spec.empty() ? "none" : options.participant_spec,
+                            ParticipantContextFor(options.config))),
+        loop(options.config, incarnation, arm, lockstep ? static_cast<Clock&>(simulated) : steady,
+             steady, &arm) {}
+
+  bool lockstep;
+  std::uint64_t incarnation_id;
+  SteadyClock steady;
+  SimulatedClock simulated;
+  SimulatedArm arm;
+  DeviceLoop loop;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+};
+
+DeviceHost::DeviceHost(const DeviceHostOptions& options, std::uint64_t incarnation_id)
+    : impl_(std::make_unique<Impl>(options, incarnation_id)) {}
+
+DeviceHost::~DeviceHost() {
+  Stop();
+}
+
+bool DeviceHost::lockstep() const {
+  return impl_->lockstep;
+}
+
+std::uint64_t DeviceHost::incarnation_id() const {
+  return impl_->incarnation_id;
+}
+
+LockstepResult DeviceHost::Lockstep(const FilterCommand& command, DeviceSampleBatch* reply) {
+  return impl_->loop.Lockstep(command, reply);
+}
+
+void DeviceHost::Service() {
+  impl_->loop.Service();
+}
+
+void DeviceHost::Start() {
+  if (impl_->lockstep || impl_->thread.joinable()) return;
+  impl_->stop = false;
+  impl_->thread = std::thread([this] {
+    impl_->loop.SetRealTimeGrant(TryRealTimeSetup());
+    impl_->loop.RunFreeRunning(impl_->stop);
+  });
+}
+
+void DeviceHost::Stop() {
+  if (!impl_->thread.joinable()) return;
+  impl_->stop = true;
+  impl_->thread.join();
+}
+
+bool DeviceHost::PostFilterCommand(const FilterCommand& command) {
+  return impl_->loop.PostFilterCommand(command);
+}
+
+void DeviceHost::PostTaskState(const core::TaskState& state) {
+  impl_->loop.PostTaskState(state);
+}
+
+std::uint32_t DeviceHost::CollectSamples(DeviceSampleBatch* batch) {
+  return impl_->loop.CollectSamples(batch);
+}
+
+bool DeviceHost::PostControl(const DeviceControl& control) {
+  const bool queued = impl_->loop.PostControl(control);
+  if (impl_->lockstep) impl_->loop.Service();
+  return queued;
+}
+
+DeviceStatus DeviceHost::Status() {
+  return impl_->loop.Status();
+}
+
+void DeviceHost::HoldForShutdown(std::chrono::milliseconds max) {
+  DeviceControl disable;
+  disable.kind = ControlKind::kDisable;
+  impl_->loop.PostControl(disable);
+  // At rest when the newest sample's model velocity is zero (the ramp ends exactly at 0).
+  DeviceSampleBatch batch;
+  const auto at_rest = [&] {
+    const std::uint32_t n = impl_->loop.CollectSamples(&batch);
+    return n > 0 && batch.samples[n - 1].mode != DeviceMode::kEnabled &&
+           batch.samples[n - 1].v_mps == 0.0;
+  };
+  if (impl_->lockstep) {
+    // Device time runs only when stepped: run the ramp here, tick by tick.
+    const auto ticks = static_cast<std::int64_t>(static_cast<double>(max.count()) * 1e-3 /
+                                                 impl_->loop.config().period_s);
+    for (std::int64_t i = 0; i < ticks; ++i) {
+      impl_->loop.RunTicks(1);
+      if (at_rest()) return;
+    }
+  } else if (impl_->thread.joinable()) {
+    const auto deadline = std::chrono::steady_clock::now() + max;
+    while (std::chrono::steady_clock::now() < deadline && !at_rest()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+}
+
+}  // namespace hsc::device

@@ -1,0 +1,74 @@
+#pragma once
+
+// One simulated NACT-3D device as a host runs it: the device loop with its simulated arm,
+// participant model and clocks, in lockstep or free-running at 1 kHz on its own thread. Both
+// nact3d-device (behind DDS) and InProcessDeviceLink run the device through this class, so
+// they drive exactly the same loop code with the same inputs.
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "hsc/core/model/task_state.hpp"
+#include "hsc/device/device_config.hpp"
+#include "hsc/device/device_loop.hpp"
+#include "hsc/device/messages.hpp"
+
+namespace hsc::device {
+
+struct DeviceHostOptions {
+  DeviceConfig config;  ///< config.clock_mode: lockstep or real time.
+  /// The participant model at start: "synthetic:skill=S,seed=N", "replay:FILE" or "none".
+  std::string participant_spec = "none";
+  std::uint64_t arm_seed = 1;  ///< Sensor noise of the simulated arm.
+};
+
+/// A fresh, practically unique id for a device start (time, process id and entropy).
+std::uint64_t NewIncarnationId();
+
+class DeviceHost {
+ public:
+  /// Builds the loop (disabled) and installs the participant model.
+  /// @throws std::invalid_argument naming the problem for an invalid configuration or
+  ///         participant spec.
+  DeviceHost(const DeviceHostOptions& options, std::uint64_t incarnation_id);
+  /// Stops the loop thread if it runs.
+  ~DeviceHost();
+  DeviceHost(const DeviceHost&) = delete;
+  DeviceHost& operator=(const DeviceHost&) = delete;
+
+  bool lockstep() const;
+  std::uint64_t incarnation_id() const;
+
+  /// Lockstep, host thread: see DeviceLoop::Lockstep.
+  LockstepResult Lockstep(const FilterCommand& command, DeviceSampleBatch* reply);
+  /// Lockstep, host thread, between commands: see DeviceLoop::Service.
+  void Service();
+
+  /// Real time: starts the 1 kHz loop thread (it asks for mlockall and SCHED_FIFO and records
+  /// what it got in the status). Idempotent.
+  void Start();
+  /// Real time: stops and joins the loop thread. Idempotent.
+  void Stop();
+  /// Real time: see DeviceLoop::PostFilterCommand / PostTaskState / CollectSamples.
+  bool PostFilterCommand(const FilterCommand& command);
+  void PostTaskState(const core::TaskState& state);
+  std::uint32_t CollectSamples(DeviceSampleBatch* batch);
+
+  /// Both modes: see DeviceLoop::PostControl. In lockstep the control is applied at once.
+  bool PostControl(const DeviceControl& control);
+  /// The newest status.
+  DeviceStatus Status();
+
+  /// Brings the device to a safe hold before it stops: disables it, so the loop ramps the
+  /// velocity to zero and ignores forces, and gives it up to `max` (of device time in
+  /// lockstep) to come to rest. Host thread.
+  void HoldForShutdown(std::chrono::milliseconds max);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace hsc::device

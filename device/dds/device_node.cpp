@@ -1,0 +1,240 @@
+#include "hsc/device/dds/device_node.hpp"
+
+#include <fastdds/dds/core/condition/StatusCondition.hpp>
+#include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+
+#include <cstring>
+#include <stdexcept>
+
+#include "device_topicsPubSubTypes.h"
+#include "hsc/device/dds/dds_entities.hpp"
+#include "hsc/device/dds/idl_conversions.hpp"
+#include "hsc/device/dds/participant_factory.hpp"
+#include "hsc/device/dds/topic_qos.hpp"
+
+namespace hsc::device {
+
+using eprosima::fastrtps::types::ReturnCode_t;
+using WallClock = std::chrono::steady_clock;
+
+namespace {
+
+// Status fields whose change is published at once (the rest ride the 10 Hz updates).
+bool Changed(const DeviceStatus& a, const DeviceStatus& b) {
+  return a.incarnation_id != b.incarnation_id || a.mode != b.mode ||
+         a.latched_faults != b.latched_faults ||
+         a.last_acked_command_id != b.last_acked_command_id ||
+         a.last_command_ok != b.last_command_ok || a.commands_ignored != b.commands_ignored;
+}
+
+// Counts QoS events of the app's FilterCommand writer (deadline, liveliness).
+class CommandEvents final : public fdds::DataReaderListener {
+ public:
+  void on_requested_deadline_missed(fdds::DataReader*,
+                                    const fdds::RequestedDeadlineMissedStatus&) override {
+    deadlines_missed.fetch_add(1, std::memory_order_relaxed);
+  }
+  void on_liveliness_changed(fdds::DataReader*,
+                             const fdds::LivelinessChangedStatus& status) override {
+    if (status.not_alive_count_change > 0) liveliness_lost.fetch_add(1, std::memory_order_relaxed);
+  }
+  std::atomic<std::uint64_t> deadlines_missed{0};
+  std::atomic<std::uint64_t> liveliness_lost{0};
+};
+
+}  // namespace
+
+struct DeviceNode::Impl {
+  Impl(const DeviceNodeOptions& o, DeviceHost& h) : options(o), host(h) {
+    participant = CreateParticipant(options.profile, options.domain_id);
+    auto& p = *participant;
+    fdds::Topic* samples_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
+    fdds::Topic* command_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
+    fdds::Topic* task_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
+    fdds::Topic* control_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
+    fdds::Topic* status_topic =
+        MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
+    fdds::Publisher* publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+    fdds::Subscriber* subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+    if (publisher == nullptr || subscriber == nullptr) {
+      throw std::runtime_error("DDS publisher or subscriber of the device not created");
+    }
+    const TopicTiming& t = options.timing;
+    samples_writer = MakeWriter(*publisher, *samples_topic, DeviceSamplesWriterQos(*publisher, t));
+    status_writer = MakeWriter(*publisher, *status_topic, DeviceStatusWriterQos(*publisher, t));
+    command_reader = MakeReader(
+        *subscriber, *command_topic, FilterCommandReaderQos(*subscriber, t), &command_events,
+        fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed());
+    task_reader = MakeReader(*subscriber, *task_topic, TaskStateReaderQos(*subscriber));
+    control_reader =
+        MakeReader(*subscriber, *control_topic, DeviceControlReaderQos(*subscriber, t));
+    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader}) {
+      reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
+      waitset.attach_condition(reader->get_statuscondition());
+    }
+  }
+
+  ~Impl() {
+    command_reader->set_listener(nullptr);
+    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader}) {
+      waitset.detach_condition(reader->get_statuscondition());
+    }
+    participant.reset();
+  }
+
+  void ServeControls() {
+    fdds::SampleInfo info;
+    while (control_reader->take_next_sample(&control_wire, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++counters.controls_received;
+      DeviceControl control;
+      FromIdl(control_wire, control);
+      host.PostControl(control);
+    }
+  }
+
+  // Lockstep: every command runs its ticks and is answered at once. Returns commands taken.
+  int ServeCommandsLockstep() {
+    int taken = 0;
+    fdds::SampleInfo info;
+    while (command_reader->take_next_sample(&command_wire, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++taken;
+      ++counters.commands_received;
+      FilterCommand command;
+      if (FromIdl(command_wire, command) != WireError::kOk) {
+        ++counters.commands_malformed;
+        continue;
+      }
+      if (host.Lockstep(command, &batch).applied) PublishBatch();
+    }
+    return taken;
+  }
+
+  // Real time: commands go to the loop's queue. Returns commands taken.
+  int ServeCommandsRealTime() {
+    int taken = 0;
+    fdds::SampleInfo info;
+    while (command_reader->take_next_sample(&command_wire, &info) == ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      ++taken;
+      ++counters.commands_received;
+      FilterCommand command;
+      if (FromIdl(command_wire, command) != WireError::kOk) {
+        ++counters.commands_malformed;
+        continue;
+      }
+      host.PostFilterCommand(command);
+    }
+    bool have_task_state = false;
+    while (task_reader->take_next_sample(&task_wire, &info) == ReturnCode_t::RETCODE_OK) {
+      have_task_state = have_task_state || info.valid_data;
+    }
+    if (have_task_state) {
+      core::TaskState state;
+      FromIdl(task_wire, state);
+      host.PostTaskState(state);
+    }
+    return taken;
+  }
+
+  void PublishBatch() {
+    ToIdl(batch, samples_wire);
+    samples_writer->write(&samples_wire);
+    ++counters.batches_sent;
+  }
+
+  void PublishCollectedSamples() {
+    while (host.CollectSamples(&batch) > 0) {
+      PublishBatch();
+      if (batch.count < static_cast<std::uint32_t>(kMaxSamplesPerBatch)) break;
+    }
+    last_samples = WallClock::now();
+  }
+
+  void PublishStatus(bool force) {
+    DeviceStatus status = host.Status();
+    status.commands_ignored += counters.commands_malformed;
+    const auto now = WallClock::now();
+    const bool due = now - last_status >= std::chrono::duration<double>(options.status_period_s);
+    if (!force && !due && !Changed(status, published_status)) return;
+    ToIdl(status, status_wire);
+    status_writer->write(&status_wire);
+    published_status = status;
+    last_status = now;
+    ++counters.statuses_sent;
+  }
+
+  DeviceNodeOptions options;
+  DeviceHost& host;
+  CommandEvents command_events;
+  ParticipantPtr participant;
+  fdds::DataWriter* samples_writer = nullptr;
+  fdds::DataWriter* status_writer = nullptr;
+  fdds::DataReader* command_reader = nullptr;
+  fdds::DataReader* task_reader = nullptr;
+  fdds::DataReader* control_reader = nullptr;
+  fdds::WaitSet waitset;
+
+  // Host thread only.
+  DeviceNodeCounters counters;
+  idl::FilterCommand command_wire;
+  idl::TaskState task_wire;
+  idl::DeviceControl control_wire;
+  idl::DeviceSamples samples_wire;
+  idl::DeviceStatus status_wire;
+  DeviceSampleBatch batch;
+  DeviceStatus published_status;
+  WallClock::time_point last_status{};
+  WallClock::time_point last_samples{};
+};
+
+DeviceNode::DeviceNode(const DeviceNodeOptions& options, DeviceHost& host)
+    : impl_(std::make_unique<Impl>(options, host)) {
+  impl_->samples_wire.samples().reserve(kMaxSamplesPerBatch);
+}
+
+DeviceNode::~DeviceNode() = default;
+
+void DeviceNode::Run(const std::atomic<bool>& stop) {
+  Impl& n = *impl_;
+  const bool lockstep = n.host.lockstep();
+  if (!lockstep) n.host.Start();
+  n.PublishStatus(true);
+  const auto samples_period = std::chrono::duration<double>(n.options.samples_period_s);
+  fdds::ConditionSeq active;
+  while (!stop.load()) {
+    n.waitset.wait(active, eprosima::fastrtps::Duration_t(0, 5'000'000));
+    n.ServeControls();
+    if (lockstep) {
+      if (n.ServeCommandsLockstep() == 0) n.host.Service();
+    } else {
+      const int taken = n.ServeCommandsRealTime();
+      if (taken > 0 || WallClock::now() - n.last_samples >= samples_period) {
+        n.PublishCollectedSamples();
+      }
+    }
+    n.PublishStatus(false);
+  }
+  n.host.HoldForShutdown(std::chrono::milliseconds(500));
+  if (!lockstep) n.host.Stop();
+  n.PublishStatus(true);
+}
+
+DeviceNodeCounters DeviceNode::counters() const {
+  DeviceNodeCounters c = impl_->counters;
+  c.command_deadlines_missed = impl_->command_events.deadlines_missed.load();
+  c.app_liveliness_lost = impl_->command_events.liveliness_lost.load();
+  return c;
+}
+
+}  // namespace hsc::device

@@ -1,0 +1,264 @@
+// One suite, two links: every case runs against InProcessDeviceLink and against DdsDeviceLink
+// talking to a real nact3d-device process over DDS on loopback.
+
+#include "hsc/device/dds/device_link.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <memory>
+#include <string>
+
+#include "device_process.hpp"
+#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/tests/support/wait.hpp"
+
+namespace hsc::device {
+namespace {
+
+using std::chrono::milliseconds;
+using namespace test_support;
+
+constexpr milliseconds kAckTimeout(3000);
+constexpr milliseconds kStepTimeout(3000);
+constexpr const char* kParticipant = "synthetic:skill=0.6,seed=11";
+
+enum class LinkKind { kInProcess, kDds };
+
+struct LinkParam {
+  LinkKind kind;
+  bool lockstep;
+};
+
+std::string ParamName(const testing::TestParamInfo<LinkParam>& info) {
+  return std::string(info.param.kind == LinkKind::kInProcess ? "InProcess" : "Dds") +
+         (info.param.lockstep ? "Lockstep" : "RealTime");
+}
+
+DeviceControl Control(ControlKind kind) {
+  DeviceControl control;
+  control.kind = kind;
+  return control;
+}
+
+FilterCommand Command(std::uint64_t seq, std::uint32_t ticks) {
+  FilterCommand command;
+  command.seq = seq;
+  command.mode = FilterMode::kTrial;
+  command.trial_id = 1;
+  command.accept = seq % 3 != 0;
+  command.ticks_to_advance = ticks;
+  command.task_state.trial_time_s = static_cast<double>(seq) / 60.0;
+  command.task_state.x << 3.0 - 0.01 * static_cast<double>(seq), 0.1, 0.0, 0.0;
+  return command;
+}
+
+class DeviceLinkTest : public testing::TestWithParam<LinkParam> {
+ protected:
+  void SetUp() override {
+    const LinkParam p = GetParam();
+    if (p.kind == LinkKind::kInProcess) {
+      link_ = std::make_unique<InProcessDeviceLink>(
+          InProcessOptions(p.lockstep, kQuietWatchdog, kParticipant));
+    } else {
+      const int domain = hsc::test::UniqueDomainId();
+      std::string why;
+      device_ = StartDevice(p.lockstep ? "lockstep" : "realtime", domain, kQuietWatchdog, &why,
+                            {"--participant", kParticipant});
+      ASSERT_NE(device_, nullptr) << why;
+      link_ = std::make_unique<DdsDeviceLink>(TestLinkOptions(domain, p.lockstep));
+    }
+    ASSERT_EQ(link_->WaitForDevice(milliseconds(15000)), LinkResult::kOk);
+  }
+
+  void TearDown() override {
+    link_.reset();
+    if (device_) {
+      const auto status = device_->Stop();
+      EXPECT_TRUE(status.Succeeded()) << status.Describe() << "\n" << device_->Output();
+    }
+  }
+
+  std::unique_ptr<hsc::test::ChildProcess> device_;
+  std::unique_ptr<DeviceLink> link_;
+};
+
+TEST_P(DeviceLinkTest, DeviceStartsDisabledWithAnIncarnationId) {
+  EXPECT_EQ(link_->lockstep(), GetParam().lockstep);
+  EXPECT_EQ(link_->Status().mode, DeviceMode::kDisabled);
+  EXPECT_NE(link_->Status().incarnation_id, 0u);
+  const LinkHealth health = link_->Health();
+  EXPECT_TRUE(health.connected);
+  EXPECT_EQ(health.incarnation_id, link_->Status().incarnation_id);
+  EXPECT_EQ(health.incarnations_seen, 1u);
+}
+
+TEST_P(DeviceLinkTest, EnableIsAcknowledgedByItsIdAndEnables) {
+  const ControlAck ack = link_->SendControl(Control(ControlKind::kEnable), kAckTimeout);
+  EXPECT_EQ(ack.result, LinkResult::kOk) << ack.reason.data();
+  EXPECT_EQ(link_->Status().last_acked_command_id, ack.command_id);
+  EXPECT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().mode == DeviceMode::kEnabled; },
+                                   milliseconds(3000)));
+  const ControlAck second = link_->SendControl(Control(ControlKind::kDisable), kAckTimeout);
+  EXPECT_EQ(second.result, LinkResult::kOk);
+  EXPECT_NE(second.command_id, ack.command_id);
+  EXPECT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().mode == DeviceMode::kDisabled; },
+                                   milliseconds(3000)));
+}
+
+TEST_P(DeviceLinkTest, UnknownControlKindIsRefusedWithAReasonAndAcknowledged) {
+  const ControlAck ack = link_->SendControl(Control(static_cast<ControlKind>(42)), kAckTimeout);
+  EXPECT_EQ(ack.result, LinkResult::kRefused);
+  EXPECT_NE(std::string(ack.reason.data()).find("42"), std::string::npos) << ack.reason.data();
+  EXPECT_EQ(link_->Status().last_acked_command_id, ack.command_id);
+  EXPECT_EQ(link_->Status().mode, DeviceMode::kDisabled);
+}
+
+TEST_P(DeviceLinkTest, InvalidInertiaIsRefusedWithAReason) {
+  DeviceControl control = Control(ControlKind::kSetInertia);
+  control.inertia_kg = -1.0;
+  const ControlAck ack = link_->SendControl(control, kAckTimeout);
+  EXPECT_EQ(ack.result, LinkResult::kRefused);
+  EXPECT_GT(std::strlen(ack.reason.data()), 0u);
+}
+
+TEST_P(DeviceLinkTest, ParticipantModelIsReplacedOnlyWhileDisabled) {
+  DeviceControl replace = Control(ControlKind::kSetParticipantModel);
+  const std::string spec = "synthetic:skill=0.2,seed=5";
+  std::memcpy(replace.participant_spec.data(), spec.data(), spec.size());
+  EXPECT_EQ(link_->SendControl(replace, kAckTimeout).result, LinkResult::kOk);
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  ASSERT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().mode == DeviceMode::kEnabled; },
+                                   milliseconds(3000)));
+  const ControlAck refused = link_->SendControl(replace, kAckTimeout);
+  EXPECT_EQ(refused.result, LinkResult::kRefused);
+  EXPECT_GT(std::strlen(refused.reason.data()), 0u);
+}
+
+TEST_P(DeviceLinkTest, LockstepReplyHasExactlyTheTicksAskedAndTheSameSeq) {
+  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only";
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch reply;
+  std::int64_t next_tick = -1;
+  for (std::uint64_t seq = 1; seq <= 30; ++seq) {
+    const std::uint32_t ticks = seq % 3 == 0 ? 16 : 17;
+    ASSERT_EQ(link_->Step(Command(seq, ticks), &reply, kStepTimeout), LinkResult::kOk)
+        << "step " << seq;
+    EXPECT_EQ(reply.seq, seq);
+    ASSERT_EQ(reply.count, ticks);
+    EXPECT_EQ(reply.incarnation_id, link_->Health().incarnation_id);
+    // Consecutive ticks, no gap or repeat between steps.
+    if (next_tick >= 0) {
+      EXPECT_EQ(reply.samples[0].tick, next_tick);
+    }
+    for (std::uint32_t i = 1; i < reply.count; ++i) {
+      EXPECT_EQ(reply.samples[i].tick, reply.samples[i - 1].tick + 1);
+    }
+    next_tick = reply.samples[reply.count - 1].tick + 1;
+  }
+}
+
+TEST_P(DeviceLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
+  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only (real time: nact3d_device_test)";
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch reply;
+  ASSERT_EQ(link_->Step(Command(10, 17), &reply, kStepTimeout), LinkResult::kOk);
+  const std::uint64_t ignored_before = link_->Status().commands_ignored;
+  const std::int64_t tick_after_10 = reply.samples[reply.count - 1].tick;
+  // Over DDS an ignored command has no reply: a short bound is enough to see the silence.
+  for (std::uint64_t seq : {10u, 9u, 3u}) {
+    const LinkResult r = link_->Step(Command(seq, 17), &reply, milliseconds(300));
+    EXPECT_TRUE(r == LinkResult::kIgnored || r == LinkResult::kTimeout) << Describe(r);
+  }
+  EXPECT_TRUE(hsc::test::WaitUntil(
+      [&] { return link_->Status().commands_ignored == ignored_before + 3; }, milliseconds(3000)))
+      << link_->Status().commands_ignored;
+  // No tick ran for them: the next valid step continues right after seq 10's ticks.
+  ASSERT_EQ(link_->Step(Command(11, 17), &reply, kStepTimeout), LinkResult::kOk);
+  EXPECT_EQ(reply.samples[0].tick, tick_after_10 + 1);
+}
+
+TEST_P(DeviceLinkTest, RealTimeSamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
+  if (GetParam().lockstep) GTEST_SKIP() << "real time only";
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch batch;
+  std::int64_t last_tick = -1;
+  int samples = 0;
+  bool in_order = true;
+  const auto end = std::chrono::steady_clock::now() + milliseconds(500);
+  for (std::uint64_t seq = 1; std::chrono::steady_clock::now() < end; ++seq) {
+    EXPECT_EQ(link_->SendCommand(Command(seq, 0)), LinkResult::kOk);
+    std::this_thread::sleep_for(milliseconds(16));
+    const std::uint32_t n = link_->TakeSamples(&batch);
+    for (std::uint32_t i = 0; i < n; ++i) {
+      in_order = in_order && batch.samples[i].tick > last_tick;
+      last_tick = batch.samples[i].tick;
+    }
+    samples += static_cast<int>(n);
+  }
+  EXPECT_TRUE(in_order);
+  EXPECT_GT(samples, 100) << "a 1 kHz loop over 0.5 s";
+  EXPECT_EQ(link_->Status().mode, DeviceMode::kEnabled)
+      << "fed every 16 ms, the watchdog must not trip: " << link_->Status().fault_reason.data();
+}
+
+INSTANTIATE_TEST_SUITE_P(BothLinks, DeviceLinkTest,
+                         testing::Values(LinkParam{LinkKind::kInProcess, true},
+                                         LinkParam{LinkKind::kDds, true},
+                                         LinkParam{LinkKind::kInProcess, false},
+                                         LinkParam{LinkKind::kDds, false}),
+                         ParamName);
+
+// Same configuration, seeds and commands: the DDS device and the in-process one produce the
+// same samples, bit for bit (DESIGN §2).
+TEST(DeviceLinks, InProcessAndDdsLockstepRunsAreBitIdentical) {
+  const int domain = hsc::test::UniqueDomainId();
+  std::string why;
+  auto device =
+      StartDevice("lockstep", domain, kQuietWatchdog, &why, {"--participant", kParticipant});
+  ASSERT_NE(device, nullptr) << why;
+  DdsDeviceLink dds(TestLinkOptions(domain, true));
+  ASSERT_EQ(dds.WaitForDevice(milliseconds(15000)), LinkResult::kOk);
+  InProcessDeviceLink in_process(InProcessOptions(true, kQuietWatchdog, kParticipant));
+
+  for (DeviceLink* link : {static_cast<DeviceLink*>(&dds), static_cast<DeviceLink*>(&in_process)}) {
+    ASSERT_EQ(link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+              LinkResult::kOk);
+  }
+  DeviceSampleBatch a;
+  DeviceSampleBatch b;
+  int compared = 0;
+  double force_seen = 0.0;
+  for (std::uint64_t seq = 1; seq <= 120; ++seq) {
+    const FilterCommand command = Command(seq, seq % 3 == 0 ? 16 : 17);
+    ASSERT_EQ(dds.Step(command, &a, kStepTimeout), LinkResult::kOk) << seq;
+    ASSERT_EQ(in_process.Step(command, &b, kStepTimeout), LinkResult::kOk) << seq;
+    ASSERT_EQ(a.count, b.count);
+    for (std::uint32_t i = 0; i < a.count; ++i) {
+      const DeviceSample& x = a.samples[i];
+      const DeviceSample& y = b.samples[i];
+      ASSERT_EQ(x.tick, y.tick);
+      ASSERT_EQ(std::memcmp(&x.time_s, &y.time_s, sizeof x.time_s), 0);
+      ASSERT_EQ(std::memcmp(&x.p_m, &y.p_m, sizeof x.p_m), 0) << "tick " << x.tick;
+      ASSERT_EQ(std::memcmp(&x.v_mps, &y.v_mps, sizeof x.v_mps), 0) << "tick " << x.tick;
+      ASSERT_EQ(std::memcmp(&x.a_mps2, &y.a_mps2, sizeof x.a_mps2), 0) << "tick " << x.tick;
+      ASSERT_EQ(std::memcmp(&x.measured_p_m, &y.measured_p_m, sizeof x.measured_p_m), 0);
+      ASSERT_EQ(std::memcmp(x.force_n.data(), y.force_n.data(), sizeof x.force_n), 0)
+          << "tick " << x.tick;
+      ASSERT_EQ(std::memcmp(&x.u_user_mps2, &y.u_user_mps2, sizeof x.u_user_mps2), 0);
+      ASSERT_EQ(x.accepted, y.accepted);
+      ASSERT_EQ(x.mode, y.mode);
+      ASSERT_EQ(x.faults, y.faults);
+      force_seen = std::max(force_seen, std::abs(x.force_n[0]));
+      ++compared;
+    }
+  }
+  EXPECT_EQ(compared, 40 * 16 + 80 * 17);
+  EXPECT_GT(force_seen, 0.0) << "the participant never pushed: the comparison proves little";
+  const auto status = device->Stop();
+  EXPECT_TRUE(status.Succeeded()) << status.Describe();
+}
+
+}  // namespace
+}  // namespace hsc::device
