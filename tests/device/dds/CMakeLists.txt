@@ -9,13 +9,21 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
 hsc_add_gtest(NAME hsc_device_dds_process_tests LABEL device USES_FAST_DDS TIMEOUT 60
   SOURCES
     device_link_test.cpp
+    nact3d_device_test.cpp
   LIBS hsc_device_dds hsc_test_support_dds)
 target_compile_definitions(hsc_device_dds_process_tests PRIVATE
-  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
-add_dependencies(hsc_device_dds_process_tests nact3d-device)
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>"
+  HSC_DEVICE_APP_PROBE="$<TARGET_FILE:hsc_device_app_probe>")
+add_dependencies(hsc_device_dds_process_tests nact3d-device hsc_device_app_probe)
+
+# A minimal app process for the tests that kill the app.
+find_package(CLI11 REQUIRED)
+add_executable(hsc_device_app_probe device_app_probe_main.cpp)
+hsc_target_warnings(hsc_device_app_probe)
+target_link_libraries(hsc_device_app_probe PRIVATE hsc_device_dds CLI11::CLI11)
+hsc_sanitizer_defaults(hsc_device_app_probe FAST_DDS)
 
 # The bare Fast DDS ping-pong the lockstep step round trip is measured against (not a test).
-find_package(CLI11 REQUIRED)
 add_executable(hsc_dds_pingpong dds_pingpong_main.cpp)
 hsc_target_warnings(hsc_dds_pingpong)
 target_link_libraries(hsc_dds_pingpong PRIVATE hsc_device_dds hsc_device_idl fastrtps CLI11::CLI11)
