@@ -1,5 +1,26 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
-# May depend on: hsc_core, hsc_protocols, SQLite and zlib (PRIVATE).
-add_library(hsc_storage INTERFACE)
-hsc_include_root(hsc_storage storage INTERFACE)
-target_link_libraries(hsc_storage INTERFACE hsc_core hsc_protocols)
+# Self-contained: its records are plain types the app maps core and protocol types into, so it
+# needs no other folder's headers. SQLite, zlib and nlohmann-json are PRIVATE.
+find_package(SQLite3 REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+
+add_library(hsc_storage STATIC
+  audit_log.cpp
+  csv_writer.cpp
+  database.cpp
+  database_lock.cpp
+  device_chunk_codec.cpp
+  exporter.cpp
+  records.cpp
+  schema.cpp
+  sha256.cpp
+  sqlite_connection.cpp
+  trial_store.cpp
+  trial_writer.cpp
+  utc_time.cpp)
+hsc_include_root(hsc_storage storage PUBLIC)
+hsc_target_warnings(hsc_storage)
+target_link_libraries(hsc_storage
+  PUBLIC Threads::Threads
+  PRIVATE SQLite::SQLite3 ZLIB::ZLIB nlohmann_json::nlohmann_json)

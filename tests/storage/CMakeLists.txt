@@ -1,1 +1,39 @@
 # Tests of storage/ (label storage): one test file per source file, mirroring its path.
+find_package(SQLite3 REQUIRED)
+
+# A program that holds or writes the database, so tests can see a second program and a kill.
+add_executable(hsc_storage_probe storage_probe_main.cpp)
+target_link_libraries(hsc_storage_probe PRIVATE hsc_storage)
+hsc_target_warnings(hsc_storage_probe)
+hsc_sanitizer_defaults(hsc_storage_probe)
+
+hsc_add_gtest(NAME hsc_storage_tests LABEL storage
+  SOURCES
+    audit_log_test.cpp
+    csv_writer_test.cpp
+    database_lock_test.cpp
+    database_test.cpp
+    device_chunk_codec_test.cpp
+    exporter_test.cpp
+    records_test.cpp
+    schema_test.cpp
+    sha256_test.cpp
+    spsc_queue_test.cpp
+    sqlite_connection_test.cpp
+    trial_store_test.cpp
+    trial_writer_test.cpp
+    utc_time_test.cpp
+  LIBS hsc_storage hsc_test_support SQLite::SQLite3)
+target_compile_definitions(hsc_storage_tests PRIVATE
+  HSC_STORAGE_PROBE="$<TARGET_FILE:hsc_storage_probe>"
+  HSC_EXPORT_CHECKER="${CMAKE_CURRENT_SOURCE_DIR}/export_roundtrip_check.py")
+add_dependencies(hsc_storage_tests hsc_storage_probe)
+
+# Benchmarks of the writer's budgets and of a whole-study export (not a test: run by hand).
+find_package(benchmark QUIET)
+if(benchmark_FOUND)
+  add_executable(hsc_storage_benchmark storage_benchmark.cpp)
+  target_link_libraries(hsc_storage_benchmark PRIVATE hsc_storage hsc_test_support benchmark::benchmark)
+  hsc_target_warnings(hsc_storage_benchmark)
+  hsc_sanitizer_defaults(hsc_storage_benchmark)
+endif()

@@ -1,0 +1,23 @@
+#pragma once
+
+#include <string_view>
+
+namespace hsc::storage {
+
+class Connection;
+
+/// The schema version this program writes (`PRAGMA user_version`).
+///   1: studies, allocations, participants, sessions, trials, samples, events (append-only)
+///   2: device_samples (1 kHz BLOB chunks), participants.synthetic_skill, trials' dropped-sample
+///      counts
+inline constexpr int kSchemaVersion = 2;
+
+/// The SQL that takes a database from version `to - 1` to version `to` (1 ≤ to ≤ kSchemaVersion).
+std::string_view MigrationSql(int to);
+
+/// Applies the forward migrations from the file's `user_version` up to `target`, each step in
+/// its own transaction with its version bump. Never goes backwards.
+/// @throws SchemaTooNewError when the file is newer than `target`; StorageError on failure.
+void Migrate(Connection& connection, int target = kSchemaVersion);
+
+}  // namespace hsc::storage

@@ -1,0 +1,238 @@
+#include "hsc/storage/trial_writer.hpp"
+
+#include <gtest/gtest.h>
+
+#include <sstream>
+
+#include "hsc/storage/database.hpp"
+#include "hsc/storage/sqlite_connection.hpp"
+#include "hsc/storage/storage_error.hpp"
+#include "hsc/tests/support/allocation_counter.hpp"
+#include "hsc/tests/support/child_process.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/wait.hpp"
+#include "storage_fixture.hpp"
+
+namespace hsc::storage {
+namespace {
+
+using namespace std::chrono_literals;
+using namespace hsc::storage::testing;
+using hsc::test::ChildProcess;
+using hsc::test::TempDir;
+using hsc::test::WaitUntil;
+
+struct WriterSetup {
+  explicit WriterSetup(const std::filesystem::path& path) : db(Database::Open(path)) {
+    const StudyRecord study = MakeStudy(db);
+    session = MakeSession(db, MakeParticipant(db, study.id, "P1").id);
+  }
+  Database db;
+  SessionRecord session;
+};
+
+TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db, {.device_encoding = DeviceEncoding::kZlibFloat32});
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
+  for (int i = 0; i < 150; ++i) {
+    ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    for (int d = 0; d < 17; ++d)
+      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i * 17 + d)));
+  }
+  writer.EndTrial(id, MakeOutcome(id));
+  ASSERT_TRUE(writer.Flush(10s)) << writer.stats().last_error;
+  const TrialRecord t = setup.db.GetTrial(id);
+  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
+  EXPECT_EQ(t.samples_dropped, 0);
+  const auto samples = setup.db.LoadSamples(id);
+  ASSERT_EQ(samples.size(), 150u);
+  for (int i = 0; i < 150; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(id, i).theta_rad) << i;
+  const auto device = setup.db.LoadDeviceSamples(id);
+  ASSERT_EQ(device.size(), 150u * 17);
+  for (std::size_t i = 0; i < device.size(); ++i) {
+    EXPECT_EQ(device[i].force_n, MakeDeviceSample(id, static_cast<std::int64_t>(i)).force_n) << i;
+  }
+  EXPECT_EQ(writer.stats().samples_committed, 150u);
+  EXPECT_EQ(writer.stats().device_samples_committed, 150u * 17);
+}
+
+TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  // A long period: only the sample counts make chunks here.
+  TrialWriter writer(setup.db, {.chunk_period = 60s, .chunk_filter_samples = 60});
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  for (int i = 0; i < 130; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  ASSERT_TRUE(WaitUntil([&] { return writer.stats().samples_committed >= 120; }, 10s));
+  // Another program sees the committed chunks while the trial still runs.
+  {
+    Connection reader(dir / "hsc.db", false);
+    EXPECT_EQ(
+        reader.QueryInt("SELECT count(*) FROM samples WHERE trial_id = " + std::to_string(id)),
+        120);
+    EXPECT_EQ(reader.QueryInt("SELECT max(seq) FROM samples"), 119);
+  }
+  EXPECT_EQ(writer.stats().chunks_committed, 2u);
+  EXPECT_EQ(writer.stats().samples_pending, 10u);
+  writer.EndTrial(id, MakeOutcome(id));
+  ASSERT_TRUE(writer.Flush(10s));
+  EXPECT_EQ(setup.db.LoadSamples(id).size(), 130u);
+}
+
+TEST(TrialWriter, PushAllocatesNothingAndNeverWaits) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db);
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const SampleRecord sample = MakeSample(id, 1);
+  const DeviceSample device = MakeDeviceSample(id, 1);
+  std::uint64_t accepted = 0;
+  {
+    hsc::test::ScopedAllocationCounter counter;
+    for (int i = 0; i < 600; ++i) {
+      accepted += writer.PushSample(id, sample) ? 1 : 0;
+      for (int d = 0; d < 17; ++d) accepted += writer.PushDeviceSample(id, device) ? 1 : 0;
+    }
+    EXPECT_EQ(counter.allocations(), 0u);
+  }
+  writer.EndTrial(id, MakeOutcome(id));
+  ASSERT_TRUE(writer.Flush(10s));
+  EXPECT_EQ(accepted, 600u * 18);
+}
+
+TEST(TrialWriter, FullQueueRefusesCountsAndFlagsTheTrial) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  // The writer looks at the queues only every 30 s (or when a command comes), so eight pushes
+  // fill the filter queue deterministically.
+  TrialWriter writer(setup.db, {.filter_queue_capacity = 8, .poll_period = 30s});
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  int accepted = 0;
+  for (int i = 0; i < 20; ++i) accepted += writer.PushSample(id, MakeSample(id, i)) ? 1 : 0;
+  EXPECT_EQ(accepted, 8);
+  EXPECT_EQ(writer.stats().samples_dropped, 12u);
+  writer.EndTrial(id, MakeOutcome(id));
+  ASSERT_TRUE(writer.Flush(10s));
+  EXPECT_EQ(setup.db.GetTrial(id).samples_dropped, 12);
+  EXPECT_EQ(setup.db.LoadSamples(id).size(), 8u);
+  // The next trial starts with a clean count.
+  const std::int64_t next = writer.BeginTrial(MakeTrial(setup.session.id, 1, 2));
+  writer.EndTrial(next, MakeOutcome(next));
+  ASSERT_TRUE(writer.Flush(10s));
+  EXPECT_EQ(setup.db.GetTrial(next).samples_dropped, 0);
+}
+
+TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db, {.chunk_period = 100ms});
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  ASSERT_TRUE(writer.Flush(10s));
+  const auto pages = setup.db.connection().QueryInt("PRAGMA page_count");
+  writer.SetMaxPageCount(pages);
+  for (int i = 60; i < 900; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  ASSERT_TRUE(WaitUntil([&] { return writer.stats().commit_failures >= 2; }, 10s));
+  const TrialWriterStats full = writer.stats();
+  EXPECT_NE(full.last_error.find("full"), std::string::npos) << full.last_error;
+  EXPECT_EQ(full.samples_committed, 60u);
+  EXPECT_EQ(full.samples_pending, 840u);
+  EXPECT_EQ(setup.db.LoadSamples(id).size(), 60u);  // earlier data untouched
+  EXPECT_EQ(setup.db.IntegrityCheck(), std::vector<std::string>{"ok"});
+  writer.EndTrial(id, MakeOutcome(id));
+  EXPECT_FALSE(writer.Flush(300ms));
+  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
+  // Room again: the kept samples and the trial's end go in.
+  writer.SetMaxPageCount(1 << 30);
+  ASSERT_TRUE(writer.Flush(10s)) << writer.stats().last_error;
+  const auto samples = setup.db.LoadSamples(id);
+  ASSERT_EQ(samples.size(), 900u);
+  EXPECT_EQ(samples[899].u_c_m_s2, MakeSample(id, 899).u_c_m_s2);
+  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kComplete);
+}
+
+TEST(TrialWriter, SamplesForATrialThatIsNotOpenAreCountedNotStored) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db);
+  EXPECT_TRUE(writer.PushSample(999, MakeSample(1, 1)));
+  ASSERT_TRUE(writer.Flush(10s));
+  EXPECT_EQ(writer.stats().orphan_samples, 1u);
+  EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM samples"), 0);
+}
+
+TEST(TrialWriter, BadTrialIsReportedToTheCaller) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db);
+  TrialRecord bad = MakeTrial(setup.session.id, 1, 1);
+  bad.parameters_json = "[]";
+  EXPECT_THROW(writer.BeginTrial(bad), std::invalid_argument);
+  EXPECT_THROW(writer.BeginTrial(MakeTrial(setup.session.id + 50, 1, 1)), StorageError);
+}
+
+// A writer killed with SIGKILL mid-trial: the file stays sound, finished trials intact, the
+// interrupted one becomes incomplete, and at most one chunk of what it had handed over is lost.
+TEST(TrialWriter, KilledWriterLosesAtMostOneChunk) {
+  TempDir dir("hsc-storage");
+  const auto path = dir / "hsc.db";
+  auto child = ChildProcess::Start({HSC_STORAGE_PROBE, "write", path.string(), "3"});
+  const auto running = child->WaitForLine("running ", 20s);
+  ASSERT_TRUE(running) << child->Output();
+  const std::int64_t trial = std::stoll(running->substr(running->find(' ') + 1));
+  ASSERT_TRUE(child->WaitForLine("handed 150 ", 20s)) << child->Output();
+  ASSERT_EQ(kill(child->pid(), SIGKILL), 0);
+  const auto status = child->WaitForExit(10s);
+  ASSERT_TRUE(status);
+  EXPECT_EQ(status->signal, SIGKILL) << status->Describe();
+  // The last report before the kill: handed over for certain.
+  long long filter = 0;
+  long long device = 0;
+  {
+    std::istringstream lines(child->Output());
+    std::string line;
+    while (std::getline(lines, line)) {
+      if (line.rfind("handed ", 0) == 0 && line.find(' ', 7) != std::string::npos) {
+        std::istringstream fields(line.substr(7));
+        long long f = 0;
+        long long d = 0;
+        if (fields >> f >> d) {
+          filter = f;
+          device = d;
+        }
+      }
+    }
+  }
+  ASSERT_GE(filter, 150);
+
+  Database db = Database::Open(path);
+  EXPECT_EQ(db.IntegrityCheck(), std::vector<std::string>{"ok"});
+  EXPECT_EQ(db.recovery().trials_made_incomplete, std::vector<std::int64_t>{trial});
+  const TrialRecord interrupted = db.GetTrial(trial);
+  EXPECT_EQ(interrupted.status, TrialStatus::kIncomplete);
+  const auto trials = db.ListTrialsOfSession(interrupted.session_id);
+  ASSERT_EQ(trials.size(), 4u);
+  for (const TrialRecord& t : trials) {
+    if (t.id == trial) continue;
+    EXPECT_EQ(t.status, TrialStatus::kComplete);
+    EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(t.id).metrics.ergodic_metric);
+    const auto samples = db.LoadSamples(t.id);
+    ASSERT_EQ(samples.size(), 120u);
+    for (int i = 0; i < 120; ++i) EXPECT_EQ(samples[i].x_c_m, MakeSample(t.id, i).x_c_m);
+    EXPECT_EQ(db.LoadDeviceSamples(t.id).size(), 120u * 17);
+  }
+  const auto samples = db.LoadSamples(trial);
+  const auto device_samples = db.LoadDeviceSamples(trial);
+  EXPECT_GE(static_cast<long long>(samples.size()), filter - 60);
+  EXPECT_GE(static_cast<long long>(device_samples.size()), device - 1000);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    EXPECT_EQ(samples[i].theta_rad, MakeSample(trial, static_cast<std::int64_t>(i)).theta_rad);
+  }
+}
+
+}  // namespace
+}  // namespace hsc::storage
