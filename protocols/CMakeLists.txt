@@ -1,5 +1,16 @@
 # hsc_protocols: protocol files, validation, allocation tables, schedules, eligibility, consent.
 # May depend on: hsc_core, nlohmann-json (PRIVATE).
-add_library(hsc_protocols INTERFACE)
-hsc_include_root(hsc_protocols protocols INTERFACE)
-target_link_libraries(hsc_protocols INTERFACE hsc_core)
+find_package(nlohmann_json 3.10 REQUIRED)
+add_library(hsc_protocols STATIC
+  allocation.cpp
+  date.cpp
+  eligibility.cpp
+  enrolment.cpp
+  protocol.cpp
+  protocol_loader.cpp
+  schedule.cpp
+  settings.cpp
+  sha256.cpp)
+hsc_include_root(hsc_protocols protocols PUBLIC)
+hsc_target_warnings(hsc_protocols)
+target_link_libraries(hsc_protocols PUBLIC hsc_core PRIVATE nlohmann_json::nlohmann_json)

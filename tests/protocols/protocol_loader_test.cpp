@@ -1,0 +1,286 @@
+#include "hsc/protocols/protocol_loader.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <numbers>
+#include <sstream>
+
+#include "protocols_test_util.hpp"
+
+namespace hsc::protocols {
+namespace {
+
+std::string ReadText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+constexpr const char* kMinimal = R"({
+  "format": "hsc-protocol/1", "id": "minimal", "name": "Minimal", "version": "0.1",
+  "consent_form_version": "form-7",
+  "groups": [{"id": "a", "name": "A", "ratio": 1, "target": 2},
+             {"id": "b", "name": "B", "ratio": 3, "target": 6}],
+  "sessions": [{"id": "s1", "day_offset": 0, "sets": [{"id": "only", "trials": 4}]}],
+  "timing": {"trial_duration_s": 20, "countdown_s": 2, "rest_between_trials_s": 4,
+             "rest_between_sets_s": 40}
+})";
+
+TEST(ProtocolLoader, MigStudyHasTheGroupsAndSetsOfThePaper) {
+  const Protocol p = test::LoadShipped("mig-study");
+  EXPECT_EQ(p.id, "mig-study");
+  EXPECT_FALSE(p.unblind_operator);
+  EXPECT_EQ(p.trained_limb, Hand::kLeft);
+  ASSERT_EQ(p.groups.size(), 2u);
+  EXPECT_EQ(p.groups[0], (Group{"control", p.groups[0].name, 1, 10}));
+  EXPECT_EQ(p.groups[1], (Group{"training", p.groups[1].name, 2, 18}));
+  ASSERT_EQ(p.sessions.size(), 1u);
+  ASSERT_EQ(p.sessions[0].sets.size(), 3u);
+  for (const SetSpec& set : p.sessions[0].sets) EXPECT_EQ(set.trials, 30);
+  EXPECT_EQ(p.timing.trial_duration_s, 30.0);
+}
+
+TEST(ProtocolLoader, OcipStudyHasTheGroupsAndSessionsOfThePaper) {
+  const Protocol p = test::LoadShipped("ocip-study");
+  ASSERT_EQ(p.groups.size(), 3u);
+  EXPECT_EQ(p.groups[0], (Group{"training", p.groups[0].name, 3, 20}));
+  EXPECT_EQ(p.groups[1], (Group{"non_training", p.groups[1].name, 3, 20}));
+  EXPECT_EQ(p.groups[2], (Group{"control", p.groups[2].name, 2, 13}));
+  ASSERT_EQ(p.sessions.size(), 2u);
+  EXPECT_EQ(p.sessions[1].day_offset, 7);
+  EXPECT_EQ(p.sessions[1].earliest_day, 6);
+  EXPECT_EQ(p.sessions[1].latest_day, 8);
+  for (const SessionSpec& s : p.sessions) {
+    ASSERT_EQ(s.sets.size(), 1u);
+    EXPECT_EQ(s.sets[0].trials, 30);
+  }
+}
+
+TEST(ProtocolLoader, DemoIsOneToOneWithThreeShortSets) {
+  const Protocol p = test::LoadShipped("demo");
+  ASSERT_EQ(p.groups.size(), 2u);
+  EXPECT_EQ(p.groups[0].ratio, 1);
+  EXPECT_EQ(p.groups[1].ratio, 1);
+  EXPECT_TRUE(p.unblind_operator);
+  ASSERT_EQ(p.sessions.size(), 1u);
+  ASSERT_EQ(p.sessions[0].sets.size(), 3u);
+  for (const SetSpec& set : p.sessions[0].sets) EXPECT_EQ(set.trials, 3);
+  EXPECT_EQ(p.timing.trial_duration_s, 30.0);
+  EXPECT_LE(p.timing.countdown_s, 5.0);
+  EXPECT_LE(p.timing.rest_between_trials_s, 5.0);
+  EXPECT_LE(p.timing.rest_between_sets_s, 10.0);
+}
+
+TEST(ProtocolLoader, ShippedProtocolsPinDownTheDesignDefaults) {
+  for (const char* name : {"mig-study", "ocip-study", "demo"}) {
+    const Protocol p = test::LoadShipped(name);
+    EXPECT_EQ(p.task, TaskSettings{}) << name;
+    EXPECT_EQ(p.controller, ControllerSettings{}) << name;
+    EXPECT_EQ(p.metrics, MetricSettings{}) << name;
+    EXPECT_EQ(p.eligibility, EligibilityCriteria{}) << name;
+  }
+}
+
+TEST(ProtocolLoader, ShippedFilesStateEverySetting) {
+  // "A protocol pins down everything a trial does": the shipped files write every section out
+  // instead of relying on the loader's defaults.
+  for (const char* name : {"mig-study", "ocip-study", "demo"}) {
+    const std::string text =
+        ReadText(test::SourcePath(std::string("assets/protocols/") + name + ".json"));
+    for (const char* key : {"\"task\"",
+                            "\"coupling\"",
+                            "\"gravity_mps2\"",
+                            "\"length_m\"",
+                            "\"mass_kg\"",
+                            "\"damping\"",
+                            "\"u_sat_mps2\"",
+                            "\"initial_theta_rad\"",
+                            "\"controller\"",
+                            "\"filter_period_s\"",
+                            "\"horizon_s\"",
+                            "\"gamma\"",
+                            "\"beta\"",
+                            "\"lambda0_s\"",
+                            "\"omega\"",
+                            "\"k_max\"",
+                            "\"q_diag\"",
+                            "\"r\"",
+                            "\"enter_abs_theta_rad\"",
+                            "\"exit_abs_theta_dot_radps\"",
+                            "\"metrics\"",
+                            "\"success_region\"",
+                            "\"ergodic\"",
+                            "\"pra_deadband_mps2\"",
+                            "\"rms_variant\"",
+                            "\"eligibility\"",
+                            "\"dominant_hand\"",
+                            "\"unblind_operator\""}) {
+      EXPECT_NE(text.find(key), std::string::npos) << name << " lacks " << key;
+    }
+  }
+}
+
+TEST(ProtocolLoader, AbsentSectionsTakeTheDefaults) {
+  const Protocol p = ParseProtocol(kMinimal, "minimal.json");
+  EXPECT_EQ(p.id, "minimal");
+  EXPECT_EQ(p.version, "0.1");
+  EXPECT_EQ(p.consent_form_version, "form-7");
+  EXPECT_FALSE(p.unblind_operator);
+  EXPECT_EQ(p.trained_limb, Hand::kLeft);
+  EXPECT_TRUE(p.assistance.empty());
+  EXPECT_TRUE(p.stratification.empty());
+  EXPECT_EQ(p.task, TaskSettings{});
+  EXPECT_EQ(p.controller, ControllerSettings{});
+  EXPECT_EQ(p.metrics, MetricSettings{});
+  EXPECT_EQ(p.eligibility, EligibilityCriteria{});
+  EXPECT_EQ(p.timing, (Timing{20.0, 2.0, 4.0, 40.0}));
+  EXPECT_EQ(p.sessions[0].sets[0], (SetSpec{"only", 4}));
+}
+
+TEST(ProtocolLoader, ReadsEveryFieldIntoItsPlace) {
+  const std::string text = R"({
+    "format": "hsc-protocol/1", "id": "full", "name": "Full", "version": "2",
+    "consent_form_version": "f", "unblind_operator": true, "trained_limb": "right",
+    "groups": [{"id": "x", "name": "X", "ratio": 2, "target": 5},
+               {"id": "y", "name": "Y", "ratio": 1, "target": 3}],
+    "sessions": [{"id": "d0", "day_offset": 0, "window": {"earliest_day": 0, "latest_day": 0},
+                  "sets": [{"id": "p", "trials": 1}]},
+                 {"id": "d14", "day_offset": 14, "window": {"earliest_day": 12, "latest_day": 17},
+                  "sets": [{"id": "q", "trials": 2}, {"id": "r", "trials": 3}]}],
+    "timing": {"trial_duration_s": 31, "countdown_s": 1.5, "rest_between_trials_s": 2.5,
+               "rest_between_sets_s": 99},
+    "assistance": [
+      {"group": "x", "session": "d14", "set": "r",
+       "criterion": {"type": "ocip", "gamma_rad": 1.0, "indifference_deadband_mps2": 0.25},
+       "shadow": {"type": "mig", "nominal": "controller"}},
+      {"group": "y", "session": "d0", "set": "p", "criterion": {"type": "mig"}}],
+    "stratification": [{"id": "sex", "levels": ["female", "male"]},
+                       {"id": "site", "levels": ["north", "south", "east"]}],
+    "eligibility": {"age_min_years": 21, "age_max_years": 65, "dominant_hand": "any",
+                    "exclude_upper_limb_impairment": false, "exclude_cognitive_impairment": false},
+    "task": {"coupling": "physical", "gravity_mps2": 9.8, "length_m": 1.5, "mass_kg": 0.2,
+             "damping": 0.05, "u_sat_mps2": 15, "initial_theta_rad": -3.0,
+             "track_half_length_m": 4, "cart_per_arm": 8},
+    "controller": {"filter_period_s": 0.01,
+                   "sac": {"horizon_s": 2.0, "gamma": -5, "beta": 1.2, "lambda0_s": 0.4,
+                           "omega": 0.5, "k_max": 4, "q_diag": [100, 1, 20, 2], "r": 0.5},
+                   "lqr_handover": {"enter_abs_theta_rad": 0.1, "enter_abs_theta_dot_radps": 0.5,
+                                    "exit_abs_theta_rad": 0.3, "exit_abs_theta_dot_radps": 1.5}},
+    "metrics": {"success_region": {"abs_theta_rad": 0.2, "abs_theta_dot_radps": 0.7},
+                "ergodic": {"k": 8, "theta_dot_limit_radps": 12}, "pra_deadband_mps2": 0.3,
+                "rms_variant": "full_state"}
+  })";
+  const Protocol p = ParseProtocol(text, "full.json");
+  EXPECT_TRUE(p.unblind_operator);
+  EXPECT_EQ(p.trained_limb, Hand::kRight);
+  EXPECT_EQ(p.sessions[1], (SessionSpec{"d14", 14, 12, 17, {SetSpec{"q", 2}, SetSpec{"r", 3}}}));
+  EXPECT_EQ(p.timing, (Timing{31.0, 1.5, 2.5, 99.0}));
+  ASSERT_EQ(p.assistance.size(), 2u);
+  const AssistanceSettings& a = p.assistance[0].assistance;
+  EXPECT_EQ(a.criterion.type, CriterionType::kOcip);
+  EXPECT_EQ(a.criterion.ocip.gamma_rad, 1.0);
+  EXPECT_EQ(a.criterion.ocip.indifference_deadband_mps2, std::optional<double>(0.25));
+  ASSERT_TRUE(a.shadow.has_value());
+  EXPECT_EQ(a.shadow->type, CriterionType::kMig);
+  EXPECT_EQ(a.shadow->mig.nominal, MigNominal::kController);
+  EXPECT_EQ(p.assistance[1].assistance.criterion.mig.nominal, MigNominal::kZero);
+  EXPECT_FALSE(p.assistance[1].assistance.shadow.has_value());
+  EXPECT_EQ(p.stratification[1], (StratificationFactor{"site", {"north", "south", "east"}}));
+  EXPECT_EQ(p.eligibility, (EligibilityCriteria{21, 65, HandRequirement::kAny, false, false}));
+  EXPECT_EQ(p.task.model.coupling, core::Coupling::kPhysical);
+  EXPECT_EQ(p.task.model.gravity_mps2, 9.8);
+  EXPECT_EQ(p.task.model.length_m, 1.5);
+  EXPECT_EQ(p.task.model.mass_kg, 0.2);
+  EXPECT_EQ(p.task.model.damping, 0.05);
+  EXPECT_EQ(p.task.model.u_sat_mps2, 15.0);
+  EXPECT_EQ(p.task.initial_theta_rad, -3.0);
+  EXPECT_EQ(p.task.track_half_length_m, 4.0);
+  EXPECT_EQ(p.task.cart_per_arm, 8.0);
+  const SacSettings sac{2.0, -5.0, 1.2, 0.4, 0.5, 4, {100.0, 1.0, 20.0, 2.0}, 0.5};
+  EXPECT_EQ(p.controller.sac, sac);
+  EXPECT_EQ(p.controller.lqr_handover, (LqrHandoverSettings{0.1, 0.5, 0.3, 1.5}));
+  EXPECT_EQ(p.controller.filter_period_s, 0.01);
+  EXPECT_EQ(p.metrics, (MetricSettings{0.2, 0.7, 8, 12.0, 0.3, RmsVariant::kFullState}));
+}
+
+TEST(ProtocolLoader, EveryBrokenFileFailsWithItsExactError) {
+  const std::filesystem::path folder = test::SourcePath("tests/protocols/bad");
+  int checked = 0;
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder))
+    files.push_back(entry.path());
+  std::sort(files.begin(), files.end());
+  for (const std::filesystem::path& path : files) {
+    if (path.extension() != ".json") continue;
+    std::filesystem::path expected_path = path;
+    expected_path.replace_extension(".expected");
+    ASSERT_TRUE(std::filesystem::exists(expected_path)) << expected_path;
+    std::string expected = ReadText(expected_path.string());
+    while (!expected.empty() && expected.back() == '\n') expected.pop_back();
+    try {
+      LoadProtocolFile(path.string());
+      ADD_FAILURE() << path << " loaded";
+    } catch (const ProtocolError& e) {
+      EXPECT_EQ(std::string(e.what()), path.string() + ": " + expected) << path.filename();
+      EXPECT_EQ(e.source(), path.string());
+      EXPECT_EQ(expected.rfind(e.pointer().empty() ? "(document)" : e.pointer(), 0), 0u)
+          << path.filename();
+    }
+    ++checked;
+  }
+  EXPECT_GE(checked, 40);
+}
+
+TEST(ProtocolLoader, EachBrokenFileDiffersFromAValidOneInOnePlace) {
+  // The broken files are variations of one valid protocol: the base itself must load, so each
+  // failure is caused by its own mutation.
+  const std::string base = ReadText(test::SourcePath("tests/protocols/bad/valid-base.json.txt"));
+  EXPECT_NO_THROW(ParseProtocol(base, "valid-base"));
+}
+
+TEST(ProtocolLoader, AnUnreadableFileNamesItsPath) {
+  try {
+    LoadProtocolFile("/nonexistent/protocol.json");
+    FAIL() << "loaded";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(e.source(), "/nonexistent/protocol.json");
+    EXPECT_NE(std::string(e.what()).find("expected a readable file"), std::string::npos);
+  }
+}
+
+TEST(ProtocolLoader, ErrorTextIsSourcePointerAndMessage) {
+  const ProtocolError e("f.json", "/a/b", "expected x, got y");
+  EXPECT_EQ(std::string(e.what()), "f.json: /a/b: expected x, got y");
+  EXPECT_EQ(e.message(), "expected x, got y");
+}
+
+TEST(ProtocolLoader, DeepNestingIsRefusedNotRecursedInto) {
+  std::string text = R"({"format": "hsc-protocol/1", "name": )";
+  for (int i = 0; i < 5000; ++i) text += "[";
+  for (int i = 0; i < 5000; ++i) text += "]";
+  text += "}";
+  try {
+    ParseProtocol(text, "deep.json");
+    FAIL() << "loaded";
+  } catch (const ProtocolError& e) {
+    EXPECT_NE(e.message().find("nesting at most 32 deep"), std::string::npos) << e.what();
+  }
+}
+
+TEST(ProtocolLoader, PointerTokensAreEscaped) {
+  std::string text = kMinimal;
+  text.insert(1, R"("a/b~c": 1, )");
+  try {
+    ParseProtocol(text, "escaped.json");
+    FAIL() << "loaded";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(e.pointer(), "/a~1b~0c");
+  }
+}
+
+}  // namespace
+}  // namespace hsc::protocols
