@@ -1,5 +1,20 @@
 # hsc_ui: participant display, operator console, report figures, replay video.
-# May depend on: hsc_core, OpenCV (PRIVATE).
-add_library(hsc_ui INTERFACE)
-hsc_include_root(hsc_ui ui INTERFACE)
-target_link_libraries(hsc_ui INTERFACE hsc_core)
+# May depend on: hsc_core, OpenCV (PRIVATE: the public headers speak hsc::ui::Image, not cv::Mat).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+add_library(hsc_ui STATIC
+  detail/cv_image.cpp
+  detail/plot.cpp
+  figures.cpp
+  frame_pacer.cpp
+  image.cpp
+  offscreen_sinks.cpp
+  operator_console.cpp
+  operator_keys.cpp
+  participant_display.cpp
+  replay_video.cpp
+  scene_geometry.cpp
+  window_sink.cpp)
+hsc_include_root(hsc_ui ui PUBLIC)
+hsc_target_warnings(hsc_ui)
+target_link_libraries(hsc_ui PUBLIC hsc_core PRIVATE ${OpenCV_LIBS})
+target_include_directories(hsc_ui SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -1,1 +1,35 @@
 # Tests of ui/ (label ui): one test file per source file, mirroring its path.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs videoio)
+find_package(benchmark REQUIRED)
+
+# Opens the participant and console windows and reports the keys it receives (window tests).
+add_executable(hsc_ui_window_probe window_probe_main.cpp)
+hsc_target_warnings(hsc_ui_window_probe)
+target_link_libraries(hsc_ui_window_probe PRIVATE hsc_ui)
+hsc_sanitizer_defaults(hsc_ui_window_probe)
+
+# The window test starts a private Xvfb; it may take several seconds on a loaded machine.
+hsc_add_gtest(NAME hsc_ui_tests LABEL ui TIMEOUT 180
+  SOURCES
+    detail/plot_test.cpp
+    figures_test.cpp
+    frame_pacer_test.cpp
+    image_test.cpp
+    offscreen_sinks_test.cpp
+    operator_console_test.cpp
+    operator_keys_test.cpp
+    participant_display_test.cpp
+    replay_video_test.cpp
+    scene_geometry_test.cpp
+    window_sink_test.cpp
+  LIBS hsc_ui hsc_test_support ${OpenCV_LIBS})
+target_include_directories(hsc_ui_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_compile_definitions(hsc_ui_tests PRIVATE
+  HSC_UI_WINDOW_PROBE="$<TARGET_FILE:hsc_ui_window_probe>")
+add_dependencies(hsc_ui_tests hsc_ui_window_probe)
+
+# Draw times and video throughput (run by hand; figures in ui/README.md).
+add_executable(hsc_ui_benchmarks ui_benchmark.cpp)
+hsc_target_warnings(hsc_ui_benchmarks)
+target_link_libraries(hsc_ui_benchmarks PRIVATE hsc_ui hsc_test_support benchmark::benchmark)
+hsc_sanitizer_defaults(hsc_ui_benchmarks)

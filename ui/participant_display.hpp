@@ -1,0 +1,58 @@
+#pragma once
+
+// The participant's screen (DESIGN §7): the cart-pendulum scene with its clock, and the
+// countdown, rest, set-break, instructions and completion screens. It draws from a plain
+// description holding only the displayed task state, so nothing on screen can show whether an
+// input was accepted or rejected: for the same description the frame is the same.
+
+#include "hsc/core/model/task_state.hpp"
+#include "hsc/ui/image.hpp"
+#include "hsc/ui/scene_geometry.hpp"
+
+namespace hsc::ui {
+
+enum class ScreenKind {
+  kInstructions,     ///< What to do, before the first trial.
+  kCountdown,        ///< 3-2-1 over the scene at its start state.
+  kTrial,            ///< The live scene and the trial clock.
+  kRest,             ///< "Relax, the robot is moving back".
+  kSetBreak,         ///< Between sets.
+  kSessionComplete,  ///< The end.
+};
+
+/// Everything one participant frame shows.
+struct ParticipantScreen {
+  ScreenKind kind = ScreenKind::kTrial;
+  core::TaskState task;             ///< Drawn on kTrial and kCountdown.
+  int countdown = 3;                ///< The digit on kCountdown (1..9).
+  int sets_done = 0;                ///< kSetBreak: "Set <sets_done> of <set_count> done".
+  int set_count = 0;                ///< 0 hides the "of N".
+  double break_remaining_s = -1.0;  ///< kSetBreak: time left; negative hides it.
+};
+
+/// Draws participant frames of one fixed size. Construction pre-renders the static track; Draw
+/// then copies it and draws the moving parts and text.
+class ParticipantDisplay {
+ public:
+  /// @throws std::invalid_argument naming the field if the config is unusable.
+  explicit ParticipantDisplay(const DisplayConfig& config);
+
+  const DisplayConfig& config() const { return config_; }
+  const SceneGeometry& geometry() const { return geometry_; }
+
+  /// An image of the configured size to draw into (allocate once, reuse every frame).
+  Image MakeFrame() const;
+
+  /// Draws `screen` into `frame`, which must be config().width_px × height_px (aborts
+  /// otherwise: a programmer error). Does not throw; allocates only inside OpenCV's drawing.
+  void Draw(const ParticipantScreen& screen, Image* frame) const;
+
+ private:
+  void DrawScene(const core::TaskState& task, bool show_clock, Image* frame) const;
+
+  DisplayConfig config_;
+  SceneGeometry geometry_;
+  Image background_;
+};
+
+}  // namespace hsc::ui

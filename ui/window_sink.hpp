@@ -1,0 +1,43 @@
+#pragma once
+
+// The on-screen backend: an OpenCV highgui window (Qt here). Qt aborts the process when it
+// cannot reach an X display, so the display is checked first and a missing one is reported as
+// an exception with a clear message instead.
+
+#include <optional>
+#include <string>
+
+#include "hsc/ui/frame_sink.hpp"
+
+namespace hsc::ui {
+
+/// Why no X display can be used, or nothing when $DISPLAY names a display that accepts a
+/// connection. Checks without Xlib: parses $DISPLAY ("[host]:n[.s]") and connects to the
+/// server's socket (/tmp/.X11-unix/Xn, its abstract twin, or TCP port 6000 + n on host).
+/// When QT_QPA_PLATFORM picks a platform other than xcb, no X display is needed.
+std::optional<std::string> XDisplayProblem();
+
+class WindowSink final : public FrameSink {
+ public:
+  /// Opens a window titled `title` (the name `xdotool search --name` finds).
+  /// @throws std::runtime_error "cannot open window '<title>': <reason>; ..." when there is no
+  /// usable display or highgui fails.
+  explicit WindowSink(std::string title);
+  ~WindowSink() override;
+  WindowSink(const WindowSink&) = delete;
+  WindowSink& operator=(const WindowSink&) = delete;
+
+  void Show(const Image& frame) override;
+  long frames_shown() const override { return frames_; }
+
+  /// Runs the window's event loop for up to wait_ms (≥ 1) and returns the key pressed, or −1.
+  int PollKey(int wait_ms);
+
+  const std::string& title() const { return title_; }
+
+ private:
+  std::string title_;
+  long frames_ = 0;
+};
+
+}  // namespace hsc::ui
