@@ -1,0 +1,521 @@
+#include "hsc/app/session/session_runner.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <stdexcept>
+#include <thread>
+#include <utility>
+
+namespace hsc::app {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+void CopyText(std::array<char, 160>* out, const std::string& text) {
+  out->fill('\0');
+  std::memcpy(out->data(), text.data(), std::min(text.size(), out->size() - 1));
+}
+
+std::string Text(const std::array<char, 160>& text) {
+  return std::string(text.data(), strnlen(text.data(), text.size()));
+}
+
+double ToSeconds(Clock::duration d) {
+  return std::chrono::duration<double>(d).count();
+}
+
+}  // namespace
+
+struct SessionRunner::ActiveTrial {
+  TrialBegin begin;
+  core::SharedControl* control = nullptr;
+  double start_time_s = 0.0;
+  int ticks = 0;
+  std::vector<core::MetricSample> samples;  // reserved for the whole trial
+  TrialTiming timing;
+  int actions = 0;
+  int rejected = 0;
+  double balance_s = 0.0;
+  bool success = false;
+  std::int64_t missed_at_start = 0;
+};
+
+SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSink& sink,
+                             RunnerOptions options)
+    : plan_(std::move(plan)),
+      link_(link),
+      sink_(sink),
+      options_(std::move(options)),
+      machine_(
+          [this] {
+            std::vector<PlannedTrial> positions;
+            positions.reserve(plan_.trials.size());
+            for (const TrialPlan& trial : plan_.trials) positions.push_back(trial.position);
+            return positions;
+          }(),
+          [this] {
+            RunnerTimings timings = plan_.timings;
+            if (options_.scripted) timings.auto_continue = true;
+            return timings;
+          }(),
+          plan_.first_index, plan_.first_attempt),
+      integrator_(plan_.set_controls.empty() ? core::CartPendulumParams{}
+                                             : plan_.set_controls.front().controller.model,
+                  options_.device_tick_s) {
+  if (plan_.set_controls.empty()) {
+    throw std::invalid_argument("session plan: no shared-control parameters for its sets");
+  }
+  for (const TrialPlan& trial : plan_.trials) {
+    if (trial.control_index < 0 ||
+        trial.control_index >= static_cast<int>(plan_.set_controls.size())) {
+      throw std::invalid_argument("session plan: a trial names set control " +
+                                  std::to_string(trial.control_index) + " of " +
+                                  std::to_string(plan_.set_controls.size()));
+    }
+  }
+  if (!(options_.device_tick_s > 0.0)) {
+    throw std::invalid_argument("runner: the device tick must be > 0 s");
+  }
+  core::Validate(plan_.metrics);
+  for (const core::SharedControlParams& params : plan_.set_controls) {
+    controls_.push_back(std::make_unique<core::SharedControl>(params));
+  }
+  trial_ = std::make_unique<ActiveTrial>();
+  const double period_s = plan_.metrics.sample_period_s;
+  trial_->samples.reserve(static_cast<std::size_t>(plan_.timings.trial_s / period_s) + 16);
+  displayed_.x = plan_.initial_state;
+  x_ = plan_.initial_state;
+  shown_.plan_size = machine_.plan_size();
+  int sets = 0;
+  for (const TrialPlan& trial : plan_.trials) sets = std::max(sets, trial.position.set_index + 1);
+  shown_.set_count = sets;
+}
+
+SessionRunner::~SessionRunner() = default;
+
+bool SessionRunner::Post(OperatorRequest request) {
+  return requests_.TryPush(request);
+}
+
+std::uint32_t SessionRunner::TicksForPeriod(std::int64_t period) const {
+  // Device ticks in filter period k: floor((k+1)·t_s/dt) − floor(k·t_s/dt), exact in integers
+  // for a period that is a rational number of ticks (1/60 s at 1 kHz: 16 or 17).
+  const double ratio = plan_.metrics.sample_period_s / options_.device_tick_s;
+  const auto ticks_before = [ratio](std::int64_t k) {
+    return static_cast<std::int64_t>(std::floor(static_cast<double>(k) * ratio + 1e-9));
+  };
+  return static_cast<std::uint32_t>(ticks_before(period + 1) - ticks_before(period));
+}
+
+void SessionRunner::SetMessage(const std::string& text) {
+  CopyText(&shown_.message, text);
+}
+
+void SessionRunner::SendControlOrThrow(device::DeviceControl control, const char* what) {
+  const device::ControlAck ack = link_.SendControl(control, options_.control_timeout);
+  if (ack.result == device::LinkResult::kOk) return;
+  std::string reason = std::string("device setup: ") + what + ": ";
+  if (ack.result == device::LinkResult::kRefused) {
+    reason += "refused: " + Text(ack.reason);
+  } else {
+    reason += device::Describe(ack.result);
+  }
+  throw std::runtime_error(reason);
+}
+
+void SessionRunner::SetUpDevice(bool enable) {
+  const DeviceSetup& setup = options_.setup;
+  device::DeviceControl control;
+  // Settings are accepted only while disabled.
+  control.kind = device::ControlKind::kDisable;
+  SendControlOrThrow(control, "disable");
+  if (!setup.participant_spec.empty()) {
+    control = {};
+    control.kind = device::ControlKind::kSetParticipantModel;
+    if (setup.participant_spec.size() >= control.participant_spec.size()) {
+      throw std::invalid_argument("participant model spec is longer than " +
+                                  std::to_string(control.participant_spec.size() - 1) +
+                                  " characters");
+    }
+    std::memcpy(control.participant_spec.data(), setup.participant_spec.data(),
+                setup.participant_spec.size());
+    SendControlOrThrow(control, "set participant model");
+  }
+  control = {};
+  control.kind = device::ControlKind::kSetLimits;
+  control.limits = setup.limits;
+  SendControlOrThrow(control, "set workspace limits");
+  control = {};
+  control.kind = device::ControlKind::kSetInertia;
+  control.inertia_kg = setup.inertia_kg;
+  SendControlOrThrow(control, "set inertia");
+  if (setup.zero_sensor) {
+    control = {};
+    control.kind = device::ControlKind::kZeroSensor;
+    SendControlOrThrow(control, "zero the force sensor");
+  }
+  if (enable) {
+    control = {};
+    control.kind = device::ControlKind::kEnable;
+    SendControlOrThrow(control, "enable");
+  }
+  incarnation_ = link_.Health().incarnation_id;
+  needs_setup_ = false;
+  faulted_device_ = false;
+}
+
+SessionResult SessionRunner::Run() {
+  if (link_.WaitForDevice(options_.connect_timeout) != device::LinkResult::kOk) {
+    throw std::runtime_error("no device answered within " +
+                             std::to_string(options_.connect_timeout.count()) +
+                             " ms (is nact3d-device running on this DDS domain?)");
+  }
+  shown_.lockstep = link_.lockstep();
+  SetUpDevice(true);
+  if (options_.scripted) machine_.Handle(OperatorCommand::kStart, session_time_s_);
+  start_wall_ = Clock::now();
+  next_deadline_ = start_wall_;
+  while (!machine_.finished()) {
+    const bool exchanged = link_.lockstep() ? ExchangeLockstep() : ExchangeRealTime();
+    if (exchanged) ProcessBatch();
+    CheckDeviceHealth();
+    if (!device_lost_) {
+      HandleEvents(machine_.Advance(
+          session_time_s_, batch_.count > 0 && batch_.samples[batch_.count - 1].rehome_done));
+    }
+    DrainRequests();
+    if (options_.scripted && machine_.state() == RunnerState::kFaulted) HandleReset();
+    Publish();
+    if (device_lost_) {
+      // Nothing to exchange with: poll for the device's return without spinning.
+      if (options_.lost_device_give_up.count() > 0 &&
+          Clock::now() - lost_since_ > options_.lost_device_give_up) {
+        HandleEvents(machine_.Handle(OperatorCommand::kQuit, session_time_s_));
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  if (!device_lost_) {
+    device::DeviceControl disable;
+    disable.kind = device::ControlKind::kDisable;
+    link_.SendControl(disable, options_.control_timeout);
+  }
+  result_.final_state = machine_.state();
+  result_.missed_ticks = missed_total_;
+  Publish();
+  return result_;
+}
+
+bool SessionRunner::ExchangeLockstep() {
+  if (device_lost_) return false;
+  device::FilterCommand command;
+  command.seq = ++seq_;
+  command.mode = machine_.filter_mode();
+  command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
+  command.accept = accept_next_;
+  command.ticks_to_advance = TicksForPeriod(period_);
+  command.task_state = displayed_;
+  const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
+  if (result != device::LinkResult::kOk) {
+    batch_.count = 0;
+    if (machine_.state() == RunnerState::kTrial) ++trial_->timing.step_timeouts;
+    if (result == device::LinkResult::kTimeout || result == device::LinkResult::kDeviceLost) {
+      device_lost_ = true;
+      lost_since_ = Clock::now();
+      Fault(std::string("device lost: lockstep step ") + device::Describe(result) + " after " +
+            std::to_string(options_.step_timeout.count()) + " ms");
+    }
+    return false;
+  }
+  ++period_;
+  device_ticks_total_ += command.ticks_to_advance;
+  session_time_s_ = static_cast<double>(device_ticks_total_) * options_.device_tick_s;
+  return true;
+}
+
+bool SessionRunner::ExchangeRealTime() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(plan_.metrics.sample_period_s));
+  next_deadline_ += period;
+  std::this_thread::sleep_until(next_deadline_);
+  const Clock::time_point now = Clock::now();
+  const double late_s = ToSeconds(now - next_deadline_);
+  loop_error_max_s_ = std::max(loop_error_max_s_, late_s);
+  if (late_s >= plan_.metrics.sample_period_s) {
+    const auto missed = static_cast<std::int64_t>(late_s / plan_.metrics.sample_period_s);
+    missed_total_ += missed;
+    if (machine_.state() == RunnerState::kTrial) trial_->timing.missed_ticks += missed;
+    // Keep the period grid; do not run the missed ticks back to back.
+    next_deadline_ += period * missed;
+  }
+  ++period_;
+  session_time_s_ = ToSeconds(now - start_wall_);
+  if (device_lost_) return false;
+  batch_.count = link_.TakeSamples(&batch_);
+  device::FilterCommand command;
+  command.seq = ++seq_;
+  command.mode = machine_.filter_mode();
+  command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
+  command.accept = accept_next_;
+  link_.SendCommand(command);
+  return true;
+}
+
+void SessionRunner::ProcessBatch() {
+  const std::span<const device::DeviceSample> samples(batch_.samples.data(), batch_.count);
+  const bool in_trial = machine_.state() == RunnerState::kTrial;
+  if (!samples.empty()) {
+    const device::DeviceSample& newest = samples.back();
+    shown_.device_mode = newest.mode;
+    shown_.device_faults = newest.faults;
+    if (in_trial) {
+      x_ = integrator_.Advance(samples);
+    } else {
+      // Between trials the pendulum rests hanging down over the (re-homing) cart.
+      x_ = plan_.initial_state;
+      x_[core::kCartPos] = newest.cart_pos_m;
+      x_[core::kCartVel] = newest.cart_vel_mps;
+    }
+  }
+  accept_next_ = true;
+  if (in_trial && !samples.empty()) {
+    ActiveTrial& trial = *trial_;
+    const device::DeviceSample& newest = samples.back();
+    const core::Decision decision = trial.control->Decide(x_, newest.u_user_mps2);
+    accept_next_ = decision.accepted;
+    TickRecord record;
+    record.tick = trial.ticks;
+    record.t_s = static_cast<double>(trial.ticks + 1) * plan_.metrics.sample_period_s;
+    record.x = x_;
+    record.u_user = newest.u_user_mps2;
+    record.u_c = decision.u_c;
+    record.u_applied = decision.u_applied;
+    record.accepted = decision.accepted;
+    record.criterion_evaluated =
+        trial.control->params().criterion.kind != core::CriterionKind::kNone;
+    record.criterion_value = decision.criterion_value;
+    record.shadow_evaluated = decision.shadow_evaluated;
+    record.shadow_accepted = decision.shadow_accepted;
+    record.shadow_value = decision.shadow_value;
+    record.controller_mode = decision.controller_mode;
+    record.force_x_n = newest.force_n[0];
+    record.device_ticks = batch_.count;
+    if (!sink_.Push(record)) ++trial.timing.samples_dropped;
+    if (!sink_.PushDeviceBatch(batch_)) ++trial.timing.samples_dropped;
+    if (trial.samples.size() < trial.samples.capacity()) {
+      core::MetricSample sample;
+      sample.x = x_;
+      sample.u_user = newest.u_user_mps2;
+      sample.criterion_evaluated = record.criterion_evaluated;
+      sample.accepted = decision.accepted;
+      sample.shadow_evaluated = decision.shadow_evaluated;
+      sample.shadow_accepted = decision.shadow_accepted;
+      trial.samples.push_back(sample);
+    }
+    ++trial.ticks;
+    ++trial.timing.filter_ticks;
+    trial.timing.device_ticks += batch_.count;
+    const bool action = std::abs(newest.u_user_mps2) > plan_.metrics.pra_deadband_mps2;
+    if (action && record.criterion_evaluated) {
+      ++trial.actions;
+      if (!decision.accepted) ++trial.rejected;
+    }
+    const bool in_region = core::InSuccessRegion(plan_.metrics, x_);
+    if (in_region) {
+      trial.balance_s += plan_.metrics.sample_period_s;
+      trial.success = true;
+    }
+    shown_.in_region = in_region;
+    displayed_.trial_time_s = record.t_s;
+  }
+  displayed_.x = x_;
+  ++result_.filter_ticks;
+  if (!link_.lockstep()) link_.SendTaskState(displayed_);
+}
+
+void SessionRunner::CheckDeviceHealth() {
+  const device::LinkHealth health = link_.Health();
+  if (!device_lost_ && !health.connected) {
+    device_lost_ = true;
+    lost_since_ = Clock::now();
+    Fault("device lost: its liveliness lapsed (process stopped or unreachable)");
+    return;
+  }
+  if (device_lost_ && health.connected && health.incarnation_id != 0) {
+    device_lost_ = false;
+    if (health.incarnation_id != incarnation_) {
+      needs_setup_ = true;
+      SetMessage("the device restarted (new incarnation) and is disabled: confirm to enable it");
+    }
+    return;
+  }
+  if (device_lost_) return;
+  if (health.incarnation_id != 0 && health.incarnation_id != incarnation_) {
+    needs_setup_ = true;
+    Fault("the device restarted (new incarnation id); it is disabled until confirmed");
+    return;
+  }
+  const device::DeviceStatus status = link_.Status();
+  shown_.device_period_error_p99_s = status.period_error_p99_s;
+  if (!faulted_device_ && status.mode == device::DeviceMode::kSafeHold) {
+    faulted_device_ = true;
+    const std::string reason = Text(status.fault_reason);
+    Fault("device safe hold: " + (reason.empty() ? std::string("fault latched") : reason));
+  }
+}
+
+void SessionRunner::Fault(const std::string& reason) {
+  result_.faults.push_back(reason);
+  SetMessage(reason);
+  HandleEvents(machine_.OnFault(reason, session_time_s_));
+}
+
+void SessionRunner::HandleEvents(const RunnerEvents& events) {
+  if (events.trial_aborted) EndTrial(TrialStatus::kAborted, events.abort_reason);
+  if (events.trial_completed) EndTrial(TrialStatus::kComplete, "");
+  if (events.trial_started) BeginTrial(events);
+  if (events.refused) SetMessage(events.refusal);
+}
+
+void SessionRunner::BeginTrial(const RunnerEvents& events) {
+  const TrialPlan& planned = plan_.trials[static_cast<std::size_t>(events.plan_index)];
+  ActiveTrial& trial = *trial_;
+  trial.control = controls_[static_cast<std::size_t>(planned.control_index)].get();
+  trial.control->Reset();
+  trial.begin = {};
+  trial.begin.plan_index = events.plan_index;
+  trial.begin.set_index = planned.position.set_index;
+  trial.begin.trial_in_set = planned.position.trial_in_set;
+  trial.begin.attempt = events.attempt;
+  trial.begin.assistance = planned.assistance;
+  trial.begin.control = &trial.control->params();
+  trial.begin.metrics = &plan_.metrics;
+  trial.begin.trial_id = next_trial_id_++;
+  trial.start_time_s = session_time_s_;
+  trial.ticks = 0;
+  trial.samples.clear();
+  trial.timing = {};
+  trial.actions = 0;
+  trial.rejected = 0;
+  trial.balance_s = 0.0;
+  trial.success = false;
+  core::State x0 = plan_.initial_state;
+  x0[core::kCartPos] = x_[core::kCartPos];
+  x0[core::kCartVel] = x_[core::kCartVel];
+  integrator_.Reset(x0);
+  x_ = x0;
+  displayed_.x = x0;
+  displayed_.trial_time_s = 0.0;
+  accept_next_ = true;
+  sink_.BeginTrial(trial.begin);
+}
+
+void SessionRunner::EndTrial(TrialStatus status, const std::string& reason) {
+  ActiveTrial& trial = *trial_;
+  TrialEnd end;
+  end.status = status;
+  end.reason = reason;
+  end.timing = trial.timing;
+  end.timing.max_period_error_s = loop_error_max_s_;
+  if (!trial.samples.empty()) end.metrics = core::ComputeTrialMetrics(trial.samples, plan_.metrics);
+  sink_.EndTrial(end);
+  result_.samples_dropped += trial.timing.samples_dropped;
+  if (status == TrialStatus::kComplete) {
+    ++result_.trials_completed;
+  } else {
+    ++result_.trials_aborted;
+  }
+  loop_error_max_s_ = 0.0;
+}
+
+void SessionRunner::HandleReset() {
+  if (device_lost_) return;
+  if (needs_setup_) {
+    if (!options_.confirm_enable) return;  // waits for kConfirmEnable
+    SetUpDevice(true);
+  } else {
+    device::DeviceControl control;
+    control.kind = device::ControlKind::kReset;
+    const device::ControlAck reset = link_.SendControl(control, options_.control_timeout);
+    control = {};
+    control.kind = device::ControlKind::kEnable;
+    const device::ControlAck enable = link_.SendControl(control, options_.control_timeout);
+    if (reset.result != device::LinkResult::kOk || enable.result != device::LinkResult::kOk) {
+      SetMessage(
+          std::string("device reset failed: ") +
+          device::Describe(reset.result != device::LinkResult::kOk ? reset.result : enable.result));
+      return;
+    }
+    faulted_device_ = false;
+  }
+  HandleEvents(machine_.Handle(OperatorCommand::kReset, session_time_s_));
+  if (options_.scripted) HandleEvents(machine_.Handle(OperatorCommand::kStart, session_time_s_));
+}
+
+void SessionRunner::DrainRequests() {
+  OperatorRequest request;
+  while (requests_.TryPop(&request)) {
+    switch (request) {
+      case OperatorRequest::kStart:
+        HandleEvents(machine_.Handle(OperatorCommand::kStart, session_time_s_));
+        break;
+      case OperatorRequest::kPause:
+        HandleEvents(machine_.Handle(OperatorCommand::kPause, session_time_s_));
+        break;
+      case OperatorRequest::kAbortTrial:
+        HandleEvents(machine_.Handle(OperatorCommand::kAbortTrial, session_time_s_));
+        break;
+      case OperatorRequest::kEStop: {
+        device::DeviceControl control;
+        control.kind = device::ControlKind::kEStop;
+        link_.SendControl(control, options_.control_timeout);
+        break;
+      }
+      case OperatorRequest::kResetDevice:
+        if (machine_.state() == RunnerState::kFaulted) HandleReset();
+        break;
+      case OperatorRequest::kConfirmEnable:
+        if (machine_.state() == RunnerState::kFaulted && needs_setup_ && !device_lost_) {
+          options_.confirm_enable = true;
+          HandleReset();
+          options_.confirm_enable = false;
+        }
+        break;
+      case OperatorRequest::kQuit:
+        HandleEvents(machine_.Handle(OperatorCommand::kQuit, session_time_s_));
+        break;
+    }
+  }
+}
+
+void SessionRunner::Publish() {
+  shown_.state = machine_.state();
+  shown_.waiting_for_operator = machine_.waiting_for_operator();
+  shown_.plan_index = machine_.plan_index();
+  shown_.attempt = machine_.attempt();
+  const PlannedTrial& position = machine_.current();
+  shown_.set_index = position.set_index;
+  shown_.trial_in_set = position.trial_in_set;
+  int in_set = 0;
+  for (const TrialPlan& trial : plan_.trials) {
+    if (trial.position.set_index == position.set_index) ++in_set;
+  }
+  shown_.trials_in_set = in_set;
+  shown_.remaining_s = machine_.remaining_s(session_time_s_);
+  shown_.session_time_s = session_time_s_;
+  shown_.trial_time_s = displayed_.trial_time_s;
+  for (int i = 0; i < 4; ++i) shown_.x[static_cast<std::size_t>(i)] = displayed_.x[i];
+  shown_.live_actions = trial_->actions;
+  shown_.live_rejected = trial_->rejected;
+  shown_.criterion_active = trial_->control != nullptr &&
+                            trial_->control->params().criterion.kind != core::CriterionKind::kNone;
+  shown_.success = trial_->success;
+  shown_.balance_time_s = trial_->balance_s;
+  shown_.loop_period_error_p99_s = loop_error_max_s_;
+  shown_.missed_ticks = missed_total_;
+  snapshot_.Publish(shown_);
+}
+
+}  // namespace hsc::app

@@ -1,0 +1,177 @@
+#pragma once
+
+// The session runner (DESIGN §4 per-tick flow, §8): owns the filter loop at t_s on the thread
+// that calls Run(). Every period, whatever the runner state (idle, trial, re-home), it sends a
+// FilterCommand so the device's watchdog stays fed:
+//   device sample batch → integrate θ over it → u_user → criterion (+ shadow) → FilterCommand
+//   → TaskState to the displays and the participant model → samples to the sink.
+// It never waits on a display or a disk: the console and display threads read the newest
+// RunnerSnapshot, and the sink's Push never blocks. Operator commands arrive through a
+// single-producer queue (Post, from the console thread).
+
+#include <array>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "hsc/app/session/latest_value.hpp"
+#include "hsc/app/session/session_plan.hpp"
+#include "hsc/app/session/session_state_machine.hpp"
+#include "hsc/app/session/task_integrator.hpp"
+#include "hsc/app/session/trial_sink.hpp"
+#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/spsc_ring.hpp"
+
+namespace hsc::app {
+
+/// What the operator can ask of a running session (console keys, or a script).
+enum class OperatorRequest : std::uint8_t {
+  kStart,  ///< Start / continue.
+  kPause,
+  kAbortTrial,
+  kEStop,
+  kResetDevice,    ///< Clear a latched fault (and re-enable the device).
+  kConfirmEnable,  ///< Enable a restarted device (it comes up disabled).
+  kQuit,
+};
+
+/// The per-session device setup the operator enters (stored with the session).
+struct DeviceSetup {
+  double inertia_kg = 3.0;         ///< Operator-set virtual inertia on the cart axis.
+  device::WorkspaceLimits limits;  ///< The investigators' limits.
+  bool zero_sensor = true;         ///< Zero the force sensor with the arm relaxed.
+  /// Simulated devices only: the participant model for this session ("synthetic:…",
+  /// "replay:…"); empty keeps the device's own.
+  std::string participant_spec;
+};
+
+struct RunnerOptions {
+  DeviceSetup setup;
+  double device_tick_s = 1e-3;
+  std::chrono::milliseconds connect_timeout{10000};
+  std::chrono::milliseconds control_timeout{3000};
+  std::chrono::milliseconds step_timeout{2000};
+  /// Start, continue after set breaks and reset faults without a person (demo, simulate,
+  /// tests). A restarted device is still re-enabled only with confirm_enable.
+  bool scripted = false;
+  /// Re-enable a restarted device without waiting for kConfirmEnable (`--confirm-enable`).
+  bool confirm_enable = false;
+  /// Give up waiting for a lost device after this long (0: wait for the operator).
+  std::chrono::milliseconds lost_device_give_up{0};
+};
+
+/// What the console and the participant display draw; published every tick.
+struct RunnerSnapshot {
+  RunnerState state = RunnerState::kReady;
+  bool waiting_for_operator = true;
+  int plan_index = 0;
+  int plan_size = 0;
+  int set_index = 0;
+  int set_count = 0;
+  int trial_in_set = 0;
+  int trials_in_set = 0;
+  int attempt = 1;
+  double remaining_s = 0.0;
+  double session_time_s = 0.0;
+  double trial_time_s = 0.0;  ///< As displayed.
+  std::array<double, 4> x{};  ///< [θ, θ̇, x_c, ẋ_c] as displayed.
+  int live_actions = 0;
+  int live_rejected = 0;
+  bool criterion_active = false;
+  bool in_region = false;
+  bool success = false;
+  double balance_time_s = 0.0;
+  device::DeviceMode device_mode = device::DeviceMode::kDisabled;
+  std::uint32_t device_faults = 0;
+  std::array<char, 160> message{};  ///< The latest fault or refusal, for the operator.
+  double loop_period_error_p99_s = 0.0;
+  double device_period_error_p99_s = 0.0;
+  std::int64_t missed_ticks = 0;
+  bool lockstep = false;
+};
+
+struct SessionResult {
+  RunnerState final_state = RunnerState::kReady;  ///< kDone or kQuit.
+  int trials_completed = 0;
+  int trials_aborted = 0;
+  std::int64_t filter_ticks = 0;
+  std::int64_t missed_ticks = 0;
+  std::int64_t samples_dropped = 0;
+  std::vector<std::string> faults;  ///< Every fault the session met, in order.
+};
+
+class SessionRunner {
+ public:
+  /// Builds the shared controls of every set (solves the LQRs, sizes every buffer).
+  /// @throws std::invalid_argument on a bad plan or parameters.
+  SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSink& sink, RunnerOptions options);
+  ~SessionRunner();
+  SessionRunner(const SessionRunner&) = delete;
+  SessionRunner& operator=(const SessionRunner&) = delete;
+
+  /// Connects, sets the device up and enables it, runs the session to done or quit, then
+  /// disables the device. @throws std::runtime_error when no device answers or it refuses the
+  /// setup (before any trial started).
+  SessionResult Run();
+
+  /// Any one thread (the console). False when the queue is full.
+  bool Post(OperatorRequest request);
+
+  /// The newest snapshot (any thread).
+  bool ReadSnapshot(RunnerSnapshot* out) const { return snapshot_.Read(out); }
+
+ private:
+  struct ActiveTrial;
+  void SetUpDevice(bool enable);
+  void SendControlOrThrow(device::DeviceControl control, const char* what);
+  bool ExchangeLockstep();
+  bool ExchangeRealTime();
+  void ProcessBatch();
+  void CheckDeviceHealth();
+  void HandleEvents(const RunnerEvents& events);
+  void BeginTrial(const RunnerEvents& events);
+  void EndTrial(TrialStatus status, const std::string& reason);
+  void DrainRequests();
+  void HandleReset();
+  void Fault(const std::string& reason);
+  void Publish();
+  std::uint32_t TicksForPeriod(std::int64_t period) const;
+  void SetMessage(const std::string& text);
+
+  SessionPlan plan_;
+  device::DeviceLink& link_;
+  TrialSink& sink_;
+  RunnerOptions options_;
+  std::vector<std::unique_ptr<core::SharedControl>> controls_;
+  SessionStateMachine machine_;
+  TaskIntegrator integrator_;
+  device::SpscRing<OperatorRequest> requests_{64};
+  LatestValue<RunnerSnapshot> snapshot_;
+  RunnerSnapshot shown_;
+  SessionResult result_;
+
+  // Loop state.
+  std::int64_t period_ = 0;
+  std::int64_t device_ticks_total_ = 0;
+  double session_time_s_ = 0.0;
+  std::uint64_t seq_ = 0;
+  std::uint64_t next_trial_id_ = 1;
+  bool accept_next_ = true;
+  device::DeviceSampleBatch batch_;
+  core::State x_ = core::State::Zero();
+  core::TaskState displayed_;
+  std::uint64_t incarnation_ = 0;
+  bool device_lost_ = false;
+  bool needs_setup_ = false;
+  bool faulted_device_ = false;
+  std::chrono::steady_clock::time_point lost_since_;
+  std::chrono::steady_clock::time_point start_wall_;
+  std::chrono::steady_clock::time_point next_deadline_;
+  double loop_error_max_s_ = 0.0;
+  std::int64_t missed_total_ = 0;
+  std::unique_ptr<ActiveTrial> trial_;
+};
+
+}  // namespace hsc::app

@@ -1,0 +1,77 @@
+#pragma once
+
+// Where the runner's trial data goes (the storage writer in the app; a recorder in tests).
+// The runner calls these on its filter thread: Push must never block (hand the sample to a
+// queue and count a full one); Begin and End are called at trial boundaries.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "hsc/core/filter/shared_control.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
+#include "hsc/device/messages.hpp"
+
+namespace hsc::app {
+
+/// One filter tick of a trial, as stored.
+struct TickRecord {
+  int tick = 0;      ///< Filter tick index within the trial.
+  double t_s = 0.0;  ///< Trial time.
+  core::State x = core::State::Zero();
+  double u_user = 0.0;
+  double u_c = 0.0;
+  double u_applied = 0.0;
+  bool accepted = true;
+  bool criterion_evaluated = false;
+  double criterion_value = 0.0;
+  bool shadow_evaluated = false;
+  bool shadow_accepted = true;
+  double shadow_value = 0.0;
+  core::ControllerMode controller_mode = core::ControllerMode::kSac;
+  double force_x_n = 0.0;          ///< Handle force on the cart axis (newest device sample).
+  std::uint32_t device_ticks = 0;  ///< Device ticks covered by this filter tick.
+};
+
+struct TrialBegin {
+  int plan_index = 0;
+  int set_index = 0;     ///< 0-based.
+  int trial_in_set = 0;  ///< 0-based.
+  int attempt = 1;
+  std::string assistance;
+  const core::SharedControlParams* control = nullptr;
+  const core::MetricParams* metrics = nullptr;
+  std::uint64_t trial_id = 0;  ///< What the FilterCommands carry.
+};
+
+enum class TrialStatus { kComplete, kAborted };
+
+/// Timing quality control of one trial.
+struct TrialTiming {
+  std::int64_t filter_ticks = 0;
+  std::int64_t missed_ticks = 0;    ///< Periods the loop was late by a whole period or more.
+  double max_period_error_s = 0.0;  ///< Of the filter loop.
+  std::int64_t device_ticks = 0;
+  std::int64_t step_timeouts = 0;    ///< Lockstep replies that did not come in time.
+  std::int64_t samples_dropped = 0;  ///< Samples the sink could not take (full queue).
+};
+
+struct TrialEnd {
+  TrialStatus status = TrialStatus::kComplete;
+  std::string reason;                         ///< Why it was aborted.
+  std::optional<core::TrialMetrics> metrics;  ///< Empty when no sample was taken.
+  TrialTiming timing;
+};
+
+class TrialSink {
+ public:
+  virtual ~TrialSink() = default;
+  virtual void BeginTrial(const TrialBegin& begin) = 0;
+  /// Never blocks; false when the sample could not be taken (the runner counts it).
+  virtual bool Push(const TickRecord& record) = 0;
+  /// The 1 kHz samples of this filter tick (optional; default drops them). Never blocks.
+  virtual bool PushDeviceBatch(const device::DeviceSampleBatch& /*batch*/) { return true; }
+  virtual void EndTrial(const TrialEnd& end) = 0;
+};
+
+}  // namespace hsc::app
