@@ -1,5 +1,7 @@
 # Tests of core/ (label core): one test file per source file, mirroring its path.
-hsc_add_gtest(NAME hsc_core_tests LABEL core
+# TIMEOUT: the 100-start swing-ups (in chunks of 25) and the MIG re-simulation statistics take
+# about a second each in release but up to ~45 s under ASan on a loaded 2-core machine.
+hsc_add_gtest(NAME hsc_core_tests LABEL core TIMEOUT 300
   SOURCES
     control/cost_test.cpp
     control/horizon_test.cpp
