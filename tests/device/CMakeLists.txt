@@ -16,4 +16,18 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     triple_buffer_test.cpp
     watchdog_test.cpp
   LIBS hsc_device hsc_test_support)
+
+# Measured, never asserted: the cost of one tick, and the real-time loop against a bare
+# clock_nanosleep loop in the same run (README: "Measured").
+find_package(benchmark REQUIRED)
+add_executable(hsc_device_benchmark device_loop_benchmark.cpp)
+target_link_libraries(hsc_device_benchmark PRIVATE hsc_device benchmark::benchmark)
+hsc_target_warnings(hsc_device_benchmark)
+hsc_sanitizer_defaults(hsc_device_benchmark)
+
+add_executable(hsc_device_loop_timing loop_timing_main.cpp)
+target_link_libraries(hsc_device_loop_timing PRIVATE hsc_device Threads::Threads)
+hsc_target_warnings(hsc_device_loop_timing)
+hsc_sanitizer_defaults(hsc_device_loop_timing)
+
 add_subdirectory(dds)
