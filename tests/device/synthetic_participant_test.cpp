@@ -4,8 +4,13 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 #include <vector>
+
+#include "hsc/device/device_loop.hpp"
+#include "hsc/device/participant_spec.hpp"
+#include "hsc/device/simulated_arm.hpp"
 
 namespace hsc::device {
 namespace {
@@ -180,6 +185,58 @@ TEST(SyntheticParticipant, SameSeedSamePerson) {
   EXPECT_NE(a.gain(), c.gain());
   EXPECT_EQ(Watch(&a, core::State(1.0, 1.0, 0.5, 0.0), 1000),
             Watch(&b, core::State(1.0, 1.0, 0.5, 0.0), 1000));
+}
+
+/// Seconds in the success region (|θ| ≤ 0.15, |θ̇| ≤ 0.6) of a 30 s unassisted trial played
+/// through the device in lockstep, the pendulum integrated over the device's samples as the
+/// app does and shown to the participant in every FilterCommand.
+double BalanceSecondsThroughTheDevice(double skill, std::uint64_t seed) {
+  DeviceConfig config;
+  config.clock_mode = ClockMode::kLockstep;
+  SimulatedArmParams arm_params;
+  arm_params.seed = seed;
+  SimulatedArm arm(arm_params, std::make_unique<SyntheticParticipant>(ParticipantContextFor(config),
+                                                                      skill, seed));
+  SimulatedClock device_clock;
+  SimulatedClock wall_clock;
+  DeviceLoop loop(config, 1, arm, device_clock, wall_clock, &arm);
+  DeviceControl enable;
+  enable.command_id = 1;
+  enable.kind = ControlKind::kEnable;
+  loop.PostControl(enable);
+  core::State x(M_PI, 0.0, 0.0, 0.0);
+  FilterCommand command;
+  command.mode = FilterMode::kTrial;
+  DeviceSampleBatch reply;
+  double balance_s = 0.0;
+  for (int i = 0; i < 1800; ++i) {
+    command.seq = static_cast<std::uint64_t>(i + 1);
+    command.ticks_to_advance = i % 3 == 2 ? 16 : 17;
+    command.task_state.x = x;
+    loop.Lockstep(command, &reply);
+    for (std::uint32_t k = 0; k < reply.count; ++k) {
+      x = core::Rk4Step(config.task, x, reply.samples[k].cart_acc_mps2, config.period_s);
+      x(core::kCartPos) = reply.samples[k].cart_pos_m;
+      x(core::kCartVel) = reply.samples[k].cart_vel_mps;
+    }
+    if (std::abs(x(core::kTheta)) <= 0.15 && std::abs(x(core::kThetaDot)) <= 0.6) {
+      balance_s += 1.0 / 60.0;
+    }
+  }
+  EXPECT_EQ(loop.Status().mode, DeviceMode::kEnabled);
+  return balance_s;
+}
+
+TEST(SyntheticParticipant, SkilledPeopleSwingUpAndBalanceThroughTheDevice) {
+  double skilled = 0.0;
+  double unskilled = 0.0;
+  for (const std::uint64_t seed : {1u, 2u, 3u}) {
+    const double balance = BalanceSecondsThroughTheDevice(1.0, seed);
+    EXPECT_GT(balance, 5.0) << seed;
+    skilled += balance / 3.0;
+    unskilled += BalanceSecondsThroughTheDevice(0.3, seed) / 3.0;
+  }
+  EXPECT_GT(skilled, unskilled + 5.0);
 }
 
 TEST(SyntheticParticipant, SkillOutsideZeroToOneIsRefused) {
