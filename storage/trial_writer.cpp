@@ -330,8 +330,10 @@ void TrialWriter::Run() {
         blocked = true;
         break;
       }
+      // By identity: SetMaxPageCount may have gone in front of it meanwhile.
       std::lock_guard lock(mutex_);
-      if (!commands_.empty() && commands_.front() == command) commands_.pop_front();
+      const auto done = std::find(commands_.begin(), commands_.end(), command);
+      if (done != commands_.end()) commands_.erase(done);
     }
     CommitDue();
     if (last_pass) break;

@@ -10,7 +10,6 @@
 namespace hsc::storage {
 namespace {
 
-using namespace std::chrono_literals;
 using hsc::test::ChildProcess;
 using hsc::test::TempDir;
 
@@ -18,7 +17,7 @@ TEST(DatabaseLock, SecondProgramIsToldWhoHoldsTheDatabase) {
   TempDir dir("hsc-storage");
   const auto path = dir / "hsc.db";
   auto holder = ChildProcess::Start({HSC_STORAGE_PROBE, "hold", path.string()});
-  ASSERT_TRUE(holder->WaitForLine("holding", 10s)) << holder->Output();
+  ASSERT_TRUE(holder->WaitForLine("holding", std::chrono::seconds(10))) << holder->Output();
   try {
     Database::Open(path);
     FAIL() << "opened a database another program holds";

@@ -14,7 +14,6 @@ namespace hsc::storage {
 namespace {
 
 namespace fs = std::filesystem;
-using namespace std::chrono_literals;
 using namespace hsc::storage::testing;
 using hsc::test::ChildProcess;
 using hsc::test::TempDir;
@@ -64,7 +63,7 @@ std::string RunChecker(const fs::path& db, const fs::path& out, const std::strin
                        bool device) {
   auto checker = ChildProcess::Start(
       {"python3", HSC_EXPORT_CHECKER, db.string(), out.string(), study, device ? "1" : "0"});
-  const auto status = checker->WaitForExit(60s);
+  const auto status = checker->WaitForExit(std::chrono::seconds(60));
   EXPECT_TRUE(status && status->Succeeded()) << checker->Output();
   return checker->Output();
 }

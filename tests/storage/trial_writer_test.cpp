@@ -16,7 +16,6 @@
 namespace hsc::storage {
 namespace {
 
-using namespace std::chrono_literals;
 using namespace hsc::storage::testing;
 using hsc::test::ChildProcess;
 using hsc::test::TempDir;
@@ -43,7 +42,7 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
       ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i * 17 + d)));
   }
   writer.EndTrial(id, MakeOutcome(id));
-  ASSERT_TRUE(writer.Flush(10s)) << writer.stats().last_error;
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const TrialRecord t = setup.db.GetTrial(id);
   EXPECT_EQ(t.status, TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
@@ -64,10 +63,12 @@ TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   // A long period: only the sample counts make chunks here.
-  TrialWriter writer(setup.db, {.chunk_period = 60s, .chunk_filter_samples = 60});
+  TrialWriter writer(setup.db,
+                     {.chunk_period = std::chrono::seconds(60), .chunk_filter_samples = 60});
   const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   for (int i = 0; i < 130; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
-  ASSERT_TRUE(WaitUntil([&] { return writer.stats().samples_committed >= 120; }, 10s));
+  ASSERT_TRUE(
+      WaitUntil([&] { return writer.stats().samples_committed >= 120; }, std::chrono::seconds(10)));
   // Another program sees the committed chunks while the trial still runs.
   {
     Connection reader(dir / "hsc.db", false);
@@ -79,7 +80,7 @@ TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
   EXPECT_EQ(writer.stats().chunks_committed, 2u);
   EXPECT_EQ(writer.stats().samples_pending, 10u);
   writer.EndTrial(id, MakeOutcome(id));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 130u);
 }
 
@@ -100,7 +101,7 @@ TEST(TrialWriter, PushAllocatesNothingAndNeverWaits) {
     EXPECT_EQ(counter.allocations(), 0u);
   }
   writer.EndTrial(id, MakeOutcome(id));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(accepted, 600u * 18);
 }
 
@@ -109,34 +110,36 @@ TEST(TrialWriter, FullQueueRefusesCountsAndFlagsTheTrial) {
   WriterSetup setup(dir / "hsc.db");
   // The writer looks at the queues only every 30 s (or when a command comes), so eight pushes
   // fill the filter queue deterministically.
-  TrialWriter writer(setup.db, {.filter_queue_capacity = 8, .poll_period = 30s});
+  TrialWriter writer(setup.db,
+                     {.filter_queue_capacity = 8, .poll_period = std::chrono::seconds(30)});
   const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   int accepted = 0;
   for (int i = 0; i < 20; ++i) accepted += writer.PushSample(id, MakeSample(id, i)) ? 1 : 0;
   EXPECT_EQ(accepted, 8);
   EXPECT_EQ(writer.stats().samples_dropped, 12u);
   writer.EndTrial(id, MakeOutcome(id));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.GetTrial(id).samples_dropped, 12);
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 8u);
   // The next trial starts with a clean count.
   const std::int64_t next = writer.BeginTrial(MakeTrial(setup.session.id, 1, 2));
   writer.EndTrial(next, MakeOutcome(next));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.GetTrial(next).samples_dropped, 0);
 }
 
 TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
-  TrialWriter writer(setup.db, {.chunk_period = 100ms});
+  TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
   const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   const auto pages = setup.db.connection().QueryInt("PRAGMA page_count");
   writer.SetMaxPageCount(pages);
   for (int i = 60; i < 900; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
-  ASSERT_TRUE(WaitUntil([&] { return writer.stats().commit_failures >= 2; }, 10s));
+  ASSERT_TRUE(
+      WaitUntil([&] { return writer.stats().commit_failures >= 2; }, std::chrono::seconds(10)));
   const TrialWriterStats full = writer.stats();
   EXPECT_NE(full.last_error.find("full"), std::string::npos) << full.last_error;
   EXPECT_EQ(full.samples_committed, 60u);
@@ -144,11 +147,11 @@ TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 60u);  // earlier data untouched
   EXPECT_EQ(setup.db.IntegrityCheck(), std::vector<std::string>{"ok"});
   writer.EndTrial(id, MakeOutcome(id));
-  EXPECT_FALSE(writer.Flush(300ms));
+  EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
   EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
   // Room again: the kept samples and the trial's end go in.
   writer.SetMaxPageCount(1 << 30);
-  ASSERT_TRUE(writer.Flush(10s)) << writer.stats().last_error;
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const auto samples = setup.db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 900u);
   EXPECT_EQ(samples[899].u_c_m_s2, MakeSample(id, 899).u_c_m_s2);
@@ -160,7 +163,7 @@ TEST(TrialWriter, SamplesForATrialThatIsNotOpenAreCountedNotStored) {
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db);
   EXPECT_TRUE(writer.PushSample(999, MakeSample(1, 1)));
-  ASSERT_TRUE(writer.Flush(10s));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(writer.stats().orphan_samples, 1u);
   EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM samples"), 0);
 }
@@ -181,12 +184,12 @@ TEST(TrialWriter, KilledWriterLosesAtMostOneChunk) {
   TempDir dir("hsc-storage");
   const auto path = dir / "hsc.db";
   auto child = ChildProcess::Start({HSC_STORAGE_PROBE, "write", path.string(), "3"});
-  const auto running = child->WaitForLine("running ", 20s);
+  const auto running = child->WaitForLine("running ", std::chrono::seconds(20));
   ASSERT_TRUE(running) << child->Output();
   const std::int64_t trial = std::stoll(running->substr(running->find(' ') + 1));
-  ASSERT_TRUE(child->WaitForLine("handed 150 ", 20s)) << child->Output();
+  ASSERT_TRUE(child->WaitForLine("handed 150 ", std::chrono::seconds(20))) << child->Output();
   ASSERT_EQ(kill(child->pid(), SIGKILL), 0);
-  const auto status = child->WaitForExit(10s);
+  const auto status = child->WaitForExit(std::chrono::seconds(10));
   ASSERT_TRUE(status);
   EXPECT_EQ(status->signal, SIGKILL) << status->Describe();
   // The last report before the kill: handed over for certain.
