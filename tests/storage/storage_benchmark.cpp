@@ -5,6 +5,7 @@
 // Run: build/release/tests/storage/hsc_storage_benchmark [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 
@@ -53,11 +54,16 @@ void BM_ChunkCommitOneSecond(benchmark::State& state) {
   const auto filter = FilterSecond(trial, 0);
   const auto device = DeviceSecond(trial, 0);
   std::int64_t chunk = 0;
+  double worst_s = 0.0;
   for (auto _ : state) {
+    const auto start = std::chrono::steady_clock::now();
     const DeviceSampleChunk encoded = EncodeDeviceChunk(device, encoding);
     bench.store->AppendChunk(trial, chunk * 60, filter, &encoded, chunk);
+    worst_s = std::max(
+        worst_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     ++chunk;
   }
+  state.counters["max_ms"] = worst_s * 1e3;
   state.SetLabel(encoding == DeviceEncoding::kRawFloat32 ? "raw float32" : "zlib float32");
 }
 BENCHMARK(BM_ChunkCommitOneSecond)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->Iterations(300);
@@ -66,16 +72,21 @@ BENCHMARK(BM_ChunkCommitOneSecond)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond
 void BM_TrialClose(benchmark::State& state) {
   Bench bench;
   int number = 0;
+  double worst_s = 0.0;
   for (auto _ : state) {
     state.PauseTiming();
     const std::int64_t trial = bench.store->Begin(MakeTrial(bench.session, 1, ++number));
     const auto filter = FilterSecond(trial, 0);
     const auto device = DeviceSecond(trial, 0, 500);
     state.ResumeTiming();
+    const auto start = std::chrono::steady_clock::now();
     const DeviceSampleChunk encoded = EncodeDeviceChunk(device, DeviceEncoding::kRawFloat32);
     bench.store->AppendChunk(trial, 0, std::span(filter).first(30), &encoded, 0);
     bench.store->Finish(trial, MakeOutcome(trial), 0, 0);
+    worst_s = std::max(
+        worst_s, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
   }
+  state.counters["max_ms"] = worst_s * 1e3;
 }
 BENCHMARK(BM_TrialClose)->Unit(benchmark::kMillisecond)->Iterations(200);
 
