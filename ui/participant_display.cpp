@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 #include "hsc/ui/detail/cv_image.hpp"
 #include "hsc/ui/palette.hpp"
@@ -27,12 +28,20 @@ void RequireFrameSize(const DisplayConfig& config, const Image& frame) {
   }
 }
 
+constexpr int kClockFont = cv::FONT_HERSHEY_DUPLEX;
+constexpr double kClockScale720 = 2.2;
+constexpr int kClockThickness720 = 4;
+
 /// Text size in units of the frame height, so the screens scale with the resolution.
 double TextScale(const Image& frame, double at_720) {
   return at_720 * frame.height() / 720.0;
 }
 int Thick(const Image& frame, int at_720) {
   return std::max(1, static_cast<int>(std::lround(at_720 * frame.height() / 720.0)));
+}
+
+int GoalThickness(const SceneGeometry& g) {
+  return std::max(2, g.rod_thickness_px / 2);
 }
 
 void DrawCentredLines(Image* frame, const char* const* lines, int count, double scale_720,
@@ -62,6 +71,72 @@ ParticipantDisplay::ParticipantDisplay(const DisplayConfig& config)
     cv::line(mat, cv::Point(x, rail_y - post_half_height), cv::Point(x, rail_y + 6),
              ToScalar(palette::kTrackEnd), g.rod_thickness_px, cv::LINE_AA);
   }
+
+  // The goal ring, rendered once: drawn per frame it costs hundreds of small allocations.
+  const int ring_half = g.goal_radius_px + g.rod_thickness_px + 2;
+  goal_patch_ = Image(2 * ring_half + 1, 2 * ring_half + 1, palette::kBackground);
+  cv::Mat ring = AsMat(goal_patch_);
+  cv::circle(ring, cv::Point(ring_half, ring_half), g.goal_radius_px, ToScalar(palette::kGoal),
+             GoalThickness(g), cv::LINE_AA);
+
+  // The clock's characters, rendered once on the background colour.
+  const double scale = TextScale(background_, kClockScale720);
+  const int thickness = Thick(background_, kClockThickness720);
+  int baseline = 0;
+  const cv::Size digit = cv::getTextSize("0", kClockFont, scale, thickness, &baseline);
+  clock_glyph_pad_px_ = thickness + 3;
+  clock_glyph_ascent_px_ = digit.height;
+  const char chars[] = "0123456789 s";
+  for (std::size_t i = 0; i < clock_glyphs_.size(); ++i) {
+    const std::string text(1, chars[i]);
+    const cv::Size size = cv::getTextSize(text, kClockFont, scale, thickness, &baseline);
+    Glyph& glyph = clock_glyphs_[i];
+    glyph.advance_px = size.width;
+    glyph.patch = Image(size.width + 2 * clock_glyph_pad_px_,
+                        digit.height + baseline + 2 * clock_glyph_pad_px_, palette::kBackground);
+    cv::Mat patch = AsMat(glyph.patch);
+    cv::putText(patch, text, cv::Point(clock_glyph_pad_px_, clock_glyph_pad_px_ + digit.height),
+                kClockFont, scale, ToScalar(palette::kText), thickness, cv::LINE_AA);
+  }
+}
+
+void ParticipantDisplay::DrawClockText(int seconds_left, Image* frame) const {
+  // Digits of seconds_left, most significant first, then " s".
+  std::array<int, 16> glyphs{};
+  int count = 0;
+  int digits[10];
+  int n = 0;
+  int v = std::max(0, seconds_left);
+  do {
+    digits[n++] = v % 10;
+    v /= 10;
+  } while (v > 0 && n < 10);
+  while (n > 0) glyphs[static_cast<std::size_t>(count++)] = digits[--n];
+  glyphs[static_cast<std::size_t>(count++)] = 10;
+  glyphs[static_cast<std::size_t>(count++)] = 11;
+  int total = 0;
+  for (int i = 0; i < count; ++i)
+    total +=
+        clock_glyphs_[static_cast<std::size_t>(glyphs[static_cast<std::size_t>(i)])].advance_px;
+
+  cv::Mat mat = AsMat(*frame);
+  const cv::Rect bounds(0, 0, frame->width(), frame->height());
+  const int baseline_y = frame->height() * 95 / 720;
+  int x = frame->width() / 2 - total / 2;
+  for (int i = 0; i < count; ++i) {
+    const Glyph& glyph =
+        clock_glyphs_[static_cast<std::size_t>(glyphs[static_cast<std::size_t>(i)])];
+    const cv::Rect place(x - clock_glyph_pad_px_,
+                         baseline_y - clock_glyph_ascent_px_ - clock_glyph_pad_px_,
+                         glyph.patch.width(), glyph.patch.height());
+    const cv::Rect inside = place & bounds;
+    if (inside.area() == place.area()) {
+      // Light text on the dark background: the brighter of the two keeps both glyphs' edges.
+      cv::Mat roi = mat(place);
+      cv::max(roi, AsMat(glyph.patch), roi);
+    }
+    x += glyph.advance_px;
+  }
 }
 
 Image ParticipantDisplay::MakeFrame() const {
@@ -77,8 +152,17 @@ void ParticipantDisplay::DrawScene(const core::TaskState& task, bool show_clock,
   const PixelPoint bob = BobPixel(g, task.x);
   const PixelPoint goal = GoalPixel(g, task.x);
 
-  cv::circle(mat, ToCv(goal), g.goal_radius_px, ToScalar(palette::kGoal),
-             std::max(2, g.rod_thickness_px / 2), cv::LINE_AA);
+  const int ring_half = goal_patch_.width() / 2;
+  const cv::Rect ring_place(goal.x - ring_half, goal.y - ring_half, goal_patch_.width(),
+                            goal_patch_.height());
+  if ((ring_place & cv::Rect(0, 0, mat.cols, mat.rows)) == ring_place) {
+    // The ring is brighter than the background in every channel: max keeps it exactly.
+    cv::Mat roi = mat(ring_place);
+    cv::max(roi, AsMat(goal_patch_), roi);
+  } else {
+    cv::circle(mat, ToCv(goal), g.goal_radius_px, ToScalar(palette::kGoal), GoalThickness(g),
+               cv::LINE_AA);
+  }
   cv::rectangle(mat, cv::Point(cart.x - g.cart_half_width_px, cart.y - g.cart_half_height_px),
                 cv::Point(cart.x + g.cart_half_width_px, cart.y + g.cart_half_height_px),
                 ToScalar(palette::kCart), cv::FILLED, cv::LINE_8);
@@ -91,12 +175,9 @@ void ParticipantDisplay::DrawScene(const core::TaskState& task, bool show_clock,
   const double duration = config_.trial_duration_s;
   const double elapsed = std::clamp(task.trial_time_s, 0.0, duration);
   const int left_s = static_cast<int>(std::ceil(duration - elapsed - 1e-9));
-  char text[48];
-  std::snprintf(text, sizeof text, "%d s", std::max(0, left_s));
+  DrawClockText(left_s, frame);
   const int w = frame->width();
   const int h = frame->height();
-  PutText(mat, text, w / 2, h * 95 / 720, TextScale(*frame, 2.2), palette::kText, Thick(*frame, 4),
-          Align::kCentre);
   const int bar_left = w / 4;
   const int bar_width = w / 2;
   const int bar_y = h * 120 / 720;
@@ -125,7 +206,7 @@ void ParticipantDisplay::Draw(const ParticipantScreen& screen, Image* frame) con
       const int h = frame->height();
       PutText(mat, "Get ready", w / 2 - w / 8, h * 100 / 720, TextScale(*frame, 1.8),
               palette::kText, Thick(*frame, 3), Align::kRight);
-      PutText(mat, digit, w / 2 + w / 16, h * 115 / 720, TextScale(*frame, 3.6), palette::kBob,
+      PutText(mat, digit, w / 2 + w / 16, h * 115 / 720, TextScale(*frame, 3.6), palette::kText,
               Thick(*frame, 8), Align::kCentre);
       return;
     }

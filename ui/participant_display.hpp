@@ -5,6 +5,8 @@
 // description holding only the displayed task state, so nothing on screen can show whether an
 // input was accepted or rejected: for the same description the frame is the same.
 
+#include <array>
+
 #include "hsc/core/model/task_state.hpp"
 #include "hsc/ui/image.hpp"
 #include "hsc/ui/scene_geometry.hpp"
@@ -44,15 +46,29 @@ class ParticipantDisplay {
   Image MakeFrame() const;
 
   /// Draws `screen` into `frame`, which must be config().width_px × height_px (aborts
-  /// otherwise: a programmer error). Does not throw; allocates only inside OpenCV's drawing.
+  /// otherwise: a programmer error). Does not throw. The trial screen's clock is composed from
+  /// glyphs and the goal ring from a patch, both rendered at construction, so a trial frame
+  /// makes only the few heap allocations inside OpenCV's antialiased circles; text screens
+  /// allocate inside cv::putText.
   void Draw(const ParticipantScreen& screen, Image* frame) const;
 
  private:
+  /// A character of the clock pre-rendered on the background colour, with margins.
+  struct Glyph {
+    Image patch;
+    int advance_px = 0;
+  };
+
   void DrawScene(const core::TaskState& task, bool show_clock, Image* frame) const;
+  void DrawClockText(int seconds_left, Image* frame) const;
 
   DisplayConfig config_;
   SceneGeometry geometry_;
   Image background_;
+  std::array<Glyph, 12> clock_glyphs_;  ///< '0'..'9', ' ', 's'
+  Image goal_patch_;                    ///< The goal ring, centred, on the background colour.
+  int clock_glyph_pad_px_ = 0;
+  int clock_glyph_ascent_px_ = 0;
 };
 
 }  // namespace hsc::ui

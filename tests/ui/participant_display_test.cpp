@@ -143,6 +143,30 @@ TEST(ParticipantDisplay, ScreensDifferFromTheTrialScreenAndFromEachOther) {
   EXPECT_GT(test::DifferingPixels(frames[1], frame_two), 200u);
 }
 
+// The clock shows whole seconds left: the text rows change when the second changes, not before.
+TEST(ParticipantDisplay, ClockTextChangesOncePerSecond) {
+  const ParticipantDisplay display(DisplayConfig{});
+  const core::State x(kPi, 0.0, 0.0, 0.0);
+  Image a = display.MakeFrame();
+  Image b = display.MakeFrame();
+  Image c = display.MakeFrame();
+  display.Draw(TrialAt(x, 12.2), &a);
+  display.Draw(TrialAt(x, 12.8), &b);  // still "18 s"
+  display.Draw(TrialAt(x, 13.2), &c);  // "17 s"
+  const int text_bottom = 110;         // the clock's text sits above the bar (y = 120)
+  auto text_diff = [&](const Image& p, const Image& q) {
+    std::size_t n = 0;
+    for (int y = 0; y < text_bottom; ++y) {
+      for (int xx = 0; xx < p.width(); ++xx) n += !(p.At(xx, y) == q.At(xx, y));
+    }
+    return n;
+  };
+  EXPECT_EQ(text_diff(a, b), 0u);
+  EXPECT_GT(text_diff(a, c), 100u);
+  EXPECT_GT(FindColour(a, palette::kText).count, 300u);  // the digits are there
+  EXPECT_GT(test::DifferingPixels(a, b), 0u);            // the bar moved
+}
+
 TEST(ParticipantDisplay, TextScreensShowNoScene) {
   const ParticipantDisplay display(DisplayConfig{});
   Image frame = display.MakeFrame();

@@ -3,10 +3,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
+#include "hsc/tests/support/allocation_counter.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/ui/frame_pacer.hpp"
 #include "hsc/ui/offscreen_sinks.hpp"
 #include "hsc/ui/operator_console.hpp"
 #include "hsc/ui/participant_display.hpp"
@@ -27,10 +31,13 @@ void BM_ParticipantTrialFrame1280x720(benchmark::State& state) {
   const ParticipantDisplay display(DisplayConfig{});
   Image frame = display.MakeFrame();
   int i = 0;
+  const hsc::test::ScopedAllocationCounter counter;
   for (auto _ : state) {
     display.Draw(MovingScreen(i++), &frame);
     benchmark::DoNotOptimize(frame.data());
   }
+  state.counters["allocs_per_frame"] =
+      static_cast<double>(counter.allocations()) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_ParticipantTrialFrame1280x720)->Unit(benchmark::kMicrosecond);
 
@@ -117,6 +124,30 @@ void BM_ReplayFrameWrite(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 BENCHMARK(BM_ReplayFrameWrite)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The display loop as the app runs it offscreen: draw, then sleep to the next 60 fps slot.
+// Reports the slots missed (dropped frames) and the worst wake-up lateness.
+void BM_PacedLoop60Fps(benchmark::State& state) {
+  const ParticipantDisplay display(DisplayConfig{});
+  Image frame = display.MakeFrame();
+  std::int64_t frames = 0;
+  std::int64_t dropped = 0;
+  double worst_late_s = 0.0;
+  for (auto _ : state) {
+    FramePacer pacer(60.0);
+    for (int i = 0; i < 120; ++i) {
+      display.Draw(MovingScreen(i), &frame);
+      pacer.WaitForNextFrame();
+    }
+    frames += pacer.stats().frames;
+    dropped += pacer.stats().dropped;
+    worst_late_s = std::max(worst_late_s, pacer.stats().max_late_s);
+  }
+  state.counters["frames"] = static_cast<double>(frames);
+  state.counters["dropped"] = static_cast<double>(dropped);
+  state.counters["worst_late_ms"] = worst_late_s * 1e3;
+}
+BENCHMARK(BM_PacedLoop60Fps)->Iterations(3)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 }  // namespace
 
