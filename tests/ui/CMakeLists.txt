@@ -25,7 +25,8 @@ hsc_add_gtest(NAME hsc_ui_tests LABEL ui TIMEOUT 180
   LIBS hsc_ui hsc_test_support ${OpenCV_LIBS})
 target_include_directories(hsc_ui_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(hsc_ui_tests PRIVATE
-  HSC_UI_WINDOW_PROBE="$<TARGET_FILE:hsc_ui_window_probe>")
+  HSC_UI_WINDOW_PROBE="$<TARGET_FILE:hsc_ui_window_probe>"
+  HSC_UI_PROBE_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/window_probe.lsan.supp")
 add_dependencies(hsc_ui_tests hsc_ui_window_probe)
 
 # Draw times and video throughput (run by hand; figures in ui/README.md).

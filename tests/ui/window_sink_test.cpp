@@ -135,9 +135,20 @@ TEST(WindowSinkUnderXvfb, ShowsTheFrameAndReceivesOperatorKeys) {
   const std::string title = "HSC ui window test";
   const double theta = 0.7;
   const double cart = 1.5;
-  auto probe = ChildProcess::Start({"xvfb-run", "-a", "-s", "-screen 0 1400x800x24",
-                                    HSC_UI_WINDOW_PROBE, "--title", title, "--state", "paused",
-                                    "--theta", "0.7", "--cart", "1.5", "--seconds", "40"});
+  // Under the sanitizer build, two third-party findings inside Qt's xcb platform are waived for
+  // this child only (a binary built without the sanitizer ignores both variables):
+  // libxkbcommon-x11 passes strndup an X reply that is not NUL-terminated (reported by
+  // strict_string_checks through the strndup interceptor), and libdbus keeps a buffer until
+  // exit (suppressed by library name). Every other check stays on.
+  ChildOptions probe_options;
+  probe_options.environment = {
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:"
+      "intercept_strndup=0",
+      std::string("LSAN_OPTIONS=suppressions=") + HSC_UI_PROBE_LSAN_SUPPRESSIONS};
+  auto probe = ChildProcess::Start(
+      {"xvfb-run", "-a", "-s", "-screen 0 1400x800x24", HSC_UI_WINDOW_PROBE, "--title", title,
+       "--state", "paused", "--theta", "0.7", "--cart", "1.5", "--seconds", "40"},
+      probe_options);
   const auto xauthority_line = probe->WaitForLine("xauthority ", 30s);
   ASSERT_TRUE(xauthority_line.has_value()) << probe->Output();
   const std::string xauthority = xauthority_line->substr(xauthority_line->find("xauthority ") + 11);
