@@ -211,6 +211,10 @@ void DeviceLoop::Step(std::int64_t deadline_ns) {
     HoldModel(estopped_ ? HUGE_VAL : config_.hold_decel_mps2);
   } else if (filter_mode_ == FilterMode::kRehome) {
     RehomeModel();
+  } else if (filter_mode_ == FilterMode::kIdle) {
+    // Between trials (instructions, countdown, pause) the arm stays where re-homing left it:
+    // forces are ignored, so every trial starts from the start position.
+    HoldModel(config_.hold_decel_mps2);
   } else {
     UpdateModel(force);
   }
@@ -397,6 +401,9 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
         Acknowledge(c.command_id, false, why);
         return;
       }
+      // An enable period starts a new command sequence: an app that restarted (or a new
+      // session's link) counts from 1 again, and only commands after this enable count.
+      if (mode_ != DeviceMode::kEnabled) last_seq_ = 0;
       mode_ = DeviceMode::kEnabled;
       break;
     case ControlKind::kDisable:

@@ -169,8 +169,13 @@ RunnerEvents SessionStateMachine::Handle(OperatorCommand command, double now_s) 
   };
   switch (command) {
     case OperatorCommand::kStart:
-      if (state_ == RunnerState::kReady || state_ == RunnerState::kPaused ||
-          (state_ == RunnerState::kSetBreak && after_set_break_wait_)) {
+      if (state_ == RunnerState::kReady || state_ == RunnerState::kPaused) {
+        // The arm may be anywhere (the previous session, a pause, a fault): re-home first, so
+        // every trial starts from the start position.
+        Enter(RunnerState::kRest, now_s);
+        return events;
+      }
+      if (state_ == RunnerState::kSetBreak && after_set_break_wait_) {
         Enter(RunnerState::kCountdown, now_s);
         return events;
       }

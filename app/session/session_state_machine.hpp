@@ -1,6 +1,7 @@
 #pragma once
 
-// The session runner's state machine (DESIGN §8): ready → countdown → trial → rest/re-home →
+// The session runner's state machine (DESIGN §8): ready → re-home → countdown → trial →
+// rest/re-home →
 // … → set break → … → done, with paused, faulted and aborted trials reachable from every
 // running state. Pure logic on a clock the caller supplies (wall time in real time, simulated
 // time in lockstep), so every transition is testable without a device, a display or a disk.

@@ -332,6 +332,27 @@ TEST(DeviceLoop, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
   EXPECT_EQ(rig.loop->tick(), 8);
 }
 
+TEST(DeviceLoop, AnEnableAfterADisableStartsANewCommandSequence) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  FilterCommand command;
+  command.ticks_to_advance = 2;
+  DeviceSampleBatch reply;
+  command.seq = 500;
+  EXPECT_TRUE(rig.loop->Lockstep(command, &reply).applied);
+  // The next session's app counts from 1 again: ignored while the old enable period lasts …
+  command.seq = 1;
+  EXPECT_FALSE(rig.loop->Lockstep(command, &reply).applied);
+  // … and obeyed after a disable and a fresh enable.
+  rig.Control(ControlKind::kDisable);
+  rig.Control(ControlKind::kEnable);
+  EXPECT_TRUE(rig.loop->Lockstep(command, &reply).applied);
+  EXPECT_EQ(reply.seq, 1u);
+  // An enable while enabled keeps the sequence: a stale command stays stale.
+  rig.Control(ControlKind::kEnable);
+  EXPECT_FALSE(rig.loop->Lockstep(command, &reply).applied);
+}
+
 TEST(DeviceLoop, RealTimeStaleCommandsDoNotChangeTheAcceptance) {
   auto config = test::LockstepConfig();
   config.clock_mode = ClockMode::kRealTime;
@@ -568,8 +589,8 @@ TEST(DeviceLoop, RehomeDrivesTheArmBackAtASafeSpeedAndSaysWhenDone) {
   Rig rig(config);
   rig.Control(ControlKind::kEnable);
   rig.ideal.force_n = {20.0, 0.0, 0.0};
-  rig.Run(600, FilterMode::kIdle);
-  const double away = rig.Run(1, FilterMode::kIdle).back().p_m;
+  rig.Run(600, FilterMode::kTrial);
+  const double away = rig.Run(1, FilterMode::kTrial).back().p_m;
   ASSERT_GT(away, 0.2);
   rig.ideal.force_n = {-15.0, 0.0, 0.0};  // a participant not relaxing: ignored
   bool done = false;
@@ -599,8 +620,23 @@ TEST(DeviceLoop, RehomeDrivesTheArmBackAtASafeSpeedAndSaysWhenDone) {
   EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
   // A new re-home request starts again from "not done".
   rig.ideal.force_n = {20.0, 0.0, 0.0};
-  rig.Run(300, FilterMode::kIdle);
+  rig.Run(300, FilterMode::kTrial);
   EXPECT_FALSE(rig.Run(1, FilterMode::kRehome).back().rehome_done);
+}
+
+TEST(DeviceLoop, IdleHoldsTheArmWhereItIsWhateverTheForce) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {20.0, 0.0, 0.0};
+  const double moved = rig.Run(300, FilterMode::kTrial).back().p_m;
+  ASSERT_GT(moved, 0.05);
+  // Idle (instructions, countdown, pause): the velocity ramps to zero and then the arm stays
+  // put, though the participant keeps pushing.
+  rig.Run(2000, FilterMode::kIdle);
+  const auto held = rig.Run(500, FilterMode::kIdle);
+  EXPECT_EQ(held.front().p_m, held.back().p_m);
+  EXPECT_EQ(held.back().v_mps, 0.0);
+  EXPECT_NE(held.back().u_user_mps2, 0.0) << "the push is still measured";
 }
 
 // --- determinism and period statistics --------------------------------------------------------

@@ -94,8 +94,9 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
     EXPECT_DOUBLE_EQ(trial.end.metrics->duration_s, 2.0);
     EXPECT_EQ(trial.begin.set_index, static_cast<int>(i / 2));
     EXPECT_EQ(trial.begin.attempt, 1);
-    // The trial starts hanging down at rest.
+    // The trial starts hanging down at rest, with the arm re-homed to the start position.
     EXPECT_NEAR(std::abs(trial.ticks.front().x[core::kTheta]), 3.14159, 0.05);
+    EXPECT_NEAR(trial.ticks.front().x[core::kCartPos], 0.0, 0.05) << "trial " << i;
   }
   // Set 1: unassisted, shadow MIG evaluated; set 2: MIG applied, no shadow.
   EXPECT_FALSE(sink.trials[0].ticks[10].criterion_evaluated);

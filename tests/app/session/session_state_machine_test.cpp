@@ -20,15 +20,27 @@ RunnerTimings Timings() {
   return timings;
 }
 
-TEST(SessionStateMachine, WaitsForTheOperatorThenCountsDownAndStartsTheFirstTrial) {
+// Operator start at −5 s, re-homed by 0 s (a 5-s rest): the countdown begins at 0 s.
+void StartAtZero(SessionStateMachine& machine) {
+  machine.Handle(OperatorCommand::kStart, -5.0);
+  machine.Advance(0.0, true);
+  ASSERT_EQ(machine.state(), RunnerState::kCountdown);
+}
+
+TEST(SessionStateMachine, WaitsForTheOperatorThenReHomesCountsDownAndStartsTheFirstTrial) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
   EXPECT_EQ(machine.state(), RunnerState::kReady);
   EXPECT_FALSE(machine.Advance(100.0, true).trial_started);
   EXPECT_EQ(machine.state(), RunnerState::kReady);
   machine.Handle(OperatorCommand::kStart, 100.0);
-  EXPECT_EQ(machine.state(), RunnerState::kCountdown);
-  EXPECT_FALSE(machine.Advance(102.9, true).trial_started);
-  const RunnerEvents events = machine.Advance(103.0, true);
+  EXPECT_EQ(machine.state(), RunnerState::kRest) << "re-homes before the first trial";
+  EXPECT_EQ(machine.filter_mode(), device::FilterMode::kRehome);
+  machine.Advance(105.0, false);
+  EXPECT_EQ(machine.state(), RunnerState::kRest);
+  machine.Advance(106.0, true);
+  ASSERT_EQ(machine.state(), RunnerState::kCountdown);
+  EXPECT_FALSE(machine.Advance(108.9, true).trial_started);
+  const RunnerEvents events = machine.Advance(109.0, true);
   EXPECT_TRUE(events.trial_started);
   EXPECT_EQ(events.plan_index, 0);
   EXPECT_EQ(events.attempt, 1);
@@ -38,7 +50,7 @@ TEST(SessionStateMachine, WaitsForTheOperatorThenCountsDownAndStartsTheFirstTria
 
 TEST(SessionStateMachine, RestLastsUntilBothTheRestTimeAndReHomingAreDone) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   machine.Advance(3.0, true);
   const RunnerEvents done = machine.Advance(33.0, false);
   EXPECT_TRUE(done.trial_completed);
@@ -56,7 +68,7 @@ TEST(SessionStateMachine, ASetBreakSeparatesSetsAndWaitsForTheOperatorUnlessScri
     RunnerTimings timings = Timings();
     timings.auto_continue = scripted;
     SessionStateMachine machine(TwoSetsOfTwo(), timings);
-    machine.Handle(OperatorCommand::kStart, 0.0);
+    StartAtZero(machine);
     machine.Advance(3.0, true);
     machine.Advance(33.0, true);
     machine.Advance(38.0, true);
@@ -77,7 +89,7 @@ TEST(SessionStateMachine, ASetBreakSeparatesSetsAndWaitsForTheOperatorUnlessScri
 
 TEST(SessionStateMachine, AnAbortedTrialIsRunAgainAsTheNextAttemptOfTheSamePosition) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   machine.Advance(3.0, true);
   const RunnerEvents aborted = machine.Handle(OperatorCommand::kAbortTrial, 10.0);
   EXPECT_TRUE(aborted.trial_aborted);
@@ -94,7 +106,7 @@ TEST(SessionStateMachine, AnAbortedTrialIsRunAgainAsTheNextAttemptOfTheSamePosit
 
 TEST(SessionStateMachine, AFaultAbortsTheTrialAndOnlyTheOperatorsResetLeavesIt) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   machine.Advance(3.0, true);
   const RunnerEvents fault = machine.OnFault("watchdog: no command for 100 ms", 5.0);
   EXPECT_TRUE(fault.trial_aborted);
@@ -107,17 +119,21 @@ TEST(SessionStateMachine, AFaultAbortsTheTrialAndOnlyTheOperatorsResetLeavesIt) 
   EXPECT_FALSE(machine.Handle(OperatorCommand::kReset, 101.0).refused);
   EXPECT_EQ(machine.state(), RunnerState::kReady);
   machine.Handle(OperatorCommand::kStart, 102.0);
-  EXPECT_TRUE(machine.Advance(105.0, true).trial_started);
+  EXPECT_EQ(machine.state(), RunnerState::kRest) << "re-homes after the reset";
+  machine.Advance(107.0, true);
+  EXPECT_TRUE(machine.Advance(110.0, true).trial_started);
   EXPECT_EQ(machine.attempt(), 2);
 }
 
-TEST(SessionStateMachine, PauseDuringATrialAbortsItAndStartResumesWithACountdown) {
+TEST(SessionStateMachine, PauseDuringATrialAbortsItAndStartResumesAfterReHoming) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   machine.Advance(3.0, true);
   EXPECT_TRUE(machine.Handle(OperatorCommand::kPause, 4.0).trial_aborted);
   EXPECT_EQ(machine.state(), RunnerState::kPaused);
   machine.Handle(OperatorCommand::kStart, 50.0);
+  EXPECT_EQ(machine.state(), RunnerState::kRest);
+  machine.Advance(55.0, true);
   EXPECT_EQ(machine.state(), RunnerState::kCountdown);
 }
 
@@ -125,7 +141,7 @@ TEST(SessionStateMachine, RunsEveryPlannedTrialOnceAndEndsDone) {
   RunnerTimings timings = Timings();
   timings.auto_continue = true;
   SessionStateMachine machine(TwoSetsOfTwo(), timings);
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   int started = 0;
   int completed = 0;
   for (int step = 0; step < 100000 && !machine.finished(); ++step) {
@@ -140,7 +156,7 @@ TEST(SessionStateMachine, RunsEveryPlannedTrialOnceAndEndsDone) {
 
 TEST(SessionStateMachine, QuitEndsEarlyAndAbortsARunningTrial) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   machine.Advance(3.0, true);
   const RunnerEvents events = machine.Handle(OperatorCommand::kQuit, 4.0);
   EXPECT_TRUE(events.trial_aborted);
@@ -150,7 +166,7 @@ TEST(SessionStateMachine, QuitEndsEarlyAndAbortsARunningTrial) {
 
 TEST(SessionStateMachine, ResumedSessionStartsAtTheGivenPositionAndAttempt) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings(), 2, 3);
-  machine.Handle(OperatorCommand::kStart, 0.0);
+  StartAtZero(machine);
   const RunnerEvents events = machine.Advance(3.0, true);
   EXPECT_EQ(events.plan_index, 2);
   EXPECT_EQ(events.attempt, 3);

@@ -1,0 +1,40 @@
+#pragma once
+
+// A local nact3d-device started and stopped by hsc (`--spawn-device`, `hsc demo`). In a clinic
+// the device process runs on the robot PC, started by the operator or its service manager.
+
+#include <sys/types.h>
+
+#include <chrono>
+#include <string>
+#include <vector>
+
+namespace hsc::app {
+
+/// Where nact3d-device is: $HSC_DEVICE_BIN, next to this executable, or in the build tree's
+/// device/dds folder beside app/. @throws CommandError when it is nowhere.
+std::string FindDeviceBinary();
+
+class DeviceProcess {
+ public:
+  /// Starts `binary` with `args`; it is sent SIGTERM if this process dies.
+  /// @throws CommandError when it cannot be started.
+  DeviceProcess(const std::string& binary, const std::vector<std::string>& args);
+  /// Stop(): SIGTERM, then SIGKILL after the grace period.
+  ~DeviceProcess();
+  DeviceProcess(const DeviceProcess&) = delete;
+  DeviceProcess& operator=(const DeviceProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  bool Running();
+  /// Stops it cleanly (SIGTERM: the device goes to safe hold first), reaps it; returns a
+  /// description of how it ended.
+  std::string Stop(std::chrono::milliseconds grace = std::chrono::milliseconds(3000));
+
+ private:
+  pid_t pid_ = -1;
+  bool reaped_ = false;
+  int status_ = 0;
+};
+
+}  // namespace hsc::app

@@ -1,0 +1,349 @@
+#include "hsc/app/cli/session_command.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <memory>
+#include <optional>
+#include <thread>
+
+#include "hsc/app/cli/device_process.hpp"
+#include "hsc/app/cli/session_display.hpp"
+#include "hsc/app/cli/station.hpp"
+#include "hsc/app/session/parameter_mapping.hpp"
+#include "hsc/app/session/session_runner.hpp"
+#include "hsc/app/session/storage_sink.hpp"
+#include "hsc/device/dds/dds_device_link.hpp"
+#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/protocols/schedule.hpp"
+#include "hsc/storage/trial_writer.hpp"
+#include "hsc/storage/utc_time.hpp"
+#include "hsc/ui/window_sink.hpp"
+
+namespace hsc::app {
+namespace {
+
+constexpr const char* kSoftwareVersion = "hsc-trainer 0.1.0";
+
+std::string HostName() {
+  char name[256] = {};
+  if (gethostname(name, sizeof name - 1) != 0) return "station";
+  return name;
+}
+
+// Where the session starts: set and trial numbers (1-based) and the attempt.
+struct Cursor {
+  int set_number = 1;
+  int trial = 1;
+  int attempt = 1;
+  bool finished = false;
+};
+
+Cursor ResumeCursor(const protocols::ScheduledSession& session,
+                    const std::vector<storage::TrialRecord>& trials) {
+  for (const protocols::ScheduledSet& set : session.sets) {
+    for (int t = 1; t <= set.trials; ++t) {
+      int max_attempt = 0;
+      bool complete = false;
+      for (const storage::TrialRecord& r : trials) {
+        if (r.set_number != set.number || r.trial_number != t) continue;
+        max_attempt = std::max(max_attempt, r.attempt);
+        complete = complete || r.status == storage::TrialStatus::kComplete;
+      }
+      if (!complete) return {set.number, t, max_attempt + 1, false};
+    }
+  }
+  return {1, 1, 1, true};
+}
+
+void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& session_ids,
+                  const std::string& code, std::ostream& out) {
+  struct SetSummary {
+    int trials = 0;
+    int success = 0;
+    double balance = 0.0;
+    double pra_sum = 0.0;
+    int pra_n = 0;
+    std::string assistance;
+  };
+  std::map<int, SetSummary> sets;
+  for (std::int64_t id : session_ids) {
+    for (const storage::TrialRecord& t : db.ListTrialsOfSession(id)) {
+      if (t.status != storage::TrialStatus::kComplete) continue;
+      SetSummary& s = sets[t.set_number];
+      ++s.trials;
+      s.assistance = t.assistance;
+      s.success += t.metrics.success.value_or(0.0) > 0.5 ? 1 : 0;
+      s.balance += t.metrics.balance_time_s.value_or(0.0);
+      const std::optional<double> pra = t.metrics.pra ? t.metrics.pra : t.metrics.shadow_pra;
+      if (pra) {
+        s.pra_sum += *pra;
+        ++s.pra_n;
+      }
+    }
+  }
+  char line[200];
+  out << "  participant  set  assistance  trials  success rate  balance time (s)  PRA (%)\n";
+  for (const auto& [number, s] : sets) {
+    const std::string pra =
+        s.pra_n > 0 ? std::to_string(static_cast<int>(std::lround(100.0 * s.pra_sum / s.pra_n)))
+                    : std::string("-");
+    std::snprintf(line, sizeof line, "  %-11s  %3d  %-10s  %6d  %12.2f  %16.2f  %7s\n",
+                  code.c_str(), number, s.assistance.c_str(), s.trials,
+                  s.trials ? static_cast<double>(s.success) / s.trials : 0.0,
+                  s.trials ? s.balance / s.trials : 0.0, pra.c_str());
+    out << line;
+  }
+  out << "  (PRA: percent of rejected actions of the applied criterion, or of the shadow "
+         "criterion in unassisted sets)\n";
+}
+
+}  // namespace
+
+int RunSession(const SessionRunOptions& options, std::ostream& out) {
+  const DisplayMode display_mode = ParseDisplayMode(options.display);
+  if (options.device != "dds" && options.device != "inprocess") {
+    throw CommandError("--device '" + options.device + "': expected dds or inprocess");
+  }
+  if (options.clock != "realtime" && options.clock != "lockstep") {
+    throw CommandError("--clock '" + options.clock + "': expected realtime or lockstep");
+  }
+  if (options.force && options.force_reason.empty()) {
+    throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
+  }
+  if (display_mode == DisplayMode::kWindow) {
+    if (const auto problem = ui::XDisplayProblem()) {
+      throw CommandError("--display window: " + *problem +
+                         " (use --display offscreen on a machine without a screen)");
+    }
+  }
+  storage::Database db = OpenStation(options.db_path, "hsc session run");
+  auto [context, participant] = LoadParticipant(db, options.code, options.study);
+  if (participant.withdrawn_at) {
+    throw CommandError("'" + participant.code + "' has withdrawn (" +
+                       participant.withdrawal_reason + "): no further sessions run");
+  }
+  const protocols::Protocol& protocol = context.protocol;
+  const protocols::ParticipantSchedule schedule =
+      protocols::BuildSchedule(protocol, participant.group_code);
+  const std::vector<int> done = db.CompletedSessionNumbers(participant.id);
+  int number = 1;
+  while (std::find(done.begin(), done.end(), number) != done.end()) ++number;
+  if (number > static_cast<int>(schedule.sessions.size())) {
+    throw CommandError("'" + participant.code + "' has completed every session of the protocol");
+  }
+  const protocols::ScheduledSession& scheduled =
+      schedule.sessions[static_cast<std::size_t>(number - 1)];
+
+  // Earlier attempts at this session (interrupted ones) and the first session's date.
+  std::vector<storage::TrialRecord> earlier_trials;
+  std::vector<std::int64_t> earlier_sessions;
+  std::optional<protocols::Date> first_date;
+  for (const storage::SessionRecord& s : db.ListSessions(participant.id)) {
+    if (s.session_number == 1 && (!first_date || DateOf(s.started_at) < *first_date)) {
+      first_date = DateOf(s.started_at);
+    }
+    if (s.session_number != number) continue;
+    earlier_sessions.push_back(s.id);
+    for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) earlier_trials.push_back(t);
+  }
+  if (!earlier_sessions.empty() && !options.resume) {
+    throw CommandError("session " + std::to_string(number) + " of '" + participant.code +
+                       "' was interrupted; continue it with `hsc session resume`");
+  }
+  if (earlier_sessions.empty() && options.resume) {
+    throw CommandError("'" + participant.code + "' has no interrupted session to resume (session " +
+                       std::to_string(number) + " has not started; use `hsc session run`)");
+  }
+  const Cursor cursor = ResumeCursor(scheduled, earlier_trials);
+
+  // The window.
+  const protocols::Date today = Today();
+  const auto window =
+      protocols::SessionWindow(schedule, number, DateOf(participant.enrolled_at), first_date);
+  const bool in_window =
+      window && today >= window->earliest && (!window->latest || today <= *window->latest);
+  if (!in_window && !options.force) {
+    std::string when = "its window is not known yet";
+    if (window) {
+      when = "its window is " + protocols::FormatDate(window->earliest) + " .. " +
+             (window->latest ? protocols::FormatDate(*window->latest) : std::string("open"));
+    }
+    throw CommandError("session " + std::to_string(number) + " of '" + participant.code +
+                       "' is not due today (" + protocols::FormatDate(today) + "): " + when +
+                       "; run it anyway with --force --reason TEXT");
+  }
+
+  // The plan and the device setup.
+  SessionPlan plan =
+      BuildSessionPlan(protocol, schedule, number, cursor.set_number, cursor.trial, cursor.attempt);
+  plan.participant_code = participant.code;
+  RunnerOptions runner_options;
+  runner_options.setup.participant_spec = options.participant_model;
+  runner_options.scripted = options.auto_start;
+  runner_options.confirm_enable = options.confirm_enable;
+  if (options.auto_start) runner_options.lost_device_give_up = std::chrono::milliseconds(20000);
+
+  std::unique_ptr<DeviceProcess> spawned;
+  std::unique_ptr<device::DeviceLink> link;
+  if (options.device == "inprocess") {
+    device::DeviceHostOptions host;
+    host.config.clock_mode =
+        options.clock == "lockstep" ? device::ClockMode::kLockstep : device::ClockMode::kRealTime;
+    host.config.task = protocol.task.model;
+    host.config.k_cart = protocol.task.cart_per_arm;
+    link = std::make_unique<device::InProcessDeviceLink>(host);
+  } else {
+    device::DdsDeviceLinkOptions dds;
+    dds.domain_id = options.domain;
+    if (!options.profile.empty()) dds.profile = {options.profile, ""};
+    dds.timing.liveliness_lease_s = options.liveliness_lease_ms / 1000.0;
+    dds.timing.filter_command_deadline_s = options.liveliness_lease_ms / 1000.0;
+    dds.lockstep = options.clock == "lockstep";
+    if (options.spawn_device) {
+      std::vector<std::string> args = {"--domain",
+                                       std::to_string(options.domain),
+                                       "--mode",
+                                       options.clock,
+                                       "--participant",
+                                       "none",
+                                       "--liveliness-lease-ms",
+                                       std::to_string(options.liveliness_lease_ms),
+                                       "--command-deadline-ms",
+                                       std::to_string(options.liveliness_lease_ms)};
+      if (!options.profile.empty()) {
+        args.push_back("--profile");
+        args.push_back(options.profile);
+      }
+      spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), args);
+      out << "started nact3d-device (pid " << spawned->pid() << ", DDS domain " << options.domain
+          << ", " << options.clock << ")\n";
+    }
+    link = std::make_unique<device::DdsDeviceLink>(dds);
+  }
+
+  // The session row, then the writer and the runner.
+  if (options.force && !in_window) {
+    storage::AuditEvent event;
+    event.who = "operator:" + options.operator_name;
+    event.what = "forced schedule override";
+    event.why = options.force_reason;
+    event.study_id = context.study.id;
+    event.participant_id = participant.id;
+    db.AppendEvent(event);
+  }
+  storage::SessionRecord session;
+  session.participant_id = participant.id;
+  session.session_number = number;
+  if (window) {
+    session.window_start = std::chrono::time_point_cast<std::chrono::milliseconds>(
+        std::chrono::sys_time<std::chrono::milliseconds>(window->earliest));
+    if (window->latest) {
+      session.window_end = std::chrono::time_point_cast<std::chrono::milliseconds>(
+          std::chrono::sys_time<std::chrono::milliseconds>(*window->latest));
+    }
+  }
+  session.started_at = storage::NowUtc();
+  session.operator_name = options.operator_name;
+  session.station = options.station.empty() ? HostName() : options.station;
+  session.software_version = kSoftwareVersion;
+  session.setup.limit_left_m = runner_options.setup.limits.x_min_m;
+  session.setup.limit_right_m = runner_options.setup.limits.x_max_m;
+  session.setup.k_cart = protocol.task.cart_per_arm;
+  session.setup.extra_json = "{\"inertia_kg\": " + std::to_string(runner_options.setup.inertia_kg) +
+                             ", \"force_sensor_zeroed\": true, \"display_checked\": \"" +
+                             options.display + "\", \"device\": \"" + options.device + "\"}";
+  const storage::SessionRecord started = db.StartSession(
+      session,
+      {"operator:" + options.operator_name, options.resume ? "session resumed" : "session start"});
+  const bool lockstep = options.clock == "lockstep";
+  storage::TrialWriterOptions writer_options;
+  if (lockstep) writer_options.filter_queue_capacity = 8192;
+  storage::TrialWriter writer(db, writer_options);
+  StorageTrialSink sink(writer, started.id, plan.timings, runner_options.setup,
+                        "operator:" + options.operator_name, options.device_samples, lockstep);
+  out << "session " << number << " of '" << participant.code << "' ("
+      << (protocol.unblind_operator ? "group " + participant.group_code : std::string("blinded"))
+      << "): " << plan.trials.size() - static_cast<std::size_t>(plan.first_index)
+      << " trials to run, from set " << cursor.set_number << " trial " << cursor.trial
+      << " attempt " << cursor.attempt << "\n";
+
+  SessionRunner runner(plan, *link, sink, runner_options);
+  std::atomic<bool> runner_done{false};
+  std::optional<SessionResult> result;
+  std::string runner_error;
+  std::thread loop([&] {
+    try {
+      result = runner.Run();
+    } catch (const std::exception& e) {
+      runner_error = e.what();
+    }
+    runner_done = true;
+  });
+  static const std::atomic<bool> never{false};
+  DisplayLoopOptions display;
+  display.mode = display_mode;
+  display.frames_dir = options.frames_dir.empty() ? std::filesystem::path("frames")
+                                                  : std::filesystem::path(options.frames_dir);
+  display.display.params = protocol.task.model;
+  display.display.track_half_length_m = protocol.task.track_half_length_m;
+  display.display.trial_duration_s = protocol.timing.trial_duration_s;
+  display.participant_code = participant.code;
+  display.session_number = number;
+  display.on_note = [&](const std::string& text) {
+    storage::AuditEvent event;
+    event.who = "operator:" + options.operator_name;
+    event.what = "note";
+    event.why = text;
+    event.participant_id = participant.id;
+    event.session_id = started.id;
+    db.AppendEvent(event);
+  };
+  DisplayLoopResult shown;
+  std::string display_error;
+  try {
+    shown = RunDisplayLoop(runner, display, runner_done,
+                           options.interrupted ? *options.interrupted : never);
+  } catch (const std::exception& e) {
+    display_error = e.what();
+    runner.Post(OperatorRequest::kQuit);
+  }
+  loop.join();
+  const bool flushed = writer.Flush(std::chrono::milliseconds(30000));
+  const bool complete = result && result->final_state == RunnerState::kDone;
+  std::string reason;
+  if (!runner_error.empty()) reason = runner_error;
+  if (!display_error.empty()) reason = display_error;
+  if (reason.empty() && !complete) {
+    reason = result && !result->faults.empty() ? "ended early after: " + result->faults.back()
+                                               : "ended early by the operator";
+  }
+  db.EndSession(started.id,
+                complete ? storage::SessionStatus::kComplete : storage::SessionStatus::kIncomplete,
+                reason,
+                {"operator:" + options.operator_name, complete ? "session complete" : reason});
+  if (spawned) out << "nact3d-device stopped: " << spawned->Stop() << "\n";
+  if (!runner_error.empty()) throw CommandError("session stopped: " + runner_error);
+  if (!display_error.empty()) throw CommandError(display_error);
+  if (!flushed) {
+    out << "warning: the writer could not commit every sample within 30 s: "
+        << writer.stats().last_error << "\n";
+  }
+  earlier_sessions.push_back(started.id);
+  out << "session " << number << " of '" << participant.code << "' "
+      << (complete ? "complete" : "ended early (it stays due: `hsc session resume`)") << ": "
+      << result->trials_completed << " trials complete, " << result->trials_aborted << " aborted, "
+      << result->missed_ticks << " missed ticks";
+  if (display_mode == DisplayMode::kOffscreen) {
+    out << ", " << shown.pngs_written << " screen PNGs in " << display.frames_dir.string();
+  }
+  out << "\n";
+  for (const std::string& fault : result->faults) out << "  fault: " << fault << "\n";
+  PrintSummary(db, earlier_sessions, participant.code, out);
+  return complete ? 0 : 3;
+}
+
+}  // namespace hsc::app

@@ -1,0 +1,240 @@
+#include "hsc/app/cli/session_display.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <cstring>
+#include <memory>
+#include <set>
+#include <thread>
+
+#include "hsc/app/cli/station.hpp"
+#include "hsc/ui/offscreen_sinks.hpp"
+#include "hsc/ui/operator_keys.hpp"
+#include "hsc/ui/window_sink.hpp"
+
+namespace hsc::app {
+
+DisplayMode ParseDisplayMode(const std::string& text) {
+  if (text == "window") return DisplayMode::kWindow;
+  if (text == "offscreen") return DisplayMode::kOffscreen;
+  if (text == "none") return DisplayMode::kNone;
+  throw CommandError("--display '" + text + "': expected window, offscreen or none");
+}
+
+ui::RunnerState UiState(RunnerState state) {
+  switch (state) {
+    case RunnerState::kReady:
+      return ui::RunnerState::kReady;
+    case RunnerState::kCountdown:
+      return ui::RunnerState::kCountdown;
+    case RunnerState::kTrial:
+      return ui::RunnerState::kTrial;
+    case RunnerState::kRest:
+      return ui::RunnerState::kRest;
+    case RunnerState::kSetBreak:
+      return ui::RunnerState::kSetBreak;
+    case RunnerState::kPaused:
+      return ui::RunnerState::kPaused;
+    case RunnerState::kFaulted:
+      return ui::RunnerState::kFaulted;
+    case RunnerState::kDone:
+    case RunnerState::kQuit:
+      return ui::RunnerState::kDone;
+  }
+  return ui::RunnerState::kReady;
+}
+
+ui::ParticipantScreen ParticipantScreenFor(const RunnerSnapshot& s) {
+  ui::ParticipantScreen screen;
+  screen.task.trial_time_s = s.trial_time_s;
+  screen.task.x = core::State(s.x[0], s.x[1], s.x[2], s.x[3]);
+  switch (s.state) {
+    case RunnerState::kReady:
+      screen.kind = ui::ScreenKind::kInstructions;
+      break;
+    case RunnerState::kCountdown:
+      screen.kind = ui::ScreenKind::kCountdown;
+      screen.countdown = std::max(1, static_cast<int>(std::ceil(s.remaining_s)));
+      break;
+    case RunnerState::kTrial:
+      screen.kind = ui::ScreenKind::kTrial;
+      break;
+    case RunnerState::kSetBreak:
+      screen.kind = ui::ScreenKind::kSetBreak;
+      screen.sets_done = s.set_index;
+      screen.set_count = s.set_count;
+      screen.break_remaining_s = s.remaining_s;
+      break;
+    case RunnerState::kDone:
+    case RunnerState::kQuit:
+      screen.kind = ui::ScreenKind::kSessionComplete;
+      break;
+    default:
+      screen.kind = ui::ScreenKind::kRest;
+      break;
+  }
+  return screen;
+}
+
+ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& s, const std::string& code,
+                                   int session_number, double trial_duration_s) {
+  ui::ConsoleStatus status;
+  status.participant_code = code;
+  status.session_number = session_number;
+  status.set_number = s.set_index + 1;
+  status.set_count = s.set_count;
+  status.trial_number = s.trial_in_set + 1;
+  status.trial_count = s.trials_in_set;
+  status.trial_time_s = s.trial_time_s;
+  status.trial_duration_s = trial_duration_s;
+  if (s.criterion_active && s.live_actions > 0) {
+    status.live_pra_percent = 100.0 * s.live_rejected / s.live_actions;
+  }
+  status.success = s.success;
+  status.balanced_now = s.in_region;
+  status.balance_time_s = s.balance_time_s;
+  switch (s.device_mode) {
+    case device::DeviceMode::kDisabled:
+      status.device_mode = "disabled";
+      break;
+    case device::DeviceMode::kEnabled:
+      status.device_mode = s.state == RunnerState::kRest || s.state == RunnerState::kSetBreak
+                               ? "re-homing"
+                               : "admittance";
+      break;
+    case device::DeviceMode::kSafeHold:
+      status.device_mode = "SAFE HOLD";
+      break;
+  }
+  if (s.lockstep) status.device_mode += " (lockstep)";
+  status.fault_text = std::string(s.message.data(), strnlen(s.message.data(), s.message.size()));
+  status.loop_jitter_p99_ms = 1e3 * s.device_period_error_p99_s;
+  status.runner_state = UiState(s.state);
+  return status;
+}
+
+namespace {
+
+const char* KindName(ui::ScreenKind kind) {
+  switch (kind) {
+    case ui::ScreenKind::kInstructions:
+      return "instructions";
+    case ui::ScreenKind::kCountdown:
+      return "countdown";
+    case ui::ScreenKind::kTrial:
+      return "trial";
+    case ui::ScreenKind::kRest:
+      return "rest";
+    case ui::ScreenKind::kSetBreak:
+      return "set-break";
+    case ui::ScreenKind::kSessionComplete:
+      return "session-complete";
+  }
+  return "screen";
+}
+
+void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSnapshot& s,
+                const DisplayLoopOptions& options) {
+  switch (action) {
+    case ui::OperatorAction::kStartOrContinue:
+      runner.Post(s.state == RunnerState::kFaulted ? OperatorRequest::kConfirmEnable
+                                                   : OperatorRequest::kStart);
+      break;
+    case ui::OperatorAction::kPause:
+      runner.Post(OperatorRequest::kPause);
+      break;
+    case ui::OperatorAction::kAbortTrial:
+      runner.Post(OperatorRequest::kAbortTrial);
+      break;
+    case ui::OperatorAction::kEmergencyStop:
+      runner.Post(OperatorRequest::kEStop);
+      break;
+    case ui::OperatorAction::kResetDevice:
+      runner.Post(OperatorRequest::kResetDevice);
+      runner.Post(OperatorRequest::kConfirmEnable);
+      break;
+    case ui::OperatorAction::kQuit:
+      runner.Post(OperatorRequest::kQuit);
+      break;
+    case ui::OperatorAction::kAddNote:
+      if (options.on_note) {
+        options.on_note("operator marker at set " + std::to_string(s.set_index + 1) + ", trial " +
+                        std::to_string(s.trial_in_set + 1) + ", attempt " +
+                        std::to_string(s.attempt) + ", trial time " +
+                        std::to_string(s.trial_time_s) + " s");
+      }
+      break;
+    case ui::OperatorAction::kNone:
+      break;
+  }
+}
+
+}  // namespace
+
+DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions& options,
+                                 const std::atomic<bool>& runner_done,
+                                 const std::atomic<bool>& interrupted) {
+  DisplayLoopResult result;
+  if (options.mode == DisplayMode::kNone) {
+    while (!runner_done.load()) {
+      if (interrupted.load()) runner.Post(OperatorRequest::kQuit);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    return result;
+  }
+  std::unique_ptr<ui::WindowSink> participant_window;
+  std::unique_ptr<ui::WindowSink> console_window;
+  if (options.mode == DisplayMode::kWindow) {
+    if (const auto problem = ui::XDisplayProblem()) {
+      throw CommandError("--display window: " + *problem +
+                         " (use --display offscreen on a machine without a screen)");
+    }
+    participant_window = std::make_unique<ui::WindowSink>("HSC Trainer - participant");
+    console_window = std::make_unique<ui::WindowSink>("HSC Trainer - operator console");
+  } else {
+    std::filesystem::create_directories(options.frames_dir);
+  }
+  const ui::ParticipantDisplay display(options.display);
+  const ui::OperatorConsole console;
+  ui::Image frame = display.MakeFrame();
+  ui::Image console_frame = console.MakeFrame();
+  std::set<ui::ScreenKind> saved;
+  bool quit_posted = false;
+  while (true) {
+    const bool last = runner_done.load();
+    if (interrupted.load() && !quit_posted) {
+      runner.Post(OperatorRequest::kQuit);
+      quit_posted = true;
+    }
+    RunnerSnapshot snapshot;
+    if (runner.ReadSnapshot(&snapshot)) {
+      const ui::ParticipantScreen screen = ParticipantScreenFor(snapshot);
+      display.Draw(screen, &frame);
+      console.Draw(ConsoleStatusFor(snapshot, options.participant_code, options.session_number,
+                                    options.display.trial_duration_s),
+                   frame, &console_frame);
+      ++result.frames_drawn;
+      if (options.mode == DisplayMode::kWindow) {
+        participant_window->Show(frame);
+        console_window->Show(console_frame);
+        const int key = console_window->PollKey(1);
+        if (key >= 0)
+          PostAction(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
+      } else if (saved.insert(screen.kind).second ||
+                 (last && screen.kind == ui::ScreenKind::kSessionComplete &&
+                  saved.count(screen.kind) == 0)) {
+        const std::string name = KindName(screen.kind);
+        ui::WritePng(frame, options.frames_dir / ("participant-" + name + ".png"));
+        ui::WritePng(console_frame, options.frames_dir / ("console-" + name + ".png"));
+        result.pngs_written += 2;
+      }
+    }
+    if (last) break;
+    if (options.mode != DisplayMode::kWindow) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(16));
+    }
+  }
+  return result;
+}
+
+}  // namespace hsc::app

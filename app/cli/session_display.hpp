@@ -1,0 +1,49 @@
+#pragma once
+
+// The session's screens: the participant display and the operator console, drawn on the main
+// thread from the runner's newest snapshot (so the filter loop never waits on drawing), in a
+// real window (keys work) or offscreen (one PNG of each screen as it first appears).
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "hsc/app/session/session_runner.hpp"
+#include "hsc/ui/operator_console.hpp"
+#include "hsc/ui/participant_display.hpp"
+
+namespace hsc::app {
+
+enum class DisplayMode { kWindow, kOffscreen, kNone };
+
+/// "window", "offscreen" or "none". @throws CommandError otherwise.
+DisplayMode ParseDisplayMode(const std::string& text);
+
+ui::ParticipantScreen ParticipantScreenFor(const RunnerSnapshot& snapshot);
+ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& snapshot, const std::string& code,
+                                   int session_number, double trial_duration_s);
+ui::RunnerState UiState(RunnerState state);
+
+struct DisplayLoopOptions {
+  DisplayMode mode = DisplayMode::kNone;
+  std::filesystem::path frames_dir;  ///< Offscreen: where the PNGs go.
+  ui::DisplayConfig display;
+  std::string participant_code;
+  int session_number = 1;
+  /// Called for the console's "add note" key with a description of the moment.
+  std::function<void(const std::string&)> on_note;
+};
+
+struct DisplayLoopResult {
+  long frames_drawn = 0;
+  int pngs_written = 0;
+};
+
+/// Draws until `runner_done` becomes true. In window mode, operator keys are posted to the
+/// runner. @throws std::runtime_error (window mode without a usable DISPLAY) before drawing.
+DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions& options,
+                                 const std::atomic<bool>& runner_done,
+                                 const std::atomic<bool>& interrupted);
+
+}  // namespace hsc::app

@@ -1,0 +1,120 @@
+#include "hsc/app/session/storage_sink.hpp"
+
+#include <chrono>
+#include <thread>
+#include <utility>
+
+#include "hsc/app/session/trial_parameters.hpp"
+#include "hsc/storage/utc_time.hpp"
+
+namespace hsc::app {
+
+StorageTrialSink::StorageTrialSink(storage::TrialWriter& writer, std::int64_t session_id,
+                                   const RunnerTimings& timings, const DeviceSetup& setup,
+                                   std::string actor, bool device_samples, bool wait_when_full)
+    : writer_(writer),
+      session_id_(session_id),
+      timings_(timings),
+      setup_(setup),
+      actor_(std::move(actor)),
+      device_samples_(device_samples),
+      wait_when_full_(wait_when_full) {}
+
+namespace {
+
+// Retries a hand-off for up to 10 s of waiting when allowed; once otherwise.
+template <typename Push>
+bool HandOver(bool wait, Push&& push) {
+  if (push()) return true;
+  if (!wait) return false;
+  for (int i = 0; i < 10000; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (push()) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
+void StorageTrialSink::BeginTrial(const TrialBegin& begin) {
+  storage::TrialRecord trial;
+  trial.session_id = session_id_;
+  trial.set_number = begin.set_index + 1;
+  trial.trial_number = begin.trial_in_set + 1;
+  trial.attempt = begin.attempt;
+  trial.assistance = begin.assistance;
+  criterion_ = begin.control->criterion.kind != core::CriterionKind::kNone;
+  shadow_ = begin.control->shadow.kind != core::CriterionKind::kNone;
+  if (shadow_) trial.shadow_criterion = std::string(core::ToString(begin.control->shadow.kind));
+  trial.parameters_json = TrialParametersJson(*begin.control, *begin.metrics, timings_, setup_);
+  trial.started_at = storage::NowUtc();
+  trial_id_ = writer_.BeginTrial(trial);
+  ++trials_begun_;
+  device_t0_s_ = -1.0;
+}
+
+bool StorageTrialSink::Push(const TickRecord& r) {
+  storage::SampleRecord s;
+  s.t_s = r.t_s;
+  s.theta_rad = r.x[core::kTheta];
+  s.theta_dot_rad_s = r.x[core::kThetaDot];
+  s.x_c_m = r.x[core::kCartPos];
+  s.x_c_dot_m_s = r.x[core::kCartVel];
+  s.u_user_m_s2 = r.u_user;
+  s.u_c_m_s2 = r.u_c;
+  s.u_applied_m_s2 = r.u_applied;
+  s.accepted = r.accepted;
+  if (criterion_) s.criterion_value = r.criterion_value;
+  if (shadow_) {
+    s.shadow_accepted = r.shadow_accepted;
+    s.shadow_value = r.shadow_value;
+  }
+  s.handle_force_n = r.force_x_n;
+  return HandOver(wait_when_full_, [&] { return writer_.PushSample(trial_id_, s); });
+}
+
+bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
+  if (!device_samples_) return true;
+  bool all = true;
+  for (std::uint32_t i = 0; i < batch.count; ++i) {
+    const device::DeviceSample& d = batch.samples[i];
+    if (device_t0_s_ < 0.0) device_t0_s_ = d.time_s;
+    storage::DeviceSample s;
+    s.t_s = d.time_s - device_t0_s_;
+    s.position_m = static_cast<float>(d.p_m);
+    s.velocity_m_s = static_cast<float>(d.v_mps);
+    s.acceleration_m_s2 = static_cast<float>(d.a_mps2);
+    s.force_n = static_cast<float>(d.force_n[0]);
+    s.u_user_m_s2 = static_cast<float>(d.u_user_mps2);
+    s.flags = (static_cast<std::uint32_t>(d.mode) << 24) | (d.faults & 0x00FFFFFFu);
+    all = HandOver(wait_when_full_, [&] { return writer_.PushDeviceSample(trial_id_, s); }) && all;
+  }
+  return all;
+}
+
+void StorageTrialSink::EndTrial(const TrialEnd& end) {
+  storage::TrialOutcome outcome;
+  outcome.status = end.status == TrialStatus::kComplete ? storage::TrialStatus::kComplete
+                                                        : storage::TrialStatus::kAborted;
+  outcome.reason = end.reason;
+  outcome.ended_at = storage::NowUtc();
+  outcome.actor = {actor_, end.reason};
+  if (end.metrics) {
+    const core::TrialMetrics& m = *end.metrics;
+    outcome.metrics.success = m.success ? 1.0 : 0.0;
+    outcome.metrics.time_to_success_s = m.time_to_success_s;
+    outcome.metrics.balance_time_s = m.balance_time_s;
+    outcome.metrics.rms_error = m.rms_error;
+    outcome.metrics.ergodic_metric = m.ergodic_metric;
+    outcome.metrics.pra = m.pra;
+    outcome.metrics.shadow_pra = m.shadow_pra;
+    outcome.metrics.actions = m.actions;
+    if (m.pra) outcome.metrics.rejected_actions = m.rejected_actions;
+  }
+  outcome.timing.ticks = static_cast<double>(end.timing.filter_ticks);
+  outcome.timing.overruns = static_cast<double>(end.timing.missed_ticks);
+  outcome.timing.tick_jitter_max_s = end.timing.max_period_error_s;
+  writer_.EndTrial(trial_id_, outcome);
+}
+
+}  // namespace hsc::app
