@@ -28,3 +28,14 @@ add_executable(hsc_dds_pingpong dds_pingpong_main.cpp)
 hsc_target_warnings(hsc_dds_pingpong)
 target_link_libraries(hsc_dds_pingpong PRIVATE hsc_device_dds hsc_device_idl fastrtps CLI11::CLI11)
 hsc_sanitizer_defaults(hsc_dds_pingpong FAST_DDS)
+
+# Lockstep step round trip against the bare ping-pong, same run (a benchmark, not a test).
+add_executable(hsc_lockstep_latency lockstep_latency_main.cpp)
+hsc_target_warnings(hsc_lockstep_latency)
+target_link_libraries(hsc_lockstep_latency PRIVATE hsc_device_dds hsc_device_idl hsc_test_support
+  fastrtps CLI11::CLI11)
+target_compile_definitions(hsc_lockstep_latency PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>"
+  HSC_DDS_PINGPONG="$<TARGET_FILE:hsc_dds_pingpong>")
+add_dependencies(hsc_lockstep_latency nact3d-device hsc_dds_pingpong)
+hsc_sanitizer_defaults(hsc_lockstep_latency FAST_DDS)

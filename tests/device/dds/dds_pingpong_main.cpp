@@ -30,23 +30,16 @@
 #include <thread>
 #include <vector>
 
-#include "device_topicsPubSubTypes.h"
-#include "hsc/device/dds/dds_entities.hpp"
-#include "hsc/device/dds/participant_factory.hpp"
-#include "hsc/device/dds/topic_qos.hpp"
 #include "hsc/device/messages.hpp"
 #include "latency_stats.hpp"
+#include "pingpong.hpp"
 
 extern char** environ;
 
 namespace hsc::device {
 namespace {
 
-using Clock = std::chrono::steady_clock;
-using eprosima::fastrtps::types::ReturnCode_t;
-
-constexpr const char* kPingTopic = "hsc_bench_Ping";
-constexpr const char* kPongTopic = "hsc_bench_Pong";
+using WallClock = std::chrono::steady_clock;
 
 std::atomic<bool> g_stop{false};
 void OnSignal(int) {
@@ -61,99 +54,10 @@ struct Options {
   int samples = 17;
 };
 
-// Echo side: every command is answered from the listener with a batch of the same seq.
-class Echo : public fdds::DataReaderListener {
- public:
-  Echo(fdds::DataWriter* writer, int samples) : writer_(writer) {
-    reply_.samples().resize(static_cast<std::size_t>(samples));
-    for (int i = 0; i < samples; ++i) {
-      reply_.samples()[static_cast<std::size_t>(i)].tick(i);
-      reply_.samples()[static_cast<std::size_t>(i)].time_s(0.001 * i);
-    }
-  }
-  void on_data_available(fdds::DataReader* reader) override {
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&command_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      reply_.seq(command_.seq());
-      writer_->write(&reply_);
-    }
-  }
-
- private:
-  fdds::DataWriter* writer_;
-  idl::FilterCommand command_;
-  idl::DeviceSamples reply_;
-};
-
-// Ping side: the newest reply's seq, handed to the waiting main thread.
-class Pong : public fdds::DataReaderListener {
- public:
-  void on_data_available(fdds::DataReader* reader) override {
-    fdds::SampleInfo info;
-    while (reader->take_next_sample(&reply_, &info) == ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      {
-        const std::lock_guard lock(mutex_);
-        last_seq_ = reply_.seq();
-      }
-      changed_.notify_one();
-    }
-  }
-  bool WaitFor(std::uint64_t seq, std::chrono::milliseconds timeout) {
-    std::unique_lock lock(mutex_);
-    return changed_.wait_for(lock, timeout, [&] { return last_seq_ >= seq; });
-  }
-
- private:
-  idl::DeviceSamples reply_;
-  std::mutex mutex_;
-  std::condition_variable changed_;
-  std::uint64_t last_seq_ = 0;
-};
-
-struct Endpoints {
-  ParticipantPtr participant;
-  fdds::DataWriter* writer = nullptr;
-  fdds::DataReader* reader = nullptr;
-};
-
-Endpoints Make(const Options& options, bool ping, fdds::DataReaderListener* listener) {
-  const TopicTiming timing{1.0, 1.0};
-  Endpoints e;
-  const DdsProfile profile =
-      options.profile.empty() ? DefaultDdsProfile() : DdsProfile{options.profile, ""};
-  e.participant = CreateParticipant(profile, options.domain);
-  fdds::Topic* ping_topic =
-      MakeTopic(*e.participant, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kPingTopic);
-  fdds::Topic* pong_topic =
-      MakeTopic(*e.participant, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kPongTopic);
-  fdds::Publisher* publisher = e.participant->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-  fdds::Subscriber* subscriber = e.participant->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-  if (ping) {
-    e.writer = MakeWriter(*publisher, *ping_topic, FilterCommandWriterQos(*publisher, timing));
-    e.reader = MakeReader(*subscriber, *pong_topic, DeviceSamplesReaderQos(*subscriber, timing),
-                          listener, fdds::StatusMask::data_available());
-  } else {
-    e.writer = MakeWriter(*publisher, *pong_topic, DeviceSamplesWriterQos(*publisher, timing));
-    e.reader = MakeReader(*subscriber, *ping_topic, FilterCommandReaderQos(*subscriber, timing),
-                          listener, fdds::StatusMask::data_available());
-  }
-  return e;
-}
-
-bool Matched(const Endpoints& e) {
-  fdds::PublicationMatchedStatus pub;
-  fdds::SubscriptionMatchedStatus sub;
-  e.writer->get_publication_matched_status(pub);
-  e.reader->get_subscription_matched_status(sub);
-  return pub.current_count > 0 && sub.current_count > 0;
-}
-
 int RunEcho(const Options& options) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);
   // The listener needs the writer, the writer needs the participant: make, then attach.
-  Endpoints e = Make(options, false, nullptr);
+  Endpoints e = MakePingPong(options.profile, options.domain, false, nullptr);
   Echo echo(e.writer, options.samples);
   e.reader->set_listener(&echo, fdds::StatusMask::data_available());
   std::printf("echo ready\n");
@@ -165,7 +69,7 @@ int RunEcho(const Options& options) {
 
 int RunPing(const Options& options, const char* self) {
   Pong pong;
-  Endpoints e = Make(options, true, &pong);
+  Endpoints e = MakePingPong(options.profile, options.domain, true, &pong);
 
   const std::string domain = std::to_string(options.domain);
   const std::string samples = std::to_string(options.samples);
@@ -184,8 +88,8 @@ int RunPing(const Options& options, const char* self) {
     return 1;
   }
   int code = 0;
-  const auto match_deadline = Clock::now() + std::chrono::seconds(20);
-  while (!Matched(e) && Clock::now() < match_deadline && !g_stop) {
+  const auto match_deadline = WallClock::now() + std::chrono::seconds(20);
+  while (!Matched(e) && WallClock::now() < match_deadline && !g_stop) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   if (!Matched(e)) {
@@ -200,11 +104,9 @@ int RunPing(const Options& options, const char* self) {
     constexpr int kWarmUp = 200;
     std::uint64_t seq = 0;
     for (int i = 0; i < kWarmUp + options.round_trips && !g_stop; ++i) {
-      command.seq(++seq);
-      const auto start = Clock::now();
-      e.writer->write(&command);
-      const bool got = pong.WaitFor(seq, std::chrono::milliseconds(1000));
-      const auto end = Clock::now();
+      const auto start = WallClock::now();
+      const bool got = PingOnce(e, pong, command, ++seq, std::chrono::milliseconds(1000));
+      const auto end = WallClock::now();
       if (i < kWarmUp) continue;
       if (!got) {
         ++lost;
