@@ -1,7 +1,9 @@
 # Tests of device/dds (label device).
 hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
   SOURCES
+    dds_device_link_test.cpp
     idl_conversions_test.cpp
+    in_process_device_link_test.cpp
     participant_factory_test.cpp
   LIBS hsc_device_dds hsc_device_idl hsc_test_support_dds fastrtps)
 
