@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cstring>
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "device_process.hpp"
@@ -31,9 +32,17 @@ struct LinkParam {
   bool lockstep;
 };
 
+std::string Name(const LinkParam& p) {
+  return std::string(p.kind == LinkKind::kInProcess ? "InProcess" : "Dds") +
+         (p.lockstep ? "Lockstep" : "RealTime");
+}
+
 std::string ParamName(const testing::TestParamInfo<LinkParam>& info) {
-  return std::string(info.param.kind == LinkKind::kInProcess ? "InProcess" : "Dds") +
-         (info.param.lockstep ? "Lockstep" : "RealTime");
+  return Name(info.param);
+}
+
+void PrintTo(const LinkParam& p, std::ostream* os) {
+  *os << Name(p);
 }
 
 DeviceControl Control(ControlKind kind) {
@@ -83,6 +92,9 @@ class DeviceLinkTest : public testing::TestWithParam<LinkParam> {
   std::unique_ptr<hsc::test::ChildProcess> device_;
   std::unique_ptr<DeviceLink> link_;
 };
+
+class LockstepLinkTest : public DeviceLinkTest {};
+class RealTimeLinkTest : public DeviceLinkTest {};
 
 TEST_P(DeviceLinkTest, DeviceStartsDisabledWithAnIncarnationId) {
   EXPECT_EQ(link_->lockstep(), GetParam().lockstep);
@@ -136,8 +148,7 @@ TEST_P(DeviceLinkTest, ParticipantModelIsReplacedOnlyWhileDisabled) {
   EXPECT_GT(std::strlen(refused.reason.data()), 0u);
 }
 
-TEST_P(DeviceLinkTest, LockstepReplyHasExactlyTheTicksAskedAndTheSameSeq) {
-  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only";
+TEST_P(LockstepLinkTest, ReplyHasExactlyTheTicksAskedAndTheSameSeq) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch reply;
   std::int64_t next_tick = -1;
@@ -159,8 +170,7 @@ TEST_P(DeviceLinkTest, LockstepReplyHasExactlyTheTicksAskedAndTheSameSeq) {
   }
 }
 
-TEST_P(DeviceLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
-  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only (real time: nact3d_device_test)";
+TEST_P(LockstepLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch reply;
   ASSERT_EQ(link_->Step(Command(10, 17), &reply, kStepTimeout), LinkResult::kOk);
@@ -179,8 +189,7 @@ TEST_P(DeviceLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) 
   EXPECT_EQ(reply.samples[0].tick, tick_after_10 + 1);
 }
 
-TEST_P(DeviceLinkTest, RealTimeSamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
-  if (GetParam().lockstep) GTEST_SKIP() << "real time only";
+TEST_P(RealTimeLinkTest, SamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch batch;
   std::int64_t last_tick = -1;
@@ -207,6 +216,14 @@ INSTANTIATE_TEST_SUITE_P(BothLinks, DeviceLinkTest,
                          testing::Values(LinkParam{LinkKind::kInProcess, true},
                                          LinkParam{LinkKind::kDds, true},
                                          LinkParam{LinkKind::kInProcess, false},
+                                         LinkParam{LinkKind::kDds, false}),
+                         ParamName);
+INSTANTIATE_TEST_SUITE_P(BothLinks, LockstepLinkTest,
+                         testing::Values(LinkParam{LinkKind::kInProcess, true},
+                                         LinkParam{LinkKind::kDds, true}),
+                         ParamName);
+INSTANTIATE_TEST_SUITE_P(BothLinks, RealTimeLinkTest,
+                         testing::Values(LinkParam{LinkKind::kInProcess, false},
                                          LinkParam{LinkKind::kDds, false}),
                          ParamName);
 
