@@ -78,6 +78,10 @@ void DeviceHost::Service() {
   impl_->loop.Service();
 }
 
+void DeviceHost::TryRealTimeForThisThread() {
+  impl_->loop.SetRealTimeGrant(TryRealTimeSetup());
+}
+
 void DeviceHost::Start() {
   if (impl_->lockstep || impl_->thread.joinable()) return;
   impl_->stop = false;

@@ -45,6 +45,10 @@ class DeviceHost {
   LockstepResult Lockstep(const FilterCommand& command, DeviceSampleBatch* reply);
   /// Lockstep, host thread, between commands: see DeviceLoop::Service.
   void Service();
+  /// Lockstep in a device process, where the host thread is the loop thread: asks mlockall
+  /// and SCHED_FIFO for the calling thread, as the real-time loop thread does, and records the
+  /// grant in the status. Before the first command.
+  void TryRealTimeForThisThread();
 
   /// Real time: starts the 1 kHz loop thread (it asks for mlockall and SCHED_FIFO and records
   /// what it got in the status). Idempotent.

@@ -208,7 +208,11 @@ DeviceNode::~DeviceNode() = default;
 void DeviceNode::Run(const std::atomic<bool>& stop) {
   Impl& n = *impl_;
   const bool lockstep = n.host.lockstep();
-  if (!lockstep) n.host.Start();
+  if (lockstep) {
+    n.host.TryRealTimeForThisThread();
+  } else {
+    n.host.Start();
+  }
   n.PublishStatus(true);
   const auto samples_period = std::chrono::duration<double>(n.options.samples_period_s);
   fdds::ConditionSeq active;
