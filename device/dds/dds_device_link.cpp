@@ -7,9 +7,11 @@
 #include <fastdds/dds/topic/Topic.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <condition_variable>
 #include <cstring>
 #include <mutex>
+#include <semaphore>
 #include <thread>
 
 #include "device_topicsPubSubTypes.h"
@@ -17,6 +19,8 @@
 #include "hsc/device/dds/idl_conversions.hpp"
 #include "hsc/device/dds/participant_factory.hpp"
 #include "hsc/device/dds/topic_qos.hpp"
+#include "hsc/device/spsc_ring.hpp"
+#include "hsc/device/triple_buffer.hpp"
 
 namespace hsc::device {
 
@@ -98,9 +102,15 @@ struct DdsDeviceLink::Impl {
     status_reader = MakeReader(
         *subscriber, *status_topic, DeviceStatusReaderQos(*subscriber, t), &status_listener,
         fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed());
+    if (!options.lockstep) sender = std::thread([this] { SendQueued(); });
   }
 
   ~Impl() {
+    if (sender.joinable()) {
+      stopping = true;
+      wake.release();
+      sender.join();
+    }
     samples_reader->set_listener(nullptr);
     status_reader->set_listener(nullptr);
     participant.reset();
@@ -148,6 +158,7 @@ struct DdsDeviceLink::Impl {
       shared.have_status = true;
       shared.alive = true;
       shared.health.connected = true;
+      reachable = LinkResult::kOk;
     }
     changed.notify_all();
   }
@@ -158,8 +169,29 @@ struct DdsDeviceLink::Impl {
       if (shared.alive && !alive) ++shared.health.lost_count;
       shared.alive = alive && shared.have_status;
       shared.health.connected = shared.alive;
+      if (shared.have_status) reachable = shared.alive ? LinkResult::kOk : LinkResult::kDeviceLost;
     }
     changed.notify_all();
+  }
+
+  // Real time: the sender thread writes what the app thread queued (Fast DDS's write
+  // allocates, so it never runs on the app's filter thread).
+  void SendQueued() {
+    idl::FilterCommand command_out;
+    idl::TaskState task_out;
+    FilterCommand command;
+    core::TaskState task;
+    while (!stopping.load()) {
+      wake.try_acquire_for(std::chrono::milliseconds(50));
+      while (outbox.TryPop(&command)) {
+        ToIdl(command, command_out);
+        command_writer->write(&command_out);
+      }
+      if (task_outbox.Read(&task)) {
+        ToIdl(task, task_out);
+        task_writer->write(&task_out);
+      }
+    }
   }
 
   bool WritersMatched() const {
@@ -190,6 +222,16 @@ struct DdsDeviceLink::Impl {
   std::condition_variable changed;
   Shared shared;
   DeviceSampleBatch scratch;  // guarded by mutex
+
+  // Real time: app thread -> sender thread (single writer each, never blocking).
+  std::atomic<LinkResult> reachable{LinkResult::kNotConnected};
+  std::atomic<std::uint64_t> commands_sent{0};
+  std::atomic<std::uint64_t> commands_dropped{0};
+  SpscRing<FilterCommand> outbox{64};
+  TripleBuffer<core::TaskState> task_outbox;
+  std::counting_semaphore<> wake{0};
+  std::atomic<bool> stopping{false};
+  std::thread sender;
 
   // App thread only.
   std::uint64_t next_command_id =
@@ -276,20 +318,25 @@ LinkResult DdsDeviceLink::Step(const FilterCommand& command, DeviceSampleBatch* 
 
 LinkResult DdsDeviceLink::SendCommand(const FilterCommand& command) {
   if (impl_->options.lockstep) return LinkResult::kWrongMode;
-  {
-    const std::lock_guard lock(impl_->mutex);
-    const LinkResult reachable = impl_->Reachable();
-    if (reachable != LinkResult::kOk) return reachable;
-    ++impl_->shared.health.commands_sent;
+  const LinkResult reachable = impl_->reachable.load();
+  if (reachable != LinkResult::kOk) return reachable;
+  if (impl_->outbox.TryPush(command)) {
+    impl_->commands_sent.fetch_add(1, std::memory_order_relaxed);
+  } else {
+    impl_->commands_dropped.fetch_add(1, std::memory_order_relaxed);
   }
-  ToIdl(command, impl_->command_wire);
-  impl_->command_writer->write(&impl_->command_wire);
+  impl_->wake.release();
   return LinkResult::kOk;
 }
 
 void DdsDeviceLink::SendTaskState(const core::TaskState& state) {
-  ToIdl(state, impl_->task_wire);
-  impl_->task_writer->write(&impl_->task_wire);
+  if (impl_->options.lockstep) {
+    ToIdl(state, impl_->task_wire);
+    impl_->task_writer->write(&impl_->task_wire);
+    return;
+  }
+  impl_->task_outbox.Publish(state);
+  impl_->wake.release();
 }
 
 std::uint32_t DdsDeviceLink::TakeSamples(DeviceSampleBatch* batch) {
@@ -314,7 +361,10 @@ DeviceStatus DdsDeviceLink::Status() const {
 
 LinkHealth DdsDeviceLink::Health() const {
   const std::lock_guard lock(impl_->mutex);
-  return impl_->shared.health;
+  LinkHealth health = impl_->shared.health;
+  health.commands_sent += impl_->commands_sent.load();
+  health.commands_dropped = impl_->commands_dropped.load();
+  return health;
 }
 
 }  // namespace hsc::device

@@ -51,6 +51,7 @@ struct LinkHealth {
   std::uint64_t replies_invalid = 0;    ///< Replies refused as malformed.
   std::uint64_t batches_dropped = 0;    ///< Real time: batches the app did not take in time.
   std::uint64_t commands_sent = 0;
+  std::uint64_t commands_dropped = 0;  ///< Real time: the send queue was full (DDS link).
 };
 
 class DeviceLink {
@@ -78,9 +79,11 @@ class DeviceLink {
   virtual LinkResult Step(const FilterCommand& command, DeviceSampleBatch* reply,
                           std::chrono::milliseconds timeout) = 0;
 
-  /// Real time: sends `command` without waiting. kOk, kDeviceLost, kNotConnected, kWrongMode.
+  /// Real time: sends `command` without waiting (the DDS link queues it for its sending
+  /// thread). kOk, kDeviceLost, kNotConnected, kWrongMode. Never blocks or allocates.
   virtual LinkResult SendCommand(const FilterCommand& command) = 0;
-  /// Real time: the task state the participant sees now (best effort). Never blocks.
+  /// The task state the participant sees now (best effort; in lockstep it also travels in
+  /// each FilterCommand). Never blocks; in real time never allocates.
   virtual void SendTaskState(const core::TaskState& state) = 0;
   /// Real time: moves the samples received since the previous call into *batch (at most
   /// kMaxSamplesPerBatch; the rest stay for the next call); returns their count (0 when none

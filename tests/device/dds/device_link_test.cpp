@@ -13,6 +13,7 @@
 
 #include "device_process.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/tests/support/allocation_counter.hpp"
 #include "hsc/tests/support/wait.hpp"
 
 namespace hsc::device {
@@ -210,6 +211,32 @@ TEST_P(RealTimeLinkTest, SamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
   EXPECT_GT(samples, 100) << "a 1 kHz loop over 0.5 s";
   EXPECT_EQ(link_->Status().mode, DeviceMode::kEnabled)
       << "fed every 16 ms, the watchdog must not trip: " << link_->Status().fault_reason.data();
+}
+
+// The app's filter thread calls these every period: no heap allocation on it.
+TEST_P(RealTimeLinkTest, SendingCommandsAndTakingSamplesAllocateNothing) {
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch batch;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 10; ++i) {  // warm-up: first writes may size pools
+    link_->SendCommand(Command(++seq, 0));
+    link_->SendTaskState(Command(seq, 0).task_state);
+    link_->TakeSamples(&batch);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  std::uint64_t allocations = 0;
+  std::uint32_t taken = 0;
+  for (int i = 0; i < 30; ++i) {
+    const FilterCommand command = Command(++seq, 0);
+    hsc::test::ScopedAllocationCounter counter;
+    link_->SendCommand(command);
+    link_->SendTaskState(command.task_state);
+    taken += link_->TakeSamples(&batch);
+    allocations += counter.allocations();
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(taken, 0u);
 }
 
 INSTANTIATE_TEST_SUITE_P(BothLinks, DeviceLinkTest,
