@@ -213,6 +213,29 @@ TEST_P(RealTimeLinkTest, SamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
       << "fed every 16 ms, the watchdog must not trip: " << link_->Status().fault_reason.data();
 }
 
+TEST_P(RealTimeLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  // In order, one per period: all applied.
+  for (std::uint64_t seq = 1; seq <= 10; ++seq) {
+    ASSERT_EQ(link_->SendCommand(Command(seq, 0)), LinkResult::kOk);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  ASSERT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().commands_ignored == 0; },
+                                   milliseconds(1000)));
+  // A duplicate, an older one and a much older one.
+  for (std::uint64_t seq : {10u, 7u, 2u}) {
+    ASSERT_EQ(link_->SendCommand(Command(seq, 0)), LinkResult::kOk);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  EXPECT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().commands_ignored == 3; },
+                                   milliseconds(3000)))
+      << link_->Status().commands_ignored;
+  // And the next in-order one is applied again (the count stays).
+  ASSERT_EQ(link_->SendCommand(Command(11, 0)), LinkResult::kOk);
+  std::this_thread::sleep_for(milliseconds(200));
+  EXPECT_EQ(link_->Status().commands_ignored, 3u);
+}
+
 // The app's filter thread calls these every period: no heap allocation on it.
 TEST_P(RealTimeLinkTest, SendingCommandsAndTakingSamplesAllocateNothing) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
