@@ -263,8 +263,9 @@ TEST(Allocation, TheHashIsSha256OfTheCanonicalCsvWhateverTheLineEnds) {
   FILE* pipe = popen(("sha256sum '" + path + "'").c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   char digest[65] = {};
-  ASSERT_EQ(std::fread(digest, 1, 64, pipe), 64u);
+  const std::size_t read = std::fread(digest, 1, 64, pipe);
   pclose(pipe);
+  ASSERT_EQ(read, 64u);
   EXPECT_EQ(AllocationTableSha256(t), std::string(digest));
   EXPECT_EQ(AllocationTable::Import(p, csv, "a.csv").sha256(), std::string(digest));
   EXPECT_EQ(AllocationTable::Import(p, ReplaceAll(csv, "\n", "\r\n"), "b.csv").sha256(),

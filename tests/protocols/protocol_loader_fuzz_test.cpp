@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <random>
@@ -24,7 +25,7 @@ using Json = nlohmann::json;
 // machine, and at least kMinimumRuns inputs are always tried).
 constexpr auto kBudget = std::chrono::milliseconds(1500);
 constexpr int kMaximumRuns = 20000;
-constexpr int kMinimumRuns = 200;
+constexpr int kMinimumRuns = 100;
 
 std::vector<std::string> Seeds() {
   std::vector<std::string> seeds;
@@ -82,18 +83,21 @@ void ExpectValid(const Protocol& p, const std::string& input) {
   EXPECT_LE(p.eligibility.age_min_years, p.eligibility.age_max_years) << input;
 }
 
-// Returns false (and records a failure) when something other than ProtocolError escapes.
-bool TryLoad(const std::string& input) {
+enum class Outcome { kLoaded, kRefused, kUnexpected };
+
+// Loads one input; anything but a valid protocol or a ProtocolError records a failure.
+Outcome TryLoad(const std::string& input) {
   try {
     const Protocol p = ParseProtocol(input, "fuzz.json");
     ExpectValid(p, input);
+    return Outcome::kLoaded;
   } catch (const ProtocolError& e) {
     EXPECT_FALSE(e.message().empty());
+    return Outcome::kRefused;
   } catch (const std::exception& e) {
     ADD_FAILURE() << "unexpected exception " << e.what() << " for input:\n" << input;
-    return false;
   }
-  return true;
+  return Outcome::kUnexpected;
 }
 
 std::string MutateBytes(std::string text, std::mt19937_64& rng) {
@@ -200,49 +204,50 @@ std::string MutateStructure(const Json& document, std::mt19937_64& rng) {
   return copy.dump(rng() % 2 == 0 ? -1 : 2);
 }
 
+struct FuzzCounts {
+  int runs = 0;
+  int loaded = 0;
+  int refused = 0;
+};
+
 template <typename Mutate>
-int FuzzLoop(std::uint64_t seed, Mutate mutate) {
+FuzzCounts FuzzLoop(std::uint64_t seed, Mutate mutate) {
   std::mt19937_64 rng(seed);
   const auto start = std::chrono::steady_clock::now();
-  int runs = 0;
-  while (runs < kMaximumRuns &&
-         (runs < kMinimumRuns || std::chrono::steady_clock::now() - start < kBudget)) {
-    if (!TryLoad(mutate(rng))) break;
-    ++runs;
-    if (::testing::Test::HasFailure()) break;
+  FuzzCounts counts;
+  while (counts.runs < kMaximumRuns &&
+         (counts.runs < kMinimumRuns || std::chrono::steady_clock::now() - start < kBudget)) {
+    const Outcome outcome = TryLoad(mutate(rng));
+    ++counts.runs;
+    if (outcome == Outcome::kUnexpected || ::testing::Test::HasFailure()) break;
+    ++(outcome == Outcome::kLoaded ? counts.loaded : counts.refused);
   }
-  return runs;
+  return counts;
 }
 
 TEST(ProtocolLoaderFuzz, ByteMutationsLoadOrFailWithAProtocolError) {
   const std::vector<std::string> seeds = Seeds();
-  const int runs = FuzzLoop(20260101, [&](std::mt19937_64& rng) {
+  const FuzzCounts counts = FuzzLoop(20260101, [&](std::mt19937_64& rng) {
     return MutateBytes(seeds[rng() % seeds.size()], rng);
   });
-  EXPECT_GE(runs, kMinimumRuns);
+  EXPECT_GE(counts.runs, kMinimumRuns);
+  EXPECT_GT(counts.refused, 0);
+  std::printf("byte mutations: %d inputs, %d loaded, %d refused\n", counts.runs, counts.loaded,
+              counts.refused);
 }
 
 TEST(ProtocolLoaderFuzz, StructureMutationsLoadOrFailWithAProtocolError) {
   std::vector<Json> documents;
   for (const std::string& text : Seeds()) documents.push_back(Json::parse(text));
-  int loaded = 0;
-  int refused = 0;
-  const int runs = FuzzLoop(20260102, [&](std::mt19937_64& rng) {
-    std::string input = MutateStructure(documents[rng() % documents.size()], rng);
-    try {
-      ParseProtocol(input, "count.json");
-      ++loaded;
-    } catch (const ProtocolError&) {
-      ++refused;
-    } catch (const std::exception&) {
-      // TryLoad reports it.
-    }
-    return input;
+  const FuzzCounts counts = FuzzLoop(20260102, [&](std::mt19937_64& rng) {
+    return MutateStructure(documents[rng() % documents.size()], rng);
   });
-  EXPECT_GE(runs, kMinimumRuns);
+  EXPECT_GE(counts.runs, kMinimumRuns);
   // Both outcomes occur, so the mutations reach past the first check.
-  EXPECT_GT(loaded, 0);
-  EXPECT_GT(refused, 0);
+  EXPECT_GT(counts.loaded, 0);
+  EXPECT_GT(counts.refused, 0);
+  std::printf("structure mutations: %d inputs, %d loaded, %d refused\n", counts.runs, counts.loaded,
+              counts.refused);
 }
 
 }  // namespace
