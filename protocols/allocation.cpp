@@ -99,6 +99,8 @@ AllocationTableData GenerateAllocationTable(const Protocol& protocol, std::uint6
                                             int size_per_stratum,
                                             const std::vector<int>& block_sizes) {
   const int ratio_sum = RatioSum(protocol);
+  if (ratio_sum <= 0)
+    throw AllocationError("protocol " + protocol.id + ": expected groups with ratios");
   if (block_sizes.empty()) throw AllocationError("block sizes: expected at least one");
   for (int size : block_sizes) {
     if (size <= 0 || size % ratio_sum != 0 || size > 10000) {
@@ -147,6 +149,8 @@ std::string WriteAllocationCsv(const AllocationTableData& table) {
 AllocationTableData ReadAllocationCsv(const Protocol& protocol, std::string_view csv_text,
                                       const std::string& source) {
   const int ratio_sum = RatioSum(protocol);
+  if (ratio_sum <= 0)
+    throw AllocationError("protocol " + protocol.id + ": expected groups with ratios");
   const std::vector<std::string> strata = Strata(protocol);
   std::string group_list;
   for (const Group& g : protocol.groups) group_list += (group_list.empty() ? "" : ", ") + g.id;

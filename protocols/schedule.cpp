@@ -26,6 +26,8 @@ ParticipantSchedule BuildSchedule(const Protocol& protocol, const std::string& g
   if (FindGroup(protocol, group_id) == nullptr) {
     throw ScheduleError("group \"" + group_id + "\": not a group of protocol " + protocol.id);
   }
+  if (protocol.sessions.empty())
+    throw ScheduleError("protocol " + protocol.id + ": expected sessions");
   ParticipantSchedule schedule;
   schedule.group_id = group_id;
   schedule.timing = protocol.timing;

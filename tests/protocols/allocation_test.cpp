@@ -138,6 +138,10 @@ TEST(Allocation, BlockSizesMustBePositiveMultiplesOfTheRatioSum) {
   EXPECT_THROW(GenerateAllocationTable(p, 1, 10, {0}), AllocationError);
   EXPECT_THROW(GenerateAllocationTable(p, 1, 10, {-3}), AllocationError);
   EXPECT_THROW(GenerateAllocationTable(p, 1, 0, {3}), AllocationError);
+  Protocol empty = p;
+  empty.groups.clear();
+  EXPECT_THROW(GenerateAllocationTable(empty, 1, 10, {2}), AllocationError);
+  EXPECT_THROW(ReadAllocationCsv(empty, "", "t.csv"), AllocationError);
 }
 
 // Per position i of a stratum's sequence, over many seeds, the groups' frequencies follow the

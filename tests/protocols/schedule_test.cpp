@@ -60,6 +60,9 @@ TEST(Schedule, DemoAssistsOneGroupInSetTwoAndShadowsTheOther) {
 
 TEST(Schedule, UnknownGroupIsAnError) {
   EXPECT_THROW(BuildSchedule(test::LoadShipped("demo"), "nobody"), ScheduleError);
+  Protocol no_sessions = test::LoadShipped("demo");
+  no_sessions.sessions.clear();
+  EXPECT_THROW(BuildSchedule(no_sessions, "assisted"), ScheduleError);
 }
 
 // Running the cursor to the end, completing each trial it names, visits every trial once in
