@@ -138,6 +138,10 @@ TEST(Allocation, BlockSizesMustBePositiveMultiplesOfTheRatioSum) {
   EXPECT_THROW(GenerateAllocationTable(p, 1, 10, {0}), AllocationError);
   EXPECT_THROW(GenerateAllocationTable(p, 1, 10, {-3}), AllocationError);
   EXPECT_THROW(GenerateAllocationTable(p, 1, 0, {3}), AllocationError);
+  Protocol empty = p;
+  empty.groups.clear();
+  EXPECT_THROW(GenerateAllocationTable(empty, 1, 10, {2}), AllocationError);
+  EXPECT_THROW(ReadAllocationCsv(empty, "", "t.csv"), AllocationError);
 }
 
 // Per position i of a stratum's sequence, over many seeds, the groups' frequencies follow the
@@ -263,8 +267,9 @@ TEST(Allocation, TheHashIsSha256OfTheCanonicalCsvWhateverTheLineEnds) {
   FILE* pipe = popen(("sha256sum '" + path + "'").c_str(), "r");
   ASSERT_NE(pipe, nullptr);
   char digest[65] = {};
-  ASSERT_EQ(std::fread(digest, 1, 64, pipe), 64u);
+  const std::size_t read = std::fread(digest, 1, 64, pipe);
   pclose(pipe);
+  ASSERT_EQ(read, 64u);
   EXPECT_EQ(AllocationTableSha256(t), std::string(digest));
   EXPECT_EQ(AllocationTable::Import(p, csv, "a.csv").sha256(), std::string(digest));
   EXPECT_EQ(AllocationTable::Import(p, ReplaceAll(csv, "\n", "\r\n"), "b.csv").sha256(),

@@ -8,10 +8,12 @@
 #include <chrono>
 #include <cstring>
 #include <memory>
+#include <ostream>
 #include <string>
 
 #include "device_process.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/tests/support/allocation_counter.hpp"
 #include "hsc/tests/support/wait.hpp"
 
 namespace hsc::device {
@@ -31,9 +33,17 @@ struct LinkParam {
   bool lockstep;
 };
 
+std::string Name(const LinkParam& p) {
+  return std::string(p.kind == LinkKind::kInProcess ? "InProcess" : "Dds") +
+         (p.lockstep ? "Lockstep" : "RealTime");
+}
+
 std::string ParamName(const testing::TestParamInfo<LinkParam>& info) {
-  return std::string(info.param.kind == LinkKind::kInProcess ? "InProcess" : "Dds") +
-         (info.param.lockstep ? "Lockstep" : "RealTime");
+  return Name(info.param);
+}
+
+void PrintTo(const LinkParam& p, std::ostream* os) {
+  *os << Name(p);
 }
 
 DeviceControl Control(ControlKind kind) {
@@ -83,6 +93,9 @@ class DeviceLinkTest : public testing::TestWithParam<LinkParam> {
   std::unique_ptr<hsc::test::ChildProcess> device_;
   std::unique_ptr<DeviceLink> link_;
 };
+
+class LockstepLinkTest : public DeviceLinkTest {};
+class RealTimeLinkTest : public DeviceLinkTest {};
 
 TEST_P(DeviceLinkTest, DeviceStartsDisabledWithAnIncarnationId) {
   EXPECT_EQ(link_->lockstep(), GetParam().lockstep);
@@ -136,8 +149,7 @@ TEST_P(DeviceLinkTest, ParticipantModelIsReplacedOnlyWhileDisabled) {
   EXPECT_GT(std::strlen(refused.reason.data()), 0u);
 }
 
-TEST_P(DeviceLinkTest, LockstepReplyHasExactlyTheTicksAskedAndTheSameSeq) {
-  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only";
+TEST_P(LockstepLinkTest, ReplyHasExactlyTheTicksAskedAndTheSameSeq) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch reply;
   std::int64_t next_tick = -1;
@@ -159,8 +171,7 @@ TEST_P(DeviceLinkTest, LockstepReplyHasExactlyTheTicksAskedAndTheSameSeq) {
   }
 }
 
-TEST_P(DeviceLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
-  if (!GetParam().lockstep) GTEST_SKIP() << "lockstep only (real time: nact3d_device_test)";
+TEST_P(LockstepLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch reply;
   ASSERT_EQ(link_->Step(Command(10, 17), &reply, kStepTimeout), LinkResult::kOk);
@@ -179,8 +190,7 @@ TEST_P(DeviceLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) 
   EXPECT_EQ(reply.samples[0].tick, tick_after_10 + 1);
 }
 
-TEST_P(DeviceLinkTest, RealTimeSamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
-  if (GetParam().lockstep) GTEST_SKIP() << "real time only";
+TEST_P(RealTimeLinkTest, SamplesArriveInOrderWhileCommandsFeedTheWatchdog) {
   ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
   DeviceSampleBatch batch;
   std::int64_t last_tick = -1;
@@ -203,10 +213,67 @@ TEST_P(DeviceLinkTest, RealTimeSamplesArriveInOrderWhileCommandsFeedTheWatchdog)
       << "fed every 16 ms, the watchdog must not trip: " << link_->Status().fault_reason.data();
 }
 
+TEST_P(RealTimeLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  // In order, one per period: all applied.
+  for (std::uint64_t seq = 1; seq <= 10; ++seq) {
+    ASSERT_EQ(link_->SendCommand(Command(seq, 0)), LinkResult::kOk);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  ASSERT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().commands_ignored == 0; },
+                                   milliseconds(1000)));
+  // A duplicate, an older one and a much older one.
+  for (std::uint64_t seq : {10u, 7u, 2u}) {
+    ASSERT_EQ(link_->SendCommand(Command(seq, 0)), LinkResult::kOk);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  EXPECT_TRUE(hsc::test::WaitUntil([&] { return link_->Status().commands_ignored == 3; },
+                                   milliseconds(3000)))
+      << link_->Status().commands_ignored;
+  // And the next in-order one is applied again (the count stays).
+  ASSERT_EQ(link_->SendCommand(Command(11, 0)), LinkResult::kOk);
+  std::this_thread::sleep_for(milliseconds(200));
+  EXPECT_EQ(link_->Status().commands_ignored, 3u);
+}
+
+// The app's filter thread calls these every period: no heap allocation on it.
+TEST_P(RealTimeLinkTest, SendingCommandsAndTakingSamplesAllocateNothing) {
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch batch;
+  std::uint64_t seq = 0;
+  for (int i = 0; i < 10; ++i) {  // warm-up: first writes may size pools
+    link_->SendCommand(Command(++seq, 0));
+    link_->SendTaskState(Command(seq, 0).task_state);
+    link_->TakeSamples(&batch);
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  std::uint64_t allocations = 0;
+  std::uint32_t taken = 0;
+  for (int i = 0; i < 30; ++i) {
+    const FilterCommand command = Command(++seq, 0);
+    hsc::test::ScopedAllocationCounter counter;
+    link_->SendCommand(command);
+    link_->SendTaskState(command.task_state);
+    taken += link_->TakeSamples(&batch);
+    allocations += counter.allocations();
+    std::this_thread::sleep_for(milliseconds(16));
+  }
+  EXPECT_EQ(allocations, 0u);
+  EXPECT_GT(taken, 0u);
+}
+
 INSTANTIATE_TEST_SUITE_P(BothLinks, DeviceLinkTest,
                          testing::Values(LinkParam{LinkKind::kInProcess, true},
                                          LinkParam{LinkKind::kDds, true},
                                          LinkParam{LinkKind::kInProcess, false},
+                                         LinkParam{LinkKind::kDds, false}),
+                         ParamName);
+INSTANTIATE_TEST_SUITE_P(BothLinks, LockstepLinkTest,
+                         testing::Values(LinkParam{LinkKind::kInProcess, true},
+                                         LinkParam{LinkKind::kDds, true}),
+                         ParamName);
+INSTANTIATE_TEST_SUITE_P(BothLinks, RealTimeLinkTest,
+                         testing::Values(LinkParam{LinkKind::kInProcess, false},
                                          LinkParam{LinkKind::kDds, false}),
                          ParamName);
 
