@@ -25,7 +25,7 @@ struct TaskSettings {
 struct SacSettings {
   double horizon_s = 1.5;  ///< Prediction horizon T.
   double gamma = -10.0;    ///< γ_sac in α_d = γ_sac · J1; negative.
-  double beta = 0.7;       ///< Exponent of the (t − t0)^β timing term.
+  double beta = 1.0;       ///< Exponent of the (t − t0)^β timing term.
   double lambda0_s = 0.5;  ///< Longest control duration λ0.
   double omega = 0.55;     ///< Line-search factor ω in λ = λ0 ω^k.
   int k_max = 6;           ///< Last line-search step k.
