@@ -65,15 +65,16 @@ ReplayParticipant ReplayParticipant::FromCsv(const std::filesystem::path& path,
     throw std::runtime_error("replay file " + path.string() + ": empty; expected a header row");
   }
   const auto header = SplitCsvLine(line);
-  const int force_col =
-      column.empty()
-          ? FindColumn(header, {"force_x_n", "handle_force_x_n", "f_user_x_n", "force_n"})
-          : FindColumn(header, {column.c_str()});
+  const int force_col = column.empty()
+                            ? FindColumn(header, {"handle_force_n", "force_x_n", "handle_force_x_n",
+                                                  "f_user_x_n", "force_n"})
+                            : FindColumn(header, {column.c_str()});
   if (force_col < 0) {
     throw std::runtime_error("replay file " + path.string() + ": no force column (" +
-                             (column.empty() ? std::string("force_x_n, handle_force_x_n, "
-                                                           "f_user_x_n or force_n")
-                                             : column) +
+                             (column.empty()
+                                  ? std::string("handle_force_n, force_x_n, handle_force_x_n, "
+                                                "f_user_x_n or force_n")
+                                  : column) +
                              ") in the header \"" + line + "\"");
   }
   const int time_col = FindColumn(header, {"time_s", "t_s"});

@@ -22,7 +22,8 @@ class ReplayParticipant final : public Participant {
   ReplayParticipant(std::vector<double> time_s, std::vector<double> force_x_n);
 
   /// Loads a CSV with a header row. Force column: `column` if given, else the first of
-  /// force_x_n, handle_force_x_n, f_user_x_n, force_n. Time column (optional): time_s or t_s.
+  /// handle_force_n (the exported samples' column), force_x_n, handle_force_x_n, f_user_x_n,
+  /// force_n. Time column (optional): time_s or t_s.
   /// @throws std::runtime_error naming the file, and the line/column where it is wrong.
   static ReplayParticipant FromCsv(const std::filesystem::path& path,
                                    const std::string& column = "");

@@ -1,0 +1,204 @@
+#include "hsc/app/cli/session_command.hpp"
+
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "hsc/app/cli/station.hpp"
+#include "hsc/storage/database.hpp"
+#include "hsc/storage/utc_time.hpp"
+#include "hsc/ui/scene_geometry.hpp"
+#include "station_fixture.hpp"
+
+namespace hsc::app {
+namespace {
+
+using test::Station;
+
+SessionRunOptions InProcess(const Station& station, const std::string& code) {
+  SessionRunOptions options;
+  options.db_path = station.db;
+  options.code = code;
+  options.device = "inprocess";
+  options.clock = "lockstep";
+  options.display = "none";
+  options.auto_start = true;
+  options.participant_model = "synthetic:skill=0.5,seed=3";
+  return options;
+}
+
+std::vector<storage::TrialRecord> TrialsOf(const std::string& db_path, const std::string& code) {
+  storage::Database db = OpenStation(db_path, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, code);
+  return db.ListTrialsOfParticipant(p->id);
+}
+
+TEST(SessionCommand, RunsTheDueSessionAndStoresEveryTrialWithOneSamplePerFilterTick) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  EXPECT_EQ(RunSession(InProcess(station, "P01"), out), 0) << out.str();
+  const std::vector<storage::TrialRecord> trials = TrialsOf(station.db, "P01");
+  ASSERT_EQ(trials.size(), 9u) << out.str();
+  {
+    storage::Database db = OpenStation(station.db, "test");
+    for (const storage::TrialRecord& t : trials) {
+      EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+      EXPECT_EQ(t.attempt, 1);
+      EXPECT_EQ(db.LoadSamples(t.id).size(), 1800u) << "30 s at 60 Hz";
+      EXPECT_EQ(t.samples_dropped, 0);
+      EXPECT_TRUE(t.metrics.balance_time_s.has_value());
+      EXPECT_NE(t.parameters_json.find("\"sac\""), std::string::npos);
+    }
+  }
+  // Set 2 of whichever group: the assisted group has a PRA, the other a shadow PRA.
+  EXPECT_TRUE(trials[3].metrics.pra.has_value() || trials[3].metrics.shadow_pra.has_value());
+  EXPECT_FALSE(trials[0].metrics.pra.has_value()) << "set 1 is unassisted";
+  // Nothing more is due.
+  EXPECT_THROW(RunSession(InProcess(station, "P01"), out), CommandError);
+}
+
+TEST(SessionCommand, AWithdrawnParticipantGetsNoSessionAndNothingIsWritten) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  RunWithdraw(station.db, "", "P01", "moved away", "op", out);
+  try {
+    RunSession(InProcess(station, "P01"), out);
+    FAIL() << "a withdrawn participant ran a session";
+  } catch (const CommandError& e) {
+    EXPECT_NE(std::string(e.what()).find("withdrawn"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(TrialsOf(station.db, "P01").empty());
+}
+
+TEST(SessionCommand, AnUnknownCodeAndForceWithoutAReasonAreClearErrors) {
+  Station station;
+  std::ostringstream out;
+  try {
+    RunSession(InProcess(station, "NOPE"), out);
+    FAIL();
+  } catch (const CommandError& e) {
+    EXPECT_NE(std::string(e.what()).find("no participant with code 'NOPE'"), std::string::npos);
+  }
+  RunEnroll(station.Candidate("P01"), out);
+  SessionRunOptions forced = InProcess(station, "P01");
+  forced.force = true;
+  EXPECT_THROW(RunSession(forced, out), CommandError);
+}
+
+TEST(SessionCommand, AWindowWithoutADisplayIsRefusedBeforeAnythingIsWritten) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  SessionRunOptions options = InProcess(station, "P01");
+  options.display = "window";
+  const char* saved = getenv("DISPLAY");
+  const std::string saved_value = saved ? saved : "";
+  unsetenv("DISPLAY");
+  try {
+    RunSession(options, out);
+    ADD_FAILURE() << "a window opened without a display";
+  } catch (const CommandError& e) {
+    EXPECT_NE(std::string(e.what()).find("DISPLAY"), std::string::npos) << e.what();
+  }
+  if (saved) setenv("DISPLAY", saved_value.c_str(), 1);
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  EXPECT_TRUE(db.ListSessions(p->id).empty());
+}
+
+TEST(SessionCommand, AnInterruptedSessionResumesWithANewAttemptAndKeepsTheOldSamples) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  std::int64_t interrupted_trial = 0;
+  {
+    // A session whose program died during set 1, trial 2: trial 1 complete, trial 2 running.
+    storage::Database db = OpenStation(station.db, "test");
+    const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+    storage::SessionRecord session;
+    session.participant_id = p->id;
+    session.session_number = 1;
+    session.started_at = storage::NowUtc();
+    const storage::SessionRecord s = db.StartSession(session, {"test", ""});
+    for (int trial = 1; trial <= 2; ++trial) {
+      storage::TrialRecord t;
+      t.session_id = s.id;
+      t.set_number = 1;
+      t.trial_number = trial;
+      t.assistance = "none";
+      t.started_at = storage::NowUtc();
+      const std::int64_t id = db.BeginTrial(t);
+      std::vector<storage::SampleRecord> samples(120);
+      for (std::size_t i = 0; i < samples.size(); ++i) samples[i].t_s = (i + 1) / 60.0;
+      db.AppendSamples(id, 0, samples);
+      if (trial == 1) {
+        storage::TrialOutcome done;
+        done.ended_at = storage::NowUtc();
+        db.EndTrial(id, done);
+      } else {
+        interrupted_trial = id;
+      }
+    }
+  }
+  // `session run` points to `session resume`.
+  try {
+    RunSession(InProcess(station, "P01"), out);
+    FAIL();
+  } catch (const CommandError& e) {
+    EXPECT_NE(std::string(e.what()).find("hsc session resume"), std::string::npos) << e.what();
+  }
+  SessionRunOptions resume = InProcess(station, "P01");
+  resume.resume = true;
+  EXPECT_EQ(RunSession(resume, out), 0) << out.str();
+  const std::vector<storage::TrialRecord> trials = TrialsOf(station.db, "P01");
+  ASSERT_EQ(trials.size(), 10u);
+  storage::Database db = OpenStation(station.db, "test");
+  const storage::TrialRecord old = db.GetTrial(interrupted_trial);
+  EXPECT_EQ(old.status, storage::TrialStatus::kIncomplete);
+  EXPECT_EQ(db.LoadSamples(interrupted_trial).size(), 120u) << "committed samples are kept";
+  int reruns = 0;
+  int complete = 0;
+  for (const storage::TrialRecord& t : trials) {
+    if (t.set_number == 1 && t.trial_number == 2 && t.attempt == 2) {
+      ++reruns;
+      EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+    }
+    complete += t.status == storage::TrialStatus::kComplete ? 1 : 0;
+  }
+  EXPECT_EQ(reruns, 1);
+  EXPECT_EQ(complete, 9) << "trial 1 once, trial 2 as attempt 2, then the other seven";
+}
+
+TEST(SessionCommand, AReplayParticipantPushingRightMovesTheStoredAndDrawnCartRight) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  const std::string trace = (station.dir / "push.csv").string();
+  {
+    std::ofstream csv(trace);
+    csv << "t_s,handle_force_n\n";
+    // Relaxed while the force sensor is zeroed at set-up, then +x for the rest of the trace.
+    for (int i = 0; i < 400; ++i) csv << i * 0.1 << (i < 20 ? ",0.0\n" : ",4.0\n");
+  }
+  SessionRunOptions options = InProcess(station, "P01");
+  options.participant_model = "replay:" + trace;
+  RunSession(options, out);
+  const std::vector<storage::TrialRecord> trials = TrialsOf(station.db, "P01");
+  ASSERT_FALSE(trials.empty());
+  storage::Database db = OpenStation(station.db, "test");
+  const std::vector<storage::SampleRecord> samples = db.LoadSamples(trials.front().id);
+  ASSERT_GT(samples.size(), 60u);
+  EXPECT_GT(samples[60].x_c_m, samples[0].x_c_m + 0.1) << "the cart moved right in one second";
+  EXPECT_GT(samples[60].handle_force_n, 0.0);
+  ui::DisplayConfig config;
+  const ui::SceneGeometry geometry = ui::MakeSceneGeometry(config);
+  EXPECT_GT(ui::CartPixelX(geometry, samples[60].x_c_m),
+            ui::CartPixelX(geometry, samples[0].x_c_m));
+}
+
+}  // namespace
+}  // namespace hsc::app

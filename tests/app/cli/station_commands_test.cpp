@@ -1,0 +1,160 @@
+#include "hsc/app/cli/station_commands.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hsc/app/cli/station.hpp"
+#include "hsc/storage/database.hpp"
+#include "station_fixture.hpp"
+
+namespace hsc::app {
+namespace {
+
+using test::Station;
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+TEST(StationCommands, TheAllocationTableHasNoSeedAndIsNeverOverwritten) {
+  Station station;
+  const std::string table = Slurp(station.table);
+  EXPECT_EQ(table.rfind("protocol_id,stratum,position,block,block_size,group\n", 0), 0u);
+  EXPECT_EQ(table.find("seed"), std::string::npos);
+  AllocationOptions again;
+  again.protocol_path = test::DemoProtocol();
+  again.seed = 8;
+  again.size = 2;
+  again.block_sizes = {2};
+  again.out_path = station.table;
+  std::ostringstream out;
+  EXPECT_THROW(RunAllocationGenerate(again, out), CommandError);
+  EXPECT_EQ(Slurp(station.table), table);
+}
+
+TEST(StationCommands, TwoEnrolmentsOfOneStratumLandInDifferentGroupsWithBlocksOfTwo) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  RunEnroll(station.Candidate("P02"), out);
+  storage::Database db = OpenStation(station.db, "test");
+  const StudyContext study = LoadStudy(db, "");
+  const auto p1 = db.FindParticipant(study.study.id, "P01");
+  const auto p2 = db.FindParticipant(study.study.id, "P02");
+  ASSERT_TRUE(p1 && p2);
+  EXPECT_NE(p1->group_code, p2->group_code);
+  EXPECT_EQ(p1->age_band, "30-39") << "the exact age is never stored";
+  // The demo protocol unblinds the operator, so the group is printed.
+  EXPECT_NE(out.str().find("group " + p1->group_code), std::string::npos);
+}
+
+TEST(StationCommands, AnIneligibleCandidateIsRefusedWithEveryFailedCriterionAndNothingRevealed) {
+  Station station;
+  EnrollOptions candidate = station.Candidate("P09");
+  candidate.age = 61;
+  candidate.handedness = "left";
+  candidate.consent_version = "an-old-form";
+  std::ostringstream out;
+  try {
+    RunEnroll(candidate, out);
+    FAIL() << "an ineligible candidate was enrolled";
+  } catch (const CommandError& e) {
+    const std::string text = e.what();
+    EXPECT_NE(text.find("age"), std::string::npos) << text;
+    EXPECT_NE(text.find("dominant_hand"), std::string::npos) << text;
+    EXPECT_NE(text.find("consent"), std::string::npos) << text;
+    EXPECT_NE(text.find("nothing was allocated"), std::string::npos) << text;
+  }
+  {
+    storage::Database db = OpenStation(station.db, "test");
+    EXPECT_FALSE(db.FindParticipant(LoadStudy(db, "").study.id, "P09").has_value());
+  }
+  // The row the refusal did not reveal still goes to the next eligible participant.
+  RunEnroll(station.Candidate("P10"), out);
+  storage::Database db = OpenStation(station.db, "test");
+  EXPECT_TRUE(db.FindParticipant(LoadStudy(db, "").study.id, "P10").has_value());
+}
+
+TEST(StationCommands, ADuplicateEnrolmentAndRunningOutOfRowsAreClearErrors) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  EXPECT_THROW(RunEnroll(station.Candidate("P01"), out), CommandError);
+  RunEnroll(station.Candidate("P02"), out);
+  try {
+    RunEnroll(station.Candidate("P03"), out);
+    FAIL() << "a third participant was allocated from a table of two rows";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("exhausted"), std::string::npos) << e.what();
+  }
+}
+
+TEST(StationCommands, WithdrawalNeedsAReasonAndIsRecorded) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  EXPECT_THROW(RunWithdraw(station.db, "", "P01", "", "op", out), CommandError);
+  RunWithdraw(station.db, "", "P01", "moved away", "op", out);
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  ASSERT_TRUE(p.has_value());
+  EXPECT_TRUE(p->withdrawn_at.has_value());
+  EXPECT_EQ(p->withdrawal_reason, "moved away");
+  EXPECT_THROW(RunWithdraw(station.db, "", "P01", "again", "op", out), std::exception);
+}
+
+TEST(StationCommands, TheScheduleListsAFreshParticipantsFirstSessionAsDue) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  std::ostringstream schedule;
+  RunSchedule(station.db, "", schedule);
+  EXPECT_NE(schedule.str().find("P01  session 1"), std::string::npos) << schedule.str();
+}
+
+TEST(StationCommands, AStudyFromABadAllocationTableIsRefusedAndNothingIsWritten) {
+  hsc::test::TempDir dir("hsc-app-bad-table");
+  const std::string db = (dir / "hsc.db").string();
+  std::ostringstream out;
+  RunInit(db, out);
+  const std::string table = (dir / "table.csv").string();
+  std::ofstream(table) << "protocol_id,stratum,position,block,block_size,group\n"
+                          "demo,all,1,1,2,assisted\ndemo,all,2,1,2,assisted\n";
+  StudyCreateOptions study;
+  study.db_path = db;
+  study.protocol_path = test::DemoProtocol();
+  study.allocation_path = table;
+  EXPECT_ANY_THROW(RunStudyCreate(study, out));
+  storage::Database station = OpenStation(db, "test");
+  EXPECT_TRUE(station.ListStudies().empty());
+}
+
+TEST(StationCommands, CommandsOnAMissingDatabaseDoNotCreateOne) {
+  hsc::test::TempDir dir("hsc-app-missing");
+  const std::string db = (dir / "nothing-here.db").string();
+  std::ostringstream out;
+  EXPECT_ANY_THROW(RunSchedule(db, "", out));
+  EXPECT_FALSE(std::filesystem::exists(db));
+}
+
+TEST(StationCommands, NotesGoToTheAuditLog) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  RunNote(station.db, "", "P01", "fatigue in set 3", "jd", out);
+  storage::Database db = OpenStation(station.db, "test");
+  int notes = 0;
+  for (const storage::AuditEvent& e : db.ListEvents()) {
+    if (e.what == "note" && e.why == "fatigue in set 3" && e.who == "operator:jd") ++notes;
+  }
+  EXPECT_EQ(notes, 1);
+}
+
+}  // namespace
+}  // namespace hsc::app
