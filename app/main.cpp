@@ -152,6 +152,8 @@ int main(int argc, char** argv) {
     sub->add_flag("--spawn-device", session.spawn_device, "start and stop a local nact3d-device");
     sub->add_option("--domain", session.domain, "DDS domain id")->check(CLI::Range(0, 232));
     sub->add_option("--profile", session.profile, "DDS XML profile (default: loopback only)");
+    sub->add_option("--participant-profile", session.participant_profile,
+                    "participant profile in --profile (default: the file's default)");
     sub->add_option("--participant-model", session.participant_model,
                     "simulated device: synthetic:skill=S,seed=N or replay:FILE");
     sub->add_option("--display", session.display, "window, offscreen or none")

@@ -199,7 +199,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   } else {
     device::DdsDeviceLinkOptions dds;
     dds.domain_id = options.domain;
-    if (!options.profile.empty()) dds.profile = {options.profile, ""};
+    if (!options.profile.empty()) dds.profile = {options.profile, options.participant_profile};
     dds.timing.liveliness_lease_s = options.liveliness_lease_ms / 1000.0;
     dds.timing.filter_command_deadline_s = options.liveliness_lease_ms / 1000.0;
     dds.lockstep = options.clock == "lockstep";
@@ -217,6 +217,10 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
       if (!options.profile.empty()) {
         args.push_back("--profile");
         args.push_back(options.profile);
+      }
+      if (!options.participant_profile.empty()) {
+        args.push_back("--participant-profile");
+        args.push_back(options.participant_profile);
       }
       spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), args);
       out << "started nact3d-device (pid " << spawned->pid() << ", DDS domain " << options.domain
@@ -292,6 +296,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;
   display.participant_code = participant.code;
+  display.progress = options.progress ? &out : nullptr;
   display.session_number = number;
   display.on_note = [&](const std::string& text) {
     storage::AuditEvent event;

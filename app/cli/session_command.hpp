@@ -16,10 +16,11 @@ struct SessionRunOptions {
   std::string device = "dds";  ///< dds | inprocess
   bool spawn_device = false;   ///< dds: start and stop a local nact3d-device
   int domain = 0;
-  std::string profile;             ///< DDS XML profile; empty: the loopback-only default
-  std::string participant_model;   ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
-  std::string display = "window";  ///< window | offscreen | none
-  std::string clock = "realtime";  ///< realtime | lockstep
+  std::string profile;              ///< DDS XML profile; empty: the loopback-only default
+  std::string participant_profile;  ///< participant profile in it; empty: the file's default
+  std::string participant_model;    ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
+  std::string display = "window";   ///< window | offscreen | none
+  std::string clock = "realtime";   ///< realtime | lockstep
   std::string operator_name = "operator";
   std::string station;
   bool force = false;  ///< run a session outside its window (needs force_reason; audited)
@@ -29,7 +30,8 @@ struct SessionRunOptions {
   std::string frames_dir;       ///< offscreen: where the screen PNGs go
   bool device_samples = false;  ///< store the 1 kHz device samples
   int liveliness_lease_ms = 100;
-  bool resume = false;  ///< continue an interrupted session at its next trial
+  bool resume = false;   ///< continue an interrupted session at its next trial
+  bool progress = true;  ///< a line per trial started and per fault on the output
   /// Set (e.g. by SIGINT) to end the session early; the runner then stops the trial cleanly.
   const std::atomic<bool>* interrupted = nullptr;
 };

@@ -169,16 +169,50 @@ void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSn
   }
 }
 
+// Prints a line when a trial starts and when the runner reports a new message (a fault, a
+// refusal), from the snapshots the display reads anyway.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(std::ostream* out) : out_(out) {}
+  void Update(const RunnerSnapshot& s) {
+    if (out_ == nullptr) return;
+    const bool in_trial = s.state == RunnerState::kTrial;
+    if (in_trial && (!was_in_trial_ || s.plan_index != plan_index_ || s.attempt != attempt_)) {
+      *out_ << "set " << s.set_index + 1 << " trial " << s.trial_in_set + 1 << " attempt "
+            << s.attempt << ": running" << std::endl;
+    }
+    was_in_trial_ = in_trial;
+    plan_index_ = s.plan_index;
+    attempt_ = s.attempt;
+    const std::string message(s.message.data(), strnlen(s.message.data(), s.message.size()));
+    if (message != message_ && !message.empty()) {
+      *out_ << "runner: " << message << std::endl;
+    }
+    message_ = message;
+  }
+
+ private:
+  std::ostream* out_;
+  bool was_in_trial_ = false;
+  int plan_index_ = -1;
+  int attempt_ = 0;
+  std::string message_;
+};
+
 }  // namespace
 
 DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions& options,
                                  const std::atomic<bool>& runner_done,
                                  const std::atomic<bool>& interrupted) {
   DisplayLoopResult result;
+  ProgressPrinter progress(options.progress);
   if (options.mode == DisplayMode::kNone) {
+    bool quit_posted = false;
     while (!runner_done.load()) {
-      if (interrupted.load()) runner.Post(OperatorRequest::kQuit);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      if (interrupted.load() && !quit_posted) quit_posted = runner.Post(OperatorRequest::kQuit);
+      RunnerSnapshot snapshot;
+      if (runner.ReadSnapshot(&snapshot)) progress.Update(snapshot);
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return result;
   }
@@ -208,6 +242,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     }
     RunnerSnapshot snapshot;
     if (runner.ReadSnapshot(&snapshot)) {
+      progress.Update(snapshot);
       const ui::ParticipantScreen screen = ParticipantScreenFor(snapshot);
       display.Draw(screen, &frame);
       console.Draw(ConsoleStatusFor(snapshot, options.participant_code, options.session_number,

@@ -7,6 +7,7 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <ostream>
 #include <string>
 
 #include "hsc/app/session/session_runner.hpp"
@@ -31,6 +32,9 @@ struct DisplayLoopOptions {
   ui::DisplayConfig display;
   std::string participant_code;
   int session_number = 1;
+  /// A line per trial started ("set S trial T attempt A: running") and per fault, for the
+  /// terminal (and for scripts that follow a session); nullptr: none.
+  std::ostream* progress = nullptr;
   /// Called for the console's "add note" key with a description of the moment.
   std::function<void(const std::string&)> on_note;
 };

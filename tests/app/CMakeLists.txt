@@ -11,3 +11,15 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
   LIBS hsc_app hsc_test_support
   TIMEOUT 300)
 target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# The hsc program with real processes (nact3d-device over DDS on loopback).
+find_package(SQLite3 REQUIRED)
+hsc_add_gtest(NAME hsc_program_tests LABEL app USES_FAST_DDS
+  SOURCES main_test.cpp
+  LIBS hsc_test_support SQLite::SQLite3
+  TIMEOUT 400)
+target_compile_definitions(hsc_program_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_program_tests hsc nact3d-device)

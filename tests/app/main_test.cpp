@@ -1,0 +1,272 @@
+// The `hsc` program as an operator runs it: every sub-command's --help, clear errors, and the
+// real-process faults of issue-level behaviour — the nact3d-device process killed mid-trial,
+// and hsc itself killed mid-trial — over real DDS on loopback (the test profile, a domain id of
+// this test's own).
+
+#include <signal.h>
+#include <sqlite3.h>
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hsc/tests/support/child_process.hpp"
+#include "hsc/tests/support/dds_domain.hpp"
+#include "hsc/tests/support/dds_test_profile.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
+
+namespace hsc::test {
+namespace {
+
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+const std::string kHsc = HSC_BIN;
+const std::string kDevice = HSC_DEVICE_BIN;
+const std::string kDemoProtocol = std::string(HSC_SOURCE_DIR) + "/assets/protocols/demo.json";
+
+// Runs hsc to the end (bounded) and returns its exit status and output.
+std::pair<ExitStatus, std::string> Hsc(const std::vector<std::string>& args,
+                                       milliseconds timeout = milliseconds(60000)) {
+  std::vector<std::string> argv = {kHsc};
+  argv.insert(argv.end(), args.begin(), args.end());
+  auto child = ChildProcess::Start(argv);
+  auto status = child->WaitForExit(timeout);
+  if (!status) status = child->Stop();
+  return {*status, child->Output()};
+}
+
+// Trial rows read with SQLite directly (not our storage code).
+struct TrialRow {
+  int set = 0;
+  int trial = 0;
+  int attempt = 0;
+  std::string status;
+  std::string reason;
+  int samples = 0;
+};
+
+std::vector<TrialRow> ReadTrials(const std::string& db_path) {
+  sqlite3* db = nullptr;
+  std::vector<TrialRow> rows;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+    sqlite3_close(db);
+    return rows;
+  }
+  sqlite3_stmt* stmt = nullptr;
+  sqlite3_prepare_v2(db,
+                     "SELECT set_number, trial_number, attempt, status, status_reason, "
+                     "(SELECT COUNT(*) FROM samples s WHERE s.trial_id = t.trial_id) "
+                     "FROM trials t ORDER BY trial_id",
+                     -1, &stmt, nullptr);
+  while (sqlite3_step(stmt) == SQLITE_ROW) {
+    TrialRow row;
+    row.set = sqlite3_column_int(stmt, 0);
+    row.trial = sqlite3_column_int(stmt, 1);
+    row.attempt = sqlite3_column_int(stmt, 2);
+    row.status = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 3));
+    const unsigned char* reason = sqlite3_column_text(stmt, 4);
+    row.reason = reason ? reinterpret_cast<const char*>(reason) : "";
+    row.samples = sqlite3_column_int(stmt, 5);
+    rows.push_back(row);
+  }
+  sqlite3_finalize(stmt);
+  std::string check;
+  sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &stmt, nullptr);
+  if (sqlite3_step(stmt) == SQLITE_ROW) {
+    check = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
+  }
+  sqlite3_finalize(stmt);
+  sqlite3_close(db);
+  EXPECT_EQ(check, "ok");
+  return rows;
+}
+
+// A station with the demo study and one enrolled participant, made with the hsc commands.
+struct Station {
+  TempDir dir{"hsc-main-test"};
+  std::string db = (dir / "hsc.db").string();
+  explicit Station(const std::string& code) {
+    const std::string table = (dir / "table.csv").string();
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"init", "--db", db},
+             {"allocation", "generate", "--protocol", kDemoProtocol, "--seed", "5", "--size", "2",
+              "--block-sizes", "2", "--out", table},
+             {"study", "create", "--db", db, "--protocol", kDemoProtocol, "--allocation", table},
+             {"enroll", "--db", db, "--code", code, "--sex", "F", "--age", "30", "--handedness",
+              "right", "--consent-version", "demo-consent-1.0"}}) {
+      const auto [status, output] = Hsc(args);
+      EXPECT_TRUE(status.Succeeded()) << args[0] << ": " << status.Describe() << "\n" << output;
+    }
+  }
+};
+
+std::unique_ptr<ChildProcess> StartDevice(int domain) {
+  return ChildProcess::Start({kDevice, "--domain", std::to_string(domain), "--mode", "lockstep",
+                              "--participant", "none", "--profile", TestDdsProfile().xml_file,
+                              "--liveliness-lease-ms", "500", "--command-deadline-ms", "500",
+                              "--lockstep-wall-lease-ms", "1000"});
+}
+
+std::vector<std::string> SessionArgs(const Station& station, const std::string& command,
+                                     int domain) {
+  return {"session",
+          command,
+          "--db",
+          station.db,
+          "--code",
+          "P01",
+          "--device",
+          "dds",
+          "--domain",
+          std::to_string(domain),
+          "--profile",
+          TestDdsProfile().xml_file,
+          "--clock",
+          "lockstep",
+          "--display",
+          "none",
+          "--auto-start",
+          "--confirm-enable",
+          "--participant-model",
+          "synthetic:skill=0.5,seed=9",
+          "--liveliness-lease-ms",
+          "500"};
+}
+
+TEST(HscProgram, EverySubcommandHasHelpAndAnUnknownOneIsAnError) {
+  for (const std::vector<std::string>& args :
+       std::vector<std::vector<std::string>>{{"--help"},
+                                             {"init", "--help"},
+                                             {"allocation", "generate", "--help"},
+                                             {"study", "create", "--help"},
+                                             {"enroll", "--help"},
+                                             {"withdraw", "--help"},
+                                             {"schedule", "--help"},
+                                             {"note", "--help"},
+                                             {"session", "run", "--help"},
+                                             {"session", "resume", "--help"},
+                                             {"export", "--help"},
+                                             {"report", "--help"},
+                                             {"task-demo", "--help"},
+                                             {"demo", "--help"}}) {
+    const auto [status, output] = Hsc(args);
+    EXPECT_TRUE(status.Succeeded()) << args.front() << ": " << output;
+    EXPECT_NE(output.find("--"), std::string::npos);
+  }
+  const auto [status, output] = Hsc({"fly"});
+  EXPECT_FALSE(status.Succeeded());
+}
+
+TEST(HscProgram, BadInputGetsAClearMessageAndANonZeroExit) {
+  TempDir dir("hsc-main-bad");
+  const auto [missing, missing_text] = Hsc({"schedule", "--db", (dir / "none.db").string()});
+  EXPECT_EQ(missing.code, 1);
+  EXPECT_NE(missing_text.find("hsc: error:"), std::string::npos) << missing_text;
+  const auto [blocks, blocks_text] =
+      Hsc({"allocation", "generate", "--protocol", kDemoProtocol, "--seed", "1", "--size", "2",
+           "--block-sizes", "2,x", "--out", (dir / "t.csv").string()});
+  EXPECT_EQ(blocks.code, 1);
+  EXPECT_NE(blocks_text.find("--block-sizes '2,x'"), std::string::npos) << blocks_text;
+  const auto [odd, odd_text] =
+      Hsc({"allocation", "generate", "--protocol", kDemoProtocol, "--seed", "1", "--size", "2",
+           "--block-sizes", "3", "--out", (dir / "t.csv").string()});
+  EXPECT_EQ(odd.code, 1);
+  EXPECT_NE(odd_text.find("multiple"), std::string::npos) << odd_text;
+  const auto [window, window_text] = Hsc(
+      {"session", "run", "--db", (dir / "none.db").string(), "--code", "P1", "--display", "glass"});
+  EXPECT_NE(window.code, 0);
+  EXPECT_NE(window_text.find("glass"), std::string::npos) << window_text;
+}
+
+TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewAttempt) {
+  Station station("P01");
+  const DomainLease domain;
+  auto device = StartDevice(domain.id());
+  ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
+  std::vector<std::string> argv = {kHsc};
+  for (const std::string& a : SessionArgs(station, "run", domain.id())) argv.push_back(a);
+  auto hsc = ChildProcess::Start(argv);
+  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
+  const auto killed_at = std::chrono::steady_clock::now();
+  kill(device->pid(), SIGKILL);
+  device->WaitForExit(seconds(10));
+  ASSERT_TRUE(hsc->WaitForLine("runner: device lost", seconds(30))) << hsc->Output();
+  const double detect_ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed_at)
+          .count();
+  std::printf("device killed: the session reported it after %.0f ms\n", detect_ms);
+  auto restarted = StartDevice(domain.id());
+  ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();
+  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 2: running", seconds(60))) << hsc->Output();
+  const auto status = hsc->WaitForExit(seconds(180));
+  ASSERT_TRUE(status.has_value()) << hsc->Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
+  restarted->Stop();
+  const std::vector<TrialRow> rows = ReadTrials(station.db);
+  int aborted = 0;
+  int complete = 0;
+  for (const TrialRow& row : rows) {
+    if (row.set == 1 && row.trial == 2 && row.attempt == 1) {
+      EXPECT_EQ(row.status, "aborted");
+      EXPECT_NE(row.reason.find("device lost"), std::string::npos) << row.reason;
+      EXPECT_GT(row.samples, 0) << "the aborted trial's samples are kept";
+      ++aborted;
+    }
+    if (row.status == "complete") {
+      ++complete;
+      EXPECT_EQ(row.samples, 1800);
+    }
+  }
+  EXPECT_EQ(aborted, 1);
+  EXPECT_EQ(complete, 9);
+}
+
+TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt) {
+  Station station("P01");
+  const DomainLease domain;
+  auto device = StartDevice(domain.id());
+  ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
+  std::vector<std::string> argv = {kHsc};
+  for (const std::string& a : SessionArgs(station, "run", domain.id())) argv.push_back(a);
+  auto hsc = ChildProcess::Start(argv);
+  ASSERT_TRUE(hsc->WaitForLine("set 2 trial 1 attempt 1: running", seconds(120))) << hsc->Output();
+  kill(hsc->pid(), SIGKILL);
+  hsc->WaitForExit(seconds(10));
+  // The device goes to safe hold on its own (the lockstep wall-clock lease): its exit line
+  // shows the latched fault.
+  std::this_thread::sleep_for(milliseconds(2500));
+  const ExitStatus device_status = device->Stop();
+  EXPECT_TRUE(device_status.Succeeded()) << device->Output();
+  EXPECT_EQ(device->CountLines("latched_faults=0x0 "), 0) << device->Output();
+  // The next start: the interrupted trial is incomplete, and resume runs it again.
+  auto restarted = StartDevice(domain.id());
+  ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();
+  const auto [resumed, output] =
+      Hsc(SessionArgs(station, "resume", domain.id()), milliseconds(180000));
+  EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << output;
+  restarted->Stop();
+  const std::vector<TrialRow> rows = ReadTrials(station.db);
+  int incomplete = 0;
+  int rerun = 0;
+  int complete = 0;
+  for (const TrialRow& row : rows) {
+    if (row.set == 2 && row.trial == 1 && row.attempt == 1) {
+      EXPECT_EQ(row.status, "incomplete");
+      ++incomplete;
+    }
+    if (row.set == 2 && row.trial == 1 && row.attempt == 2 && row.status == "complete") ++rerun;
+    complete += row.status == "complete" ? 1 : 0;
+  }
+  EXPECT_EQ(incomplete, 1);
+  EXPECT_EQ(rerun, 1);
+  EXPECT_EQ(complete, 9);
+}
+
+}  // namespace
+}  // namespace hsc::test
