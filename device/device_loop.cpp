@@ -171,6 +171,9 @@ void DeviceLoop::Step(std::int64_t deadline_ns) {
   }
   next_deadline_ns_ = deadline_ns + period_ns_;
   ++tick_;
+  if (shutdown_requested_.load(std::memory_order_relaxed) && mode_ != DeviceMode::kSafeHold) {
+    Latch(kFaultShutdown, "shutdown: the device process is stopping");
+  }
 
   // Inputs (lockstep: taken by Lockstep() before the ticks), then the leases they feed.
   if (config_.clock_mode == ClockMode::kRealTime) DrainInputs(true);

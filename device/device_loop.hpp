@@ -105,6 +105,10 @@ class DeviceLoop {
   /// runs the missed ticks back to back (device time stays tick × period), or restarts its
   /// schedule when more than 10 periods behind.
   void RunFreeRunning(const std::atomic<bool>& stop);
+  /// Any thread: from the next tick on, the device is in safe hold (velocity ramped to zero,
+  /// forces ignored) with the shutdown fault latched. For a clean stop of the process.
+  /// Real-time safe.
+  void RequestShutdownHold() { shutdown_requested_.store(true, std::memory_order_relaxed); }
   /// Records what TryRealTimeSetup granted, for DeviceStatus. Before ticking starts.
   void SetRealTimeGrant(const RealTimeGrant& grant);
 
@@ -209,6 +213,7 @@ class DeviceLoop {
   TripleBuffer<DeviceStatus> status_out_;
   DeviceStatus status_cache_;
   std::atomic<std::uint64_t> commands_dropped_{0};
+  std::atomic<bool> shutdown_requested_{false};
   std::atomic<std::uint64_t> controls_dropped_{0};
   std::atomic<std::uint64_t> last_applied_seq_{0};
   std::atomic<DeviceMode> published_mode_{DeviceMode::kDisabled};

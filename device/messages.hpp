@@ -34,6 +34,7 @@ enum FaultBit : std::uint32_t {
   kFaultSensor = 1u << 5,            ///< NaN/Inf/out-of-range force sample ignored (momentary).
   kFaultOverrun = 1u << 6,           ///< Loop period overran (momentary).
   kFaultLockstepDeadline = 1u << 7,  ///< Lockstep: no step request within the wall-clock lease.
+  kFaultShutdown = 1u << 8,          ///< The device process is stopping (SIGTERM/SIGINT).
 };
 
 /// One 1 kHz device sample.

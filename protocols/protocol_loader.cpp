@@ -75,7 +75,10 @@ std::string Describe(const Json& value) {
       return value.get<bool>() ? "true" : "false";
     case Json::value_t::string: {
       std::string text = value.dump(-1, ' ', false, Json::error_handler_t::replace);
-      if (text.size() > 48) text = text.substr(0, 44) + "...\"";
+      if (text.size() > 48) {
+        text.resize(44);
+        text += "...\"";
+      }
       return text;
     }
     default:

@@ -58,8 +58,9 @@ void DrawCentredLines(Image* frame, const char* const* lines, int count, double 
 }  // namespace
 
 ParticipantDisplay::ParticipantDisplay(const DisplayConfig& config)
-    : config_(config), geometry_(MakeSceneGeometry(config)) {
-  background_ = Image(config.width_px, config.height_px, palette::kBackground);
+    : config_(config),
+      geometry_(MakeSceneGeometry(config)),
+      background_(config.width_px, config.height_px, palette::kBackground) {
   cv::Mat mat = AsMat(background_);
   const SceneGeometry& g = geometry_;
   // The rail runs under the cart; the posts mark where the cart's centre must stop.

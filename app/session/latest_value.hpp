@@ -50,7 +50,7 @@ class LatestValue {
     for (std::size_t i = 0; i < kWords; ++i) to[i].store(words[i], std::memory_order_relaxed);
   }
   static void CopyWords(const std::atomic<std::uint64_t>* from, T* to) {
-    std::uint64_t words[kWords];
+    std::uint64_t words[kWords] = {};
     for (std::size_t i = 0; i < kWords; ++i) words[i] = from[i].load(std::memory_order_relaxed);
     std::memcpy(to, words, sizeof(T));
   }

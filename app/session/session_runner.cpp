@@ -112,7 +112,7 @@ void SessionRunner::SetMessage(const std::string& text) {
   CopyText(&shown_.message, text);
 }
 
-void SessionRunner::SendControlOrThrow(device::DeviceControl control, const char* what) {
+void SessionRunner::SendControlOrThrow(const device::DeviceControl& control, const char* what) {
   const device::ControlAck ack = link_.SendControl(control, options_.control_timeout);
   if (ack.result == device::LinkResult::kOk) return;
   std::string reason = std::string("device setup: ") + what + ": ";

@@ -125,7 +125,7 @@ class SessionRunner {
  private:
   struct ActiveTrial;
   void SetUpDevice(bool enable);
-  void SendControlOrThrow(device::DeviceControl control, const char* what);
+  void SendControlOrThrow(const device::DeviceControl& control, const char* what);
   bool ExchangeLockstep();
   bool ExchangeRealTime();
   void ProcessBatch();

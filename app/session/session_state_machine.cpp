@@ -29,8 +29,8 @@ const char* ToString(RunnerState state) {
   return "unknown";
 }
 
-SessionStateMachine::SessionStateMachine(std::vector<PlannedTrial> plan, RunnerTimings timings,
-                                         int first, int first_attempt)
+SessionStateMachine::SessionStateMachine(std::vector<PlannedTrial> plan,
+                                         const RunnerTimings& timings, int first, int first_attempt)
     : plan_(std::move(plan)), timings_(timings), index_(first), attempt_(first_attempt) {
   if (plan_.empty()) throw std::invalid_argument("session plan: no trials to run");
   if (first < 0 || first >= static_cast<int>(plan_.size())) {

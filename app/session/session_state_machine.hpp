@@ -66,7 +66,7 @@ class SessionStateMachine {
   /// @param first_attempt the attempt number of the first trial (> 1 when it is a re-run).
   /// @throws std::invalid_argument for an empty plan, a start outside it or non-positive
   ///         durations.
-  SessionStateMachine(std::vector<PlannedTrial> plan, RunnerTimings timings, int first = 0,
+  SessionStateMachine(std::vector<PlannedTrial> plan, const RunnerTimings& timings, int first = 0,
                       int first_attempt = 1);
 
   /// Advances by time: ends countdowns, trials and rests. `rehome_done` is the device's report

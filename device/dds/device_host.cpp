@@ -120,9 +120,8 @@ DeviceStatus DeviceHost::Status() {
 }
 
 void DeviceHost::HoldForShutdown(std::chrono::milliseconds max) {
-  DeviceControl disable;
-  disable.kind = ControlKind::kDisable;
-  impl_->loop.PostControl(disable);
+  // Safe hold first: latched, velocity ramped to zero, forces ignored.
+  impl_->loop.RequestShutdownHold();
   // At rest when the newest sample's model velocity is zero (the ramp ends exactly at 0).
   DeviceSampleBatch batch;
   const auto at_rest = [&] {

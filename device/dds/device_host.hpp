@@ -65,9 +65,9 @@ class DeviceHost {
   /// The newest status.
   DeviceStatus Status();
 
-  /// Brings the device to a safe hold before it stops: disables it, so the loop ramps the
-  /// velocity to zero and ignores forces, and gives it up to `max` (of device time in
-  /// lockstep) to come to rest. Host thread.
+  /// Brings the device to a safe hold before it stops (latched, with kFaultShutdown unless a
+  /// fault already holds it): the loop ramps the velocity to zero and ignores forces; it gets
+  /// up to `max` (of device time in lockstep) to come to rest. Host thread.
   void HoldForShutdown(std::chrono::milliseconds max);
 
  private:

@@ -243,7 +243,8 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   std::this_thread::sleep_for(milliseconds(2500));
   const ExitStatus device_status = device->Stop();
   EXPECT_TRUE(device_status.Succeeded()) << device->Output();
-  EXPECT_EQ(device->CountLines("latched_faults=0x0 "), 0) << device->Output();
+  // 0x80: no step request within the lockstep wall-clock lease, latched before the stop.
+  EXPECT_EQ(device->CountLines("stopped mode=2 latched_faults=0x80 "), 1) << device->Output();
   // The next start: the interrupted trial is incomplete, and resume runs it again.
   auto restarted = StartDevice(domain.id());
   ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();

@@ -107,7 +107,7 @@ TEST(Nact3dDevice, ListensOnLoopbackOnly) {
   }
 }
 
-TEST(Nact3dDevice, SigtermBringsTheDeviceToRestAndExitsCleanly) {
+TEST(Nact3dDevice, SigtermBringsTheDeviceToASafeHoldAndExitsCleanly) {
   Rig rig("realtime", kQuietWatchdog, {"--participant", "synthetic:skill=0.5,seed=3"});
   ASSERT_NE(rig.device, nullptr) << rig.why;
   ASSERT_TRUE(rig.connected);
@@ -119,8 +119,9 @@ TEST(Nact3dDevice, SigtermBringsTheDeviceToRestAndExitsCleanly) {
   }
   const auto status = rig.device->Stop(milliseconds(5000));
   EXPECT_TRUE(status.Succeeded()) << status.Describe() << "\n" << rig.device->Output();
-  // Its last words: no longer enabled.
-  EXPECT_EQ(rig.device->CountLines("stopped mode=0"), 1) << rig.device->Output();
+  // Its last words: in safe hold (mode 2) with only the shutdown fault latched.
+  EXPECT_EQ(rig.device->CountLines("stopped mode=2 latched_faults=0x100 "), 1)
+      << rig.device->Output();
 }
 
 TEST(Nact3dDevice, RealTimeAppThatStopsSendingLeavesTheDeviceInLatchedSafeHold) {
