@@ -113,7 +113,14 @@ void SessionRunner::SetMessage(const std::string& text) {
 }
 
 void SessionRunner::SendControlOrThrow(const device::DeviceControl& control, const char* what) {
-  const device::ControlAck ack = link_.SendControl(control, options_.control_timeout);
+  // Set-up controls are idempotent, so a lost one is sent again: right after discovery the
+  // device's volatile DeviceControl reader may not yet know this link's writer and miss the
+  // first sample (the link only knows that its own writer matched).
+  device::ControlAck ack;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    ack = link_.SendControl(control, options_.control_timeout);
+    if (ack.result != device::LinkResult::kTimeout) break;
+  }
   if (ack.result == device::LinkResult::kOk) return;
   std::string reason = std::string("device setup: ") + what + ": ";
   if (ack.result == device::LinkResult::kRefused) {
