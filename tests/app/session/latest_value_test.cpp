@@ -34,17 +34,17 @@ TEST(LatestValue, ReadsTheNewestPublishedValue) {
 
 TEST(LatestValue, AReaderNeverSeesATornValueWhileTheWriterPublishes) {
   LatestValue<Pair> slot;
-  std::atomic<bool> stop{false};
-  // The writer keeps b = −a and c = 2a; a torn read would break one of the relations.
+  std::atomic<bool> reader_done{false};
+  // The writer keeps b = −a and c = 2a; a torn read would break one of the relations. It
+  // publishes until the reader has checked enough values (bounded either way).
   std::thread writer([&] {
-    for (std::int64_t i = 1; i <= 200000; ++i) {
+    for (std::int64_t i = 1; i <= 200000000 && !reader_done.load(); ++i) {
       slot.Publish({i, -i, 2.0 * static_cast<double>(i)});
     }
-    stop = true;
   });
   std::int64_t reads = 0;
   std::int64_t last = 0;
-  while (!stop.load() && reads < 10000000) {
+  for (std::int64_t attempt = 0; attempt < 100000000 && reads < 20000; ++attempt) {
     Pair out;
     if (!slot.Read(&out)) continue;
     ++reads;
@@ -53,8 +53,9 @@ TEST(LatestValue, AReaderNeverSeesATornValueWhileTheWriterPublishes) {
     ASSERT_GE(out.a, last) << "values arrive in publication order";
     last = out.a;
   }
+  reader_done = true;
   writer.join();
-  EXPECT_GT(reads, 0);
+  EXPECT_EQ(reads, 20000);
 }
 
 }  // namespace
