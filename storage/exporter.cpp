@@ -166,7 +166,11 @@ const std::vector<ColumnSpec>& DeviceSampleColumns() {
       {"acceleration_m_s2", "m/s^2", "number", "handle acceleration"},
       {"force_n", "N", "number", "measured handle force"},
       {"u_user_m_s2", "m/s^2", "number", "participant's input as the device derived it"},
-      {"flags", "", "integer", "device mode and fault bits"},
+      {"flags", "", "integer",
+       "bits 24-31: device mode (0 disabled, 1 enabled, 2 safe hold); bits 0-23: fault bits "
+       "active at the tick: 0x1 watchdog (latched), 0x2 e-stop (latched), 0x4 workspace limit, "
+       "0x8 velocity limit, 0x10 force clamped, 0x20 invalid force sample ignored, 0x40 loop "
+       "overrun, 0x80 lockstep wall-clock lease (latched), 0x100 device stopping (latched)"},
   };
   return columns;
 }

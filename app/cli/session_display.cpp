@@ -8,6 +8,7 @@
 #include <thread>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/device/fault_text.hpp"
 #include "hsc/ui/offscreen_sinks.hpp"
 #include "hsc/ui/operator_keys.hpp"
 #include "hsc/ui/window_sink.hpp"
@@ -107,6 +108,13 @@ ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& s, const std::string& c
       break;
   }
   if (s.lockstep) status.device_mode += " (lockstep)";
+  // Momentary faults of the newest device tick, in words (latched ones come as the message).
+  constexpr std::uint32_t kMomentary = device::kFaultWorkspace | device::kFaultVelocity |
+                                       device::kFaultForceClamp | device::kFaultSensor |
+                                       device::kFaultOverrun;
+  if ((s.device_faults & kMomentary) != 0) {
+    status.device_mode += " - " + device::DescribeFaults(s.device_faults & kMomentary);
+  }
   status.fault_text = std::string(s.message.data(), strnlen(s.message.data(), s.message.size()));
   status.loop_jitter_p99_ms = 1e3 * s.device_period_error_p99_s;
   status.runner_state = UiState(s.state);

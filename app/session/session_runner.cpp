@@ -73,6 +73,10 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
                                   std::to_string(trial.control_index) + " of " +
                                   std::to_string(plan_.set_controls.size()));
     }
+    if (trial.position.set_index < 0) {
+      throw std::invalid_argument("session plan: a trial has set index " +
+                                  std::to_string(trial.position.set_index) + ", expected >= 0");
+    }
   }
   if (!(options_.device_tick_s > 0.0)) {
     throw std::invalid_argument("runner: the device tick must be > 0 s");
@@ -90,6 +94,10 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
   int sets = 0;
   for (const TrialPlan& trial : plan_.trials) sets = std::max(sets, trial.position.set_index + 1);
   shown_.set_count = sets;
+  trials_in_set_.assign(static_cast<std::size_t>(std::max(sets, 1)), 0);
+  for (const TrialPlan& trial : plan_.trials) {
+    ++trials_in_set_[static_cast<std::size_t>(trial.position.set_index)];
+  }
 }
 
 SessionRunner::~SessionRunner() = default;
@@ -231,11 +239,17 @@ bool SessionRunner::ExchangeLockstep() {
     if (result == device::LinkResult::kTimeout || result == device::LinkResult::kDeviceLost) {
       device_lost_ = true;
       lost_since_ = Clock::now();
-      Fault(std::string("device lost: lockstep step ") + device::Describe(result) + " after " +
-            std::to_string(options_.step_timeout.count()) + " ms");
+      // One fault per loss: a device that answers liveliness but keeps missing steps is the
+      // same loss until a step succeeds again.
+      if (!step_loss_reported_) {
+        step_loss_reported_ = true;
+        Fault(std::string("device lost: lockstep step ") + device::Describe(result) + " after " +
+              std::to_string(options_.step_timeout.count()) + " ms");
+      }
     }
     return false;
   }
+  step_loss_reported_ = false;
   ++period_;
   device_ticks_total_ += command.ticks_to_advance;
   session_time_s_ = static_cast<double>(device_ticks_total_) * options_.device_tick_s;
@@ -505,11 +519,7 @@ void SessionRunner::Publish() {
   const PlannedTrial& position = machine_.current();
   shown_.set_index = position.set_index;
   shown_.trial_in_set = position.trial_in_set;
-  int in_set = 0;
-  for (const TrialPlan& trial : plan_.trials) {
-    if (trial.position.set_index == position.set_index) ++in_set;
-  }
-  shown_.trials_in_set = in_set;
+  shown_.trials_in_set = trials_in_set_[static_cast<std::size_t>(position.set_index)];
   shown_.remaining_s = machine_.remaining_s(session_time_s_);
   shown_.session_time_s = session_time_s_;
   shown_.trial_time_s = displayed_.trial_time_s;

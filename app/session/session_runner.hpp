@@ -145,6 +145,7 @@ class SessionRunner {
   TrialSink& sink_;
   RunnerOptions options_;
   std::vector<std::unique_ptr<core::SharedControl>> controls_;
+  std::vector<int> trials_in_set_;  ///< Planned trials per set index (from the plan, once).
   SessionStateMachine machine_;
   TaskIntegrator integrator_;
   device::SpscRing<OperatorRequest> requests_{64};
@@ -164,6 +165,7 @@ class SessionRunner {
   core::TaskState displayed_;
   std::uint64_t incarnation_ = 0;
   bool device_lost_ = false;
+  bool step_loss_reported_ = false;
   bool needs_setup_ = false;
   bool faulted_device_ = false;
   std::chrono::steady_clock::time_point lost_since_;

@@ -18,6 +18,7 @@
 
 #include "hsc/device/dds/device_host.hpp"
 #include "hsc/device/dds/device_node.hpp"
+#include "hsc/device/fault_text.hpp"
 
 namespace {
 
@@ -111,6 +112,10 @@ int main(int argc, char** argv) {
         static_cast<unsigned long long>(counters.commands_received),
         static_cast<unsigned long long>(status.commands_ignored),
         static_cast<unsigned long long>(counters.controls_received));
+    if (status.latched_faults != kFaultNone) {
+      std::printf("latched: %s (%s)\n", DescribeFaults(status.latched_faults).c_str(),
+                  status.fault_reason.data());
+    }
     std::fflush(stdout);
     return 0;
   } catch (const std::invalid_argument& e) {

@@ -167,6 +167,64 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
   ASSERT_FALSE(result.faults.empty());
 }
 
+// A device that stays alive (liveliness, status) but misses a run of lockstep steps: every
+// call goes to the real in-process device except the next `n` steps after MissNext(n).
+class MissingStepsLink : public device::DeviceLink {
+ public:
+  explicit MissingStepsLink(device::DeviceLink& inner) : inner_(inner) {}
+  void MissNext(int n) { to_miss_ = n; }
+  bool lockstep() const override { return inner_.lockstep(); }
+  device::LinkResult WaitForDevice(std::chrono::milliseconds timeout) override {
+    return inner_.WaitForDevice(timeout);
+  }
+  device::ControlAck SendControl(const device::DeviceControl& control,
+                                 std::chrono::milliseconds timeout) override {
+    return inner_.SendControl(control, timeout);
+  }
+  device::LinkResult Step(const device::FilterCommand& command, device::DeviceSampleBatch* reply,
+                          std::chrono::milliseconds timeout) override {
+    if (to_miss_ > 0) {
+      --to_miss_;
+      return device::LinkResult::kTimeout;
+    }
+    return inner_.Step(command, reply, timeout);
+  }
+  device::LinkResult SendCommand(const device::FilterCommand& command) override {
+    return inner_.SendCommand(command);
+  }
+  void SendTaskState(const core::TaskState& state) override { inner_.SendTaskState(state); }
+  std::uint32_t TakeSamples(device::DeviceSampleBatch* batch) override {
+    return inner_.TakeSamples(batch);
+  }
+  device::DeviceStatus Status() const override { return inner_.Status(); }
+  device::LinkHealth Health() const override { return inner_.Health(); }
+
+ private:
+  device::DeviceLink& inner_;
+  int to_miss_ = 0;
+};
+
+TEST(SessionRunner, ARunOfMissedLockstepStepsIsOneFaultAndTheTrialRunsAgain) {
+  auto device = LockstepDevice("none");
+  MissingStepsLink link(*device);
+  RecordingSink sink;
+  sink.on_push = [&](const RecordingSink::Trial& trial) {
+    if (trial.begin.plan_index == 0 && trial.begin.attempt == 1 && trial.ticks.size() == 60) {
+      link.MissNext(6);
+    }
+  };
+  SessionRunner runner(ShortPlan(), link, sink, Scripted());
+  const SessionResult result = runner.Run();
+  EXPECT_EQ(result.final_state, RunnerState::kDone);
+  int lost = 0;
+  for (const std::string& fault : result.faults) {
+    lost += fault.find("device lost") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(lost, 1) << "six missed steps in a row are one loss";
+  EXPECT_EQ(result.trials_completed, 4);
+  EXPECT_EQ(result.trials_aborted, 1);
+}
+
 TEST(SessionRunner, RefusesAPlanWhoseTrialNamesAMissingSetControl) {
   auto link = LockstepDevice("none");
   RecordingSink sink;
