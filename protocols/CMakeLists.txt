@@ -1,6 +1,7 @@
 # hsc_protocols: protocol files, validation, allocation tables, schedules, eligibility, consent.
-# May depend on: hsc_core, nlohmann-json (PRIVATE).
+# May depend on: hsc_core, nlohmann-json and OpenSSL's libcrypto (PRIVATE).
 find_package(nlohmann_json 3.10 REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 add_library(hsc_protocols STATIC
   allocation.cpp
   date.cpp
@@ -13,4 +14,5 @@ add_library(hsc_protocols STATIC
   sha256.cpp)
 hsc_include_root(hsc_protocols protocols PUBLIC)
 hsc_target_warnings(hsc_protocols)
-target_link_libraries(hsc_protocols PUBLIC hsc_core PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(hsc_protocols PUBLIC hsc_core
+  PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)
