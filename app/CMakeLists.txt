@@ -8,6 +8,7 @@ add_library(hsc_app STATIC
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
+  cli/science_report.cpp
   cli/session_command.cpp
   cli/session_display.cpp
   cli/station.cpp
@@ -24,6 +25,9 @@ target_compile_definitions(hsc_app PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/a
 target_link_libraries(hsc_app
   PUBLIC hsc_core hsc_protocols hsc_storage hsc_device hsc_device_dds hsc_ui Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
+
+find_package(Boost 1.74 REQUIRED)
+target_link_libraries(hsc_app PRIVATE Boost::headers)
 
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)

@@ -11,6 +11,7 @@
 
 #include "hsc/app/cli/demo_command.hpp"
 #include "hsc/app/cli/report_command.hpp"
+#include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
@@ -184,11 +185,22 @@ int main(int argc, char** argv) {
   export_cmd->add_flag("--device-samples", device_samples, "also the 1 kHz device samples");
   export_cmd->add_option("--operator", operator_name, "who exports");
 
-  auto* report = app.add_subcommand("report", "session report figures (PNG)");
+  auto* report = app.add_subcommand(
+      "report", "session report figures (PNG), or with --science the science report");
   report->add_option("--db", db, "station database")->required();
   report->add_option("--study", study, "study code");
   report->add_option("--out", out_dir, "folder for the figures")->required();
   report->add_option("--code", participant, "only this participant");
+  bool science = false;
+  hsc::app::science::ScienceOptions science_options;
+  bool skip_criteria = false;
+  report->add_flag("--science", science,
+                   "the paper's comparisons and the criteria on identical inputs (Markdown on "
+                   "stdout, science-report.md and .json in --out) instead of the figures");
+  report->add_flag("--skip-criteria", skip_criteria,
+                   "--science without the offline re-evaluation of every trial (slow)");
+  report->add_option("--jobs", science_options.jobs, "--science: re-evaluation threads")
+      ->check(CLI::Range(1, 64));
 
   std::string protocol_path;
   auto* task_demo =
@@ -240,6 +252,15 @@ int main(int argc, char** argv) {
       code = RunSession(session, out);
     } else if (export_cmd->parsed()) {
       code = RunExport(db, study, out_dir, device_samples, operator_name, out);
+    } else if (report->parsed() && science) {
+      if (!participant.empty())
+        throw CommandError("--science reports the whole study; drop --code");
+      science_options.db_path = db;
+      science_options.study = study;
+      science_options.out_dir = out_dir;
+      science_options.criteria = !skip_criteria;
+      science_options.progress = &std::cerr;
+      code = hsc::app::science::RunScienceReport(science_options, out);
     } else if (report->parsed()) {
       code = RunReport(db, study, participant, out_dir, out);
     } else if (task_demo->parsed()) {

@@ -1,6 +1,7 @@
 # Tests of app/ (label app): one test file per source file, mirroring its path.
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
+    cli/science_report_test.cpp
     cli/session_command_test.cpp
     cli/station_commands_test.cpp
     session/latest_value_test.cpp
