@@ -161,11 +161,22 @@ MigRole RoleOf(const Participant& p) {
   return MigRole::kNone;
 }
 
+// Fixed decimals; by default small values (|v| < 0.1) get three significant digits instead.
 std::string Num(double v, int decimals = 3) {
   if (!std::isfinite(v)) return "–";
   char buffer[64];
+  if (decimals == 3 && v != 0.0 && std::abs(v) < 0.1) {
+    std::snprintf(buffer, sizeof buffer, "%.3g", v);
+    return buffer;
+  }
   std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
   return buffer;
+}
+
+// Degrees of freedom: whole numbers as such, Welch's fractional ones with two decimals.
+std::string Df(double df) {
+  if (!std::isfinite(df)) return "–";
+  return df == std::floor(df) ? Num(df, 0) : Num(df, 2);
 }
 
 std::string Pval(double p) {
@@ -188,7 +199,7 @@ std::string MeanSd(const std::optional<double>& mean, const std::optional<double
 
 std::string TestText(const TTest& t) {
   if (!t.valid) return "– | – | –";
-  return Num(t.t, 3) + " | " + Num(t.df, 1) + " | " + Pval(t.p);
+  return Num(t.t, 3) + " | " + Df(t.df) + " | " + Pval(t.p);
 }
 
 std::string Stars(double p) {
@@ -340,6 +351,7 @@ ComparisonTable OcipAssistance(const StudyData& data) {
   table.title = "OCIP study: assisted vs unassisted session of each participant";
   table.a_label = "no assistance";
   table.b_label = "assistance (OCIP)";
+  table.test_name = "paired t test";
   std::vector<double> rate_a;
   std::vector<double> rate_b;
   std::array<std::vector<double>, 4> va;
@@ -403,6 +415,7 @@ ComparisonTable MigGroups(const StudyData& data, int set_number) {
                 ", training (MIG in set 2) vs control (unassisted set 2)";
   table.a_label = "control";
   table.b_label = "training";
+  table.test_name = "Welch's t test";
   std::vector<double> rate_a;
   std::vector<double> rate_b;
   std::array<std::vector<double>, 4> va;
@@ -873,7 +886,8 @@ void WriteComparison(std::ostringstream& md, const ComparisonTable& table,
     return;
   }
   md << "n = " << table.unit_of_analysis << ". Δμ = " << table.b_label << " − " << table.a_label
-     << "; paired/Welch t of the same difference. Paper: " << paper_source << ".\n\n";
+     << "; " << table.test_name << " of the same difference (* p < 0.05, ** p < 0.01, *** p < "
+     << "0.001). Paper: " << paper_source << ".\n\n";
   md << "| Measure | " << table.a_label << " μ (SD) | " << table.b_label
      << " μ (SD) | Δμ | t | df | p | paper " << table.a_label << " μ (SD) | paper " << table.b_label
      << " μ (SD) | paper Δμ | paper t | paper df | paper p |\n";
@@ -885,7 +899,7 @@ void WriteComparison(std::ostringstream& md, const ComparisonTable& table,
        << MeanSd(r.paper.mean_a, r.paper.sd_a) << " | " << MeanSd(r.paper.mean_b, r.paper.sd_b)
        << " | " << (r.paper.mean_a && r.paper.mean_b ? Num(*r.paper.mean_b - *r.paper.mean_a) : "–")
        << (r.paper.p ? Stars(*r.paper.p) : "") << " | " << (r.paper.t ? Num(*r.paper.t) : "–")
-       << " | " << (r.paper.df ? Num(*r.paper.df, 2) : "–") << " | "
+       << " | " << (r.paper.df ? Df(*r.paper.df) : "–") << " | "
        << (r.paper.p ? Pval(*r.paper.p) : "–") << " |\n";
   }
   md << "\n";
@@ -970,7 +984,7 @@ std::string FormatMarkdown(const ScienceReport& report) {
           "given). ";
     if (report.pra.mig_minus_ocip.valid) {
       md << "Here, applied MIG − applied OCIP: Welch t = " << Num(report.pra.mig_minus_ocip.t)
-         << ", df = " << Num(report.pra.mig_minus_ocip.df, 1)
+         << ", df = " << Df(report.pra.mig_minus_ocip.df)
          << ", p = " << Pval(report.pra.mig_minus_ocip.p)
          << "; MIG rejects less often: " << (report.pra.mig_minus_ocip.t < 0.0 ? "yes" : "no")
          << ".\n\n";
@@ -1031,7 +1045,7 @@ std::string FormatMarkdown(const ScienceReport& report) {
 std::string FormatJson(const ScienceReport& report) {
   using nlohmann::json;
   auto comparison = [](const ComparisonTable& t) {
-    json j = {{"title", t.title}, {"a", t.a_label}, {"b", t.b_label}};
+    json j = {{"title", t.title}, {"a", t.a_label}, {"b", t.b_label}, {"test", t.test_name}};
     if (!t.no_data.empty()) {
       j["no_data"] = t.no_data;
       return j;

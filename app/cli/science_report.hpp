@@ -99,6 +99,7 @@ struct ComparisonRow {
 struct ComparisonTable {
   std::string title;
   std::string a_label, b_label;
+  std::string test_name;         ///< e.g. "paired t test"
   std::string unit_of_analysis;  ///< what n counts
   std::string no_data;           ///< non-empty: why the table could not be computed
   std::vector<ComparisonRow> rows;
