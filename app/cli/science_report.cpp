@@ -15,6 +15,8 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/session/trial_parameters.hpp"
