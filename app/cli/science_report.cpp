@@ -184,7 +184,7 @@ std::string Df(double df) {
 std::string Pval(double p) {
   if (!std::isfinite(p)) return "–";
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.3g", p);
+  std::snprintf(buffer, sizeof buffer, "%.4g", p);
   return buffer;
 }
 
