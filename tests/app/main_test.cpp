@@ -245,6 +245,8 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   EXPECT_TRUE(device_status.Succeeded()) << device->Output();
   // 0x80: no step request within the lockstep wall-clock lease, latched before the stop.
   EXPECT_EQ(device->CountLines("stopped mode=2 latched_faults=0x80 "), 1) << device->Output();
+  EXPECT_EQ(device->CountLines("latched: lockstep: no step request within the wall-clock lease"), 1)
+      << device->Output();
   // The next start: the interrupted trial is incomplete, and resume runs it again.
   auto restarted = StartDevice(domain.id());
   ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();
@@ -266,6 +268,57 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   }
   EXPECT_EQ(incomplete, 1);
   EXPECT_EQ(rerun, 1);
+  EXPECT_EQ(complete, 9);
+}
+
+// The whole session in the real windows under a private X server (xvfb-run -a), driven only by
+// the operator's keys typed into the console window with xdotool: nothing starts until the
+// operator presses the start key, and each set break waits for it again.
+TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
+  Station station("P01");
+  const std::string hsc_command =
+      "echo \"display $DISPLAY\"; echo \"xauthority $XAUTHORITY\"; exec " + kHsc +
+      " session run --db " + station.db +
+      " --code P01 --device inprocess --clock lockstep --display window"
+      " --participant-model synthetic:skill=0.5,seed=9";
+  auto hsc = ChildProcess::Start(
+      {"xvfb-run", "-a", "-s", "-screen 0 1400x800x24", "sh", "-c", hsc_command});
+  const auto display_line = hsc->WaitForLine("display ", seconds(30));
+  const auto xauthority_line = hsc->WaitForLine("xauthority ", seconds(30));
+  ASSERT_TRUE(display_line && xauthority_line) << hsc->Output();
+  ChildOptions x_client;
+  x_client.environment = {
+      "DISPLAY=" + display_line->substr(display_line->find("display ") + 8),
+      "XAUTHORITY=" + xauthority_line->substr(xauthority_line->find("xauthority ") + 11)};
+  const auto press = [&](const std::string& key) {
+    auto xdotool = ChildProcess::Start(
+        {"xdotool", "search", "--sync", "--onlyvisible", "--name", "HSC Trainer - operator console",
+         "windowfocus", "--sync", "key", "--window", "%1", key},
+        x_client);
+    const auto status = xdotool->WaitForExit(seconds(30));
+    return status.has_value() && status->Succeeded();
+  };
+  // The session waits for the operator: no trial runs before the start key.
+  std::this_thread::sleep_for(seconds(2));
+  EXPECT_EQ(hsc->CountLines(": running"), 0) << hsc->Output();
+  ASSERT_TRUE(press("s")) << hsc->Output();
+  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 1 attempt 1: running", seconds(60))) << hsc->Output();
+  // Each set break waits for the start key again.
+  for (const int set : {2, 3}) {
+    const std::string line = "set " + std::to_string(set) + " trial 1 attempt 1: running";
+    const auto until = std::chrono::steady_clock::now() + seconds(180);
+    while (hsc->CountLines(line) == 0 && std::chrono::steady_clock::now() < until) {
+      ASSERT_TRUE(press("s")) << hsc->Output();
+      std::this_thread::sleep_for(milliseconds(500));
+    }
+    ASSERT_EQ(hsc->CountLines(line), 1) << hsc->Output();
+  }
+  const auto status = hsc->WaitForExit(seconds(180));
+  ASSERT_TRUE(status.has_value()) << hsc->Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
+  EXPECT_EQ(hsc->CountLines("session 1 of 'P01' complete"), 1) << hsc->Output();
+  int complete = 0;
+  for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete" ? 1 : 0;
   EXPECT_EQ(complete, 9);
 }
 
