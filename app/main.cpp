@@ -159,6 +159,8 @@ int main(int argc, char** argv) {
                     "simulated device: synthetic:skill=S,seed=N or replay:FILE");
     sub->add_option("--display", session.display, "window, offscreen or none")
         ->check(CLI::IsMember({"window", "offscreen", "none"}));
+    sub->add_option("--participant-window", session.participant_window,
+                    "window: X,Y of the participant window on the desktop (its monitor)");
     sub->add_option("--clock", session.clock, "realtime or lockstep")
         ->check(CLI::IsMember({"realtime", "lockstep"}));
     sub->add_option("--operator", session.operator_name, "who runs it");

@@ -10,7 +10,8 @@ add_library(hsc_test_support STATIC
   support/dds_test_profile.cpp
   support/include_policy.cpp
   support/process_sockets.cpp
-  support/temp_dir.cpp)
+  support/temp_dir.cpp
+  support/xwd_image.cpp)
 hsc_include_root(hsc_test_support tests PUBLIC)
 hsc_target_warnings(hsc_test_support)
 target_compile_definitions(hsc_test_support PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
@@ -39,6 +40,7 @@ hsc_add_gtest(NAME hsc_support_tests LABEL support
     support/include_policy_test.cpp
     support/process_sockets_test.cpp
     support/temp_dir_test.cpp
+    support/xwd_image_test.cpp
   LIBS hsc_test_support Eigen3::Eigen)
 target_compile_definitions(hsc_support_tests PRIVATE
   HSC_DOMAIN_LEASE_PROBE="$<TARGET_FILE:hsc_domain_lease_probe>")

@@ -92,7 +92,8 @@ std::optional<std::string> XDisplayProblem() {
   return std::nullopt;
 }
 
-WindowSink::WindowSink(std::string title) : title_(std::move(title)) {
+WindowSink::WindowSink(std::string title, std::optional<PixelPoint> top_left)
+    : title_(std::move(title)) {
   const std::string advice =
       "; run with a display (or under xvfb-run) or use the offscreen backend";
   if (const auto problem = XDisplayProblem()) {
@@ -100,6 +101,7 @@ WindowSink::WindowSink(std::string title) : title_(std::move(title)) {
   }
   try {
     cv::namedWindow(title_, cv::WINDOW_AUTOSIZE | cv::WINDOW_GUI_NORMAL);
+    if (top_left) cv::moveWindow(title_, top_left->x, top_left->y);
   } catch (const cv::Exception& e) {
     throw std::runtime_error("cannot open window '" + title_ + "': " + e.what() + advice);
   }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "hsc/ui/frame_sink.hpp"
+#include "hsc/ui/image.hpp"
 
 namespace hsc::ui {
 
@@ -19,10 +20,12 @@ std::optional<std::string> XDisplayProblem();
 
 class WindowSink final : public FrameSink {
  public:
-  /// Opens a window titled `title` (the name `xdotool search --name` finds).
+  /// Opens a window titled `title` (the name `xdotool search --name` finds), with its top-left
+  /// corner at `top_left` on the desktop when given (e.g. on the participant's monitor), else
+  /// where the window system puts it.
   /// @throws std::runtime_error "cannot open window '<title>': <reason>; ..." when there is no
   /// usable display or highgui fails.
-  explicit WindowSink(std::string title);
+  explicit WindowSink(std::string title, std::optional<PixelPoint> top_left = std::nullopt);
   ~WindowSink() override;
   WindowSink(const WindowSink&) = delete;
   WindowSink& operator=(const WindowSink&) = delete;

@@ -8,6 +8,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <thread>
 
 #include "hsc/app/cli/device_process.hpp"
@@ -101,10 +102,27 @@ void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& sessio
          "criterion in unassisted sets)\n";
 }
 
+// "X,Y" (desktop pixels, ≥ 0) → the participant window's top-left corner; "" → none.
+std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  ui::PixelPoint at;
+  char comma = 0;
+  std::istringstream in(text);
+  if (!(in >> at.x >> comma >> at.y) || comma != ',' || !(in >> std::ws).eof() || at.x < 0 ||
+      at.y < 0) {
+    throw CommandError("--participant-window '" + text +
+                       "': expected X,Y in desktop pixels, both >= 0 (e.g. 1920,0 for a "
+                       "participant monitor right of a 1920-pixel-wide operator monitor)");
+  }
+  return at;
+}
+
 }  // namespace
 
 int RunSession(const SessionRunOptions& options, std::ostream& out) {
   const DisplayMode display_mode = ParseDisplayMode(options.display);
+  const std::optional<ui::PixelPoint> participant_window_at =
+      ParseWindowPosition(options.participant_window);
   if (options.device != "dds" && options.device != "inprocess") {
     throw CommandError("--device '" + options.device + "': expected dds or inprocess");
   }
@@ -292,6 +310,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   display.mode = display_mode;
   display.frames_dir = options.frames_dir.empty() ? std::filesystem::path("frames")
                                                   : std::filesystem::path(options.frames_dir);
+  display.participant_window_at = participant_window_at;
   display.display.params = protocol.task.model;
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;

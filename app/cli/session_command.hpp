@@ -20,6 +20,7 @@ struct SessionRunOptions {
   std::string participant_profile;  ///< participant profile in it; empty: the file's default
   std::string participant_model;    ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
   std::string display = "window";   ///< window | offscreen | none
+  std::string participant_window;   ///< window: "X,Y" of the participant window; empty: default
   std::string clock = "realtime";   ///< realtime | lockstep
   std::string operator_name = "operator";
   std::string station;

@@ -231,7 +231,8 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
       throw CommandError("--display window: " + *problem +
                          " (use --display offscreen on a machine without a screen)");
     }
-    participant_window = std::make_unique<ui::WindowSink>("HSC Trainer - participant");
+    participant_window = std::make_unique<ui::WindowSink>("HSC Trainer - participant",
+                                                          options.participant_window_at);
     console_window = std::make_unique<ui::WindowSink>("HSC Trainer - operator console");
   } else {
     std::filesystem::create_directories(options.frames_dir);

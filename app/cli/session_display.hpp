@@ -7,10 +7,12 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <ostream>
 #include <string>
 
 #include "hsc/app/session/session_runner.hpp"
+#include "hsc/ui/image.hpp"
 #include "hsc/ui/operator_console.hpp"
 #include "hsc/ui/participant_display.hpp"
 
@@ -37,6 +39,9 @@ struct DisplayLoopOptions {
   std::ostream* progress = nullptr;
   /// Called for the console's "add note" key with a description of the moment.
   std::function<void(const std::string&)> on_note;
+  /// Window mode: the participant window's top-left corner on the desktop (the participant's
+  /// monitor, e.g. x = the operator monitor's width); empty: where the window system puts it.
+  std::optional<ui::PixelPoint> participant_window_at;
 };
 
 struct DisplayLoopResult {

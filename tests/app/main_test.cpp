@@ -19,6 +19,7 @@
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/xwd_image.hpp"
 
 namespace hsc::test {
 namespace {
@@ -280,9 +281,11 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
       "echo \"display $DISPLAY\"; echo \"xauthority $XAUTHORITY\"; exec " + kHsc +
       " session run --db " + station.db +
       " --code P01 --device inprocess --clock lockstep --display window"
-      " --participant-model synthetic:skill=0.5,seed=9";
+      " --participant-model synthetic:skill=0.5,seed=9 --participant-window 1300,0";
+  // Two 1280x720 windows side by side, as on a station with the participant's monitor right
+  // of the operator's.
   auto hsc = ChildProcess::Start(
-      {"xvfb-run", "-a", "-s", "-screen 0 1400x800x24", "sh", "-c", hsc_command});
+      {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", hsc_command});
   const auto display_line = hsc->WaitForLine("display ", seconds(30));
   const auto xauthority_line = hsc->WaitForLine("xauthority ", seconds(30));
   ASSERT_TRUE(display_line && xauthority_line) << hsc->Output();
@@ -303,6 +306,19 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   EXPECT_EQ(hsc->CountLines(": running"), 0) << hsc->Output();
   ASSERT_TRUE(press("s")) << hsc->Output();
   ASSERT_TRUE(hsc->WaitForLine("set 1 trial 1 attempt 1: running", seconds(60))) << hsc->Output();
+  // Both windows as a person sees them: each drawn (not one hiding the other).
+  const TempDir shots("hsc-window-shots");
+  for (const std::string name : {"participant", "operator console"}) {
+    const auto dump = shots / (name.substr(0, 7) + ".xwd");
+    auto xwd = ChildProcess::Start({"xwd", "-name", "HSC Trainer - " + name, "-out", dump.string()},
+                                   x_client);
+    const auto xwd_status = xwd->WaitForExit(seconds(30));
+    ASSERT_TRUE(xwd_status.has_value() && xwd_status->Succeeded()) << xwd->Output();
+    const XwdImage shot = ReadXwd(dump);
+    EXPECT_EQ(shot.width, 1280) << name;
+    EXPECT_EQ(shot.height, 720) << name;
+    EXPECT_GT(DistinctColours(shot), 8) << "the " << name << " window shows a drawn frame";
+  }
   // Each set break waits for the start key again.
   for (const int set : {2, 3}) {
     const std::string line = "set " + std::to_string(set) + " trial 1 attempt 1: running";

@@ -16,6 +16,7 @@
 #include "colour_search.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/xwd_image.hpp"
 #include "hsc/ui/palette.hpp"
 #include "hsc/ui/scene_geometry.hpp"
 
@@ -25,6 +26,8 @@ namespace {
 using namespace std::chrono_literals;
 using hsc::test::ChildOptions;
 using hsc::test::ChildProcess;
+using hsc::test::ReadXwd;
+using hsc::test::XwdImage;
 
 std::string Message(const std::function<void()>& f) {
   try {
@@ -70,63 +73,6 @@ TEST(WindowSink, ProgramWithoutDisplayExitsWithTheMessage) {
   EXPECT_EQ(status->code, 2) << child->Output();
   EXPECT_EQ(child->CountLines("error: cannot open window 'HSC probe participant': no X display"), 1)
       << child->Output();
-}
-
-// An X window dump (xwd's format, X11/XWDFile.h): a header of big-endian 32-bit fields, a
-// colour map, then the pixels. Read here independently of OpenCV.
-struct XwdImage {
-  int width = 0;
-  int height = 0;
-  std::vector<std::uint8_t> bgr;
-};
-
-XwdImage ReadXwd(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)),
-                                        std::istreambuf_iterator<char>());
-  auto field = [&](int i) {
-    const std::size_t o = static_cast<std::size_t>(i) * 4;
-    if (o + 4 > bytes.size()) throw std::runtime_error("xwd header truncated");
-    return (std::uint32_t{bytes[o]} << 24) | (std::uint32_t{bytes[o + 1]} << 16) |
-           (std::uint32_t{bytes[o + 2]} << 8) | std::uint32_t{bytes[o + 3]};
-  };
-  const std::uint32_t header_size = field(0);
-  if (field(1) != 7 || field(2) != 2 || field(11) != 32) {
-    throw std::runtime_error("xwd: expected version 7, ZPixmap, 32 bits per pixel");
-  }
-  XwdImage image;
-  image.width = static_cast<int>(field(4));
-  image.height = static_cast<int>(field(5));
-  const bool lsb_first = field(7) == 0;
-  const std::uint32_t bytes_per_line = field(12);
-  const std::uint32_t masks[3] = {field(16), field(15), field(14)};  // blue, green, red
-  const std::size_t pixels = header_size + static_cast<std::size_t>(field(19)) * 12;
-  if (pixels + static_cast<std::size_t>(bytes_per_line) * image.height > bytes.size()) {
-    throw std::runtime_error("xwd: pixel data truncated");
-  }
-  image.bgr.resize(static_cast<std::size_t>(image.width) * image.height * 3);
-  for (int y = 0; y < image.height; ++y) {
-    for (int x = 0; x < image.width; ++x) {
-      const std::uint8_t* p = bytes.data() + pixels + static_cast<std::size_t>(y) * bytes_per_line +
-                              static_cast<std::size_t>(x) * 4;
-      const std::uint32_t v = lsb_first
-                                  ? (std::uint32_t{p[3]} << 24) | (std::uint32_t{p[2]} << 16) |
-                                        (std::uint32_t{p[1]} << 8) | p[0]
-                                  : (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) |
-                                        (std::uint32_t{p[2]} << 8) | p[3];
-      for (int c = 0; c < 3; ++c) {
-        std::uint32_t mask = masks[c];
-        int shift = 0;
-        while (mask != 0 && (mask & 1u) == 0) {
-          mask >>= 1;
-          ++shift;
-        }
-        image.bgr[(static_cast<std::size_t>(y) * image.width + x) * 3 + c] =
-            static_cast<std::uint8_t>((v & masks[c]) >> shift);
-      }
-    }
-  }
-  return image;
 }
 
 // Runs the probe under a private Xvfb (xvfb-run -a), captures its participant window with
