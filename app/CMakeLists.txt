@@ -4,7 +4,14 @@
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
+# The heap allocation counter (app/timing/allocation_counter.hpp): its own target, so that
+# each executable linking it (hsc, every test) has exactly one malloc interposer.
+add_library(hsc_allocation_counter STATIC timing/allocation_counter.cpp)
+hsc_include_root(hsc_allocation_counter app PUBLIC)
+hsc_target_warnings(hsc_allocation_counter)
+
 add_library(hsc_app STATIC
+  cli/check_timing_command.cpp
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
@@ -17,13 +24,15 @@ add_library(hsc_app STATIC
   session/session_state_machine.cpp
   session/storage_sink.cpp
   session/task_integrator.cpp
-  session/trial_parameters.cpp)
+  session/trial_parameters.cpp
+  timing/decision_timing.cpp)
 hsc_include_root(hsc_app app PUBLIC)
 hsc_target_warnings(hsc_app)
 target_compile_definitions(hsc_app PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(hsc_app
   PUBLIC hsc_core hsc_protocols hsc_storage hsc_device hsc_device_dds hsc_ui Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(hsc_app PUBLIC hsc_allocation_counter)  # check-timing's decision figures
 
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)

@@ -9,6 +9,7 @@
 #include <map>
 #include <sstream>
 
+#include "hsc/app/cli/check_timing_command.hpp"
 #include "hsc/app/cli/demo_command.hpp"
 #include "hsc/app/cli/report_command.hpp"
 #include "hsc/app/cli/session_command.hpp"
@@ -202,6 +203,34 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--out", demo_out, "output folder (made fresh)");
   demo_cmd->add_option("--domain", demo.domain, "DDS domain id")->check(CLI::Range(0, 232));
 
+  CheckTimingOptions timing;
+  auto* check_timing = app.add_subcommand(
+      "check-timing", "the station's timing self-test against the DESIGN budgets (exit 1: over)");
+  check_timing->add_option("--json", timing.json_path, "also write the figures to this JSON file");
+  check_timing->add_option("--budget", timing.budgets,
+                           "NAME=VALUE: another limit for a figure (repeat)");
+  check_timing->add_option("--decisions", timing.decisions,
+                           "filter decisions per criterion (default 10000)");
+  check_timing->add_option("--loop-seconds", timing.loop_seconds,
+                           "seconds of the device loop and of the bare loop, each (default 10)");
+  check_timing->add_option("--dds-steps", timing.dds_steps,
+                           "lockstep steps and bare round trips, each (default 10000)");
+  check_timing->add_option("--frames", timing.frames, "participant frames drawn (default 600)");
+  check_timing->add_option("--chunks", timing.chunks, "1-s chunks committed (default 60)");
+  check_timing->add_option("--trial-closes", timing.trial_closes, "trials closed (default 30)");
+  check_timing->add_option("--domain", timing.domain,
+                           "DDS domain of the device (default 40); the bare echo uses the next");
+  check_timing->add_option("--profile", timing.profile, "DDS XML profile (default: loopback only)");
+
+  int echo_domain = 0;
+  int echo_samples = 17;
+  std::string echo_profile;
+  auto* dds_echo = app.add_subcommand("dds-echo", "the echo side of check-timing's ping-pong");
+  dds_echo->group("");  // not listed: check-timing starts it
+  dds_echo->add_option("--domain", echo_domain, "DDS domain id")->check(CLI::Range(0, 232));
+  dds_echo->add_option("--samples", echo_samples, "samples per reply")->check(CLI::Range(1, 64));
+  dds_echo->add_option("--profile", echo_profile, "DDS XML profile (default: loopback only)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -246,6 +275,11 @@ int main(int argc, char** argv) {
       code = RunTaskDemo(protocol_path.empty() ? (AssetsDir() / "protocols" / "demo.json").string()
                                                : protocol_path,
                          out_dir, out);
+    } else if (check_timing->parsed()) {
+      timing.interrupted = &g_interrupted;
+      code = RunCheckTiming(timing, out);
+    } else if (dds_echo->parsed()) {
+      code = RunDdsEcho(echo_domain, echo_profile, echo_samples, &g_interrupted);
     } else if (demo_cmd->parsed()) {
       demo.out_dir = demo_out;
       demo.interrupted = &g_interrupted;

@@ -6,6 +6,7 @@ add_library(hsc_core STATIC
   control/horizon.cpp
   control/lqr.cpp
   control/nominal_controller.cpp
+  control/sac_phase_states.cpp
   control/sac.cpp
   filter/criterion.cpp
   filter/hybrid_filter.cpp

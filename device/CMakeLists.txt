@@ -5,6 +5,7 @@ add_library(hsc_device STATIC
   clock.cpp
   device_config.cpp
   device_loop.cpp
+  loop_timing.cpp
   participant_spec.cpp
   period_stats.cpp
   real_time.cpp

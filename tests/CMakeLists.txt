@@ -4,7 +4,6 @@ include(GoogleTest)
 
 # --- tests/support: helpers every test may use -----------------------------------------------
 add_library(hsc_test_support STATIC
-  support/allocation_counter.cpp
   support/child_process.cpp
   support/dds_domain.cpp
   support/dds_test_profile.cpp
@@ -14,7 +13,7 @@ add_library(hsc_test_support STATIC
 hsc_include_root(hsc_test_support tests PUBLIC)
 hsc_target_warnings(hsc_test_support)
 target_compile_definitions(hsc_test_support PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(hsc_test_support PUBLIC Threads::Threads)
+target_link_libraries(hsc_test_support PUBLIC hsc_allocation_counter Threads::Threads)
 
 # LoadTestDdsProfile(): the only helper that needs Fast DDS.
 add_library(hsc_test_support_dds STATIC support/dds_test_profile_loader.cpp)

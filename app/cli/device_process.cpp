@@ -1,5 +1,6 @@
 #include "hsc/app/cli/device_process.hpp"
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -31,7 +32,8 @@ std::string FindDeviceBinary() {
       "cannot find nact3d-device (looked next to hsc and in the build tree; set HSC_DEVICE_BIN)");
 }
 
-DeviceProcess::DeviceProcess(const std::string& binary, const std::vector<std::string>& args) {
+DeviceProcess::DeviceProcess(const std::string& binary, const std::vector<std::string>& args,
+                             bool quiet) {
   std::vector<std::string> argv_storage;
   argv_storage.push_back(binary);
   argv_storage.insert(argv_storage.end(), args.begin(), args.end());
@@ -44,6 +46,13 @@ DeviceProcess::DeviceProcess(const std::string& binary, const std::vector<std::s
   if (pid_ == 0) {
     prctl(PR_SET_PDEATHSIG, SIGTERM);
     if (getppid() != parent) _exit(127);
+    if (quiet) {
+      const int null = open("/dev/null", O_WRONLY);
+      if (null >= 0) {
+        dup2(null, STDOUT_FILENO);
+        close(null);
+      }
+    }
     execv(binary.c_str(), argv.data());
     _exit(127);
   }

@@ -17,9 +17,11 @@ std::string FindDeviceBinary();
 
 class DeviceProcess {
  public:
-  /// Starts `binary` with `args`; it is sent SIGTERM if this process dies.
+  /// Starts `binary` with `args`; it is sent SIGTERM if this process dies. `quiet`: its
+  /// standard output goes to /dev/null (its errors still reach ours).
   /// @throws CommandError when it cannot be started.
-  DeviceProcess(const std::string& binary, const std::vector<std::string>& args);
+  DeviceProcess(const std::string& binary, const std::vector<std::string>& args,
+                bool quiet = false);
   /// Stop(): SIGTERM, then SIGKILL after the grace period.
   ~DeviceProcess();
   DeviceProcess(const DeviceProcess&) = delete;

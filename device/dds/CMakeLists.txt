@@ -36,6 +36,7 @@ add_library(hsc_device_dds STATIC
   idl_conversions.cpp
   in_process_device_link.cpp
   participant_factory.cpp
+  round_trip_timing.cpp
   topic_qos.cpp)
 hsc_target_warnings(hsc_device_dds)
 target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)

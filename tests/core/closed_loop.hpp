@@ -10,19 +10,14 @@
 #include <vector>
 
 #include "hsc/core/control/nominal_controller.hpp"
+#include "hsc/core/control/sac_phase_states.hpp"
 #include "hsc/core/model/cart_pendulum.hpp"
 
 namespace hsc::core::testing {
 
 /// A start as in the issue: θ uniform in (−π, π], θ̇ in [−2, 2], x_c in [−1, 1], ẋ_c = 0.
 inline State RandomStart(std::mt19937& rng) {
-  std::uniform_real_distribution<double> theta(-std::numbers::pi, std::numbers::pi);
-  std::uniform_real_distribution<double> rate(-2.0, 2.0);
-  std::uniform_real_distribution<double> cart(-1.0, 1.0);
-  const double t = theta(rng);
-  const double r = rate(rng);
-  const double c = cart(rng);
-  return State(WrapAngle(t), r, c, 0.0);
+  return RandomTrialStart(rng);
 }
 
 /// One tick of a closed-loop run.

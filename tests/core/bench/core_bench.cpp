@@ -7,46 +7,21 @@
 
 #include <algorithm>
 #include <chrono>
-#include <numbers>
 #include <random>
 #include <vector>
 
-#include "closed_loop.hpp"
 #include "hsc/core/control/nominal_controller.hpp"
+#include "hsc/core/control/sac_phase_states.hpp"
 #include "hsc/core/filter/shared_control.hpp"
 
 namespace hsc::core {
 namespace {
 
-struct RecordedStates {
-  std::vector<State> states;
-  std::vector<bool> segment_start;  ///< Reset the controller before this state.
-};
+using RecordedStates = SacPhaseStates;
 
 // SAC-phase segments: from each start, the closed-loop states until LQR first takes over.
-const RecordedStates& SacPhaseStates() {
-  static const RecordedStates recorded = [] {
-    RecordedStates r;
-    const NominalControllerParams params = NominalControllerDefaults();
-    NominalController controller(params);
-    std::mt19937 rng(1234);
-    std::uniform_real_distribution<double> near(-0.5, 0.5);
-    std::uniform_real_distribution<double> kick(-5.0, 5.0);
-    for (int start = 0; start < 24; ++start) {
-      State x = start == 0   ? State(std::numbers::pi, 0.0, 0.0, 0.0)
-                : start < 16 ? testing::RandomStart(rng)
-                             : State(near(rng), kick(rng), near(rng), kick(rng) * 0.3);
-      controller.Reset();
-      for (int k = 0; k < 30 * 60; ++k) {
-        const double u = controller.Step(x);
-        if (controller.mode() != ControllerMode::kSac) break;
-        r.states.push_back(x);
-        r.segment_start.push_back(k == 0);
-        x = Rk4Step(params.model, x, u, params.period_s);
-      }
-    }
-    return r;
-  }();
+const RecordedStates& SacPhaseStatesOnce() {
+  static const RecordedStates recorded = RecordSacPhaseStates();
   return recorded;
 }
 
@@ -61,12 +36,12 @@ void ReportLatencies(benchmark::State& state, std::vector<double>& durations_us,
   state.counters["median_us"] = at(0.5);
   state.counters["p99_us"] = at(0.99);
   state.counters["p999_us"] = at(0.999);
-  state.counters["states"] = static_cast<double>(SacPhaseStates().states.size());
+  state.counters["states"] = static_cast<double>(SacPhaseStatesOnce().states.size());
   state.counters["non_sac_ticks"] = non_sac_ticks;
 }
 
 void BM_SacStep(benchmark::State& state) {
-  const RecordedStates& recorded = SacPhaseStates();
+  const RecordedStates& recorded = SacPhaseStatesOnce();
   NominalController controller(NominalControllerDefaults());
   std::vector<double> durations;
   durations.reserve(1 << 20);
@@ -87,7 +62,7 @@ void BM_SacStep(benchmark::State& state) {
 }
 
 void RunDecisions(benchmark::State& state, const SharedControlParams& params) {
-  const RecordedStates& recorded = SacPhaseStates();
+  const RecordedStates& recorded = SacPhaseStatesOnce();
   SharedControl filter(params);
   std::mt19937 rng(7);
   std::normal_distribution<double> input(0.0, 6.0);

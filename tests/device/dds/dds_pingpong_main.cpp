@@ -4,9 +4,8 @@
 //
 // The ping side starts its echo side as a child process (this program with --role echo),
 // then sends a FilterCommand and waits for a DeviceSamples batch of --samples samples with the
-// same sequence number, --round-trips times (after a short warm-up). Same generated types, same
-// QoS, same participant factory and profile as the device and its link; no device loop, no
-// hand-off between threads on the echo side (it replies from the DDS listener). Prints
+// same sequence number, --round-trips times (after a short warm-up), with device/dds's
+// BarePing and BareEcho (which `hsc check-timing` also uses). Prints
 //   bare_pingpong round_trips=… lost=… p50_us=… p99_us=… max_us=…
 // A reply missing for a second counts as lost (the measurement never hangs).
 
@@ -15,24 +14,18 @@
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
-#include <fastdds/dds/publisher/Publisher.hpp>
-#include <fastdds/dds/subscriber/SampleInfo.hpp>
-#include <fastdds/dds/subscriber/Subscriber.hpp>
-#include <fastdds/dds/topic/Topic.hpp>
 
 #include <CLI/CLI.hpp>
 #include <atomic>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
-#include <mutex>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "hsc/device/dds/latency_stats.hpp"
+#include "hsc/device/dds/round_trip_timing.hpp"
 #include "hsc/device/messages.hpp"
-#include "latency_stats.hpp"
-#include "pingpong.hpp"
 
 extern char** environ;
 
@@ -54,22 +47,21 @@ struct Options {
   int samples = 17;
 };
 
+DdsProfile ProfileOf(const Options& options) {
+  return options.profile.empty() ? DefaultDdsProfile() : DdsProfile{options.profile, ""};
+}
+
 int RunEcho(const Options& options) {
   prctl(PR_SET_PDEATHSIG, SIGTERM);
-  // The listener needs the writer, the writer needs the participant: make, then attach.
-  Endpoints e = MakePingPong(options.profile, options.domain, false, nullptr);
-  Echo echo(e.writer, options.samples);
-  e.reader->set_listener(&echo, fdds::StatusMask::data_available());
+  const BareEcho echo(ProfileOf(options), options.domain, options.samples);
   std::printf("echo ready\n");
   std::fflush(stdout);
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  e.reader->set_listener(nullptr);
   return 0;
 }
 
 int RunPing(const Options& options, const char* self) {
-  Pong pong;
-  Endpoints e = MakePingPong(options.profile, options.domain, true, &pong);
+  BarePing ping(ProfileOf(options), options.domain);
 
   const std::string domain = std::to_string(options.domain);
   const std::string samples = std::to_string(options.samples);
@@ -88,24 +80,17 @@ int RunPing(const Options& options, const char* self) {
     return 1;
   }
   int code = 0;
-  const auto match_deadline = WallClock::now() + std::chrono::seconds(20);
-  while (!Matched(e) && WallClock::now() < match_deadline && !g_stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (!Matched(e)) {
+  if (!ping.WaitForMatch(std::chrono::seconds(20))) {
     std::fprintf(stderr, "hsc_dds_pingpong: the echo process was not discovered in 20 s\n");
     code = 1;
   } else {
-    idl::FilterCommand command;
-    command.ticks_to_advance(17);
     std::vector<double> round_trips_us;
     round_trips_us.reserve(static_cast<std::size_t>(options.round_trips));
     std::size_t lost = 0;
     constexpr int kWarmUp = 200;
-    std::uint64_t seq = 0;
     for (int i = 0; i < kWarmUp + options.round_trips && !g_stop; ++i) {
       const auto start = WallClock::now();
-      const bool got = PingOnce(e, pong, command, ++seq, std::chrono::milliseconds(1000));
+      const bool got = ping.RoundTrip(std::chrono::milliseconds(1000));
       const auto end = WallClock::now();
       if (i < kWarmUp) continue;
       if (!got) {
@@ -117,7 +102,6 @@ int RunPing(const Options& options, const char* self) {
     LatencySummary summary = Summarize(round_trips_us);
     PrintSummary("bare_pingpong", summary, lost);
   }
-  e.reader->set_listener(nullptr);
   kill(child, SIGTERM);
   int status = 0;
   waitpid(child, &status, 0);

@@ -1,4 +1,4 @@
-#include "hsc/tests/support/allocation_counter.hpp"
+#include "hsc/app/timing/allocation_counter.hpp"
 
 #include <cerrno>
 #include <cstddef>
@@ -10,7 +10,7 @@ extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(con
                                                          void (*free_hook)(const volatile void*));
 #endif
 
-namespace hsc::test {
+namespace hsc::timing {
 namespace {
 
 // Plain integers with constant initialisation: touching them never allocates, and
@@ -51,7 +51,7 @@ AllocationStats ScopedAllocationCounter::stats() const {
   return {now.allocations - start_.allocations, now.frees - start_.frees, now.bytes - start_.bytes};
 }
 
-}  // namespace hsc::test
+}  // namespace hsc::timing
 
 #if defined(__SANITIZE_ADDRESS__)
 
@@ -59,10 +59,10 @@ AllocationStats ScopedAllocationCounter::stats() const {
 // and delete included.
 namespace {
 void OnMalloc(const volatile void* /*ptr*/, std::size_t size) {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
 }
 void OnFree(const volatile void* ptr) {
-  if (ptr != nullptr) hsc::test::CountFree();
+  if (ptr != nullptr) hsc::timing::CountFree();
 }
 const int kHooksInstalled = __sanitizer_install_malloc_and_free_hooks(&OnMalloc, &OnFree);
 }  // namespace
@@ -81,40 +81,40 @@ void* __libc_valloc(std::size_t size) noexcept;
 void* __libc_pvalloc(std::size_t size) noexcept;
 
 void* malloc(std::size_t size) noexcept {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   return __libc_malloc(size);
 }
 
 void* calloc(std::size_t count, std::size_t size) noexcept {
-  hsc::test::CountAllocation(count * size);
+  hsc::timing::CountAllocation(count * size);
   return __libc_calloc(count, size);
 }
 
 void* realloc(void* ptr, std::size_t size) noexcept {
   // Growing or shrinking may move the block: it counts as an allocation (and a free).
-  if (size != 0) hsc::test::CountAllocation(size);
-  if (ptr != nullptr) hsc::test::CountFree();
+  if (size != 0) hsc::timing::CountAllocation(size);
+  if (ptr != nullptr) hsc::timing::CountFree();
   return __libc_realloc(ptr, size);
 }
 
 void free(void* ptr) noexcept {
-  if (ptr != nullptr) hsc::test::CountFree();
+  if (ptr != nullptr) hsc::timing::CountFree();
   __libc_free(ptr);
 }
 
 void* memalign(std::size_t alignment, std::size_t size) noexcept {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   return __libc_memalign(alignment, size);
 }
 
 void* aligned_alloc(std::size_t alignment, std::size_t size) noexcept {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   return __libc_memalign(alignment, size);
 }
 
 int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept {
   if (alignment % sizeof(void*) != 0 || (alignment & (alignment - 1)) != 0) return EINVAL;
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   void* p = __libc_memalign(alignment, size);
   if (p == nullptr) return ENOMEM;
   *out = p;
@@ -122,12 +122,12 @@ int posix_memalign(void** out, std::size_t alignment, std::size_t size) noexcept
 }
 
 void* valloc(std::size_t size) noexcept {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   return __libc_valloc(size);
 }
 
 void* pvalloc(std::size_t size) noexcept {
-  hsc::test::CountAllocation(size);
+  hsc::timing::CountAllocation(size);
   return __libc_pvalloc(size);
 }
 }  // extern "C"

@@ -1,6 +1,7 @@
 #pragma once
 
-// Percentiles of measured round trips, for the latency tools of this folder.
+// Percentiles of measured round trips (the DDS latency figures of `hsc check-timing` and of
+// the latency tools in tests/device/dds).
 
 #include <algorithm>
 #include <cstdio>
@@ -12,6 +13,7 @@ struct LatencySummary {
   std::size_t count = 0;
   double p50_us = 0.0;
   double p99_us = 0.0;
+  double p999_us = 0.0;
   double max_us = 0.0;
 };
 
@@ -27,6 +29,7 @@ inline LatencySummary Summarize(std::vector<double>& samples_us) {
   };
   s.p50_us = rank(0.50);
   s.p99_us = rank(0.99);
+  s.p999_us = rank(0.999);
   s.max_us = samples_us.back();
   return s;
 }
