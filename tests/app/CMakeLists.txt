@@ -27,7 +27,9 @@ add_dependencies(hsc_program_tests hsc nact3d-device)
 # hsc check-timing in-process, with the real nact3d-device and the bare echo (hsc dds-echo).
 find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_check_timing_tests LABEL app USES_FAST_DDS
-  SOURCES cli/check_timing_command_test.cpp
+  SOURCES
+    cli/check_timing_command_test.cpp
+    timing/decision_timing_test.cpp
   LIBS hsc_app hsc_test_support
   TIMEOUT 120)
 target_compile_definitions(hsc_check_timing_tests PRIVATE

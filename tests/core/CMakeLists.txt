@@ -7,6 +7,7 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core TIMEOUT 300
     control/horizon_test.cpp
     control/lqr_test.cpp
     control/nominal_controller_test.cpp
+    control/sac_phase_states_test.cpp
     control/sac_test.cpp
     filter/criterion_test.cpp
     filter/hybrid_filter_test.cpp

@@ -4,6 +4,7 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     clock_test.cpp
     device_config_test.cpp
     device_loop_test.cpp
+    loop_timing_test.cpp
     participant_spec_test.cpp
     period_stats_test.cpp
     real_time_test.cpp

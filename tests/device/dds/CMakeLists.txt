@@ -4,7 +4,9 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
     dds_device_link_test.cpp
     idl_conversions_test.cpp
     in_process_device_link_test.cpp
+    latency_stats_test.cpp
     participant_factory_test.cpp
+    round_trip_timing_test.cpp
   LIBS hsc_device_dds hsc_device_idl hsc_test_support_dds fastrtps)
 
 # Tests that start the real nact3d-device (integration: one device process per case).
