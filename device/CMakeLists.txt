@@ -6,6 +6,7 @@ add_library(hsc_device STATIC
   device_config.cpp
   device_loop.cpp
   fault_text.cpp
+  loop_timing.cpp
   participant_spec.cpp
   period_stats.cpp
   real_time.cpp
