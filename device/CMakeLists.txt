@@ -11,7 +11,9 @@ add_library(hsc_device STATIC
   replay_participant.cpp
   safety_supervisor.cpp
   simulated_arm.cpp
-  synthetic_participant.cpp)
+  synthetic_participant.cpp
+  synthetic_population.cpp
+  unassisted_trials.cpp)
 hsc_include_root(hsc_device device PUBLIC)
 hsc_target_warnings(hsc_device)
 find_package(Threads REQUIRED)

@@ -34,17 +34,21 @@ SkillProfile SkillProfileFor(double skill) {
   }
   const double k = 1.0 - skill;
   SkillProfile p;
-  p.delay_s = 0.15 + 0.15 * k;
-  p.angle_noise_rad = 0.01 + 0.09 * k;
-  p.rate_noise_radps = 0.05 + 0.45 * k;
+  p.delay_s = 0.15 + 0.2 * k;
+  p.angle_noise_rad = 0.01 + 0.11 * k;
+  p.rate_noise_radps = 0.05 + 0.55 * k;
   p.cart_noise_m = 0.02 + 0.3 * k;
   p.cart_rate_noise_mps = 0.05 + 0.3 * k;
-  p.motor_noise_fraction = 0.05 + 0.25 * k;
-  p.motor_noise_n = 0.2 + 1.8 * k;
-  p.gain_error_sd = 0.05 + 0.35 * k;
-  p.wrong_push_probability = 0.02 * k;
+  p.motor_noise_fraction = 0.05 + 0.35 * k;
+  p.motor_noise_n = 0.2 + 2.1 * k;
+  p.gain_error_sd = 0.05 + 0.4 * k;
+  p.wrong_push_probability = 0.035 * k;
   p.wrong_push_duration_s = 0.15;
-  p.swing_accel_fraction = 0.3 + 0.3 * skill;
+  p.swing_accel_fraction = 0.02 + 0.3 * skill;
+  p.energy_aim_mean = 0.2 - 1.5 * k;
+  p.energy_aim_sd = 0.5 + 0.3 * k;
+  p.energy_aim_redraw_s = 15.0;
+  p.prediction_fraction = 0.2 + 0.8 * skill;
   return p;
 }
 
@@ -72,7 +76,8 @@ Eigen::Matrix<double, 1, 4> SyntheticParticipant::BalanceGains(
 
 double SyntheticParticipant::PolicyCartAcceleration(const ParticipantContext& context,
                                                     const SkillProfile& profile,
-                                                    const core::State& x, bool balancing) {
+                                                    const core::State& x, bool balancing,
+                                                    double energy_aim) {
   const auto& task = context.task;
   const double u_sat = task.u_sat_mps2;
   if (balancing) {
@@ -89,7 +94,7 @@ double SyntheticParticipant::PolicyCartAcceleration(const ParticipantContext& co
   const double energy =
       0.5 * rate * rate + task.gravity_mps2 / task.length_m * (std::cos(theta) - 1.0);
   const double pump_direction = CouplingScale(task) * rate * std::cos(theta) >= 0.0 ? 1.0 : -1.0;
-  const double amount = std::clamp(-kEnergyGain * energy, -1.0, 1.0);
+  const double amount = std::clamp(kEnergyGain * (energy_aim - energy), -1.0, 1.0);
   const double swing = profile.swing_accel_fraction * u_sat * amount * pump_direction;
   const double centring = -kCartCentringGain * (x(core::kCartPos) + 0.5 * x(core::kCartVel));
   return std::clamp(swing + centring, -u_sat, u_sat);
@@ -126,8 +131,9 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
   // Forward model: where the task is now, given what was seen and what this person has been
   // doing since (piecewise-constant intentions, each step ending at the next change).
   double t = frame.time_s;
-  while (now_s - t > 1e-12) {
-    double step_end = std::min(now_s, t + kPredictionStepS);
+  const double predict_to = frame.time_s + profile_.prediction_fraction * (now_s - frame.time_s);
+  while (predict_to - t > 1e-12) {
+    double step_end = std::min(predict_to, t + kPredictionStepS);
     const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
     for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
       const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
@@ -144,7 +150,13 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
     balancing_ =
         theta < kEnterBalanceAngleRad && std::abs(seen(core::kThetaDot)) < kEnterBalanceRateRadps;
   }
-  double u = PolicyCartAcceleration(context_, profile_, seen, balancing_);
+  if (balancing_) {
+    aim_until_s_ = -1.0;
+  } else if (now_s >= aim_until_s_) {
+    energy_aim_ = profile_.energy_aim_mean + profile_.energy_aim_sd * rng_.Normal();
+    aim_until_s_ = now_s + profile_.energy_aim_redraw_s;
+  }
+  double u = PolicyCartAcceleration(context_, profile_, seen, balancing_, energy_aim_);
   if (now_s >= wrong_until_s_ && rng_.Uniform() < profile_.wrong_push_probability) {
     wrong_until_s_ = now_s + profile_.wrong_push_duration_s;
   }

@@ -36,6 +36,16 @@ struct SkillProfile {
   double wrong_push_probability = 0.0;  ///< Per perceived frame: start pushing the wrong way.
   double wrong_push_duration_s = 0.0;
   double swing_accel_fraction = 0.0;  ///< Swing-up pushes up to this fraction of u_sat.
+  /// The energy the person pumps towards (E = ½θ̇² + (g/l)(cos θ − 1), 0 upright at rest) is
+  /// misjudged: an aim ~ Normal(mean, sd) (rad²/s²), drawn anew every time a swing-up starts
+  /// and every energy_aim_redraw_s while it lasts. Too much energy swings through the top
+  /// too fast to be caught; too little never gets there.
+  double energy_aim_mean = 0.0;
+  double energy_aim_sd = 0.0;
+  double energy_aim_redraw_s = 3.0;
+  /// How much of the delay the person's forward model predicts ahead (1: all of it). The rest
+  /// is acted on as if it were now.
+  double prediction_fraction = 1.0;
 };
 
 /// @throws std::invalid_argument unless skill ∈ [0, 1].
@@ -53,7 +63,7 @@ class SyntheticParticipant final : public Participant {
   /// aims for at state x; `balancing` selects the balance law, else energy pumping.
   static double PolicyCartAcceleration(const ParticipantContext& context,
                                        const SkillProfile& profile, const core::State& x,
-                                       bool balancing);
+                                       bool balancing, double energy_aim = 0.0);
   /// Balance-law gains K (u = −K x), by pole placement on the linearisation at upright.
   static Eigen::Matrix<double, 1, 4> BalanceGains(const core::CartPendulumParams& task);
 
@@ -92,6 +102,8 @@ class SyntheticParticipant final : public Participant {
   std::int64_t pushes_written_ = 0;
   bool balancing_ = false;
   double wrong_until_s_ = -1.0;
+  double energy_aim_ = 0.0;
+  double aim_until_s_ = -1.0;
   double force_x_n_ = 0.0;
   double noise_state_ = 0.0;
   double muscle_alpha_;

@@ -13,9 +13,12 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     simulated_arm_test.cpp
     spsc_ring_test.cpp
     synthetic_participant_test.cpp
+    synthetic_population_test.cpp
     triple_buffer_test.cpp
+    unassisted_trials_test.cpp
     watchdog_test.cpp
-  LIBS hsc_device hsc_test_support)
+  LIBS hsc_device hsc_protocols hsc_test_support)
+target_compile_definitions(hsc_device_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 
 # Measured, never asserted: the cost of one tick, and the real-time loop against a bare
 # clock_nanosleep loop in the same run (README: "Measured").
@@ -31,3 +34,10 @@ hsc_target_warnings(hsc_device_loop_timing)
 hsc_sanitizer_defaults(hsc_device_loop_timing)
 
 add_subdirectory(dds)
+
+# Measured, never asserted: the synthetic population's unassisted outcomes against the paper's
+# unassisted column (device/README.md, "Calibration").
+add_executable(hsc_population_calibration population_calibration_main.cpp)
+target_link_libraries(hsc_population_calibration PRIVATE hsc_device hsc_protocols)
+hsc_target_warnings(hsc_population_calibration)
+hsc_sanitizer_defaults(hsc_population_calibration)

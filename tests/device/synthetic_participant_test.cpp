@@ -60,7 +60,7 @@ TEST(SyntheticParticipant, PushesInTheEnergyPumpingDirectionFarFromUpright) {
       const auto forces = Watch(&person, x, FirstReactionTick(person));
       const double expected_sign = b * rate * std::cos(theta) > 0.0 ? 1.0 : -1.0;
       EXPECT_FALSE(person.balancing());
-      EXPECT_GT(forces.back() * expected_sign, 1.0) << theta << " " << rate;
+      EXPECT_GT(forces.back() * expected_sign, 0.2) << theta << " " << rate;
     }
   }
 }
