@@ -10,6 +10,7 @@ add_library(hsc_app STATIC
   cli/report_command.cpp
   cli/session_command.cpp
   cli/session_display.cpp
+  cli/simulate_command.cpp
   cli/station.cpp
   cli/station_commands.cpp
   session/parameter_mapping.cpp

@@ -12,6 +12,7 @@
 #include "hsc/app/cli/demo_command.hpp"
 #include "hsc/app/cli/report_command.hpp"
 #include "hsc/app/cli/session_command.hpp"
+#include "hsc/app/cli/simulate_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
 
@@ -202,6 +203,25 @@ int main(int argc, char** argv) {
   demo_cmd->add_option("--out", demo_out, "output folder (made fresh)");
   demo_cmd->add_option("--domain", demo.domain, "DDS domain id")->check(CLI::Range(0, 232));
 
+  SimulateOptions simulate;
+  std::string simulate_progress = "auto";
+  auto* simulate_cmd = app.add_subcommand(
+      "simulate", "a whole study with synthetic participants, in-process and in lockstep");
+  simulate_cmd->add_option("--protocol", simulate.protocol_path, "protocol JSON file")->required();
+  simulate_cmd->add_option("--db", simulate.db_path, "station database (created if new)")
+      ->required();
+  simulate_cmd->add_option("--seed", simulate.seed, "seed of the whole simulation (default 1)");
+  simulate_cmd->add_option("--participants", simulate.participants,
+                           "participants to enrol (default: the protocol's planned sample size)");
+  simulate_cmd->add_option("--jobs", simulate.jobs,
+                           "participants simulated in parallel (default 2)");
+  simulate_cmd->add_option("--start-date", simulate.start_date,
+                           "YYYY-MM-DD the simulated study starts (default today)");
+  simulate_cmd->add_flag("--device-samples", simulate.device_samples,
+                         "also store the 1 kHz device samples (slow, large)");
+  simulate_cmd->add_option("--progress", simulate_progress, "auto, bar, lines or none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -246,6 +266,13 @@ int main(int argc, char** argv) {
       code = RunTaskDemo(protocol_path.empty() ? (AssetsDir() / "protocols" / "demo.json").string()
                                                : protocol_path,
                          out_dir, out);
+    } else if (simulate_cmd->parsed()) {
+      simulate.progress = simulate_progress == "bar"     ? SimulateOptions::Progress::kBar
+                          : simulate_progress == "lines" ? SimulateOptions::Progress::kLines
+                          : simulate_progress == "none"  ? SimulateOptions::Progress::kNone
+                                                         : SimulateOptions::Progress::kAuto;
+      simulate.interrupted = &g_interrupted;
+      code = RunSimulate(simulate, out);
     } else if (demo_cmd->parsed()) {
       demo.out_dir = demo_out;
       demo.interrupted = &g_interrupted;

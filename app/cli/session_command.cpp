@@ -104,6 +104,17 @@ void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& sessio
 }  // namespace
 
 int RunSession(const SessionRunOptions& options, std::ostream& out) {
+  ParseDisplayMode(options.display);  // a bad --display before the database is opened
+  storage::Database db = OpenStation(options.db_path, "hsc session run");
+  return RunSessionOn(db, options, out).exit_code;
+}
+
+SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
+                               std::ostream& out) {
+  const auto db_lock = [&options] {
+    return options.db_mutex != nullptr ? std::unique_lock<std::mutex>(*options.db_mutex)
+                                       : std::unique_lock<std::mutex>();
+  };
   const DisplayMode display_mode = ParseDisplayMode(options.display);
   if (options.device != "dds" && options.device != "inprocess") {
     throw CommandError("--device '" + options.device + "': expected dds or inprocess");
@@ -120,7 +131,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
                          " (use --display offscreen on a machine without a screen)");
     }
   }
-  storage::Database db = OpenStation(options.db_path, "hsc session run");
+  std::unique_lock<std::mutex> locked = db_lock();
   auto [context, participant] = LoadParticipant(db, options.code, options.study);
   if (participant.withdrawn_at) {
     throw CommandError("'" + participant.code + "' has withdrawn (" +
@@ -161,7 +172,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   const Cursor cursor = ResumeCursor(scheduled, earlier_trials);
 
   // The window.
-  const protocols::Date today = Today();
+  const protocols::Date today = options.now ? DateOf(*options.now) : Today();
   const auto window =
       protocols::SessionWindow(schedule, number, DateOf(participant.enrolled_at), first_date);
   const bool in_window =
@@ -195,6 +206,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
         options.clock == "lockstep" ? device::ClockMode::kLockstep : device::ClockMode::kRealTime;
     host.config.task = protocol.task.model;
     host.config.k_cart = protocol.task.cart_per_arm;
+    host.arm_seed = options.arm_seed;
     link = std::make_unique<device::InProcessDeviceLink>(host);
   } else {
     device::DdsDeviceLinkOptions dds;
@@ -250,7 +262,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
           std::chrono::sys_time<std::chrono::milliseconds>(*window->latest));
     }
   }
-  session.started_at = storage::NowUtc();
+  session.started_at = options.now ? *options.now : storage::NowUtc();
   session.operator_name = options.operator_name;
   session.station = options.station.empty() ? HostName() : options.station;
   session.software_version = kSoftwareVersion;
@@ -266,7 +278,13 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   const bool lockstep = options.clock == "lockstep";
   storage::TrialWriterOptions writer_options;
   if (lockstep) writer_options.filter_queue_capacity = 8192;
+  if (options.chunk_filter_samples > 0) {
+    writer_options.chunk_filter_samples = options.chunk_filter_samples;
+    writer_options.filter_queue_capacity =
+        std::max(writer_options.filter_queue_capacity, 2 * options.chunk_filter_samples);
+  }
   storage::TrialWriter writer(db, writer_options);
+  if (locked.owns_lock()) locked.unlock();
   StorageTrialSink sink(writer, started.id, plan.timings, runner_options.setup,
                         "operator:" + options.operator_name, options.device_samples, lockstep);
   out << "session " << number << " of '" << participant.code << "' ("
@@ -298,7 +316,9 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   display.participant_code = participant.code;
   display.progress = options.progress ? &out : nullptr;
   display.session_number = number;
+  display.plan_index = options.plan_index;
   display.on_note = [&](const std::string& text) {
+    const std::unique_lock<std::mutex> note_lock = db_lock();
     storage::AuditEvent event;
     event.who = "operator:" + options.operator_name;
     event.what = "note";
@@ -318,6 +338,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   }
   loop.join();
   const bool flushed = writer.Flush(std::chrono::milliseconds(30000));
+  locked = db_lock();
   const bool complete = result && result->final_state == RunnerState::kDone;
   std::string reason;
   if (!runner_error.empty()) reason = runner_error;
@@ -347,8 +368,12 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   }
   out << "\n";
   for (const std::string& fault : result->faults) out << "  fault: " << fault << "\n";
-  PrintSummary(db, earlier_sessions, participant.code, out);
-  return complete ? 0 : 3;
+  if (options.summary) PrintSummary(db, earlier_sessions, participant.code, out);
+  SessionRunOutcome outcome;
+  outcome.exit_code = complete ? 0 : 3;
+  outcome.trials_completed = result->trials_completed;
+  outcome.trials_aborted = result->trials_aborted;
+  return outcome;
 }
 
 }  // namespace hsc::app

@@ -4,8 +4,13 @@
 // with the participant display and the operator console, every trial stored as it runs.
 
 #include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <optional>
 #include <ostream>
 #include <string>
+
+#include "hsc/storage/database.hpp"
 
 namespace hsc::app {
 
@@ -34,9 +39,35 @@ struct SessionRunOptions {
   bool progress = true;  ///< a line per trial started and per fault on the output
   /// Set (e.g. by SIGINT) to end the session early; the runner then stops the trial cleanly.
   const std::atomic<bool>* interrupted = nullptr;
+  /// Simulated studies: the date and time the session is taken to start at (the schedule
+  /// window is checked against its date, and the session row carries it) instead of the wall
+  /// clock's. Trial rows keep the wall-clock times at which they were written.
+  std::optional<storage::UtcTime> now;
+  /// inprocess: the simulated arm's sensor-noise seed.
+  std::uint64_t arm_seed = 1;
+  /// Storage tuning: filter samples per committed chunk (0: the writer's default, about 1 s).
+  std::size_t chunk_filter_samples = 0;
+  /// Held around every use of the station database, when several sessions share it.
+  std::mutex* db_mutex = nullptr;
+  bool summary = true;  ///< The per-set summary table at the end.
+  /// When set, the session's plan position as it runs (display none only).
+  std::atomic<int>* plan_index = nullptr;
 };
 
+/// What a session did (RunSessionOn).
+struct SessionRunOutcome {
+  int exit_code = 0;  ///< 0 complete, 3 ended early.
+  int trials_completed = 0;
+  int trials_aborted = 0;
+};
+
+/// Opens the station database and runs the participant's next due session.
 /// @returns 0 when the session completed, 3 when it ended early (it stays due).
 int RunSession(const SessionRunOptions& options, std::ostream& out);
+
+/// The same on an open station database (`options.db_path` is not used): the code path of
+/// `hsc session run`, shared by `hsc simulate`.
+SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
+                               std::ostream& out);
 
 }  // namespace hsc::app

@@ -211,7 +211,10 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     while (!runner_done.load()) {
       if (interrupted.load() && !quit_posted) quit_posted = runner.Post(OperatorRequest::kQuit);
       RunnerSnapshot snapshot;
-      if (runner.ReadSnapshot(&snapshot)) progress.Update(snapshot);
+      if (runner.ReadSnapshot(&snapshot)) {
+        progress.Update(snapshot);
+        if (options.plan_index != nullptr) options.plan_index->store(snapshot.plan_index);
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
     return result;

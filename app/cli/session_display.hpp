@@ -37,6 +37,9 @@ struct DisplayLoopOptions {
   std::ostream* progress = nullptr;
   /// Called for the console's "add note" key with a description of the moment.
   std::function<void(const std::string&)> on_note;
+  /// When set, the runner's plan position (trials of the plan behind it) is stored here as
+  /// the session goes (e.g. for a study-wide progress bar).
+  std::atomic<int>* plan_index = nullptr;
 };
 
 struct DisplayLoopResult {

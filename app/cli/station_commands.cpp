@@ -97,7 +97,7 @@ int RunEnroll(const EnrollOptions& options, std::ostream& out) {
   storage::Database db = OpenStation(options.db_path, "hsc enroll");
   const StudyContext context = LoadStudy(db, options.study);
   const protocols::Protocol& protocol = context.protocol;
-  const protocols::Date today = Today();
+  const protocols::Date today = options.now ? DateOf(*options.now) : Today();
   protocols::Screening screening;
   screening.age_years = options.age;
   screening.dominant_hand = ParseHand(options.handedness);
@@ -131,6 +131,7 @@ int RunEnroll(const EnrollOptions& options, std::ostream& out) {
   participant.consent_at = std::chrono::time_point_cast<std::chrono::milliseconds>(
       std::chrono::sys_time<std::chrono::milliseconds>(*consent.date));
   if (options.synthetic_skill >= 0.0) participant.synthetic_skill = options.synthetic_skill;
+  if (options.now) participant.enrolled_at = *options.now;
   const storage::ParticipantRecord stored = db.EnrolParticipant(
       participant, {"operator:" + options.operator_name, "enrolment of an eligible participant"});
   out << "enrolled '" << stored.code << "' in study '" << context.study.code << "' (stratum "

@@ -7,9 +7,12 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
+
+#include "hsc/storage/records.hpp"
 
 namespace hsc::app {
 
@@ -48,6 +51,9 @@ struct EnrollOptions {
   std::map<std::string, std::string> strata;  ///< factor → level.
   std::string operator_name = "operator";
   double synthetic_skill = -1.0;  ///< ≥ 0 marks a simulated participant.
+  /// Simulated studies: the enrolment's date and time instead of the wall clock's (consent is
+  /// checked against its date and the participant is enrolled then).
+  std::optional<storage::UtcTime> now;
 };
 int RunEnroll(const EnrollOptions& options, std::ostream& out);
 
