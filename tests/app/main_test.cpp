@@ -154,7 +154,8 @@ TEST(HscProgram, EverySubcommandHasHelpAndAnUnknownOneIsAnError) {
                                              {"export", "--help"},
                                              {"report", "--help"},
                                              {"task-demo", "--help"},
-                                             {"demo", "--help"}}) {
+                                             {"demo", "--help"},
+                                             {"simulate", "--help"}}) {
     const auto [status, output] = Hsc(args);
     EXPECT_TRUE(status.Succeeded()) << args.front() << ": " << output;
     EXPECT_NE(output.find("--"), std::string::npos);
