@@ -363,7 +363,7 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
       int planned = 0;
       for (const protocols::ScheduledSet& set : session.sets) planned += set.trials;
       slot.plan_index = 0;
-      slot.trials_before += planned;
+      slot.trials_before += outcome.exit_code == 0 ? planned : outcome.trials_completed;
       if (outcome.exit_code != 0) {
         const std::lock_guard<std::mutex> lock(exit_mutex);
         early_exit = outcome.exit_code;
