@@ -103,18 +103,10 @@ void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& sessio
 
 }  // namespace
 
-int RunSession(const SessionRunOptions& options, std::ostream& out) {
-  ParseDisplayMode(options.display);  // a bad --display before the database is opened
-  storage::Database db = OpenStation(options.db_path, "hsc session run");
-  return RunSessionOn(db, options, out).exit_code;
-}
+namespace {
 
-SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
-                               std::ostream& out) {
-  const auto db_lock = [&options] {
-    return options.db_mutex != nullptr ? std::unique_lock<std::mutex>(*options.db_mutex)
-                                       : std::unique_lock<std::mutex>();
-  };
+// Every option checked before the database is opened; returns the display mode.
+DisplayMode CheckRunOptions(const SessionRunOptions& options) {
   const DisplayMode display_mode = ParseDisplayMode(options.display);
   if (options.device != "dds" && options.device != "inprocess") {
     throw CommandError("--device '" + options.device + "': expected dds or inprocess");
@@ -131,6 +123,24 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
                          " (use --display offscreen on a machine without a screen)");
     }
   }
+  return display_mode;
+}
+
+}  // namespace
+
+int RunSession(const SessionRunOptions& options, std::ostream& out) {
+  CheckRunOptions(options);
+  storage::Database db = OpenStation(options.db_path, "hsc session run");
+  return RunSessionOn(db, options, out).exit_code;
+}
+
+SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
+                               std::ostream& out) {
+  const auto db_lock = [&options] {
+    return options.db_mutex != nullptr ? std::unique_lock<std::mutex>(*options.db_mutex)
+                                       : std::unique_lock<std::mutex>();
+  };
+  const DisplayMode display_mode = CheckRunOptions(options);
   std::unique_lock<std::mutex> locked = db_lock();
   auto [context, participant] = LoadParticipant(db, options.code, options.study);
   if (participant.withdrawn_at) {
