@@ -14,6 +14,7 @@
 #include "hsc/app/cli/report_command.hpp"
 #include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
+#include "hsc/app/cli/simulate_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
 
@@ -244,6 +245,24 @@ int main(int argc, char** argv) {
   dds_echo->add_option("--domain", echo_domain, "DDS domain id")->check(CLI::Range(0, 232));
   dds_echo->add_option("--samples", echo_samples, "samples per reply")->check(CLI::Range(1, 64));
   dds_echo->add_option("--profile", echo_profile, "DDS XML profile (default: loopback only)");
+  SimulateOptions simulate;
+  std::string simulate_progress = "auto";
+  auto* simulate_cmd = app.add_subcommand(
+      "simulate", "a whole study with synthetic participants, in-process and in lockstep");
+  simulate_cmd->add_option("--protocol", simulate.protocol_path, "protocol JSON file")->required();
+  simulate_cmd->add_option("--db", simulate.db_path, "station database (created if new)")
+      ->required();
+  simulate_cmd->add_option("--seed", simulate.seed, "seed of the whole simulation (default 1)");
+  simulate_cmd->add_option("--participants", simulate.participants,
+                           "participants to enrol (default: the protocol's planned sample size)");
+  simulate_cmd->add_option("--jobs", simulate.jobs,
+                           "participants simulated in parallel (default 2)");
+  simulate_cmd->add_option("--start-date", simulate.start_date,
+                           "YYYY-MM-DD the simulated study starts (default today)");
+  simulate_cmd->add_flag("--device-samples", simulate.device_samples,
+                         "also store the 1 kHz device samples (slow, large)");
+  simulate_cmd->add_option("--progress", simulate_progress, "auto, bar, lines or none")
+      ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
 
   try {
     app.parse(argc, argv);
@@ -303,6 +322,13 @@ int main(int argc, char** argv) {
       code = RunCheckTiming(timing, out);
     } else if (dds_echo->parsed()) {
       code = RunDdsEcho(echo_domain, echo_profile, echo_samples, &g_interrupted);
+    } else if (simulate_cmd->parsed()) {
+      simulate.progress = simulate_progress == "bar"     ? SimulateOptions::Progress::kBar
+                          : simulate_progress == "lines" ? SimulateOptions::Progress::kLines
+                          : simulate_progress == "none"  ? SimulateOptions::Progress::kNone
+                                                         : SimulateOptions::Progress::kAuto;
+      simulate.interrupted = &g_interrupted;
+      code = RunSimulate(simulate, out);
     } else if (demo_cmd->parsed()) {
       demo.out_dir = demo_out;
       demo.interrupted = &g_interrupted;

@@ -42,6 +42,9 @@ struct DisplayLoopOptions {
   /// Window mode: the participant window's top-left corner on the desktop (the participant's
   /// monitor, e.g. x = the operator monitor's width); empty: where the window system puts it.
   std::optional<ui::PixelPoint> participant_window_at;
+  /// When set, the runner's plan position (trials of the plan behind it) is stored here as
+  /// the session goes (e.g. for a study-wide progress bar).
+  std::atomic<int>* plan_index = nullptr;
 };
 
 struct DisplayLoopResult {
