@@ -6,6 +6,8 @@
 //   Λ_k = (1 + ‖k‖²)^(−3/2),  c_k = mean over samples of F_k,  φ_k = F_k(0, 0),
 //   ε = Σ_k Λ_k (c_k − φ_k)²,  k_i = 0 … K − 1.
 // θ is wrapped, θ̇ clamped to the domain.
+// ε scales as 1/(4 L_θ L_θ̇) (the domain area): on a unit box it would be 4 L_θ L_θ̇ (40π by default)
+// times larger (see core/README.md, "Scale of the ergodic metric").
 
 #include <span>
 

@@ -47,6 +47,42 @@ TEST(ErgodicMetric, StayingAtTheGoalScoresZero) {
   EXPECT_NEAR(ErgodicMetric(MetricParams{}, states), 0.0, 1e-15);
 }
 
+TEST(ErgodicMetric, StayingHangingDownMatchesTheClosedForm) {
+  // At (π, 0) the basis is cos(k_θ π) cos(k_θ̇ π / 2) / h_k, at the goal cos(k_θ π / 2) cos(k_θ̇ π /
+  // 2) / h_k: the difference (−1)^k_θ − cos(k_θ π / 2) is ±1 for odd k_θ, 2 for k_θ ≡ 2 (mod 4), 0
+  // for k_θ ≡ 0 (mod 4), and only even k_θ̇ count.
+  const std::vector<State> states(50, State(kPi, 0.0, 0.0, 0.0));
+  const double difference_squared[10] = {0, 1, 4, 1, 0, 1, 4, 1, 0, 1};
+  double expected = 0.0;
+  for (int i = 0; i < 10; ++i) {
+    for (int j = 0; j < 10; j += 2) {
+      const double h_squared = (i == 0 ? 2.0 : 1.0) * kPi * (j == 0 ? 2.0 : 1.0) * 10.0;
+      expected += std::pow(1.0 + i * i + j * j, -1.5) * difference_squared[i] / h_squared;
+    }
+  }
+  EXPECT_NEAR(ErgodicMetric(MetricParams{}, states), expected, 1e-14);
+  // The same number from an independent evaluation with quadrature norms (core/README.md).
+  EXPECT_NEAR(ErgodicMetric(MetricParams{}, states), 0.02469625271, 1e-10);
+}
+
+TEST(ErgodicMetric, ScalesInverselyWithTheDomainArea) {
+  // Every F_k carries 1/h_k ∝ 1/sqrt(4 L_θ L_θ̇), so for a state at the same place relative to the
+  // domain ε ∝ 1 / area: doubling the θ̇ range halves it. This is why ε here is about 1/(40π) of
+  // the value on a unit-box domain.
+  MetricParams wide;
+  wide.ergodic_theta_dot_half_range_radps = 20.0;
+  const std::vector<State> states(10, State(kPi, 0.0, 0.0, 0.0));
+  EXPECT_NEAR(ErgodicMetric(wide, states), ErgodicMetric(MetricParams{}, states) / 2.0, 1e-14);
+  std::vector<State> scaled;
+  std::vector<State> unscaled;
+  for (int i = 0; i < 200; ++i) {
+    const double t = 0.05 * i;
+    unscaled.emplace_back(2.0 * std::cos(t), 4.0 * std::sin(t), 0.0, 0.0);
+    scaled.emplace_back(2.0 * std::cos(t), 8.0 * std::sin(t), 0.0, 0.0);
+  }
+  EXPECT_NEAR(ErgodicMetric(wide, scaled), ErgodicMetric(MetricParams{}, unscaled) / 2.0, 1e-14);
+}
+
 TEST(ErgodicCoefficients, MatchBruteForceEvaluationOfTheDefinition) {
   MetricParams params;
   params.ergodic_basis_per_dim = 7;
