@@ -19,6 +19,14 @@ constexpr const char* kTrialColumns =
     "ticks, tick_period_mean_s, tick_jitter_p99_s, tick_jitter_max_s, overruns, "
     "device_round_trip_p99_s, samples_dropped, device_samples_dropped";
 
+constexpr const char* kFinishSet =
+    "UPDATE trials SET status = ?2, status_reason = ?3, ended_at = ?4, "
+    "success = ?5, time_to_success_s = ?6, balance_time_s = ?7, rms_error = ?8, "
+    "ergodic_metric = ?9, pra = ?10, shadow_pra = ?11, actions = ?12, "
+    "rejected_actions = ?13, ticks = ?14, tick_period_mean_s = ?15, "
+    "tick_jitter_p99_s = ?16, tick_jitter_max_s = ?17, overruns = ?18, "
+    "device_round_trip_p99_s = ?19, samples_dropped = ?20, device_samples_dropped = ?21";
+
 void RequirePositive(int value, const char* field) {
   if (value < 1) {
     throw std::invalid_argument("trial " + std::string(field) + " " + std::to_string(value) +
@@ -43,13 +51,10 @@ TrialStore::TrialStore(Connection& connection)
                      "INSERT INTO device_samples (trial_id, chunk, t0_s, count, encoding, data) "
                      "VALUES (?, ?, ?, ?, ?, ?)"),
       finish_trial_(connection,
-                    "UPDATE trials SET status = ?2, status_reason = ?3, ended_at = ?4, "
-                    "success = ?5, time_to_success_s = ?6, balance_time_s = ?7, rms_error = ?8, "
-                    "ergodic_metric = ?9, pra = ?10, shadow_pra = ?11, actions = ?12, "
-                    "rejected_actions = ?13, ticks = ?14, tick_period_mean_s = ?15, "
-                    "tick_jitter_p99_s = ?16, tick_jitter_max_s = ?17, overruns = ?18, "
-                    "device_round_trip_p99_s = ?19, samples_dropped = ?20, "
-                    "device_samples_dropped = ?21 WHERE trial_id = ?1 AND status = 'running'") {}
+                    std::string(kFinishSet) + " WHERE trial_id = ?1 AND status = 'running'"),
+      finish_recovered_(connection, std::string(kFinishSet) +
+                                        " WHERE trial_id = ?1 AND (status = 'running' OR "
+                                        "(status = 'incomplete' AND ended_at IS NULL))") {}
 
 std::int64_t TrialStore::Begin(const TrialRecord& trial) {
   RequirePositive(trial.set_number, "set_number");
@@ -81,39 +86,62 @@ void TrialStore::AppendChunk(std::int64_t trial_id, std::int64_t first_seq,
                              std::int64_t device_chunk_index) {
   Transaction transaction(connection_);
   std::int64_t seq = first_seq;
-  for (const SampleRecord& s : samples) {
-    insert_sample_.Bind(1, trial_id)
-        .Bind(2, seq++)
-        .Bind(3, s.t_s)
-        .Bind(4, s.theta_rad)
-        .Bind(5, s.theta_dot_rad_s)
-        .Bind(6, s.x_c_m)
-        .Bind(7, s.x_c_dot_m_s)
-        .Bind(8, s.u_user_m_s2)
-        .Bind(9, s.u_c_m_s2)
-        .Bind(10, s.u_applied_m_s2)
-        .Bind(11, static_cast<std::int64_t>(s.accepted ? 1 : 0))
-        .Bind(12, s.criterion_value)
-        .Bind(13, s.shadow_accepted ? std::optional<std::int64_t>(*s.shadow_accepted ? 1 : 0)
-                                    : std::nullopt)
-        .Bind(14, s.shadow_value)
-        .Bind(15, s.handle_force_n);
-    insert_sample_.Run();
-  }
+  for (const SampleRecord& s : samples) InsertSample(trial_id, seq++, s);
   if (device != nullptr && device->count > 0) {
-    insert_device_.Bind(1, trial_id)
-        .Bind(2, device_chunk_index)
-        .Bind(3, device->t0_s)
-        .Bind(4, device->count)
-        .Bind(5, ToString(device->encoding))
-        .BindBlob(6, device->data);
-    insert_device_.Run();
+    InsertDeviceChunk(trial_id, device_chunk_index, *device);
   }
   transaction.Commit();
 }
 
+void TrialStore::InsertSample(std::int64_t trial_id, std::int64_t seq, const SampleRecord& s) {
+  insert_sample_.Bind(1, trial_id)
+      .Bind(2, seq)
+      .Bind(3, s.t_s)
+      .Bind(4, s.theta_rad)
+      .Bind(5, s.theta_dot_rad_s)
+      .Bind(6, s.x_c_m)
+      .Bind(7, s.x_c_dot_m_s)
+      .Bind(8, s.u_user_m_s2)
+      .Bind(9, s.u_c_m_s2)
+      .Bind(10, s.u_applied_m_s2)
+      .Bind(11, static_cast<std::int64_t>(s.accepted ? 1 : 0))
+      .Bind(12, s.criterion_value)
+      .Bind(13, s.shadow_accepted ? std::optional<std::int64_t>(*s.shadow_accepted ? 1 : 0)
+                                  : std::nullopt)
+      .Bind(14, s.shadow_value)
+      .Bind(15, s.handle_force_n);
+  insert_sample_.Run();
+}
+
+void TrialStore::InsertDeviceChunk(std::int64_t trial_id, std::int64_t chunk_index,
+                                   const DeviceSampleChunk& chunk) {
+  insert_device_.Bind(1, trial_id)
+      .Bind(2, chunk_index)
+      .Bind(3, chunk.t0_s)
+      .Bind(4, chunk.count)
+      .Bind(5, ToString(chunk.encoding))
+      .BindBlob(6, chunk.data);
+  insert_device_.Run();
+}
+
 void TrialStore::Finish(std::int64_t trial_id, const TrialOutcome& outcome,
                         std::int64_t samples_dropped, std::int64_t device_samples_dropped) {
+  Transaction transaction(connection_);
+  if (!Apply(finish_trial_, trial_id, outcome, samples_dropped, device_samples_dropped)) {
+    throw StorageError("database " + connection_.path().string() + ": trial " +
+                       std::to_string(trial_id) + " is not running; it cannot be ended again");
+  }
+  transaction.Commit();
+}
+
+bool TrialStore::FinishRecovered(std::int64_t trial_id, const TrialOutcome& outcome,
+                                 std::int64_t samples_dropped,
+                                 std::int64_t device_samples_dropped) {
+  return Apply(finish_recovered_, trial_id, outcome, samples_dropped, device_samples_dropped);
+}
+
+bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutcome& outcome,
+                       std::int64_t samples_dropped, std::int64_t device_samples_dropped) {
   if (outcome.status == TrialStatus::kRunning) {
     throw std::invalid_argument(
         "trial " + std::to_string(trial_id) +
@@ -126,8 +154,7 @@ void TrialStore::Finish(std::int64_t trial_id, const TrialOutcome& outcome,
   const UtcTime ended = outcome.ended_at == UtcTime{} ? NowUtc() : outcome.ended_at;
   const TrialMetrics& m = outcome.metrics;
   const TimingQc& q = outcome.timing;
-  Transaction transaction(connection_);
-  finish_trial_.Bind(1, trial_id)
+  update.Bind(1, trial_id)
       .Bind(2, ToString(outcome.status))
       .Bind(3, outcome.reason)
       .Bind(4, FormatUtc(ended))
@@ -148,11 +175,8 @@ void TrialStore::Finish(std::int64_t trial_id, const TrialOutcome& outcome,
       .Bind(19, q.device_round_trip_p99_s)
       .Bind(20, samples_dropped)
       .Bind(21, device_samples_dropped);
-  finish_trial_.Run();
-  if (connection_.Changes() != 1) {
-    throw StorageError("database " + connection_.path().string() + ": trial " +
-                       std::to_string(trial_id) + " is not running; it cannot be ended again");
-  }
+  update.Run();
+  if (connection_.Changes() != 1) return false;
   if (outcome.status != TrialStatus::kComplete) {
     AuditEvent event;
     event.at = ended;
@@ -162,7 +186,7 @@ void TrialStore::Finish(std::int64_t trial_id, const TrialOutcome& outcome,
     event.trial_id = trial_id;
     AppendEvent(connection_, event);
   }
-  transaction.Commit();
+  return true;
 }
 
 std::vector<TrialRecord> ReadTrials(Connection& connection, const char* where, std::int64_t key) {

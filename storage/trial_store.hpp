@@ -36,12 +36,29 @@ class TrialStore {
   void Finish(std::int64_t trial_id, const TrialOutcome& outcome, std::int64_t samples_dropped,
               std::int64_t device_samples_dropped);
 
+  // Inside the caller's transaction (the import of recovery files).
+
+  /// Inserts one filter sample numbered `seq`.
+  void InsertSample(std::int64_t trial_id, std::int64_t seq, const SampleRecord& sample);
+  /// Inserts one device chunk numbered `chunk_index`.
+  void InsertDeviceChunk(std::int64_t trial_id, std::int64_t chunk_index,
+                         const DeviceSampleChunk& chunk);
+  /// Like Finish, for a trial that is `running` or was made `incomplete` by recovery (it has no
+  /// end time yet); false, with nothing written, for any other trial.
+  /// @throws std::invalid_argument as Finish does.
+  bool FinishRecovered(std::int64_t trial_id, const TrialOutcome& outcome,
+                       std::int64_t samples_dropped, std::int64_t device_samples_dropped);
+
  private:
+  bool Apply(Statement& update, std::int64_t trial_id, const TrialOutcome& outcome,
+             std::int64_t samples_dropped, std::int64_t device_samples_dropped);
+
   Connection& connection_;
   Statement insert_trial_;
   Statement insert_sample_;
   Statement insert_device_;
   Statement finish_trial_;
+  Statement finish_recovered_;
 };
 
 /// Reads trials with `where` (an SQL condition on table `trials`, binding ?1 to `key`), ordered
