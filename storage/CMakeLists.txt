@@ -13,6 +13,7 @@ add_library(hsc_storage STATIC
   device_chunk_codec.cpp
   exporter.cpp
   records.cpp
+  recovery_file.cpp
   schema.cpp
   sha256.cpp
   sqlite_connection.cpp

@@ -226,6 +226,9 @@ Database Database::Open(const fs::path& path, const OpenOptions& options) {
     }
   }
   ConfigureConnection(*connection);
+  if (options.max_page_count) {
+    connection->QueryTexts("PRAGMA max_page_count = " + std::to_string(*options.max_page_count));
+  }
   Migrate(*connection);
   Database database(path, std::move(lock), std::move(connection));
   database.Recover();
@@ -255,7 +258,26 @@ int Database::schema_version() const {
   return static_cast<int>(connection_->QueryInt("PRAGMA user_version"));
 }
 
+// Recovery files first, then what is still running becomes incomplete. In this order a trial
+// whose end was in a file gets that end (complete, aborted) instead of a spurious `incomplete`,
+// and a trial that really was interrupted is marked with all its samples in. A file that cannot
+// be imported now (a full disk) meets its trial `incomplete` at a later open; its end is still
+// applied then, because recovery leaves `ended_at` empty (TrialStore::FinishRecovered).
 void Database::Recover() {
+  recovery_.files = ImportRecoveryFiles(*connection_, path_);
+  recovery_.problems = recovery_.files.problems;
+  try {
+    MarkInterrupted();
+  } catch (const DiskFullError& e) {
+    recovery_.trials_made_incomplete.clear();
+    recovery_.sessions_made_incomplete.clear();
+    recovery_.problems.push_back(std::string(e.what()) +
+                                 "; trials and sessions left running stay so until an open "
+                                 "with room marks them incomplete");
+  }
+}
+
+void Database::MarkInterrupted() {
   Connection& c = *connection_;
   Transaction transaction(c);
   const UtcTime now = NowUtc();

@@ -11,6 +11,7 @@
 #include "hsc/storage/audit_log.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
 #include "hsc/storage/records.hpp"
+#include "hsc/storage/recovery_file.hpp"
 
 namespace hsc::storage {
 
@@ -26,12 +27,20 @@ struct OpenOptions {
   bool create = true;
   /// Run `PRAGMA quick_check` before use; a failing file is refused.
   bool check_integrity = true;
+  /// Cap the file at this many pages from the start, before recovery (a guard for a small disk;
+  /// see SetMaxPageCount). Empty: no cap.
+  std::optional<std::int64_t> max_page_count = std::nullopt;
 };
 
 /// What opening the database repaired.
 struct RecoveryReport {
   std::vector<std::int64_t> trials_made_incomplete;    ///< were `running`: the program had died
   std::vector<std::int64_t> sessions_made_incomplete;  ///< likewise
+  /// Recovery files a TrialWriter left when it could not commit (imported first).
+  RecoveryFilesReport files;
+  /// What recovery could not do (a file set aside or kept, a full disk); the open still
+  /// succeeded and nothing committed was harmed. Empty when all went well.
+  std::vector<std::string> problems;
 };
 
 /// The clinic's database, held by one program for its sessions.
@@ -40,7 +49,10 @@ struct RecoveryReport {
 /// writable directory; no other program holds it (an flock on `<path>.lock`); an existing file is
 /// an SQLite database whose schema is not newer than this program's; it passes a quick integrity
 /// check. Then it turns on WAL, `synchronous=FULL` and foreign keys, migrates forward and
-/// recovers trials and sessions left `running` (→ `incomplete`, samples kept, audited).
+/// recovers: first it imports the recovery files a TrialWriter left beside the database (see
+/// ImportRecoveryFiles), then trials and sessions still `running` become `incomplete` (samples
+/// kept, audited). Recovery that meets a full disk is reported in recovery().problems, the files
+/// are kept for the next open, and the open succeeds.
 ///
 /// Every method runs on the calling thread and waits on disk: none is for the control thread
 /// (that is TrialWriter's job). Not thread-safe: one thread uses a Database.
@@ -146,6 +158,7 @@ class Database {
   Database(std::filesystem::path path, std::unique_ptr<DatabaseLock> lock,
            std::unique_ptr<Connection> connection);
   void Recover();
+  void MarkInterrupted();
   TrialStore& trials();
 
   std::filesystem::path path_;
