@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <future>
 #include <optional>
+#include <set>
 #include <span>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
+#include "hsc/storage/recovery_file.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_store.hpp"
@@ -29,6 +31,7 @@ struct TrialWriter::OpenTrial {
   std::vector<DeviceSample> device_pending;
   std::int64_t next_seq = 0;
   std::int64_t next_device_chunk = 0;
+  std::int64_t next_device_index = 0;       // position of device_pending[0] in the trial's samples
   std::optional<Clock::time_point> oldest;  // when the oldest pending sample was taken
 };
 
@@ -44,12 +47,33 @@ TrialWriter::TrialWriter(Database& database, const TrialWriterOptions& options)
 }
 
 TrialWriter::~TrialWriter() {
+  Stop();
+}
+
+TrialWriterStats TrialWriter::Stop() {
+  stopped_.store(true);
   {
     std::lock_guard lock(mutex_);
     stopping_ = true;
   }
   wake_.notify_all();
-  thread_.join();
+  if (thread_.joinable()) thread_.join();
+  return stats();
+}
+
+void TrialWriter::Enqueue(std::shared_ptr<Command> command, bool in_front) {
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) {
+      throw StorageError("database " + path_.string() + ": the trial writer is stopped");
+    }
+    if (in_front) {
+      commands_.push_front(std::move(command));
+    } else {
+      commands_.push_back(std::move(command));
+    }
+  }
+  wake_.notify_all();
 }
 
 std::int64_t TrialWriter::BeginTrial(const TrialRecord& trial) {
@@ -57,11 +81,7 @@ std::int64_t TrialWriter::BeginTrial(const TrialRecord& trial) {
   command->kind = Command::Kind::kBegin;
   command->trial = trial;
   auto result = command->done.get_future();
-  {
-    std::lock_guard lock(mutex_);
-    commands_.push_back(command);
-  }
-  wake_.notify_all();
+  Enqueue(command, false);
   if (result.wait_for(options_.begin_timeout) != std::future_status::ready) {
     throw StorageError("database " + path_.string() +
                        ": the trial row could not be written within " +
@@ -72,7 +92,8 @@ std::int64_t TrialWriter::BeginTrial(const TrialRecord& trial) {
 }
 
 bool TrialWriter::PushSample(std::int64_t trial_id, const SampleRecord& sample) noexcept {
-  if (!samples_.TryPush(QueuedSample{trial_id, sample})) {
+  if (stopped_.load(std::memory_order_relaxed) ||
+      !samples_.TryPush(QueuedSample{trial_id, sample})) {
     samples_dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -81,7 +102,8 @@ bool TrialWriter::PushSample(std::int64_t trial_id, const SampleRecord& sample) 
 }
 
 bool TrialWriter::PushDeviceSample(std::int64_t trial_id, const DeviceSample& sample) noexcept {
-  if (!device_samples_.TryPush(QueuedDeviceSample{trial_id, sample})) {
+  if (stopped_.load(std::memory_order_relaxed) ||
+      !device_samples_.TryPush(QueuedDeviceSample{trial_id, sample})) {
     device_samples_dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -94,22 +116,18 @@ void TrialWriter::EndTrial(std::int64_t trial_id, const TrialOutcome& outcome) {
   command->kind = Command::Kind::kEnd;
   command->trial_id = trial_id;
   command->outcome = outcome;
-  {
-    std::lock_guard lock(mutex_);
-    commands_.push_back(command);
-  }
-  wake_.notify_all();
+  Enqueue(std::move(command), false);
 }
 
 bool TrialWriter::Flush(std::chrono::milliseconds timeout) {
   auto command = std::make_shared<Command>();
   command->kind = Command::Kind::kFlush;
   auto result = command->done.get_future();
-  {
-    std::lock_guard lock(mutex_);
-    commands_.push_back(command);
+  try {
+    Enqueue(command, false);
+  } catch (const StorageError&) {
+    return false;  // stopped
   }
-  wake_.notify_all();
   if (result.wait_for(timeout) != std::future_status::ready) return false;
   try {
     result.get();
@@ -124,12 +142,8 @@ void TrialWriter::SetMaxPageCount(std::int64_t pages) {
   command->kind = Command::Kind::kMaxPageCount;
   command->pages = pages;
   auto result = command->done.get_future();
-  {
-    std::lock_guard lock(mutex_);
-    // Ahead of everything else: it is how a full disk gets room again.
-    commands_.push_front(command);
-  }
-  wake_.notify_all();
+  // Ahead of everything else: it is how a full disk gets room again.
+  Enqueue(command, true);
   result.get();
 }
 
@@ -145,6 +159,13 @@ TrialWriterStats TrialWriter::stats() const {
   s.commit_failures = commit_failures_.load();
   s.samples_pending = samples_pending_.load();
   s.orphan_samples = orphan_samples_.load();
+  s.recovery_files = recovery_files_.load();
+  s.samples_to_recovery_file = samples_to_recovery_file_.load();
+  s.device_samples_to_recovery_file = device_samples_to_recovery_file_.load();
+  s.outcomes_to_recovery_file = outcomes_to_recovery_file_.load();
+  s.samples_lost = samples_lost_.load();
+  s.device_samples_lost = device_samples_lost_.load();
+  s.outcomes_lost = outcomes_lost_.load();
   std::lock_guard lock(mutex_);
   s.last_error = last_error_;
   return s;
@@ -218,6 +239,7 @@ bool TrialWriter::CommitPending(std::int64_t trial_id, OpenTrial& trial) {
     }
     trial.next_seq += static_cast<std::int64_t>(filter);
     if (device > 0) ++trial.next_device_chunk;
+    trial.next_device_index += static_cast<std::int64_t>(device);
     samples_committed_.fetch_add(filter);
     device_samples_committed_.fetch_add(device);
     chunks_committed_.fetch_add(1);
@@ -347,16 +369,125 @@ void TrialWriter::Run() {
     wake_.wait_for(lock, options_.poll_period,
                    [&] { return stopping_ || (!blocked && !commands_.empty()); });
   }
-  // Whatever is still pending could not be committed; make it visible in the counters.
-  for (auto& [id, trial] : open_trials_) CommitPending(id, *trial);
-  std::lock_guard lock(mutex_);
-  for (auto& command : commands_) {
+  Shutdown();
+}
+
+void TrialWriter::Shutdown() {
+  DrainQueues();
+  std::deque<std::shared_ptr<Command>> left;
+  {
+    std::lock_guard lock(mutex_);
+    left.swap(commands_);
+  }
+  // Each trial end still queued gets one more try; those that fail go to the recovery files,
+  // with the dropped counts they would have been written with.
+  struct PendingEnd {
+    TrialOutcome outcome;
+    std::int64_t dropped = 0;
+    std::int64_t device_dropped = 0;
+  };
+  std::map<std::int64_t, PendingEnd> ends;
+  for (const auto& command : left) {
     if (command->kind != Command::Kind::kEnd) {
       command->done.set_exception(std::make_exception_ptr(
           StorageError("database " + path_.string() + ": the trial writer stopped")));
+      continue;
+    }
+    retry_at_ = {};
+    if (ProcessCommand(*command)) continue;
+    const std::uint64_t dropped_total = samples_dropped_.load();
+    const std::uint64_t device_dropped_total = device_samples_dropped_.load();
+    ends[command->trial_id] = {
+        command->outcome, static_cast<std::int64_t>(dropped_total - samples_dropped_attributed_),
+        static_cast<std::int64_t>(device_dropped_total - device_samples_dropped_attributed_)};
+    samples_dropped_attributed_ = dropped_total;
+    device_samples_dropped_attributed_ = device_dropped_total;
+  }
+  std::set<std::int64_t> ids;
+  for (auto& [id, trial] : open_trials_) {
+    retry_at_ = {};
+    CommitPending(id, *trial);
+    if (!trial->pending.empty() || !trial->device_pending.empty()) ids.insert(id);
+  }
+  for (const auto& [id, end] : ends) ids.insert(id);
+  std::string reason;
+  {
+    std::lock_guard lock(mutex_);
+    reason = last_error_;
+  }
+  for (const std::int64_t id : ids) {
+    RecoveryData data;
+    data.trial_id = id;
+    data.device_encoding = options_.device_encoding;
+    data.reason = reason;
+    const auto open = open_trials_.find(id);
+    if (open != open_trials_.end()) {
+      OpenTrial& trial = *open->second;
+      data.first_seq = trial.next_seq;
+      data.samples = std::move(trial.pending);
+      data.first_device_index = trial.next_device_index;
+      data.device_samples = std::move(trial.device_pending);
+      trial.pending.clear();
+      trial.device_pending.clear();
+    }
+    const auto end = ends.find(id);
+    if (end != ends.end()) {
+      data.outcome = end->second.outcome;
+      data.samples_dropped = end->second.dropped;
+      data.device_samples_dropped = end->second.device_dropped;
+    }
+    KeepForRecovery(data);
+  }
+}
+
+void TrialWriter::KeepForRecovery(RecoveryData& data) {
+  const std::filesystem::path directory = RecoveryDirectory(path_);
+  const std::uint64_t samples = data.samples.size();
+  const std::uint64_t device = data.device_samples.size();
+  const std::uint64_t outcome = data.outcome ? 1 : 0;
+  std::string first_error;
+  try {
+    WriteRecoveryFile(directory, data);
+    recovery_files_.fetch_add(1);
+    samples_to_recovery_file_.fetch_add(samples);
+    device_samples_to_recovery_file_.fetch_add(device);
+    outcomes_to_recovery_file_.fetch_add(outcome);
+    return;
+  } catch (const std::exception& e) {
+    first_error = e.what();
+  }
+  // Less room than the whole needs: the filter samples and the end are far smaller than the
+  // 1 kHz device samples and are what replay and analysis need first.
+  std::string kept;
+  if (device > 0) {
+    data.device_samples.clear();
+    try {
+      WriteRecoveryFile(directory, data);
+      recovery_files_.fetch_add(1);
+      samples_to_recovery_file_.fetch_add(samples);
+      outcomes_to_recovery_file_.fetch_add(outcome);
+      device_samples_lost_.fetch_add(device);
+      kept = "; its " + std::to_string(samples) + " samples" + (outcome ? " and its end" : "") +
+             " were kept in a recovery file";
+      std::lock_guard lock(mutex_);
+      last_error_ = "LOST " + std::to_string(device) + " device samples of trial " +
+                    std::to_string(data.trial_id) +
+                    ": neither committed nor kept in a recovery file in " + directory.string() +
+                    " (" + first_error + ")" + kept;
+      return;
+    } catch (const std::exception&) {
+      // Nothing could be kept; reported below with the first reason.
     }
   }
-  commands_.clear();
+  samples_lost_.fetch_add(samples);
+  device_samples_lost_.fetch_add(device);
+  outcomes_lost_.fetch_add(outcome);
+  std::lock_guard lock(mutex_);
+  last_error_ = "LOST " + std::to_string(samples) + " samples, " + std::to_string(device) +
+                " device samples" + (outcome ? " and the end" : "") + " of trial " +
+                std::to_string(data.trial_id) +
+                ": neither committed nor kept in a recovery file in " + directory.string() + " (" +
+                first_error + ")";
 }
 
 }  // namespace hsc::storage

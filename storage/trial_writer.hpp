@@ -21,6 +21,7 @@ namespace hsc::storage {
 class Connection;
 class Database;
 class TrialStore;
+struct RecoveryData;
 
 /// Tuning of a TrialWriter; the defaults fit 60 Hz filter ticks and 1 kHz device samples.
 struct TrialWriterOptions {
@@ -47,6 +48,16 @@ struct TrialWriterStats {
   std::uint64_t samples_pending = 0;  ///< taken from the queues, not yet committed
   std::uint64_t orphan_samples = 0;   ///< for a trial that was not open (a caller error)
   std::string last_error;             ///< the latest failure, e.g. a full disk
+  // At the stop (Stop or the destructor), what could not be committed:
+  std::uint64_t recovery_files = 0;                   ///< recovery files written
+  std::uint64_t samples_to_recovery_file = 0;         ///< filter samples kept in them
+  std::uint64_t device_samples_to_recovery_file = 0;  ///< device samples kept in them
+  std::uint64_t outcomes_to_recovery_file = 0;        ///< trial ends kept in them
+  /// Neither committed nor kept in a recovery file (writing it failed too): lost, and said so
+  /// in last_error.
+  std::uint64_t samples_lost = 0;
+  std::uint64_t device_samples_lost = 0;
+  std::uint64_t outcomes_lost = 0;
 };
 
 /// Writes trials from the session runner to the database on its own thread.
@@ -57,7 +68,9 @@ struct TrialWriterStats {
 /// `samples_dropped` / `device_samples_dropped` at its end. The writer thread commits about one
 /// second of samples per transaction. When a commit fails (e.g. the disk is full) the samples
 /// stay in memory, the failure is counted and the commit is retried every chunk period; nothing
-/// committed before is touched.
+/// committed before is touched. What is still not committed when the writer stops (samples and
+/// trial ends) is written to a recovery file per trial beside the database
+/// (`<db>.recovery/<trial>-<n>.hscrec`), which the next Database::Open imports.
 ///
 /// BeginTrial writes the trial row (status `running`) and waits for it; EndTrial is queued behind
 /// the trial's samples and returns at once. Call EndTrial after the trial's last Push returned.
@@ -67,7 +80,7 @@ class TrialWriter {
   /// and starts the writer thread.
   /// @throws StorageError when the connection cannot be opened.
   explicit TrialWriter(Database& database, const TrialWriterOptions& options = {});
-  /// Commits what it can (one last attempt), ends the thread.
+  /// Stop(), when it was not called.
   ~TrialWriter();
   TrialWriter(const TrialWriter&) = delete;
   TrialWriter& operator=(const TrialWriter&) = delete;
@@ -86,6 +99,7 @@ class TrialWriter {
   bool PushDeviceSample(std::int64_t trial_id, const DeviceSample& sample) noexcept;
 
   /// Queues the trial's end: its remaining samples are committed, then status and metrics.
+  /// @throws StorageError after Stop.
   void EndTrial(std::int64_t trial_id, const TrialOutcome& outcome);
 
   /// Waits until everything handed over before this call is committed; false when that did not
@@ -96,6 +110,15 @@ class TrialWriter {
   void SetMaxPageCount(std::int64_t pages);
 
   TrialWriterStats stats() const;
+
+  /// Stops the writer: one last attempt to commit everything handed over and every queued trial
+  /// end, then what still failed goes to recovery files (see the class comment) and the thread
+  /// ends. Returns the final counters: `recovery_files` and the `…_to_recovery_file` counts say
+  /// what was kept for the next open; `…_lost` and last_error what could not be kept at all.
+  /// Afterwards Push* refuse (counted as dropped), BeginTrial, EndTrial and SetMaxPageCount throw
+  /// StorageError, Flush returns false. Call it from the thread that owns the writer; a second
+  /// call only returns the counters.
+  TrialWriterStats Stop();
 
  private:
   struct QueuedSample {
@@ -116,6 +139,9 @@ class TrialWriter {
   void CommitDue();
   void RecordFailure(const std::exception& error);
   std::uint64_t Pending() const;
+  void Enqueue(std::shared_ptr<Command> command, bool in_front);
+  void Shutdown();
+  void KeepForRecovery(RecoveryData& data);
 
   TrialWriterOptions options_;
   std::filesystem::path path_;
@@ -134,6 +160,14 @@ class TrialWriter {
   std::atomic<std::uint64_t> commit_failures_{0};
   std::atomic<std::uint64_t> samples_pending_{0};
   std::atomic<std::uint64_t> orphan_samples_{0};
+  std::atomic<std::uint64_t> recovery_files_{0};
+  std::atomic<std::uint64_t> samples_to_recovery_file_{0};
+  std::atomic<std::uint64_t> device_samples_to_recovery_file_{0};
+  std::atomic<std::uint64_t> outcomes_to_recovery_file_{0};
+  std::atomic<std::uint64_t> samples_lost_{0};
+  std::atomic<std::uint64_t> device_samples_lost_{0};
+  std::atomic<std::uint64_t> outcomes_lost_{0};
+  std::atomic<bool> stopped_{false};  // Push* refuse once set
 
   // Writer-thread state.
   std::map<std::int64_t, std::unique_ptr<OpenTrial>> open_trials_;
