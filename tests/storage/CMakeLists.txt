@@ -16,6 +16,7 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     device_chunk_codec_test.cpp
     exporter_test.cpp
     records_test.cpp
+    recovery_file_test.cpp
     schema_test.cpp
     sha256_test.cpp
     spsc_queue_test.cpp

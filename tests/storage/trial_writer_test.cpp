@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
 #include <sstream>
 
 #include "hsc/storage/database.hpp"
+#include "hsc/storage/recovery_file.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/tests/support/allocation_counter.hpp"
@@ -156,6 +158,69 @@ TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   ASSERT_EQ(samples.size(), 900u);
   EXPECT_EQ(samples[899].u_c_m_s2, MakeSample(id, 899).u_c_m_s2);
   EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kComplete);
+}
+
+// The writer stops while the disk is still full: what it could not commit goes to a recovery
+// file, and the next open (with room) imports it, so every sample handed over is stored once.
+TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
+  TempDir dir("hsc-storage");
+  std::int64_t id = 0;
+  {
+    WriterSetup setup(dir / "hsc.db");
+    TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
+    id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+    for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    for (int i = 0; i < 1000; ++i)
+      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i)));
+    ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
+    writer.SetMaxPageCount(setup.db.connection().QueryInt("PRAGMA page_count"));
+    for (int i = 60; i < 300; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    for (int i = 1000; i < 5000; ++i) {
+      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i)));
+    }
+    writer.EndTrial(id, MakeOutcome(id));
+    EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
+    const TrialWriterStats stopped = writer.Stop();
+    EXPECT_EQ(stopped.recovery_files, 1u) << stopped.last_error;
+    EXPECT_EQ(stopped.samples_to_recovery_file, 240u);
+    EXPECT_EQ(stopped.device_samples_to_recovery_file, 4000u);
+    EXPECT_EQ(stopped.outcomes_to_recovery_file, 1u);
+    EXPECT_EQ(stopped.samples_lost + stopped.device_samples_lost + stopped.outcomes_lost, 0u);
+    EXPECT_FALSE(writer.PushSample(id, MakeSample(id, 300)));
+    EXPECT_THROW(writer.EndTrial(id, MakeOutcome(id)), StorageError);
+    EXPECT_EQ(setup.db.LoadSamples(id).size(), 60u);
+  }
+  const auto file = RecoveryDirectory(dir / "hsc.db") / (std::to_string(id) + "-1.hscrec");
+  ASSERT_TRUE(std::filesystem::exists(file));
+  Database db = Database::Open(dir / "hsc.db");
+  ASSERT_EQ(db.recovery().files.imported.size(), 1u);
+  EXPECT_FALSE(std::filesystem::exists(file));
+  const TrialRecord t = db.GetTrial(id);
+  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
+  const auto samples = db.LoadSamples(id);
+  ASSERT_EQ(samples.size(), 300u);
+  for (int i = 0; i < 300; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(id, i).theta_rad) << i;
+  const auto device = db.LoadDeviceSamples(id);
+  ASSERT_EQ(device.size(), 5000u);
+  for (int i = 0; i < 5000; ++i) EXPECT_EQ(device[i].flags, MakeDeviceSample(id, i).flags) << i;
+  EXPECT_EQ(db.ListEvents({.trial_id = id, .what = "samples recovered"}).size(), 1u);
+}
+
+TEST(TrialWriter, RecoveryFileThatCannotBeWrittenEitherIsReportedAsLost) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  std::ofstream(RecoveryDirectory(dir / "hsc.db")) << "a file where the directory would go";
+  TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
+  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  writer.SetMaxPageCount(setup.db.connection().QueryInt("PRAGMA page_count"));
+  for (int i = 0; i < 90; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
+  const TrialWriterStats stopped = writer.Stop();
+  EXPECT_EQ(stopped.recovery_files, 0u);
+  EXPECT_EQ(stopped.samples_lost, 90u);
+  EXPECT_EQ(stopped.last_error.rfind("LOST 90 samples", 0), 0u) << stopped.last_error;
+  EXPECT_NE(stopped.last_error.find("hsc.db.recovery"), std::string::npos) << stopped.last_error;
 }
 
 TEST(TrialWriter, SamplesForATrialThatIsNotOpenAreCountedNotStored) {
