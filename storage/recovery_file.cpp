@@ -248,22 +248,36 @@ struct ImportCounts {
   bool outcome_applied = false;
 };
 
-// One file's import inside its own transaction. Returns false when the trial does not exist.
-bool ImportOne(Connection& c, TrialStore& store, const fs::path& file, const RecoveryData& data,
-               ImportCounts& counts) {
+// One file's import inside its own transaction. Returns why it was not imported when this
+// database has no such trial (empty when it was imported).
+std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file,
+                      const RecoveryData& data, ImportCounts& counts) {
   Transaction transaction(c);
   std::int64_t session_id = 0;
   std::string status;
   bool has_end = false;
   {
     Statement trial(c,
-                    "SELECT session_id, status, ended_at IS NOT NULL FROM trials "
-                    "WHERE trial_id = ?");
+                    "SELECT session_id, status, ended_at IS NOT NULL, set_number, trial_number, "
+                    "attempt FROM trials WHERE trial_id = ?");
     trial.Bind(1, data.trial_id);
-    if (!trial.Step()) return false;
+    const std::string name =
+        "recovery file " + file.string() + " is for trial " + std::to_string(data.trial_id);
+    if (!trial.Step()) return name + ", which this database does not have; it is kept";
     session_id = trial.Int(0);
     status = trial.Text(1);
     has_end = trial.Int(2) != 0;
+    auto key = [](std::int64_t session, std::int64_t set, std::int64_t t, std::int64_t a) {
+      return "(session " + std::to_string(session) + ", set " + std::to_string(set) + ", trial " +
+             std::to_string(t) + ", attempt " + std::to_string(a) + ")";
+    };
+    const std::string ours = key(session_id, trial.Int(3), trial.Int(4), trial.Int(5));
+    const std::string theirs =
+        key(data.session_id, data.set_number, data.trial_number, data.attempt);
+    if (data.session_id != 0 && ours != theirs) {
+      return name + " " + theirs + ", but this database's trial " + std::to_string(data.trial_id) +
+             " is " + ours + "; it is kept";
+    }
   }
   // Filter samples are identified by their seq: those already stored are skipped.
   std::set<std::int64_t> stored;
@@ -346,7 +360,7 @@ bool ImportOne(Connection& c, TrialStore& store, const fs::path& file, const Rec
   event.details_json = details.dump();
   AppendEvent(c, event);
   transaction.Commit();
-  return true;
+  return {};
 }
 
 }  // namespace
@@ -358,6 +372,12 @@ fs::path RecoveryDirectory(const fs::path& database) {
 std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
   nlohmann::json meta = {
       {"trial_id", data.trial_id}, {"reason", data.reason}, {"written_at", FormatUtc(NowUtc())}};
+  if (data.session_id != 0) {
+    meta["trial"] = {{"session_id", data.session_id},
+                     {"set_number", data.set_number},
+                     {"trial_number", data.trial_number},
+                     {"attempt", data.attempt}};
+  }
   if (data.outcome) {
     meta["outcome"] = OutcomeJson(*data.outcome);
     meta["samples_dropped"] = data.samples_dropped;
@@ -456,6 +476,13 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
       fail("names two different trials in its header and its metadata");
     }
     data.reason = meta.value("reason", std::string());
+    if (meta.contains("trial")) {
+      const auto& trial = meta.at("trial");
+      data.session_id = trial.at("session_id").get<std::int64_t>();
+      data.set_number = trial.at("set_number").get<int>();
+      data.trial_number = trial.at("trial_number").get<int>();
+      data.attempt = trial.at("attempt").get<int>();
+    }
     if ((flags & kHasOutcome) != 0) {
       data.outcome = OutcomeFromJson(meta.at("outcome"));
       data.samples_dropped = meta.value("samples_dropped", std::int64_t{0});
@@ -595,11 +622,10 @@ RecoveryFilesReport ImportRecoveryFiles(Connection& connection, const fs::path& 
     }
     ImportCounts counts;
     try {
-      if (!ImportOne(connection, store, file, data, counts)) {
+      const std::string refused = ImportOne(connection, store, file, data, counts);
+      if (!refused.empty()) {
         report.kept.push_back(file);
-        report.problems.push_back("recovery file " + file.string() + " is for trial " +
-                                  std::to_string(data.trial_id) +
-                                  ", which this database does not have; it is kept");
+        report.problems.push_back(refused);
         continue;
       }
     } catch (const std::exception& e) {

@@ -18,6 +18,12 @@ class Connection;
 /// as carried to the next Database::Open by a recovery file.
 struct RecoveryData {
   std::int64_t trial_id = 0;
+  /// Which trial that is, checked against the trial row at import so that a file never goes
+  /// into another database's trial of the same id; session_id 0 when the writer did not know.
+  std::int64_t session_id = 0;
+  int set_number = 0;
+  int trial_number = 0;
+  int attempt = 0;
   std::int64_t first_seq = 0;  ///< `seq` of samples[0]; the others follow one by one
   std::vector<SampleRecord> samples;
   /// Position of device_samples[0] among the trial's device samples, 0-based.

@@ -32,6 +32,7 @@ struct TrialWriter::OpenTrial {
   std::int64_t next_seq = 0;
   std::int64_t next_device_chunk = 0;
   std::int64_t next_device_index = 0;       // position of device_pending[0] in the trial's samples
+  TrialRecord record;                       // as begun: names the trial in a recovery file
   std::optional<Clock::time_point> oldest;  // when the oldest pending sample was taken
 };
 
@@ -278,7 +279,9 @@ bool TrialWriter::ProcessCommand(Command& command) {
     case Command::Kind::kBegin:
       try {
         const std::int64_t id = store_->Begin(command.trial);
-        open_trials_[id] = std::make_unique<OpenTrial>();
+        auto open = std::make_unique<OpenTrial>();
+        open->record = command.trial;
+        open_trials_[id] = std::move(open);
         command.done.set_value(id);
       } catch (...) {
         command.done.set_exception(std::current_exception());
@@ -423,6 +426,10 @@ void TrialWriter::Shutdown() {
     const auto open = open_trials_.find(id);
     if (open != open_trials_.end()) {
       OpenTrial& trial = *open->second;
+      data.session_id = trial.record.session_id;
+      data.set_number = trial.record.set_number;
+      data.trial_number = trial.record.trial_number;
+      data.attempt = trial.record.attempt;
       data.first_seq = trial.next_seq;
       data.samples = std::move(trial.pending);
       data.first_device_index = trial.next_device_index;

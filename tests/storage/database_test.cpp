@@ -391,6 +391,10 @@ struct RunningTrial {
   RecoveryData Pending(bool with_outcome) const {
     RecoveryData data;
     data.trial_id = id;
+    data.session_id = session;
+    data.set_number = 1;
+    data.trial_number = 1;
+    data.attempt = 1;
     data.first_seq = 50;
     for (int i = 50; i < 150; ++i) data.samples.push_back(MakeSample(id, i));
     data.first_device_index = 900;
@@ -491,6 +495,22 @@ TEST(Database, CorruptRecoveryFileIsSetAsideReportedAndNeverDeleted) {
   EXPECT_EQ(db.ListEvents({.what = "recovery file refused"}).size(), 1u);
   EXPECT_EQ(db.LoadSamples(trial.id).size(), 60u);
   EXPECT_EQ(db.GetTrial(trial.id).status, TrialStatus::kIncomplete);
+}
+
+TEST(Database, RecoveryFileOfAnotherTrialWithTheSameIdIsKeptNotImported) {
+  TempDir dir("hsc-storage");
+  const RunningTrial trial(dir / "hsc.db");
+  RecoveryData other = trial.Pending(true);
+  other.trial_number = 2;  // e.g. a recovery directory beside a different copy of the database
+  const fs::path file = WriteRecoveryFile(RecoveryDirectory(dir / "hsc.db"), other);
+  Database db = Database::Open(dir / "hsc.db");
+  EXPECT_TRUE(db.recovery().files.imported.empty());
+  EXPECT_EQ(db.recovery().files.kept, std::vector<fs::path>{file});
+  ASSERT_EQ(db.recovery().problems.size(), 1u);
+  EXPECT_NE(db.recovery().problems[0].find("trial 2, attempt 1"), std::string::npos)
+      << db.recovery().problems[0];
+  EXPECT_TRUE(fs::exists(file));
+  EXPECT_EQ(db.LoadSamples(trial.id).size(), 60u);
 }
 
 TEST(Database, RecoveryImportOnAFullDiskKeepsTheFileAndStillOpens) {

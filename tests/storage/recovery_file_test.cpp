@@ -18,6 +18,10 @@ using hsc::test::TempDir;
 RecoveryData MakeData(std::int64_t trial, int samples, int device) {
   RecoveryData data;
   data.trial_id = trial;
+  data.session_id = 3;
+  data.set_number = 2;
+  data.trial_number = 5;
+  data.attempt = 2;
   data.first_seq = 120;
   for (int i = 0; i < samples; ++i) data.samples.push_back(MakeSample(trial, 120 + i));
   data.first_device_index = 2000;
@@ -46,6 +50,10 @@ TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 8), "HSCREC\r\n");
   const RecoveryData back = DecodeRecoveryFile(bytes, "test");
   EXPECT_EQ(back.trial_id, 7);
+  EXPECT_EQ(back.session_id, 3);
+  EXPECT_EQ(back.set_number, 2);
+  EXPECT_EQ(back.trial_number, 5);
+  EXPECT_EQ(back.attempt, 2);
   EXPECT_EQ(back.first_seq, 120);
   EXPECT_EQ(back.first_device_index, 2000);
   EXPECT_EQ(back.device_encoding, DeviceEncoding::kZlibFloat32);
