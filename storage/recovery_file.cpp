@@ -11,6 +11,7 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <tuple>
@@ -465,8 +466,12 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
   Reader crc_reader(bytes.subspan(bytes.size() - kCrcBytes));
   const std::uint32_t stored_crc = crc_reader.U32();
   if (stored_crc != Crc32(body)) fail("fails its CRC-32 checksum (a torn or damaged file)");
-  if (data.first_seq < 0 || data.first_device_index < 0) {
-    fail("has a negative first seq or device index");
+  // Bounded so that first + count never overflows at the import.
+  constexpr auto kMaxIndex = std::numeric_limits<std::int64_t>::max() / 2;
+  if (data.first_seq < 0 || data.first_device_index < 0 || data.first_seq > kMaxIndex ||
+      data.first_device_index > kMaxIndex) {
+    fail("has a first seq or device index out of range (" + std::to_string(data.first_seq) + ", " +
+         std::to_string(data.first_device_index) + ")");
   }
   data.device_encoding =
       (flags & kZlibDevice) != 0 ? DeviceEncoding::kZlibFloat32 : DeviceEncoding::kRawFloat32;
