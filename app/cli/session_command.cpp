@@ -117,15 +117,10 @@ std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text) {
   return at;
 }
 
-}  // namespace
-
-namespace {
-
 // Every option checked before the database is opened; returns the display mode.
 DisplayMode CheckRunOptions(const SessionRunOptions& options) {
   const DisplayMode display_mode = ParseDisplayMode(options.display);
-  const std::optional<ui::PixelPoint> participant_window_at =
-      ParseWindowPosition(options.participant_window);
+  ParseWindowPosition(options.participant_window);
   if (options.device != "dds" && options.device != "inprocess") {
     throw CommandError("--device '" + options.device + "': expected dds or inprocess");
   }
@@ -338,7 +333,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   display.mode = display_mode;
   display.frames_dir = options.frames_dir.empty() ? std::filesystem::path("frames")
                                                   : std::filesystem::path(options.frames_dir);
-  display.participant_window_at = participant_window_at;
+  display.participant_window_at = ParseWindowPosition(options.participant_window);
   display.display.params = protocol.task.model;
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;
