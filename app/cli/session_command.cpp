@@ -362,6 +362,9 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   }
   loop.join();
   const bool flushed = writer.Flush(std::chrono::milliseconds(30000));
+  // What could still not be committed (a full disk) goes to recovery files beside the
+  // database, which the next open imports.
+  const storage::TrialWriterStats final_stats = writer.Stop();
   locked = db_lock();
   const bool complete = result && result->final_state == RunnerState::kDone;
   std::string reason;
@@ -380,7 +383,20 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   if (!display_error.empty()) throw CommandError(display_error);
   if (!flushed) {
     out << "warning: the writer could not commit every sample within 30 s: "
-        << writer.stats().last_error << "\n";
+        << final_stats.last_error << "\n";
+  }
+  if (final_stats.recovery_files > 0) {
+    out << "warning: " << final_stats.samples_to_recovery_file << " samples, "
+        << final_stats.device_samples_to_recovery_file << " device samples and "
+        << final_stats.outcomes_to_recovery_file << " trial ends are kept in "
+        << final_stats.recovery_files
+        << " recovery file(s) beside the database; the next hsc command that opens it imports "
+           "them (free disk space first)\n";
+  }
+  if (final_stats.samples_lost + final_stats.device_samples_lost + final_stats.outcomes_lost > 0) {
+    out << "ERROR: data lost: " << final_stats.samples_lost << " samples, "
+        << final_stats.device_samples_lost << " device samples, " << final_stats.outcomes_lost
+        << " trial ends could be neither committed nor kept: " << final_stats.last_error << "\n";
   }
   earlier_sessions.push_back(started.id);
   out << "session " << number << " of '" << participant.code << "' "

@@ -1,6 +1,7 @@
 #include "hsc/app/cli/station.hpp"
 
 #include <chrono>
+#include <iostream>
 
 #include "hsc/protocols/protocol_loader.hpp"
 
@@ -10,7 +11,19 @@ storage::Database OpenStation(const std::string& db_path, const std::string& pro
   storage::OpenOptions options;
   options.program = program;
   options.create = false;
-  return storage::Database::Open(db_path, options);
+  storage::Database db = storage::Database::Open(db_path, options);
+  // What the open recovered from an earlier writer that could not commit, and what it could
+  // not: the operator reads it before anything else runs.
+  const storage::RecoveryReport& recovery = db.recovery();
+  for (const storage::RecoveredFile& file : recovery.files.imported) {
+    std::cerr << "recovered " << file.samples_added << " samples and " << file.device_samples_added
+              << " device samples of trial " << file.trial_id << " from " << file.file.string()
+              << (file.outcome_applied ? " (with its end)" : "") << "\n";
+  }
+  for (const std::string& problem : recovery.problems) {
+    std::cerr << "warning: database recovery: " << problem << "\n";
+  }
+  return db;
 }
 
 StudyContext LoadStudy(storage::Database& db, const std::string& study_code) {
