@@ -1,8 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
 # RelWithDebInfo with line tables only (-g1): backtraces and sanitizer reports keep file:line,
 # and the build spends about a third less time than with full debug info (-g).
-set(CMAKE_C_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
+# (Cache entries set before project() are kept by it; an existing build keeps its own.)
+set(CMAKE_C_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "C flags of RelWithDebInfo")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "C++ flags of RelWithDebInfo")
 project(hsc_trainer
   VERSION 0.1.0
   DESCRIPTION "Clinical session application for robot-mediated motor training with hybrid shared control"
