@@ -1,8 +1,11 @@
 #include "hsc/device/device_config.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <iomanip>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 namespace hsc::device {
 
@@ -19,6 +22,16 @@ bool InsideWorkspace(const HardwareLimits& hardware, double x, double y, double 
   const double dz = z - hardware.shoulder_m[2];
   return dy >= 0.0 &&
          dx * dx + dy * dy + dz * dz <= hardware.workspace_radius_m * hardware.workspace_radius_m;
+}
+
+/// The cart-axis range inside the hardware workspace at the start position's y and z.
+std::pair<double, double> ReachableX(const HardwareLimits& hardware,
+                                     const std::array<double, 3>& start_position_m) {
+  const double dy = start_position_m[1] - hardware.shoulder_m[1];
+  const double dz = start_position_m[2] - hardware.shoulder_m[2];
+  const double half = std::sqrt(
+      std::max(0.0, hardware.workspace_radius_m * hardware.workspace_radius_m - dy * dy - dz * dz));
+  return {hardware.shoulder_m[0] - half, hardware.shoulder_m[0] + half};
 }
 
 }  // namespace
@@ -40,8 +53,10 @@ std::optional<std::string> CheckWorkspaceLimits(const HardwareLimits& hardware,
   }
   for (const double x : {limits.x_min_m, limits.x_max_m}) {
     if (!InsideWorkspace(hardware, x, start_position_m[1], start_position_m[2])) {
-      why << "workspace limit x=" << x << " m: outside the hardware workspace (radius "
-          << hardware.workspace_radius_m << " m about the shoulder, front half plane)";
+      const auto [low, high] = ReachableX(hardware, start_position_m);
+      why << std::setprecision(3) << "workspace limit x=" << x
+          << " m: outside the hardware workspace (" << hardware.workspace_radius_m
+          << " m about the shoulder): expected x in [" << low << ", " << high << "] m";
       return why.str();
     }
   }
@@ -65,6 +80,43 @@ std::optional<std::string> CheckInertia(const HardwareLimits& hardware, double i
   return why.str();
 }
 
+std::optional<std::string> CheckArmMass(const DeviceConfig& config, double arm_mass_kg) {
+  // The y/z springs are integrated semi-implicitly: kept at sqrt(k / m) · dt < 0.5.
+  const double min_kg = config.spring_stiffness_npm * std::pow(config.period_s / 0.5, 2.0);
+  if (std::isfinite(arm_mass_kg) && arm_mass_kg > min_kg &&
+      arm_mass_kg <= config.hardware.max_arm_mass_kg) {
+    return std::nullopt;
+  }
+  std::ostringstream why;
+  why << "arm_mass_kg=" << arm_mass_kg << ": expected in (" << min_kg << ", "
+      << config.hardware.max_arm_mass_kg << "]";
+  return why.str();
+}
+
+std::optional<std::string> CheckShoulder(const DeviceConfig& config,
+                                         const std::array<double, 3>& shoulder_m) {
+  std::ostringstream why;
+  why << std::setprecision(3) << "shoulder (" << shoulder_m[0] << ", " << shoulder_m[1] << ", "
+      << shoulder_m[2] << ") m: ";
+  HardwareLimits hardware = config.hardware;
+  hardware.shoulder_m = shoulder_m;
+  const auto& s = config.start_position_m;
+  bool finite = true;
+  for (const double c : shoulder_m) finite = finite && std::isfinite(c);
+  if (!finite || !InsideWorkspace(hardware, s[0], s[1], s[2])) {
+    why << "expected finite, y <= " << s[1] << " and within " << hardware.workspace_radius_m
+        << " m of the start position";
+    return why.str();
+  }
+  if (auto limits = CheckWorkspaceLimits(hardware, config.start_position_m, config.limits)) {
+    const auto [low, high] = ReachableX(hardware, config.start_position_m);
+    why << "the limits in force [" << config.limits.x_min_m << ", " << config.limits.x_max_m
+        << "] m leave its workspace: expected x in [" << low << ", " << high << "] m";
+    return why.str();
+  }
+  return std::nullopt;
+}
+
 void ValidateDeviceConfig(const DeviceConfig& config) {
   auto require = [](bool ok, const char* name, double value, const char* expected) {
     if (ok) return;
@@ -79,6 +131,10 @@ void ValidateDeviceConfig(const DeviceConfig& config) {
   if (auto why = CheckInertia(config.hardware, config.inertia_kg)) {
     throw std::invalid_argument("device config " + *why);
   }
+  require(config.hardware.max_arm_mass_kg > 0.0, "hardware.max_arm_mass_kg",
+          config.hardware.max_arm_mass_kg, "> 0");
+  require(config.arm_mass_kg <= config.hardware.max_arm_mass_kg, "arm_mass_kg", config.arm_mass_kg,
+          "<= hardware.max_arm_mass_kg");
   require(config.damping_nspm >= 0.0 && std::isfinite(config.damping_nspm), "damping_nspm",
           config.damping_nspm, ">= 0");
   require(config.spring_stiffness_npm > 0.0 && std::isfinite(config.spring_stiffness_npm),

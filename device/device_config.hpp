@@ -28,6 +28,7 @@ struct HardwareLimits {
   double sensor_range_n = 5000.0;   ///< Force-sensor readings beyond this are sensor faults.
   double max_speed_mps = 2.0;       ///< Fastest the drives may be commanded.
   double max_inertia_kg = 50.0;     ///< Largest operator-set virtual inertia.
+  double max_arm_mass_kg = 20.0;    ///< Largest arm + end-effector mass the model accepts.
 };
 
 struct DeviceConfig {
@@ -75,6 +76,15 @@ std::optional<std::string> CheckWorkspaceLimits(const HardwareLimits& hardware,
 
 /// Why an inertia would be refused, or nullopt.
 std::optional<std::string> CheckInertia(const HardwareLimits& hardware, double inertia_kg);
+
+/// Why an arm mass would be refused (not finite, not above what keeps the y/z springs stable,
+/// above hardware.max_arm_mass_kg), or nullopt.
+std::optional<std::string> CheckArmMass(const DeviceConfig& config, double arm_mass_kg);
+
+/// Why a shoulder centre would be refused: not finite, the start position outside the
+/// workspace it implies, or the investigators' limits in force reaching outside it; or nullopt.
+std::optional<std::string> CheckShoulder(const DeviceConfig& config,
+                                         const std::array<double, 3>& shoulder_m);
 
 /// @throws std::invalid_argument naming the first bad parameter, its value and what was expected.
 void ValidateDeviceConfig(const DeviceConfig& config);

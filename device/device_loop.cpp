@@ -193,8 +193,13 @@ void DeviceLoop::Step(std::int64_t deadline_ns) {
       for (int i = 0; i < 3; ++i) zero_accumulator_n_[i] += reading.force_n[i];
       ++zero_ticks_taken_;
     }
-    if (--zero_ticks_left_ == 0 && zero_ticks_taken_ > 0) {
-      for (int i = 0; i < 3; ++i) force_offset_n_[i] = zero_accumulator_n_[i] / zero_ticks_taken_;
+    if (--zero_ticks_left_ == 0) {
+      if (zero_ticks_taken_ > 0) {
+        for (int i = 0; i < 3; ++i) {
+          force_offset_n_[i] = zero_accumulator_n_[i] / zero_ticks_taken_;
+        }
+      }
+      ++zero_count_;
     }
     force = {0.0, 0.0, 0.0};
   }
@@ -411,6 +416,9 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
       break;
     case ControlKind::kDisable:
       if (mode_ == DeviceMode::kEnabled) mode_ = DeviceMode::kDisabled;
+      // A disable ends the enable period: the next app (or session) counts its commands from
+      // 1 again, also those it steps a disabled lockstep device with (e.g. while zeroing).
+      last_seq_ = 0;
       break;
     case ControlKind::kSetInertia:
       if (mode_ == DeviceMode::kEnabled) {
@@ -447,6 +455,33 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
       config_.limits = c.limits;
       supervisor_.SetLimits(c.limits);
       break;
+    case ControlKind::kSetArmMass:
+      if (mode_ == DeviceMode::kEnabled) {
+        Acknowledge(c.command_id, false, "set arm mass: only while disabled (disable first)");
+        return;
+      }
+      if (auto refusal = CheckArmMass(config_, c.arm_mass_kg)) {
+        std::snprintf(why, sizeof why, "set arm mass: %s", refusal->c_str());
+        Acknowledge(c.command_id, false, why);
+        return;
+      }
+      config_.arm_mass_kg = c.arm_mass_kg;
+      effective_mass_kg_ = config_.arm_mass_kg + config_.inertia_kg;
+      decay_ = std::exp(-config_.damping_nspm * config_.period_s / effective_mass_kg_);
+      break;
+    case ControlKind::kSetShoulder:
+      if (mode_ == DeviceMode::kEnabled) {
+        Acknowledge(c.command_id, false, "set shoulder: only while disabled (disable first)");
+        return;
+      }
+      if (auto refusal = CheckShoulder(config_, c.shoulder_m)) {
+        std::snprintf(why, sizeof why, "set shoulder: %s", refusal->c_str());
+        Acknowledge(c.command_id, false, why);
+        return;
+      }
+      config_.hardware.shoulder_m = c.shoulder_m;
+      supervisor_.SetShoulder(c.shoulder_m);
+      break;
     case ControlKind::kZeroSensor:
       if (mode_ == DeviceMode::kEnabled && filter_mode_ == FilterMode::kTrial) {
         Acknowledge(c.command_id, false, "zero sensor: not during a trial");
@@ -473,7 +508,7 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
     case ControlKind::kSetParticipantModel:
       break;  // built and handed over by PostControl
     default:
-      std::snprintf(why, sizeof why, "unknown control kind %u: expected 0..7",
+      std::snprintf(why, sizeof why, "unknown control kind %u: expected 0..9",
                     static_cast<unsigned>(c.kind));
       Acknowledge(c.command_id, false, why);
       return;
@@ -537,6 +572,13 @@ void DeviceLoop::PublishStatus() {
   s.sensor_faults = counters_.sensor_faults;
   s.fault_reason = fault_reason_;
   s.samples_dropped = counters_.samples_dropped;
+  s.arm_mass_kg = config_.arm_mass_kg;
+  s.inertia_kg = config_.inertia_kg;
+  s.shoulder_m = config_.hardware.shoulder_m;
+  s.limits = config_.limits;
+  s.zero_count = zero_count_;
+  s.zeroing = zero_ticks_left_ > 0;
+  s.force_offset_n = force_offset_n_;
   status_out_.Publish(s);
   published_mode_.store(mode_, std::memory_order_release);
 }

@@ -189,6 +189,7 @@ class DeviceLoop {
   Vec3 zero_accumulator_n_{};
   int zero_ticks_left_ = 0;
   int zero_ticks_taken_ = 0;
+  std::uint64_t zero_count_ = 0;
 
   // Time.
   std::int64_t tick_ = 0;

@@ -89,6 +89,8 @@ enum class ControlKind : std::uint8_t {
   kEStop = 5,
   kReset = 6,
   kSetParticipantModel = 7,
+  kSetArmMass = 8,   ///< The participant's arm and end-effector mass in the admittance model.
+  kSetShoulder = 9,  ///< The participant's shoulder centre (arm frame), measured per session.
 };
 
 /// Workspace limits on the cart axis set by the investigators (tighter than the hardware's).
@@ -105,6 +107,8 @@ struct DeviceControl {
   ControlKind kind = ControlKind::kDisable;
   double inertia_kg = 0.0;                   ///< kSetInertia: operator-set virtual inertia.
   WorkspaceLimits limits;                    ///< kSetLimits.
+  double arm_mass_kg = 0.0;                  ///< kSetArmMass.
+  std::array<double, 3> shoulder_m{};        ///< kSetShoulder: shoulder centre in the arm frame.
   std::array<char, 256> participant_spec{};  ///< kSetParticipantModel: "synthetic:skill=…,seed=…".
 };
 
@@ -127,6 +131,16 @@ struct DeviceStatus {
   std::uint64_t sensor_faults = 0;       ///< Force samples rejected as invalid.
   std::array<char, 160> fault_reason{};  ///< Why the latest latched fault was raised ("" if none).
   std::uint64_t samples_dropped = 0;     ///< Samples lost because nobody collected them in time.
+  // The admittance and workspace settings in force (what the set-up controls left).
+  double arm_mass_kg = 0.0;
+  double inertia_kg = 0.0;
+  std::array<double, 3> shoulder_m{};
+  WorkspaceLimits limits;
+  // Force-sensor zeroing: completed zeroings since start, whether one is running, and the
+  // offset (N, x y z) the latest one measured and now subtracts.
+  std::uint64_t zero_count = 0;
+  bool zeroing = false;
+  std::array<double, 3> force_offset_n{};
 };
 
 }  // namespace hsc::device

@@ -29,7 +29,8 @@ bool Changed(const DeviceStatus& a, const DeviceStatus& b) {
   return a.incarnation_id != b.incarnation_id || a.mode != b.mode ||
          a.latched_faults != b.latched_faults ||
          a.last_acked_command_id != b.last_acked_command_id ||
-         a.last_command_ok != b.last_command_ok || a.commands_ignored != b.commands_ignored;
+         a.last_command_ok != b.last_command_ok || a.commands_ignored != b.commands_ignored ||
+         a.zero_count != b.zero_count || a.zeroing != b.zeroing;
 }
 
 // Counts QoS events of the app's FilterCommand writer (deadline, liveliness).

@@ -8,8 +8,7 @@ namespace {
 
 constexpr std::uint8_t kMaxDeviceMode = static_cast<std::uint8_t>(DeviceMode::kSafeHold);
 constexpr std::uint8_t kMaxFilterMode = static_cast<std::uint8_t>(FilterMode::kRehome);
-constexpr std::uint8_t kMaxControlKind =
-    static_cast<std::uint8_t>(ControlKind::kSetParticipantModel);
+constexpr std::uint8_t kMaxControlKind = static_cast<std::uint8_t>(ControlKind::kSetShoulder);
 
 template <std::size_t N, std::size_t M>
 void CopyText(const std::array<char, N>& in, eprosima::fastrtps::fixed_string<M>& out) {
@@ -93,6 +92,8 @@ void ToIdl(const DeviceControl& in, idl::DeviceControl& out) {
   out.limits().max_speed_mps(in.limits.max_speed_mps);
   out.limits().max_force_n(in.limits.max_force_n);
   CopyText(in.participant_spec, out.participant_spec());
+  out.arm_mass_kg(in.arm_mass_kg);
+  out.shoulder_m(in.shoulder_m);
 }
 
 void ToIdl(const DeviceStatus& in, idl::DeviceStatus& out) {
@@ -113,6 +114,16 @@ void ToIdl(const DeviceStatus& in, idl::DeviceStatus& out) {
   out.sensor_faults(in.sensor_faults);
   CopyText(in.fault_reason, out.fault_reason());
   out.samples_dropped(in.samples_dropped);
+  out.arm_mass_kg(in.arm_mass_kg);
+  out.inertia_kg(in.inertia_kg);
+  out.shoulder_m(in.shoulder_m);
+  out.limits().x_min_m(in.limits.x_min_m);
+  out.limits().x_max_m(in.limits.x_max_m);
+  out.limits().max_speed_mps(in.limits.max_speed_mps);
+  out.limits().max_force_n(in.limits.max_force_n);
+  out.zero_count(in.zero_count);
+  out.zeroing(in.zeroing);
+  out.force_offset_n(in.force_offset_n);
 }
 
 void FromIdl(const idl::TaskState& in, core::TaskState& out) {
@@ -175,6 +186,8 @@ WireError FromIdl(const idl::DeviceControl& in, DeviceControl& out) {
   out.limits.max_speed_mps = in.limits().max_speed_mps();
   out.limits.max_force_n = in.limits().max_force_n();
   CopyText(in.participant_spec(), out.participant_spec);
+  out.arm_mass_kg = in.arm_mass_kg();
+  out.shoulder_m = in.shoulder_m();
   return WireError::kOk;
 }
 
@@ -197,6 +210,16 @@ WireError FromIdl(const idl::DeviceStatus& in, DeviceStatus& out) {
   out.sensor_faults = in.sensor_faults();
   CopyText(in.fault_reason(), out.fault_reason);
   out.samples_dropped = in.samples_dropped();
+  out.arm_mass_kg = in.arm_mass_kg();
+  out.inertia_kg = in.inertia_kg();
+  out.shoulder_m = in.shoulder_m();
+  out.limits.x_min_m = in.limits().x_min_m();
+  out.limits.x_max_m = in.limits().x_max_m();
+  out.limits.max_speed_mps = in.limits().max_speed_mps();
+  out.limits.max_force_n = in.limits().max_force_n();
+  out.zero_count = in.zero_count();
+  out.zeroing = in.zeroing();
+  out.force_offset_n = in.force_offset_n();
   return WireError::kOk;
 }
 

@@ -519,6 +519,84 @@ TEST(DeviceLoop, ZeroSensorRemovesAConstantOffset) {
   EXPECT_NEAR(s.p_m, 0.0, 1e-12);
 }
 
+TEST(DeviceLoop, ZeroSensorReportsItsOffsetAndCompletionInTheStatus) {
+  auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.ideal.force_n = {3.0, -2.0, 1.0};
+  const auto started = rig.Control(ControlKind::kZeroSensor);
+  ASSERT_TRUE(started.last_command_ok);
+  EXPECT_EQ(started.zero_count, 0u);
+  EXPECT_TRUE(started.zeroing);
+  rig.Run(config.zero_sensor_ticks);
+  const DeviceStatus done = rig.loop->Status();
+  EXPECT_EQ(done.zero_count, 1u);
+  EXPECT_FALSE(done.zeroing);
+  EXPECT_NEAR(done.force_offset_n[0], 3.0, 1e-12);
+  EXPECT_NEAR(done.force_offset_n[1], -2.0, 1e-12);
+  EXPECT_NEAR(done.force_offset_n[2], 1.0, 1e-12);
+}
+
+TEST(DeviceLoop, SetArmMassChangesTheAdmittanceMassOrIsRefusedWithTheRange) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl mass;
+  mass.kind = ControlKind::kSetArmMass;
+  for (const double kg : {-1.0, 0.0, 0.01, std::nan(""), 25.0}) {
+    mass.arm_mass_kg = kg;
+    const auto status = rig.Control(mass);
+    EXPECT_FALSE(status.last_command_ok) << kg;
+    const std::string reason = status.last_command_reason.data();
+    EXPECT_NE(reason.find("arm_mass_kg"), std::string::npos) << reason;
+    EXPECT_NE(reason.find("expected in ("), std::string::npos) << reason;
+    EXPECT_DOUBLE_EQ(status.arm_mass_kg, 2.0) << "a refused mass changes nothing";
+  }
+  mass.arm_mass_kg = 4.0;
+  const auto set = rig.Control(mass);
+  ASSERT_TRUE(set.last_command_ok) << set.last_command_reason.data();
+  EXPECT_DOUBLE_EQ(set.arm_mass_kg, 4.0);
+  EXPECT_DOUBLE_EQ(set.inertia_kg, 3.0);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {10.0, 0.0, 0.0};
+  EXPECT_NEAR(rig.Run(1).back().u_user_mps2, 10.0 * 10.0 / (4.0 + 3.0), 1e-12);
+  mass.arm_mass_kg = 3.0;
+  EXPECT_FALSE(rig.Control(mass).last_command_ok);  // not while enabled
+}
+
+TEST(DeviceLoop, SetShoulderMovesTheWorkspaceOrIsRefusedWhenTheLimitsFallOutside) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl shoulder;
+  shoulder.kind = ControlKind::kSetShoulder;
+  shoulder.shoulder_m = {0.0, 0.1, 0.0};  // in front of the start: start behind the shoulder
+  auto status = rig.Control(shoulder);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("of the start position"),
+            std::string::npos)
+      << status.last_command_reason.data();
+  shoulder.shoulder_m = {0.0, -0.5, 0.0};  // the default ±0.5 m limits reach beyond 0.6 m
+  status = rig.Control(shoulder);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("leave its workspace: expected x"),
+            std::string::npos)
+      << status.last_command_reason.data();
+  shoulder.shoulder_m = {0.0, -0.2, std::nan("")};
+  EXPECT_FALSE(rig.Control(shoulder).last_command_ok);
+  EXPECT_DOUBLE_EQ(rig.loop->Status().shoulder_m[1], -0.3) << "refusals change nothing";
+  shoulder.shoulder_m = {0.02, -0.25, 0.02};
+  status = rig.Control(shoulder);
+  ASSERT_TRUE(status.last_command_ok) << status.last_command_reason.data();
+  EXPECT_EQ(status.shoulder_m, shoulder.shoulder_m);
+  // Limits are now checked against the new shoulder: x = -0.56 lies 0.63 m from it.
+  DeviceControl limits;
+  limits.kind = ControlKind::kSetLimits;
+  limits.limits.x_min_m = -0.56;
+  limits.limits.x_max_m = 0.3;
+  EXPECT_FALSE(rig.Control(limits).last_command_ok);
+  limits.limits.x_min_m = -0.4;
+  status = rig.Control(limits);
+  ASSERT_TRUE(status.last_command_ok) << status.last_command_reason.data();
+  EXPECT_DOUBLE_EQ(status.limits.x_min_m, -0.4);
+  EXPECT_DOUBLE_EQ(status.limits.x_max_m, 0.3);
+}
+
 TEST(DeviceLoop, ForceMagnitudeIsClampedToTheLimit) {
   auto config = test::LockstepConfig();
   Rig rig(config);

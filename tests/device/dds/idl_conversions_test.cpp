@@ -130,6 +130,8 @@ TEST(IdlConversions, DeviceControlKeepsItsParticipantSpecAndLimits) {
   in.kind = ControlKind::kSetParticipantModel;
   in.inertia_kg = 2.5;
   in.limits = {-0.4, 0.3, 0.8, 50.0};
+  in.arm_mass_kg = 3.25;
+  in.shoulder_m = {0.02, -0.27, 0.01};
   const std::string spec = "synthetic:skill=0.7,seed=12";
   std::memcpy(in.participant_spec.data(), spec.data(), spec.size());
   idl::DeviceControl wire;
@@ -145,6 +147,8 @@ TEST(IdlConversions, DeviceControlKeepsItsParticipantSpecAndLimits) {
   EXPECT_EQ(out.limits.max_speed_mps, 0.8);
   EXPECT_EQ(out.limits.max_force_n, 50.0);
   EXPECT_EQ(std::string(out.participant_spec.data()), spec);
+  EXPECT_EQ(out.arm_mass_kg, 3.25);
+  EXPECT_EQ(out.shoulder_m, in.shoulder_m);
 }
 
 TEST(IdlConversions, AFullLengthParticipantSpecStaysTerminated) {
@@ -179,6 +183,13 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   const std::string fault = "watchdog: no valid command for 100 ms";
   std::memcpy(in.fault_reason.data(), fault.data(), fault.size());
   in.samples_dropped = 8;
+  in.arm_mass_kg = 3.5;
+  in.inertia_kg = 6.0;
+  in.shoulder_m = {0.01, -0.28, 0.03};
+  in.limits = {-0.35, 0.4, 0.9, 55.0};
+  in.zero_count = 2;
+  in.zeroing = true;
+  in.force_offset_n = {0.4, -0.2, 1.5};
   idl::DeviceStatus wire;
   ToIdl(in, wire);
   const idl::DeviceStatus received = ThroughCdr<idl::DeviceStatusPubSubType>(wire);
@@ -198,6 +209,16 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   EXPECT_TRUE(out.sched_fifo_granted);
   EXPECT_FALSE(out.mlockall_granted);
   EXPECT_EQ(out.commands_ignored, 4u);
+  EXPECT_EQ(out.arm_mass_kg, 3.5);
+  EXPECT_EQ(out.inertia_kg, 6.0);
+  EXPECT_EQ(out.shoulder_m, in.shoulder_m);
+  EXPECT_EQ(out.limits.x_min_m, -0.35);
+  EXPECT_EQ(out.limits.x_max_m, 0.4);
+  EXPECT_EQ(out.limits.max_speed_mps, 0.9);
+  EXPECT_EQ(out.limits.max_force_n, 55.0);
+  EXPECT_EQ(out.zero_count, 2u);
+  EXPECT_TRUE(out.zeroing);
+  EXPECT_EQ(out.force_offset_n, in.force_offset_n);
   EXPECT_EQ(out.sensor_faults, 6u);
   EXPECT_EQ(std::string(out.fault_reason.data()), fault);
   EXPECT_EQ(out.samples_dropped, 8u);
@@ -236,8 +257,8 @@ TEST(IdlConversions, UnknownControlKindsPassThroughForTheDeviceToRefuse) {
   ASSERT_EQ(FromIdl(wire, out), WireError::kOk);
   EXPECT_EQ(static_cast<int>(out.kind), 42);
   EXPECT_FALSE(IsKnownControlKind(42));
-  EXPECT_FALSE(IsKnownControlKind(8));
-  for (int kind = 0; kind <= 7; ++kind)
+  EXPECT_FALSE(IsKnownControlKind(10));
+  for (int kind = 0; kind <= 9; ++kind)
     EXPECT_TRUE(IsKnownControlKind(static_cast<std::uint8_t>(kind)));
 }
 
