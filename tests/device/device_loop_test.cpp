@@ -353,6 +353,24 @@ TEST(DeviceLoop, AnEnableAfterADisableStartsANewCommandSequence) {
   EXPECT_FALSE(rig.loop->Lockstep(command, &reply).applied);
 }
 
+TEST(DeviceLoop, ADisableAloneRestartsTheSequenceSoADisabledDeviceCanBeSteppedFromOne) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  FilterCommand command;
+  command.ticks_to_advance = 2;
+  DeviceSampleBatch reply;
+  command.seq = 500;
+  EXPECT_TRUE(rig.loop->Lockstep(command, &reply).applied);
+  rig.Control(ControlKind::kDisable);
+  // The next session steps the disabled device (e.g. while zeroing the sensor) from 1.
+  command.seq = 1;
+  command.mode = FilterMode::kIdle;
+  const LockstepResult result = rig.loop->Lockstep(command, &reply);
+  EXPECT_TRUE(result.applied);
+  EXPECT_EQ(result.ticks_run, 2u);
+  EXPECT_EQ(reply.samples[0].mode, DeviceMode::kDisabled);
+}
+
 TEST(DeviceLoop, RealTimeStaleCommandsDoNotChangeTheAcceptance) {
   auto config = test::LockstepConfig();
   config.clock_mode = ClockMode::kRealTime;
