@@ -14,6 +14,7 @@ add_library(hsc_app STATIC
   cli/station_commands.cpp
   session/parameter_mapping.cpp
   session/session_runner.cpp
+  session/session_setup.cpp
   session/session_state_machine.cpp
   session/storage_sink.cpp
   session/task_integrator.cpp

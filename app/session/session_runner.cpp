@@ -7,6 +7,8 @@
 #include <thread>
 #include <utility>
 
+#include "hsc/storage/utc_time.hpp"
+
 namespace hsc::app {
 namespace {
 
@@ -112,7 +114,8 @@ void SessionRunner::SetMessage(const std::string& text) {
   CopyText(&shown_.message, text);
 }
 
-void SessionRunner::SendControlOrThrow(const device::DeviceControl& control, const char* what) {
+std::uint64_t SessionRunner::SendControlOrThrow(const device::DeviceControl& control,
+                                                const char* what) {
   // Set-up controls are idempotent, so a lost one is sent again: right after discovery the
   // device's volatile DeviceControl reader may not yet know this link's writer and miss the
   // first sample (the link only knows that its own writer matched).
@@ -121,7 +124,7 @@ void SessionRunner::SendControlOrThrow(const device::DeviceControl& control, con
     ack = link_.SendControl(control, options_.control_timeout);
     if (ack.result != device::LinkResult::kTimeout) break;
   }
-  if (ack.result == device::LinkResult::kOk) return;
+  if (ack.result == device::LinkResult::kOk) return ack.command_id;
   std::string reason = std::string("device setup: ") + what + ": ";
   if (ack.result == device::LinkResult::kRefused) {
     reason += "refused: " + Text(ack.reason);
@@ -131,7 +134,81 @@ void SessionRunner::SendControlOrThrow(const device::DeviceControl& control, con
   throw std::runtime_error(reason);
 }
 
-void SessionRunner::SetUpDevice(bool enable) {
+SetupStepRecord SessionRunner::BeginStep(SetupStep step, bool walk_through) {
+  shown_.setup_step = static_cast<int>(step);
+  shown_.setup_waiting = walk_through && !options_.scripted;
+  CopyText(&shown_.setup_prompt, SetupStepPrompt(step, options_.setup));
+  Publish();
+  SetupStepRecord record;
+  record.step = step;
+  record.scripted = !shown_.setup_waiting;
+  // The operator confirms on the console; until then nothing is sent (the device is
+  // disabled, so no watchdog needs feeding).
+  while (shown_.setup_waiting) {
+    OperatorRequest request;
+    while (shown_.setup_waiting && requests_.TryPop(&request)) {
+      if (request == OperatorRequest::kConfirmSetupStep) {
+        shown_.setup_waiting = false;
+      } else if (request == OperatorRequest::kQuit) {
+        throw std::runtime_error(std::string("set-up stopped by the operator at step '") +
+                                 SetupStepName(step) + "' (no trial ran, nothing was stored)");
+      } else if (request == OperatorRequest::kEStop) {
+        device::DeviceControl control;
+        control.kind = device::ControlKind::kEStop;
+        link_.SendControl(control, options_.control_timeout);
+      }
+    }
+    if (!link_.Health().connected) {
+      throw std::runtime_error(std::string("device lost during the set-up step '") +
+                               SetupStepName(step) + "'");
+    }
+    if (shown_.setup_waiting) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  Publish();
+  record.confirmed_at_utc = storage::FormatUtc(storage::NowUtc());
+  return record;
+}
+
+void SessionRunner::EndStep(SetupReport* report, SetupStepRecord record,
+                            const device::DeviceStatus& status) {
+  record.acknowledged_at_utc = storage::FormatUtc(storage::NowUtc());
+  record.values_json = DeviceReportedJson(record.step, status);
+  report->steps.push_back(std::move(record));
+}
+
+void SessionRunner::WaitForZeroing(std::uint64_t zero_count_before) {
+  // The device averages the relaxed arm's force over its zeroing ticks after acknowledging
+  // the command; the offset is known once its status counts the zeroing done. A lockstep
+  // device only ticks when stepped: step it (disabled, idle) until then.
+  const Clock::time_point give_up = Clock::now() + options_.control_timeout;
+  while (true) {
+    const device::DeviceStatus status = link_.Status();
+    if (status.zero_count > zero_count_before && !status.zeroing) return;
+    if (Clock::now() > give_up) {
+      throw std::runtime_error(
+          "device setup: zero the force sensor: the device did not report "
+          "the zeroing done within " +
+          std::to_string(options_.control_timeout.count()) + " ms");
+    }
+    if (link_.lockstep()) {
+      device::FilterCommand command;
+      command.seq = ++seq_;
+      command.mode = device::FilterMode::kIdle;
+      command.ticks_to_advance = 16;
+      command.task_state = displayed_;
+      const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
+      if (result != device::LinkResult::kOk && result != device::LinkResult::kTimeout) {
+        throw std::runtime_error(
+            std::string("device setup: zero the force sensor: lockstep step ") +
+            device::Describe(result));
+      }
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+}
+
+void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
   const DeviceSetup& setup = options_.setup;
   device::DeviceControl control;
   // Settings are accepted only while disabled.
@@ -149,18 +226,61 @@ void SessionRunner::SetUpDevice(bool enable) {
                 setup.participant_spec.size());
     SendControlOrThrow(control, "set participant model");
   }
+  SetupReport report;
+  report.requested = setup;
+
+  SetupStepRecord step = BeginStep(SetupStep::kZeroSensor, walk_through);
+  if (setup.zero_sensor) {
+    const std::uint64_t zeroings = link_.Status().zero_count;
+    control = {};
+    control.kind = device::ControlKind::kZeroSensor;
+    step.command_ids.push_back(SendControlOrThrow(control, "zero the force sensor"));
+    WaitForZeroing(zeroings);
+    report.sensor_zeroed = true;
+    report.force_offset_n = link_.Status().force_offset_n;
+  }
+  EndStep(&report, std::move(step), link_.Status());
+
+  step = BeginStep(SetupStep::kArmModel, walk_through);
   control = {};
-  control.kind = device::ControlKind::kSetLimits;
-  control.limits = setup.limits;
-  SendControlOrThrow(control, "set workspace limits");
+  control.kind = device::ControlKind::kSetArmMass;
+  control.arm_mass_kg = setup.arm_mass_kg;
+  step.command_ids.push_back(SendControlOrThrow(control, "set arm mass"));
   control = {};
   control.kind = device::ControlKind::kSetInertia;
   control.inertia_kg = setup.inertia_kg;
-  SendControlOrThrow(control, "set inertia");
-  if (setup.zero_sensor) {
-    control = {};
-    control.kind = device::ControlKind::kZeroSensor;
-    SendControlOrThrow(control, "zero the force sensor");
+  step.command_ids.push_back(SendControlOrThrow(control, "set inertia"));
+  EndStep(&report, std::move(step), link_.Status());
+
+  // The shoulder first: the limits are then checked against the workspace it implies.
+  step = BeginStep(SetupStep::kWorkspace, walk_through);
+  control = {};
+  control.kind = device::ControlKind::kSetShoulder;
+  control.shoulder_m = setup.shoulder_m;
+  step.command_ids.push_back(SendControlOrThrow(control, "set shoulder position"));
+  control = {};
+  control.kind = device::ControlKind::kSetLimits;
+  control.limits = setup.limits;
+  step.command_ids.push_back(SendControlOrThrow(control, "set workspace limits"));
+  EndStep(&report, std::move(step), link_.Status());
+
+  step = BeginStep(SetupStep::kDisplayCheck, walk_through);
+  EndStep(&report, std::move(step), link_.Status());
+
+  const device::DeviceStatus status = link_.Status();
+  DeviceSetup& acknowledged = report.acknowledged;
+  acknowledged = setup;
+  acknowledged.arm_mass_kg = status.arm_mass_kg;
+  acknowledged.inertia_kg = status.inertia_kg;
+  acknowledged.shoulder_m = status.shoulder_m;
+  acknowledged.limits = status.limits;
+  report.incarnation_id = link_.Health().incarnation_id;
+  shown_.setup_step = kSetupStepCount;
+  shown_.setup_waiting = false;
+  CopyText(&shown_.setup_prompt, "");
+  if (walk_through) {
+    setup_report_ = report;
+    if (options_.on_setup) options_.on_setup(setup_report_);
   }
   if (enable) {
     control = {};
@@ -179,7 +299,7 @@ SessionResult SessionRunner::Run() {
                              " ms (is nact3d-device running on this DDS domain?)");
   }
   shown_.lockstep = link_.lockstep();
-  SetUpDevice(true);
+  SetUpDevice(true, true);
   if (options_.scripted) machine_.Handle(OperatorCommand::kStart, session_time_s_);
   start_wall_ = Clock::now();
   next_deadline_ = start_wall_;
@@ -441,7 +561,9 @@ void SessionRunner::HandleReset() {
   if (device_lost_) return;
   if (needs_setup_) {
     if (!options_.confirm_enable) return;  // waits for kConfirmEnable
-    SetUpDevice(true);
+    // The session's set-up, confirmed before its first trial, applied again to the new
+    // incarnation without a second walk-through (the re-enable itself was confirmed).
+    SetUpDevice(true, false);
   } else {
     device::DeviceControl control;
     control.kind = device::ControlKind::kReset;
@@ -493,6 +615,8 @@ void SessionRunner::DrainRequests() {
       case OperatorRequest::kQuit:
         HandleEvents(machine_.Handle(OperatorCommand::kQuit, session_time_s_));
         break;
+      case OperatorRequest::kConfirmSetupStep:
+        break;  // only during the set-up walk-through
     }
   }
 }

@@ -12,12 +12,14 @@
 #include <array>
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "hsc/app/session/latest_value.hpp"
 #include "hsc/app/session/session_plan.hpp"
+#include "hsc/app/session/session_setup.hpp"
 #include "hsc/app/session/session_state_machine.hpp"
 #include "hsc/app/session/task_integrator.hpp"
 #include "hsc/app/session/trial_sink.hpp"
@@ -35,16 +37,7 @@ enum class OperatorRequest : std::uint8_t {
   kResetDevice,    ///< Clear a latched fault (and re-enable the device).
   kConfirmEnable,  ///< Enable a restarted device (it comes up disabled).
   kQuit,
-};
-
-/// The per-session device setup the operator enters (stored with the session).
-struct DeviceSetup {
-  double inertia_kg = 3.0;         ///< Operator-set virtual inertia on the cart axis.
-  device::WorkspaceLimits limits;  ///< The investigators' limits.
-  bool zero_sensor = true;         ///< Zero the force sensor with the arm relaxed.
-  /// Simulated devices only: the participant model for this session ("synthetic:…",
-  /// "replay:…"); empty keeps the device's own.
-  std::string participant_spec;
+  kConfirmSetupStep,  ///< The set-up step shown on the console is done / its values are right.
 };
 
 struct RunnerOptions {
@@ -60,6 +53,10 @@ struct RunnerOptions {
   bool confirm_enable = false;
   /// Give up waiting for a lost device after this long (0: wait for the operator).
   std::chrono::milliseconds lost_device_give_up{0};
+  /// Called on the runner's thread once every set-up step has been confirmed and acknowledged
+  /// by the device, before the device is enabled and before any trial: the place to store the
+  /// session with its setup. When it throws, the device stays disabled and Run() throws.
+  std::function<void(const SetupReport&)> on_setup;
 };
 
 /// What the console and the participant display draw; published every tick.
@@ -86,6 +83,11 @@ struct RunnerSnapshot {
   device::DeviceMode device_mode = device::DeviceMode::kDisabled;
   std::uint32_t device_faults = 0;
   std::array<char, 160> message{};  ///< The latest fault or refusal, for the operator.
+  /// The set-up walk-through: the step now running or awaiting the operator (0 ..
+  /// kSetupStepCount − 1; kSetupStepCount once done), whether it waits for a key, and its prompt.
+  int setup_step = 0;
+  bool setup_waiting = false;
+  std::array<char, 160> setup_prompt{};
   double loop_period_error_p99_s = 0.0;
   double device_period_error_p99_s = 0.0;
   std::int64_t missed_ticks = 0;
@@ -111,10 +113,15 @@ class SessionRunner {
   SessionRunner(const SessionRunner&) = delete;
   SessionRunner& operator=(const SessionRunner&) = delete;
 
-  /// Connects, sets the device up and enables it, runs the session to done or quit, then
-  /// disables the device. @throws std::runtime_error when no device answers or it refuses the
-  /// setup (before any trial started).
+  /// Connects, walks through the set-up (SetupStep order: each step waits for
+  /// kConfirmSetupStep unless scripted, then its controls must be acknowledged by the device),
+  /// reports it (options.on_setup), enables the device, runs the session to done or quit, then
+  /// disables the device. @throws std::runtime_error when no device answers, it refuses a set-up
+  /// control, or the operator quits during the set-up: always before any trial started.
   SessionResult Run();
+
+  /// What the walk-through did and what the device acknowledged (complete once on_setup ran).
+  const SetupReport& setup_report() const { return setup_report_; }
 
   /// Any one thread (the console). False when the queue is full.
   bool Post(OperatorRequest request);
@@ -124,8 +131,11 @@ class SessionRunner {
 
  private:
   struct ActiveTrial;
-  void SetUpDevice(bool enable);
-  void SendControlOrThrow(const device::DeviceControl& control, const char* what);
+  void SetUpDevice(bool enable, bool walk_through);
+  SetupStepRecord BeginStep(SetupStep step, bool walk_through);
+  void EndStep(SetupReport* report, SetupStepRecord record, const device::DeviceStatus& status);
+  void WaitForZeroing(std::uint64_t zero_count_before);
+  std::uint64_t SendControlOrThrow(const device::DeviceControl& control, const char* what);
   bool ExchangeLockstep();
   bool ExchangeRealTime();
   void ProcessBatch();
@@ -151,6 +161,7 @@ class SessionRunner {
   LatestValue<RunnerSnapshot> snapshot_;
   RunnerSnapshot shown_;
   SessionResult result_;
+  SetupReport setup_report_;
 
   // Loop state.
   std::int64_t period_ = 0;

@@ -23,6 +23,13 @@ class StorageTrialSink final : public TrialSink {
   bool PushDeviceBatch(const device::DeviceSampleBatch& batch) override;
   void EndTrial(const TrialEnd& end) override;
 
+  /// The session the trials belong to and the setup the device acknowledged for it, once the
+  /// session row exists (after the set-up walk-through; before the first trial).
+  void SetSession(std::int64_t session_id, const DeviceSetup& setup) {
+    session_id_ = session_id;
+    setup_ = setup;
+  }
+
   /// The database id of the open (or last) trial; 0 before the first.
   std::int64_t trial_id() const { return trial_id_; }
   int trials_begun() const { return trials_begun_; }

@@ -77,10 +77,14 @@ std::string TrialParametersJson(const core::SharedControlParams& control,
                  {"trial_s", timings.trial_s},
                  {"rest_between_trials_s", timings.rest_between_trials_s},
                  {"rest_between_sets_s", timings.rest_between_sets_s}};
-  j["device"] = {
-      {"inertia_kg", setup.inertia_kg},          {"limit_x_min_m", setup.limits.x_min_m},
-      {"limit_x_max_m", setup.limits.x_max_m},   {"max_speed_mps", setup.limits.max_speed_mps},
-      {"max_force_n", setup.limits.max_force_n}, {"participant_model", setup.participant_spec}};
+  j["device"] = {{"arm_mass_kg", setup.arm_mass_kg},
+                 {"inertia_kg", setup.inertia_kg},
+                 {"shoulder_m", {setup.shoulder_m[0], setup.shoulder_m[1], setup.shoulder_m[2]}},
+                 {"limit_x_min_m", setup.limits.x_min_m},
+                 {"limit_x_max_m", setup.limits.x_max_m},
+                 {"max_speed_mps", setup.limits.max_speed_mps},
+                 {"max_force_n", setup.limits.max_force_n},
+                 {"participant_model", setup.participant_spec}};
   return j.dump();
 }
 

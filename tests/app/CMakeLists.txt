@@ -1,4 +1,5 @@
 # Tests of app/ (label app): one test file per source file, mirroring its path.
+find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
     cli/session_command_test.cpp
@@ -6,9 +7,10 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     session/latest_value_test.cpp
     session/parameter_mapping_test.cpp
     session/session_runner_test.cpp
+    session/session_setup_test.cpp
     session/session_state_machine_test.cpp
     session/task_integrator_test.cpp
-  LIBS hsc_app hsc_test_support
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
   TIMEOUT 300)
 target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
