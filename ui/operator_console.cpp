@@ -108,18 +108,30 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
   std::snprintf(buf, sizeof buf, "trial %d of %d", status.trial_number, status.trial_count);
   line("", buf, kValue);
   line("Runner", RunnerStateName(status.runner_state), StateColour(status.runner_state));
-  std::snprintf(buf, sizeof buf, "%.1f / %.0f s", status.trial_time_s, status.trial_duration_s);
-  line("Trial clock", buf, kValue);
-  if (std::isnan(status.live_pra_percent)) {
-    std::snprintf(buf, sizeof buf, "-");
+  if (!status.setup_checklist.empty()) {
+    // As many lines as the trial lines it replaces; the awaited step's prompt goes under the
+    // keys.
+    const char* label = "Set-up";
+    const std::size_t shown = std::min<std::size_t>(status.setup_checklist.size(), 4);
+    for (std::size_t i = 0; i < shown; ++i) {
+      const std::string& item = status.setup_checklist[i];
+      line(label, item.c_str(), item.rfind("[>]", 0) == 0 ? kBad : kValue);
+      label = "";
+    }
   } else {
-    std::snprintf(buf, sizeof buf, "%.1f %%", status.live_pra_percent);
+    std::snprintf(buf, sizeof buf, "%.1f / %.0f s", status.trial_time_s, status.trial_duration_s);
+    line("Trial clock", buf, kValue);
+    if (std::isnan(status.live_pra_percent)) {
+      std::snprintf(buf, sizeof buf, "-");
+    } else {
+      std::snprintf(buf, sizeof buf, "%.1f %%", status.live_pra_percent);
+    }
+    line("Live PRA", buf, kValue);
+    line("Success", status.success ? "reached" : "not yet", status.success ? kGood : kValue);
+    std::snprintf(buf, sizeof buf, "%s  (%.1f s total)", status.balanced_now ? "BALANCED" : "no",
+                  status.balance_time_s);
+    line("Balance", buf, status.balanced_now ? kGood : kValue);
   }
-  line("Live PRA", buf, kValue);
-  line("Success", status.success ? "reached" : "not yet", status.success ? kGood : kValue);
-  std::snprintf(buf, sizeof buf, "%s  (%.1f s total)", status.balanced_now ? "BALANCED" : "no",
-                status.balance_time_s);
-  line("Balance", buf, status.balanced_now ? kGood : kValue);
   line("Device", status.device_mode.empty() ? "-" : status.device_mode.c_str(), kValue);
   line("Fault", status.fault_text.empty() ? "none" : status.fault_text.c_str(),
        status.fault_text.empty() ? kGood : kBad);
@@ -150,6 +162,11 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
     PutText(mat, b.key_name, cx + static_cast<int>(10 * s), cy, 0.7 * s, key_colour, bold);
     PutText(mat, b.label, cx + static_cast<int>(10 * s), cy + static_cast<int>(22 * s), 0.55 * s,
             text_colour, thin);
+  }
+  if (!status.setup_prompt.empty()) {
+    // The awaited set-up step in full, under the keys, across the console.
+    PutText(mat, status.setup_prompt.c_str(), legend_.x, legend_.y + static_cast<int>(200 * s),
+            0.7 * s, kWarn, thin + 1);
   }
   PutText(mat, "HSC Trainer - operator console", layout_.width_px - legend_.x,
           layout_.height_px - static_cast<int>(10 * s), 0.5 * s, kDimKey, thin, Align::kRight);

@@ -5,6 +5,7 @@
 
 #include <limits>
 #include <string>
+#include <vector>
 
 #include "hsc/ui/image.hpp"
 #include "hsc/ui/operator_keys.hpp"
@@ -30,6 +31,12 @@ struct ConsoleStatus {
   double loop_jitter_p99_ms = std::numeric_limits<double>::quiet_NaN();
   RunnerState runner_state = RunnerState::kReady;
   std::string last_note;
+  /// Before the first trial: the set-up walk-through, one line per step ("[x] done",
+  /// "[>] awaiting the operator", "[ ] to come"); empty once set up. While shown it replaces
+  /// the four trial lines (at most four are drawn).
+  std::vector<std::string> setup_checklist;
+  /// The awaited set-up step and what confirming it means, drawn under the keys; empty: none.
+  std::string setup_prompt;
 };
 
 struct ConsoleLayout {

@@ -69,6 +69,40 @@ TEST(OperatorConsole, FaultTextChangesThePicture) {
   EXPECT_GT(test::DifferingPixels(f.out, with_fault), 300u);
 }
 
+TEST(OperatorConsole, TheSetUpChecklistAndPromptLeaveTheMirrorAndTheKeysAlone) {
+  Fixture f;
+  ConsoleStatus plain;
+  plain.runner_state = RunnerState::kReady;
+  ConsoleStatus setup = plain;
+  setup.setup_checklist = {"[x] zero force sensor", "[>] arm model", "[ ] workspace",
+                           "[ ] display check"};
+  setup.setup_prompt = "Set-up 2/4, arm model: arm mass 2 kg, inertia 3 kg.  Space / S: done";
+  Image with_setup = f.console.MakeFrame();
+  f.console.Draw(plain, f.participant, &f.out);
+  f.console.Draw(setup, f.participant, &with_setup);
+  EXPECT_GT(test::DifferingPixels(f.out, with_setup), 1000u);
+  const PixelRect l = f.console.legend_rect();
+  const PixelRect m = f.console.mirror_rect();
+  std::size_t legend_diff = 0;
+  std::size_t mirror_diff = 0;
+  // The keys fill the legend's upper part; the prompt goes under them.
+  const int keys_bottom = l.y + l.height * 6 / 10;
+  std::size_t under_keys = 0;
+  for (int y = l.y; y < l.y + l.height; ++y) {
+    for (int x = l.x; x < l.x + l.width; ++x) {
+      const bool differs = !(f.out.At(x, y) == with_setup.At(x, y));
+      (y < keys_bottom ? legend_diff : under_keys) += differs ? 1 : 0;
+    }
+  }
+  EXPECT_GT(under_keys, 500u) << "the prompt is drawn under the keys";
+  for (int y = m.y; y < m.y + m.height; ++y) {
+    for (int x = m.x; x < m.x + m.width; ++x)
+      mirror_diff += !(f.out.At(x, y) == with_setup.At(x, y));
+  }
+  EXPECT_EQ(legend_diff, 0u) << "the checklist and the prompt leave the keys alone";
+  EXPECT_EQ(mirror_diff, 0u) << "and beside the participant's mirror";
+}
+
 TEST(OperatorConsole, RejectsATooSmallLayout) {
   EXPECT_THROW(OperatorConsole(ConsoleLayout{640, 480}), std::invalid_argument);
 }
