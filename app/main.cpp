@@ -172,6 +172,16 @@ int main(int argc, char** argv) {
     sub->add_flag("--device-samples", session.device_samples, "store the 1 kHz device samples");
     sub->add_option("--liveliness-lease-ms", session.liveliness_lease_ms,
                     "DDS liveliness lease (must match the device's)");
+    sub->add_option("--arm-mass-kg", session.arm_mass_kg,
+                    "set-up: the participant's arm + end effector in the admittance model (kg)")
+        ->capture_default_str();
+    sub->add_option("--inertia-kg", session.inertia_kg,
+                    "set-up: the virtual inertia added on the cart axis (kg)")
+        ->capture_default_str();
+    sub->add_option("--shoulder", session.shoulder,
+                    "set-up: shoulder centre X,Y,Z (m, arm frame; default 0,-0.3,0)");
+    sub->add_option("--limits", session.limits,
+                    "set-up: the investigators' workspace limits LEFT,RIGHT (m; default -0.5,0.5)");
     sub->callback([&session, name] { session.resume = std::string(name) == "resume"; });
   }
 

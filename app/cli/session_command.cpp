@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -114,6 +115,21 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   if (options.force && options.force_reason.empty()) {
     throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
   }
+  DeviceSetup device_setup;
+  try {
+    device_setup.arm_mass_kg = options.arm_mass_kg;
+    device_setup.inertia_kg = options.inertia_kg;
+    if (!options.shoulder.empty()) device_setup.shoulder_m = ParseShoulder(options.shoulder);
+    if (!options.limits.empty()) {
+      const auto [left, right] = ParseLimits(options.limits);
+      device_setup.limits.x_min_m = left;
+      device_setup.limits.x_max_m = right;
+    }
+    ValidateDeviceSetup(device_setup);
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(e.what());
+  }
+  device_setup.participant_spec = options.participant_model;
   if (display_mode == DisplayMode::kWindow) {
     if (const auto problem = ui::XDisplayProblem()) {
       throw CommandError("--display window: " + *problem +
@@ -182,7 +198,7 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
       BuildSessionPlan(protocol, schedule, number, cursor.set_number, cursor.trial, cursor.attempt);
   plan.participant_code = participant.code;
   RunnerOptions runner_options;
-  runner_options.setup.participant_spec = options.participant_model;
+  runner_options.setup = device_setup;
   runner_options.scripted = options.auto_start;
   runner_options.confirm_enable = options.confirm_enable;
   if (options.auto_start) runner_options.lost_device_give_up = std::chrono::milliseconds(20000);
@@ -229,16 +245,9 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
     link = std::make_unique<device::DdsDeviceLink>(dds);
   }
 
-  // The session row, then the writer and the runner.
-  if (options.force && !in_window) {
-    storage::AuditEvent event;
-    event.who = "operator:" + options.operator_name;
-    event.what = "forced schedule override";
-    event.why = options.force_reason;
-    event.study_id = context.study.id;
-    event.participant_id = participant.id;
-    db.AppendEvent(event);
-  }
+  // The writer and the runner; the session row once the device acknowledged the set-up
+  // walk-through (on the runner's thread, before the first trial): a refused or abandoned
+  // set-up leaves the database as it was.
   storage::SessionRecord session;
   session.participant_id = participant.id;
   session.session_number = number;
@@ -250,25 +259,57 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
           std::chrono::sys_time<std::chrono::milliseconds>(*window->latest));
     }
   }
-  session.started_at = storage::NowUtc();
   session.operator_name = options.operator_name;
   session.station = options.station.empty() ? HostName() : options.station;
   session.software_version = kSoftwareVersion;
-  session.setup.limit_left_m = runner_options.setup.limits.x_min_m;
-  session.setup.limit_right_m = runner_options.setup.limits.x_max_m;
   session.setup.k_cart = protocol.task.cart_per_arm;
-  session.setup.extra_json = "{\"inertia_kg\": " + std::to_string(runner_options.setup.inertia_kg) +
-                             ", \"force_sensor_zeroed\": true, \"display_checked\": \"" +
-                             options.display + "\", \"device\": \"" + options.device + "\"}";
-  const storage::SessionRecord started = db.StartSession(
-      session,
-      {"operator:" + options.operator_name, options.resume ? "session resumed" : "session start"});
+  std::mutex db_mutex;  // the runner's thread stores the session, the console thread notes
+  std::optional<storage::SessionRecord> started_row;
   const bool lockstep = options.clock == "lockstep";
   storage::TrialWriterOptions writer_options;
   if (lockstep) writer_options.filter_queue_capacity = 8192;
   storage::TrialWriter writer(db, writer_options);
-  StorageTrialSink sink(writer, started.id, plan.timings, runner_options.setup,
+  StorageTrialSink sink(writer, 0, plan.timings, runner_options.setup,
                         "operator:" + options.operator_name, options.device_samples, lockstep);
+  runner_options.on_setup = [&](const SetupReport& report) {
+    const std::lock_guard<std::mutex> lock(db_mutex);
+    const std::string who = "operator:" + options.operator_name;
+    if (options.force && !in_window) {
+      storage::AuditEvent event;
+      event.who = who;
+      event.what = "forced schedule override";
+      event.why = options.force_reason;
+      event.study_id = context.study.id;
+      event.participant_id = participant.id;
+      db.AppendEvent(event);
+    }
+    session.started_at = storage::NowUtc();
+    const DeviceSetup& acked = report.acknowledged;
+    session.setup.arm_mass_kg = acked.arm_mass_kg;
+    session.setup.shoulder_x_m = acked.shoulder_m[0];
+    session.setup.shoulder_y_m = acked.shoulder_m[1];
+    session.setup.shoulder_z_m = acked.shoulder_m[2];
+    session.setup.limit_left_m = acked.limits.x_min_m;
+    session.setup.limit_right_m = acked.limits.x_max_m;
+    session.setup.extra_json =
+        SetupJson(report, {{"display", options.display}, {"device", options.device}});
+    started_row =
+        db.StartSession(session, {who, options.resume ? "session resumed" : "session start"});
+    for (const SetupStepRecord& step : report.steps) {
+      storage::AuditEvent event;
+      event.who = step.scripted ? who + " (scripted: --auto-start)" : who;
+      event.what = std::string("session setup: ") + SetupStepName(step.step);
+      event.why = (step.scripted ? "run from options: " : "confirmed on the console: ") +
+                  SetupStepPrompt(step.step, report.requested) + "; device reported " +
+                  step.values_json;
+      event.study_id = context.study.id;
+      event.participant_id = participant.id;
+      event.session_id = started_row->id;
+      event.details_json = StepJson(step);
+      db.AppendEvent(event);
+    }
+    sink.SetSession(started_row->id, acked);
+  };
   out << "session " << number << " of '" << participant.code << "' ("
       << (protocol.unblind_operator ? "group " + participant.group_code : std::string("blinded"))
       << "): " << plan.trials.size() - static_cast<std::size_t>(plan.first_index)
@@ -299,12 +340,13 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
   display.progress = options.progress ? &out : nullptr;
   display.session_number = number;
   display.on_note = [&](const std::string& text) {
+    const std::lock_guard<std::mutex> lock(db_mutex);
     storage::AuditEvent event;
     event.who = "operator:" + options.operator_name;
     event.what = "note";
     event.why = text;
     event.participant_id = participant.id;
-    event.session_id = started.id;
+    if (started_row) event.session_id = started_row->id;
     db.AppendEvent(event);
   };
   DisplayLoopResult shown;
@@ -326,18 +368,23 @@ int RunSession(const SessionRunOptions& options, std::ostream& out) {
     reason = result && !result->faults.empty() ? "ended early after: " + result->faults.back()
                                                : "ended early by the operator";
   }
-  db.EndSession(started.id,
-                complete ? storage::SessionStatus::kComplete : storage::SessionStatus::kIncomplete,
-                reason,
-                {"operator:" + options.operator_name, complete ? "session complete" : reason});
+  if (started_row) {
+    db.EndSession(
+        started_row->id,
+        complete ? storage::SessionStatus::kComplete : storage::SessionStatus::kIncomplete, reason,
+        {"operator:" + options.operator_name, complete ? "session complete" : reason});
+  }
   if (spawned) out << "nact3d-device stopped: " << spawned->Stop() << "\n";
+  if (!started_row && !runner_error.empty()) {
+    throw CommandError("session not started (nothing stored): " + runner_error);
+  }
   if (!runner_error.empty()) throw CommandError("session stopped: " + runner_error);
   if (!display_error.empty()) throw CommandError(display_error);
   if (!flushed) {
     out << "warning: the writer could not commit every sample within 30 s: "
         << writer.stats().last_error << "\n";
   }
-  earlier_sessions.push_back(started.id);
+  if (started_row) earlier_sessions.push_back(started_row->id);
   out << "session " << number << " of '" << participant.code << "' "
       << (complete ? "complete" : "ended early (it stays due: `hsc session resume`)") << ": "
       << result->trials_completed << " trials complete, " << result->trials_aborted << " aborted, "

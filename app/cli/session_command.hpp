@@ -30,8 +30,13 @@ struct SessionRunOptions {
   std::string frames_dir;       ///< offscreen: where the screen PNGs go
   bool device_samples = false;  ///< store the 1 kHz device samples
   int liveliness_lease_ms = 100;
-  bool resume = false;   ///< continue an interrupted session at its next trial
-  bool progress = true;  ///< a line per trial started and per fault on the output
+  // The set-up walk-through's values (validated here, then by the device).
+  double arm_mass_kg = 2.0;  ///< the participant's arm + end effector in the admittance model
+  double inertia_kg = 3.0;   ///< the operator-set virtual inertia
+  std::string shoulder;      ///< "X,Y,Z" m in the arm frame; empty: 0,-0.3,0
+  std::string limits;        ///< "LEFT,RIGHT" m on the cart axis; empty: -0.5,0.5
+  bool resume = false;       ///< continue an interrupted session at its next trial
+  bool progress = true;      ///< a line per trial started and per fault on the output
   /// Set (e.g. by SIGINT) to end the session early; the runner then stops the trial cleanly.
   const std::atomic<bool>* interrupted = nullptr;
 };

@@ -110,6 +110,19 @@ ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& s, const std::string& c
   status.fault_text = std::string(s.message.data(), strnlen(s.message.data(), s.message.size()));
   status.loop_jitter_p99_ms = 1e3 * s.device_period_error_p99_s;
   status.runner_state = UiState(s.state);
+  if (s.setup_step < kSetupStepCount) {
+    const std::string prompt(s.setup_prompt.data(),
+                             strnlen(s.setup_prompt.data(), s.setup_prompt.size()));
+    for (int i = 0; i < kSetupStepCount; ++i) {
+      const char* mark = i < s.setup_step ? "[x] " : (i == s.setup_step ? "[>] " : "[ ] ");
+      status.setup_checklist.push_back(mark +
+                                       std::string(SetupStepName(static_cast<SetupStep>(i))));
+    }
+    status.setup_prompt = "Set-up " + std::to_string(s.setup_step + 1) + "/" +
+                          std::to_string(kSetupStepCount) + ", " +
+                          SetupStepName(static_cast<SetupStep>(s.setup_step)) + ": " + prompt +
+                          (s.setup_waiting ? ".  Space / S: done,  Q: stop" : "  (scripted)");
+  }
   return status;
 }
 
@@ -137,6 +150,10 @@ void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSn
                 const DisplayLoopOptions& options) {
   switch (action) {
     case ui::OperatorAction::kStartOrContinue:
+      if (s.setup_waiting) {
+        runner.Post(OperatorRequest::kConfirmSetupStep);
+        break;
+      }
       runner.Post(s.state == RunnerState::kFaulted ? OperatorRequest::kConfirmEnable
                                                    : OperatorRequest::kStart);
       break;

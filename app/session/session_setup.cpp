@@ -63,7 +63,7 @@ const char* SetupStepName(SetupStep step) {
 std::string SetupStepPrompt(SetupStep step, const DeviceSetup& setup) {
   switch (step) {
     case SetupStep::kZeroSensor:
-      return "arm relaxed on the handle, nobody pushing: zero the force sensor";
+      return "arm relaxed, nobody pushing";
     case SetupStep::kArmModel:
       return "arm mass " + Number(setup.arm_mass_kg) + " kg, inertia " + Number(setup.inertia_kg) +
              " kg";
@@ -72,7 +72,7 @@ std::string SetupStepPrompt(SetupStep step, const DeviceSetup& setup) {
              ", " + Number(setup.shoulder_m[2]) + ") m, limits " + Number(setup.limits.x_min_m) +
              " .. " + Number(setup.limits.x_max_m) + " m";
     case SetupStep::kDisplayCheck:
-      return "the participant sees the instructions on their own screen";
+      return "the participant sees the instructions";
   }
   return "";
 }

@@ -3,6 +3,7 @@ find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
     cli/session_command_test.cpp
+    cli/session_display_test.cpp
     cli/station_commands_test.cpp
     session/latest_value_test.cpp
     session/parameter_mapping_test.cpp

@@ -4,6 +4,8 @@
 #include <stdlib.h>
 
 #include <fstream>
+#include <functional>
+#include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
@@ -171,6 +173,123 @@ TEST(SessionCommand, AnInterruptedSessionResumesWithANewAttemptAndKeepsTheOldSam
   }
   EXPECT_EQ(reruns, 1);
   EXPECT_EQ(complete, 9) << "trial 1 once, trial 2 as attempt 2, then the other seven";
+}
+
+TEST(SessionCommand, TheSetUpTheDeviceAcknowledgedIsStoredWithTheSessionAndAuditedStepByStep) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  SessionRunOptions options = InProcess(station, "P01");
+  options.arm_mass_kg = 3.25;
+  options.inertia_kg = 5.0;
+  options.shoulder = "0.01,-0.29,0.02";
+  options.limits = "-0.4,0.35";
+  ASSERT_EQ(RunSession(options, out), 0) << out.str();
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  const std::vector<storage::SessionRecord> sessions = db.ListSessions(p->id);
+  ASSERT_EQ(sessions.size(), 1u);
+  const storage::SessionSetup& setup = sessions[0].setup;
+  EXPECT_EQ(setup.arm_mass_kg, 3.25);
+  EXPECT_EQ(setup.shoulder_x_m, 0.01);
+  EXPECT_EQ(setup.shoulder_y_m, -0.29);
+  EXPECT_EQ(setup.shoulder_z_m, 0.02);
+  EXPECT_EQ(setup.limit_left_m, -0.4);
+  EXPECT_EQ(setup.limit_right_m, 0.35);
+  const nlohmann::json extra = nlohmann::json::parse(setup.extra_json);
+  EXPECT_EQ(extra["inertia_kg"], 5.0);
+  EXPECT_EQ(extra["force_sensor_zeroed"], true);
+  ASSERT_EQ(extra["force_offset_n"].size(), 3u);
+  ASSERT_EQ(extra["setup_steps"].size(), 4u);
+  EXPECT_EQ(extra["setup_steps"][0]["step"], "zero force sensor");
+  EXPECT_EQ(extra["setup_steps"][0]["device_reported"]["force_offset_n"], extra["force_offset_n"]);
+  EXPECT_EQ(extra["setup_steps"][1]["device_reported"]["arm_mass_kg"], 3.25);
+  EXPECT_EQ(extra["setup_steps"][2]["device_reported"]["limits"]["x_max_m"], 0.35);
+  EXPECT_EQ(extra["setup_steps"][3]["step"], "display check");
+  for (const auto& step : extra["setup_steps"]) EXPECT_EQ(step["scripted"], true);
+  EXPECT_EQ(extra["display"], "none");
+  // One audit event per step, with the session, who and the values.
+  std::vector<storage::AuditEvent> steps;
+  for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
+    if (e.what.rfind("session setup: ", 0) == 0) steps.push_back(e);
+  }
+  ASSERT_EQ(steps.size(), 4u);
+  EXPECT_EQ(steps[0].what, "session setup: zero force sensor");
+  EXPECT_EQ(steps[1].what, "session setup: arm model");
+  EXPECT_EQ(steps[2].what, "session setup: workspace");
+  EXPECT_EQ(steps[3].what, "session setup: display check");
+  EXPECT_NE(steps[0].who.find("operator:operator"), std::string::npos) << steps[0].who;
+  EXPECT_NE(steps[0].who.find("scripted"), std::string::npos) << steps[0].who;
+  EXPECT_NE(steps[1].why.find("3.25"), std::string::npos) << steps[1].why;
+  EXPECT_NE(steps[2].details_json.find("\"x_min_m\":-0.4"), std::string::npos)
+      << steps[2].details_json;
+  // Every trial ran with that set-up.
+  for (const storage::TrialRecord& t : db.ListTrialsOfSession(sessions[0].id)) {
+    const nlohmann::json parameters = nlohmann::json::parse(t.parameters_json);
+    EXPECT_EQ(parameters["device"]["arm_mass_kg"], 3.25);
+    EXPECT_EQ(parameters["device"]["limit_x_max_m"], 0.35);
+  }
+}
+
+TEST(SessionCommand, ASetUpTheDeviceRefusesStopsBeforeAnyTrialAndWritesNothing) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  std::size_t events_before = 0;
+  {
+    storage::Database db = OpenStation(station.db, "test");
+    events_before = db.ListEvents().size();
+  }
+  SessionRunOptions options = InProcess(station, "P01");
+  options.limits = "-0.5,0.59";  // beyond the 0.6 m reach about the default shoulder
+  try {
+    RunSession(options, out);
+    ADD_FAILURE() << "a session ran with limits outside the hardware workspace";
+  } catch (const CommandError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("set workspace limits: refused"), std::string::npos) << what;
+    EXPECT_NE(what.find("x=0.59"), std::string::npos) << what;
+    EXPECT_NE(what.find("expected x in ["), std::string::npos) << what;
+    EXPECT_NE(what.find("nothing stored"), std::string::npos) << what;
+  }
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  EXPECT_TRUE(db.ListSessions(p->id).empty());
+  EXPECT_EQ(db.ListEvents().size(), events_before);
+}
+
+TEST(SessionCommand, SetUpValuesOutOfRangeAreRefusedNamingTheOptionAndTheRange) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  struct Case {
+    std::function<void(SessionRunOptions&)> change;
+    std::string expected;
+  };
+  const std::vector<Case> cases = {
+      {[](SessionRunOptions& o) { o.arm_mass_kg = 0.0; },
+       "--arm-mass-kg 0: expected in (0, 20] kg"},
+      {[](SessionRunOptions& o) { o.inertia_kg = -1.0; },
+       "--inertia-kg -1: expected in [0, 50] kg"},
+      {[](SessionRunOptions& o) { o.shoulder = "0,-0.3"; }, "--shoulder '0,-0.3': expected X,Y,Z"},
+      {[](SessionRunOptions& o) { o.shoulder = "0,0.2,0"; }, "--shoulder 0,0.2,0: expected behind"},
+      {[](SessionRunOptions& o) { o.limits = "0.1,0.4"; },
+       "--limits 0.1,0.4: expected LEFT < 0 < RIGHT"},
+      {[](SessionRunOptions& o) { o.limits = "-0.3,abc"; }, "'abc' is not a finite number"},
+  };
+  for (const Case& c : cases) {
+    SessionRunOptions options = InProcess(station, "P01");
+    c.change(options);
+    try {
+      RunSession(options, out);
+      ADD_FAILURE() << "accepted: " << c.expected;
+    } catch (const CommandError& e) {
+      EXPECT_NE(std::string(e.what()).find(c.expected), std::string::npos) << e.what();
+    }
+  }
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  EXPECT_TRUE(db.ListSessions(p->id).empty());
 }
 
 TEST(SessionCommand, AReplayParticipantPushingRightMovesTheStoredAndDrawnCartRight) {
