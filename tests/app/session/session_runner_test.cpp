@@ -2,9 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <functional>
 #include <memory>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "hsc/device/dds/in_process_device_link.hpp"
@@ -165,6 +169,372 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
   EXPECT_EQ(sink.trials[2].begin.attempt, 2);
   EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
   ASSERT_FALSE(result.faults.empty());
+}
+
+// The link to a device with a switch that drops the app's real-time FilterCommands (a frozen
+// app, a cut cable) while the device keeps running.
+class DroppingLink final : public device::DeviceLink {
+ public:
+  explicit DroppingLink(device::DeviceLink& inner) : inner_(inner) {}
+  void DropFor(std::chrono::milliseconds span) { drop_until_ = Clock::now() + span; }
+  bool lockstep() const override { return inner_.lockstep(); }
+  device::LinkResult WaitForDevice(std::chrono::milliseconds timeout) override {
+    return inner_.WaitForDevice(timeout);
+  }
+  device::ControlAck SendControl(const device::DeviceControl& control,
+                                 std::chrono::milliseconds timeout) override {
+    controls.push_back(control.kind);
+    return inner_.SendControl(control, timeout);
+  }
+  device::LinkResult Step(const device::FilterCommand& command, device::DeviceSampleBatch* reply,
+                          std::chrono::milliseconds timeout) override {
+    return inner_.Step(command, reply, timeout);
+  }
+  device::LinkResult SendCommand(const device::FilterCommand& command) override {
+    if (Clock::now() < drop_until_) return device::LinkResult::kOk;
+    return inner_.SendCommand(command);
+  }
+  void SendTaskState(const core::TaskState& state) override { inner_.SendTaskState(state); }
+  std::uint32_t TakeSamples(device::DeviceSampleBatch* batch) override {
+    return inner_.TakeSamples(batch);
+  }
+  device::DeviceStatus Status() const override { return inner_.Status(); }
+  device::LinkHealth Health() const override { return inner_.Health(); }
+
+  std::vector<device::ControlKind> controls;  // runner thread only
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  device::DeviceLink& inner_;
+  Clock::time_point drop_until_{};
+};
+
+// One set of two 1-s trials.
+SessionPlan OneShortSet() {
+  SessionPlan plan = ShortPlan();
+  plan.timings.trial_s = 1.0;
+  plan.trials.resize(2);
+  return plan;
+}
+
+// A person at the console: confirms each set-up step and starts or continues whenever the
+// runner waits, presses e-stop when asked to, and resets a latched device fault only once
+// `reset_allowed` is set. Reads only the runner's snapshots and posts requests (the console's
+// view; the one thread that posts).
+class ConsoleOperator {
+ public:
+  ConsoleOperator(SessionRunner& runner, std::uint32_t fault_bit)
+      : runner_(runner), fault_bit_(fault_bit) {
+    thread_ = std::thread([this] { Loop(); });
+  }
+  ~ConsoleOperator() {
+    stop_ = true;
+    thread_.join();
+  }
+  std::atomic<bool> press_estop{false};
+  std::atomic<bool> reset_allowed{false};
+  std::atomic<bool> fault_seen{false};
+  std::atomic<int> faulted_snapshots{0};
+  std::atomic<int> held_snapshots{0};  ///< Faulted, device in safe hold with the fault latched.
+  std::atomic<int> setup_confirmations{0};
+
+ private:
+  void Loop() {
+    int confirmed_step = -1;
+    int last_start = -100;
+    for (int i = 0; i < 12000 && !stop_; ++i) {  // at most 60 s
+      RunnerSnapshot s;
+      if (press_estop) {
+        runner_.Post(OperatorRequest::kEStop);
+        press_estop = false;
+      }
+      if (runner_.ReadSnapshot(&s)) {
+        if (s.setup_waiting && s.setup_step > confirmed_step) {
+          confirmed_step = s.setup_step;
+          ++setup_confirmations;
+          runner_.Post(OperatorRequest::kConfirmSetupStep);
+        } else if (s.state == RunnerState::kFaulted) {
+          fault_seen = true;
+          ++faulted_snapshots;
+          if (s.device_mode == device::DeviceMode::kSafeHold && (s.device_faults & fault_bit_)) {
+            ++held_snapshots;
+          }
+          if (reset_allowed.exchange(false)) runner_.Post(OperatorRequest::kResetDevice);
+        } else if (s.setup_step == kSetupStepCount && s.waiting_for_operator &&
+                   i - last_start > 10) {
+          last_start = i;
+          runner_.Post(OperatorRequest::kStart);
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  }
+  SessionRunner& runner_;
+  std::uint32_t fault_bit_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+};
+
+RunnerOptions AtTheConsole() {
+  RunnerOptions options;
+  options.scripted = false;
+  options.setup.participant_spec = "synthetic:skill=0.6,seed=11";
+  return options;
+}
+
+// A latched fault mid-trial aborts the trial with the device's reason, leaves the device in
+// safe hold and the runner faulted, and nothing continues until the operator resets the
+// device; then the trial runs again as a new attempt and the session goes on.
+void ExpectAbortedAndHeldUntilTheOperatorResets(DroppingLink& link,
+                                                const std::function<void(ConsoleOperator&)>& trip,
+                                                const std::string& reason_part,
+                                                std::uint32_t fault_bit) {
+  RecordingSink sink;
+  SessionRunner runner(OneShortSet(), link, sink, AtTheConsole());
+  ConsoleOperator console(runner, fault_bit);
+  bool tripped = false;
+  sink.on_push = [&](const RecordingSink::Trial& trial) {
+    if (!tripped && trial.begin.plan_index == 0 && trial.ticks.size() == 20) {
+      tripped = true;
+      trip(console);
+    }
+  };
+  // The fault stands for a while (the runner keeps looping and feeding nothing on) before the
+  // operator may reset it.
+  std::thread gate([&] {
+    for (int i = 0; i < 6000 && !console.fault_seen; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    console.reset_allowed = true;
+  });
+  const SessionResult result = runner.Run();
+  gate.join();
+  EXPECT_TRUE(tripped);
+  EXPECT_EQ(console.setup_confirmations.load(), kSetupStepCount);
+  EXPECT_EQ(result.final_state, RunnerState::kDone);
+  ASSERT_EQ(sink.trials.size(), 3u) << "the aborted trial, its new attempt, the second trial";
+  const RecordingSink::Trial& aborted = sink.trials[0];
+  EXPECT_EQ(aborted.end.status, TrialStatus::kAborted);
+  EXPECT_NE(aborted.end.reason.find(reason_part), std::string::npos) << aborted.end.reason;
+  EXPECT_EQ(sink.trials[1].begin.plan_index, 0);
+  EXPECT_EQ(sink.trials[1].begin.attempt, 2);
+  EXPECT_EQ(sink.trials[1].end.status, TrialStatus::kComplete);
+  EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
+  EXPECT_GT(console.held_snapshots.load(), 20)
+      << "the console saw the device in safe hold with the fault latched until the reset";
+  ASSERT_FALSE(result.faults.empty());
+  EXPECT_NE(result.faults.front().find("safe hold"), std::string::npos) << result.faults.front();
+  EXPECT_NE(result.faults.front().find(reason_part), std::string::npos) << result.faults.front();
+  // The reset was the operator's: exactly one went to the device.
+  int resets = 0;
+  for (const device::ControlKind kind : link.controls) {
+    resets += kind == device::ControlKind::kReset ? 1 : 0;
+  }
+  EXPECT_EQ(resets, 1);
+}
+
+TEST(SessionRunner, AWatchdogTripMidTrialAbortsItHoldsTheDeviceUntilTheOperatorResets) {
+  device::DeviceHostOptions options;
+  options.config.clock_mode = device::ClockMode::kRealTime;
+  device::InProcessDeviceLink device(options);
+  DroppingLink link(device);
+  // 400 ms without a FilterCommand: four times the device's 100 ms lease.
+  ExpectAbortedAndHeldUntilTheOperatorResets(
+      link, [&](ConsoleOperator&) { link.DropFor(std::chrono::milliseconds(400)); }, "watchdog",
+      device::kFaultWatchdog);
+}
+
+TEST(SessionRunner, AnEStopMidTrialAbortsItHoldsTheDeviceUntilTheOperatorResets) {
+  auto device = LockstepDevice("none");
+  DroppingLink link(*device);
+  ExpectAbortedAndHeldUntilTheOperatorResets(
+      link,
+      [](ConsoleOperator& console) {
+        // Lockstep runs faster than a console polls: hold the runner here until the key went
+        // in, so the e-stop lands in this trial.
+        console.press_estop = true;
+        for (int i = 0; i < 2000 && console.press_estop; ++i) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+      },
+      "e-stop", device::kFaultEStop);
+}
+
+RunnerOptions ScriptedSetUp() {
+  RunnerOptions options = Scripted();
+  options.setup.arm_mass_kg = 3.5;
+  options.setup.inertia_kg = 4.0;
+  options.setup.shoulder_m = {0.02, -0.28, 0.01};
+  options.setup.limits.x_min_m = -0.35;
+  options.setup.limits.x_max_m = 0.4;
+  return options;
+}
+
+TEST(SessionRunner, TheSetUpRunsEveryStepBeforeTheFirstTrialAndReportsWhatTheDeviceHolds) {
+  auto device = LockstepDevice("none");
+  DroppingLink link(*device);
+  RecordingSink sink;
+  RunnerOptions options = ScriptedSetUp();
+  int reports = 0;
+  SetupReport reported;
+  std::size_t trials_at_report = 99;
+  device::DeviceMode mode_at_report = device::DeviceMode::kEnabled;
+  options.on_setup = [&](const SetupReport& report) {
+    ++reports;
+    reported = report;
+    trials_at_report = sink.trials.size();
+    mode_at_report = device->Status().mode;
+  };
+  SessionRunner runner(OneShortSet(), link, sink, options);
+  const SessionResult result = runner.Run();
+  EXPECT_EQ(result.final_state, RunnerState::kDone);
+  ASSERT_EQ(reports, 1);
+  EXPECT_EQ(trials_at_report, 0u) << "reported before the first trial";
+  EXPECT_EQ(mode_at_report, device::DeviceMode::kDisabled) << "and before the enable";
+  // The device's own account, after the session: the values it holds and the zeroing.
+  const device::DeviceStatus status = device->Status();
+  EXPECT_EQ(status.zero_count, 1u);
+  EXPECT_EQ(reported.force_offset_n, status.force_offset_n);
+  EXPECT_TRUE(reported.sensor_zeroed);
+  EXPECT_DOUBLE_EQ(reported.acknowledged.arm_mass_kg, 3.5);
+  EXPECT_DOUBLE_EQ(status.arm_mass_kg, 3.5);
+  EXPECT_DOUBLE_EQ(reported.acknowledged.inertia_kg, 4.0);
+  EXPECT_DOUBLE_EQ(status.inertia_kg, 4.0);
+  EXPECT_EQ(reported.acknowledged.shoulder_m, status.shoulder_m);
+  EXPECT_DOUBLE_EQ(status.shoulder_m[1], -0.28);
+  EXPECT_DOUBLE_EQ(reported.acknowledged.limits.x_min_m, -0.35);
+  EXPECT_DOUBLE_EQ(status.limits.x_max_m, 0.4);
+  EXPECT_EQ(reported.incarnation_id, device->Health().incarnation_id);
+  // Every step, in order, scripted, each with the controls the device acknowledged.
+  ASSERT_EQ(reported.steps.size(), static_cast<std::size_t>(kSetupStepCount));
+  const std::size_t controls_per_step[] = {1, 2, 2, 0};
+  for (int i = 0; i < kSetupStepCount; ++i) {
+    const SetupStepRecord& step = reported.steps[static_cast<std::size_t>(i)];
+    EXPECT_EQ(step.step, static_cast<SetupStep>(i));
+    EXPECT_TRUE(step.scripted);
+    EXPECT_EQ(step.command_ids.size(), controls_per_step[i]) << SetupStepName(step.step);
+    EXPECT_FALSE(step.confirmed_at_utc.empty());
+    EXPECT_FALSE(step.acknowledged_at_utc.empty());
+  }
+  EXPECT_NE(reported.steps[1].values_json.find("\"arm_mass_kg\":3.5"), std::string::npos)
+      << reported.steps[1].values_json;
+  // The controls in the walk-through's order, the enable last.
+  const std::vector<device::ControlKind> expected = {
+      device::ControlKind::kDisable,    device::ControlKind::kSetParticipantModel,
+      device::ControlKind::kZeroSensor, device::ControlKind::kSetArmMass,
+      device::ControlKind::kSetInertia, device::ControlKind::kSetShoulder,
+      device::ControlKind::kSetLimits,  device::ControlKind::kEnable};
+  ASSERT_GE(link.controls.size(), expected.size());
+  EXPECT_TRUE(std::equal(expected.begin(), expected.end(), link.controls.begin()));
+  // The trials run with the set-up the device acknowledged.
+  ASSERT_EQ(sink.trials.size(), 2u);
+  EXPECT_EQ(sink.trials[0].end.status, TrialStatus::kComplete);
+}
+
+TEST(SessionRunner, ARefusedSetUpStepStopsBeforeAnyTrialWithTheDevicesReasonAndReportsNothing) {
+  struct Case {
+    std::function<void(DeviceSetup&)> change;
+    std::string expected;  // in the error
+    device::ControlKind last_sent;
+  };
+  const std::vector<Case> cases = {
+      {[](DeviceSetup& s) { s.limits.x_max_m = 0.9; }, "set workspace limits: refused",
+       device::ControlKind::kSetLimits},
+      {[](DeviceSetup& s) { s.arm_mass_kg = 25.0; }, "set arm mass: refused",
+       device::ControlKind::kSetArmMass},
+      {[](DeviceSetup& s) {
+         s.shoulder_m = {0.0, 0.2, 0.0};
+       },
+       "set shoulder position: refused", device::ControlKind::kSetShoulder},
+  };
+  for (const Case& c : cases) {
+    auto device = LockstepDevice("none");
+    DroppingLink link(*device);
+    RecordingSink sink;
+    RunnerOptions options = ScriptedSetUp();
+    c.change(options.setup);
+    int reports = 0;
+    options.on_setup = [&](const SetupReport&) { ++reports; };
+    SessionRunner runner(OneShortSet(), link, sink, options);
+    try {
+      runner.Run();
+      ADD_FAILURE() << "a refused set-up ran the session: " << c.expected;
+    } catch (const std::runtime_error& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(c.expected), std::string::npos) << what;
+      EXPECT_NE(what.find("expected"), std::string::npos) << "names the accepted range: " << what;
+    }
+    EXPECT_EQ(reports, 0) << c.expected;
+    EXPECT_TRUE(sink.trials.empty()) << c.expected;
+    EXPECT_EQ(device->Status().mode, device::DeviceMode::kDisabled) << c.expected;
+    ASSERT_FALSE(link.controls.empty());
+    EXPECT_EQ(link.controls.back(), c.last_sent) << "nothing sent after the refusal";
+  }
+}
+
+TEST(SessionRunner, AtTheConsoleEachSetUpStepWaitsForTheOperatorAndQuittingSendsNoMore) {
+  auto device = LockstepDevice("none");
+  DroppingLink link(*device);
+  RecordingSink sink;
+  RunnerOptions options = AtTheConsole();
+  int reports = 0;
+  options.on_setup = [&](const SetupReport&) { ++reports; };
+  SessionRunner runner(OneShortSet(), link, sink, options);
+  std::atomic<int> waits_seen_at_workspace{0};
+  std::thread console([&] {
+    int confirmed = -1;
+    bool quit = false;
+    for (int i = 0; i < 4000 && !quit; ++i) {
+      RunnerSnapshot s;
+      if (runner.ReadSnapshot(&s) && s.setup_waiting) {
+        EXPECT_EQ(s.state, RunnerState::kReady) << "the participant sees the instructions";
+        if (s.setup_step == static_cast<int>(SetupStep::kWorkspace)) {
+          // Let the step wait a while, then quit instead of confirming.
+          if (++waits_seen_at_workspace == 20) {
+            runner.Post(OperatorRequest::kQuit);
+            quit = true;
+          }
+        } else if (s.setup_step > confirmed) {
+          confirmed = s.setup_step;
+          runner.Post(OperatorRequest::kConfirmSetupStep);
+        }
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+  });
+  try {
+    runner.Run();
+    ADD_FAILURE() << "the session ran although the operator quit during the set-up";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("set-up stopped by the operator at step 'workspace'"),
+              std::string::npos)
+        << e.what();
+  }
+  console.join();
+  EXPECT_EQ(waits_seen_at_workspace.load(), 20);
+  EXPECT_EQ(reports, 0);
+  EXPECT_TRUE(sink.trials.empty());
+  // The confirmed steps ran; the workspace step's controls and the enable were never sent.
+  const std::vector<device::ControlKind> expected = {
+      device::ControlKind::kDisable, device::ControlKind::kSetParticipantModel,
+      device::ControlKind::kZeroSensor, device::ControlKind::kSetArmMass,
+      device::ControlKind::kSetInertia};
+  EXPECT_EQ(link.controls, expected);
+  EXPECT_EQ(device->Status().mode, device::DeviceMode::kDisabled);
+}
+
+TEST(SessionRunner, ConfirmedAtTheConsoleTheStepsAreRecordedAsTheOperatorsNotScripted) {
+  auto device = LockstepDevice("none");
+  DroppingLink link(*device);
+  RecordingSink sink;
+  SessionRunner runner(OneShortSet(), link, sink, AtTheConsole());
+  ConsoleOperator console(runner, 0);
+  const SessionResult result = runner.Run();
+  EXPECT_EQ(result.final_state, RunnerState::kDone);
+  EXPECT_EQ(console.setup_confirmations.load(), kSetupStepCount);
+  ASSERT_EQ(runner.setup_report().steps.size(), static_cast<std::size_t>(kSetupStepCount));
+  for (const SetupStepRecord& step : runner.setup_report().steps) EXPECT_FALSE(step.scripted);
 }
 
 TEST(SessionRunner, RefusesAPlanWhoseTrialNamesAMissingSetControl) {
