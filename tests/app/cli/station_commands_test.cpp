@@ -5,6 +5,8 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <vector>
 
 #include "hsc/app/cli/station.hpp"
 #include "hsc/storage/database.hpp"
@@ -133,6 +135,146 @@ TEST(StationCommands, AStudyFromABadAllocationTableIsRefusedAndNothingIsWritten)
   EXPECT_ANY_THROW(RunStudyCreate(study, out));
   storage::Database station = OpenStation(db, "test");
   EXPECT_TRUE(station.ListStudies().empty());
+}
+
+// What a refused command must leave as it was: the studies, the audit log and the database
+// file's logical content.
+struct StationContent {
+  std::size_t studies = 0;
+  std::size_t events = 0;
+  bool operator==(const StationContent&) const = default;
+};
+
+StationContent ContentOf(const std::string& db_path) {
+  storage::Database db = OpenStation(db_path, "test");
+  return {db.ListStudies().size(), db.ListEvents().size()};
+}
+
+std::string ReplaceOnce(std::string text, const std::string& from, const std::string& to) {
+  const std::size_t at = text.find(from);
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+TEST(StationCommands, AMalformedProtocolIsRefusedNamingTheFileAndTheProblemAndNothingIsWritten) {
+  hsc::test::TempDir dir("hsc-app-bad-protocol");
+  const std::string db = (dir / "hsc.db").string();
+  std::ostringstream out;
+  RunInit(db, out);
+  // A good table, generated from the good protocol.
+  const std::string table = (dir / "table.csv").string();
+  AllocationOptions allocation;
+  allocation.protocol_path = test::DemoProtocol();
+  allocation.seed = 3;
+  allocation.size = 2;
+  allocation.block_sizes = {2};
+  allocation.out_path = table;
+  RunAllocationGenerate(allocation, out);
+  const StationContent before = ContentOf(db);
+  const std::string good = Slurp(test::DemoProtocol());
+  ASSERT_NE(good.find("\"trial_duration_s\": 30.0"), std::string::npos);
+  struct Case {
+    std::string name;
+    std::string text;
+    std::string problem;  // expected in the message besides the file name
+  };
+  const std::vector<Case> cases = {
+      {"truncated.json", good.substr(0, good.size() / 2), "JSON"},
+      {"not-an-object.json", "[1, 2, 3]\n", "object"},
+      {"wrong-type.json",
+       ReplaceOnce(good, "\"trial_duration_s\": 30.0", "\"trial_duration_s\": \"thirty\""),
+       "/timing/trial_duration_s"},
+      {"out-of-range.json",
+       ReplaceOnce(good, "\"trial_duration_s\": 30.0", "\"trial_duration_s\": -5"),
+       "/timing/trial_duration_s"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = (dir / c.name).string();
+    std::ofstream(path) << c.text;
+    StudyCreateOptions study;
+    study.db_path = db;
+    study.protocol_path = path;
+    study.allocation_path = table;
+    try {
+      RunStudyCreate(study, out);
+      ADD_FAILURE() << c.name << " created a study";
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << "names the file: " << what;
+      EXPECT_NE(what.find(c.problem), std::string::npos) << "names the problem: " << what;
+    }
+    // Nor does the statistician's tool write a table from it.
+    AllocationOptions from_bad = allocation;
+    from_bad.protocol_path = path;
+    from_bad.out_path = (dir / ("table-from-" + c.name + ".csv")).string();
+    try {
+      RunAllocationGenerate(from_bad, out);
+      ADD_FAILURE() << c.name << " gave an allocation table";
+    } catch (const std::exception& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(std::filesystem::exists(from_bad.out_path)) << c.name;
+  }
+  EXPECT_EQ(ContentOf(db), before) << "no study and no audit event from a refused protocol";
+}
+
+TEST(StationCommands, AMalformedAllocationCsvIsRefusedNamingTheFileAndTheLineAndNothingIsWritten) {
+  hsc::test::TempDir dir("hsc-app-bad-csv");
+  const std::string db = (dir / "hsc.db").string();
+  std::ostringstream out;
+  RunInit(db, out);
+  const std::string good_path = (dir / "good.csv").string();
+  AllocationOptions allocation;
+  allocation.protocol_path = test::DemoProtocol();
+  allocation.seed = 5;
+  allocation.size = 2;
+  allocation.block_sizes = {2};
+  allocation.out_path = good_path;
+  RunAllocationGenerate(allocation, out);
+  const std::string good = Slurp(good_path);
+  const std::size_t first_row_end = good.find('\n', good.find('\n') + 1);
+  ASSERT_NE(first_row_end, std::string::npos);
+  const std::string header = good.substr(0, good.find('\n') + 1);
+  const std::string rows = good.substr(header.size());
+  const StationContent before = ContentOf(db);
+  struct Case {
+    std::string name;
+    std::string text;
+    std::string problem;  // expected in the message besides the file name
+  };
+  const std::vector<Case> cases = {
+      {"empty.csv", "", ""},
+      {"wrong-header.csv", "protocol,stratum,pos,block,size,arm\n" + rows, ":1"},
+      {"short-row.csv", header + "demo,all,1\n" + rows, ":2"},
+      {"bad-position.csv", header + ReplaceOnce(rows, ",1,1,", ",one,1,"), ":2"},
+      {"unknown-group.csv",
+       header + ReplaceOnce(ReplaceOnce(rows, "assisted", "placebo"), "unassisted", "placebo"),
+       "placebo"},
+  };
+  for (const Case& c : cases) {
+    const std::string path = (dir / c.name).string();
+    std::ofstream(path) << c.text;
+    StudyCreateOptions study;
+    study.db_path = db;
+    study.protocol_path = test::DemoProtocol();
+    study.allocation_path = path;
+    try {
+      RunStudyCreate(study, out);
+      ADD_FAILURE() << c.name << " created a study";
+    } catch (const std::exception& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(path), std::string::npos) << "names the file: " << what;
+      EXPECT_NE(what.find(c.problem), std::string::npos) << "names the problem: " << what;
+    }
+  }
+  EXPECT_EQ(ContentOf(db), before) << "no study, no rows and no audit event from a refused table";
+  // The good table still goes in afterwards: nothing was left half-imported.
+  StudyCreateOptions study;
+  study.db_path = db;
+  study.protocol_path = test::DemoProtocol();
+  study.allocation_path = good_path;
+  EXPECT_EQ(RunStudyCreate(study, out), 0);
+  EXPECT_EQ(ContentOf(db).studies, 1u);
 }
 
 TEST(StationCommands, CommandsOnAMissingDatabaseDoNotCreateOne) {
