@@ -182,6 +182,17 @@ TEST(HscProgram, BadInputGetsAClearMessageAndANonZeroExit) {
       {"session", "run", "--db", (dir / "none.db").string(), "--code", "P1", "--display", "glass"});
   EXPECT_NE(window.code, 0);
   EXPECT_NE(window_text.find("glass"), std::string::npos) << window_text;
+  // Set-up values are checked before the database is even opened.
+  const auto [mass, mass_text] = Hsc(
+      {"session", "run", "--db", (dir / "none.db").string(), "--code", "P1", "--arm-mass-kg", "0"});
+  EXPECT_EQ(mass.code, 1);
+  EXPECT_NE(mass_text.find("--arm-mass-kg 0: expected in (0, 20] kg"), std::string::npos)
+      << mass_text;
+  const auto [limits, limits_text] = Hsc(
+      {"session", "run", "--db", (dir / "none.db").string(), "--code", "P1", "--limits", "-0.5"});
+  EXPECT_EQ(limits.code, 1);
+  EXPECT_NE(limits_text.find("--limits '-0.5': expected LEFT,RIGHT in metres"), std::string::npos)
+      << limits_text;
 }
 
 TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewAttempt) {

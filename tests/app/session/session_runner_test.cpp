@@ -176,7 +176,11 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
 class DroppingLink final : public device::DeviceLink {
  public:
   explicit DroppingLink(device::DeviceLink& inner) : inner_(inner) {}
-  void DropFor(std::chrono::milliseconds span) { drop_until_ = Clock::now() + span; }
+  void DropFor(std::chrono::milliseconds span) {
+    drop_until_ns_ = NowNs() + span.count() * 1000000;
+  }
+  /// Any thread.
+  bool dropping() const { return NowNs() < drop_until_ns_; }
   bool lockstep() const override { return inner_.lockstep(); }
   device::LinkResult WaitForDevice(std::chrono::milliseconds timeout) override {
     return inner_.WaitForDevice(timeout);
@@ -191,7 +195,7 @@ class DroppingLink final : public device::DeviceLink {
     return inner_.Step(command, reply, timeout);
   }
   device::LinkResult SendCommand(const device::FilterCommand& command) override {
-    if (Clock::now() < drop_until_) return device::LinkResult::kOk;
+    if (dropping()) return device::LinkResult::kOk;
     return inner_.SendCommand(command);
   }
   void SendTaskState(const core::TaskState& state) override { inner_.SendTaskState(state); }
@@ -204,9 +208,13 @@ class DroppingLink final : public device::DeviceLink {
   std::vector<device::ControlKind> controls;  // runner thread only
 
  private:
-  using Clock = std::chrono::steady_clock;
+  static std::int64_t NowNs() {
+    return std::chrono::duration_cast<std::chrono::nanoseconds>(
+               std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+  }
   device::DeviceLink& inner_;
-  Clock::time_point drop_until_{};
+  std::atomic<std::int64_t> drop_until_ns_{0};
 };
 
 // One set of two 1-s trials.
@@ -289,6 +297,8 @@ void ExpectAbortedAndHeldUntilTheOperatorResets(DroppingLink& link,
                                                 const std::function<void(ConsoleOperator&)>& trip,
                                                 const std::string& reason_part,
                                                 std::uint32_t fault_bit) {
+  // (For the watchdog: the operator resets once the app's commands flow again; a reset while
+  // they are still lost would only trip the watchdog again.)
   RecordingSink sink;
   SessionRunner runner(OneShortSet(), link, sink, AtTheConsole());
   ConsoleOperator console(runner, fault_bit);
@@ -299,13 +309,13 @@ void ExpectAbortedAndHeldUntilTheOperatorResets(DroppingLink& link,
       trip(console);
     }
   };
-  // The fault stands for a while (the runner keeps looping and feeding nothing on) before the
-  // operator may reset it.
+  // The fault stands (the runner keeps looping, nothing goes on) until the console has seen
+  // the held device 25 times; only then may the operator reset it.
+  constexpr int kHeldLooks = 25;
   std::thread gate([&] {
-    for (int i = 0; i < 6000 && !console.fault_seen; ++i) {
+    for (int i = 0; i < 6000 && (console.held_snapshots < kHeldLooks || link.dropping()); ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
     console.reset_allowed = true;
   });
   const SessionResult result = runner.Run();
@@ -321,8 +331,8 @@ void ExpectAbortedAndHeldUntilTheOperatorResets(DroppingLink& link,
   EXPECT_EQ(sink.trials[1].begin.attempt, 2);
   EXPECT_EQ(sink.trials[1].end.status, TrialStatus::kComplete);
   EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
-  EXPECT_GT(console.held_snapshots.load(), 20)
-      << "the console saw the device in safe hold with the fault latched until the reset";
+  EXPECT_GE(console.held_snapshots.load(), kHeldLooks)
+      << "the console saw the device in safe hold with the fault latched, the runner faulted";
   ASSERT_FALSE(result.faults.empty());
   EXPECT_NE(result.faults.front().find("safe hold"), std::string::npos) << result.faults.front();
   EXPECT_NE(result.faults.front().find(reason_part), std::string::npos) << result.faults.front();
