@@ -5,10 +5,12 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     cli/science_report_test.cpp
     cli/session_command_test.cpp
     cli/simulate_command_test.cpp
+    cli/session_display_test.cpp
     cli/station_commands_test.cpp
     session/latest_value_test.cpp
     session/parameter_mapping_test.cpp
     session/session_runner_test.cpp
+    session/session_setup_test.cpp
     session/session_state_machine_test.cpp
     session/task_integrator_test.cpp
   LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
