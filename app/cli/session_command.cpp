@@ -118,19 +118,8 @@ std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text) {
   return at;
 }
 
-// Every option checked before the database is opened; returns the display mode.
-DisplayMode CheckRunOptions(const SessionRunOptions& options) {
-  const DisplayMode display_mode = ParseDisplayMode(options.display);
-  ParseWindowPosition(options.participant_window);
-  if (options.device != "dds" && options.device != "inprocess") {
-    throw CommandError("--device '" + options.device + "': expected dds or inprocess");
-  }
-  if (options.clock != "realtime" && options.clock != "lockstep") {
-    throw CommandError("--clock '" + options.clock + "': expected realtime or lockstep");
-  }
-  if (options.force && options.force_reason.empty()) {
-    throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
-  }
+// The operator's set-up values from the options. @throws CommandError naming a bad value.
+DeviceSetup DeviceSetupFrom(const SessionRunOptions& options) {
   DeviceSetup device_setup;
   try {
     device_setup.arm_mass_kg = options.arm_mass_kg;
@@ -146,6 +135,23 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
     throw CommandError(e.what());
   }
   device_setup.participant_spec = options.participant_model;
+  return device_setup;
+}
+
+// Every option checked before the database is opened; returns the display mode.
+DisplayMode CheckRunOptions(const SessionRunOptions& options) {
+  const DisplayMode display_mode = ParseDisplayMode(options.display);
+  ParseWindowPosition(options.participant_window);
+  if (options.device != "dds" && options.device != "inprocess") {
+    throw CommandError("--device '" + options.device + "': expected dds or inprocess");
+  }
+  if (options.clock != "realtime" && options.clock != "lockstep") {
+    throw CommandError("--clock '" + options.clock + "': expected realtime or lockstep");
+  }
+  if (options.force && options.force_reason.empty()) {
+    throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
+  }
+  DeviceSetupFrom(options);
   if (display_mode == DisplayMode::kWindow) {
     if (const auto problem = ui::XDisplayProblem()) {
       throw CommandError("--display window: " + *problem +
@@ -233,7 +239,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
       BuildSessionPlan(protocol, schedule, number, cursor.set_number, cursor.trial, cursor.attempt);
   plan.participant_code = participant.code;
   RunnerOptions runner_options;
-  runner_options.setup = device_setup;
+  runner_options.setup = DeviceSetupFrom(options);
   runner_options.scripted = options.auto_start;
   runner_options.confirm_enable = options.confirm_enable;
   if (options.auto_start) runner_options.lost_device_give_up = std::chrono::milliseconds(20000);

@@ -88,6 +88,23 @@ std::vector<TrialRow> ReadTrials(const std::string& db_path) {
   return rows;
 }
 
+// Audit events whose `what` and `why` match the SQL LIKE patterns (read with SQLite directly).
+int CountEvents(const std::string& db_path, const std::string& what, const std::string& why) {
+  sqlite3* db = nullptr;
+  int count = -1;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM events WHERE what LIKE ?1 AND why LIKE ?2", -1,
+                       &stmt, nullptr);
+    sqlite3_bind_text(stmt, 1, what.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_text(stmt, 2, why.c_str(), -1, SQLITE_TRANSIENT);
+    if (sqlite3_step(stmt) == SQLITE_ROW) count = sqlite3_column_int(stmt, 0);
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(db);
+  return count;
+}
+
 // A station with the demo study and one enrolled participant, made with the hsc commands.
 struct Station {
   TempDir dir{"hsc-main-test"};
@@ -316,8 +333,17 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   // The session waits for the operator: no trial runs before the start key.
   std::this_thread::sleep_for(seconds(2));
   EXPECT_EQ(hsc->CountLines(": running"), 0) << hsc->Output();
-  ASSERT_TRUE(press("s")) << hsc->Output();
-  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 1 attempt 1: running", seconds(60))) << hsc->Output();
+  // Space confirms each step of the set-up walk-through on the console (zero sensor, arm
+  // model, workspace, display check), then starts the session.
+  {
+    const auto until = std::chrono::steady_clock::now() + seconds(120);
+    while (hsc->CountLines("set 1 trial 1 attempt 1: running") == 0 &&
+           std::chrono::steady_clock::now() < until) {
+      ASSERT_TRUE(press("space")) << hsc->Output();
+      std::this_thread::sleep_for(milliseconds(500));
+    }
+    ASSERT_EQ(hsc->CountLines("set 1 trial 1 attempt 1: running"), 1) << hsc->Output();
+  }
   // Both windows as a person sees them: each drawn (not one hiding the other).
   const TempDir shots("hsc-window-shots");
   for (const std::string name : {"participant", "operator console"}) {
@@ -336,7 +362,7 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
     const std::string line = "set " + std::to_string(set) + " trial 1 attempt 1: running";
     const auto until = std::chrono::steady_clock::now() + seconds(180);
     while (hsc->CountLines(line) == 0 && std::chrono::steady_clock::now() < until) {
-      ASSERT_TRUE(press("s")) << hsc->Output();
+      ASSERT_TRUE(press("space")) << hsc->Output();
       std::this_thread::sleep_for(milliseconds(500));
     }
     ASSERT_EQ(hsc->CountLines(line), 1) << hsc->Output();
@@ -348,6 +374,8 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   int complete = 0;
   for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete" ? 1 : 0;
   EXPECT_EQ(complete, 9);
+  // Each set-up step was stored as the operator's, confirmed on the console.
+  EXPECT_EQ(CountEvents(station.db, "session setup: %", "confirmed on the console: %"), 4);
 }
 
 }  // namespace
