@@ -22,31 +22,13 @@ void PutBigEndian(std::vector<std::uint8_t>* out, std::uint32_t v) {
 std::vector<std::uint8_t> HandMadeDump() {
   const std::string name = "w";
   const std::uint32_t header_size = 25 * 4 + static_cast<std::uint32_t>(name.size()) + 1;
-  const std::array<std::uint32_t, 25> fields = {header_size,
-                                                7,
-                                                2,
-                                                24,
-                                                2,
-                                                2,
-                                                0,
-                                                /*byte_order LSB*/ 0,
-                                                32,
-                                                0,
-                                                32,
-                                                /*bits_per_pixel*/ 32,
-                                                /*bytes_per_line*/ 12,
-                                                4,
-                                                0xFF0000,
-                                                0x00FF00,
-                                                0x0000FF,
-                                                8,
-                                                256,
-                                                /*ncolors*/ 2,
-                                                2,
-                                                2,
-                                                0,
-                                                0,
-                                                0};
+  // header_size, version 7, ZPixmap, depth 24, width, height, x offset, byte order LSB first,
+  // bitmap unit, bit order, bitmap pad, bits per pixel, bytes per line (2 × 4 + 4 padding),
+  // TrueColor, red, green and blue masks, bits per rgb, colour-map entries, colours, window
+  // width, height, x, y, border width.
+  const std::array<std::uint32_t, 25> fields = {
+      header_size, 7,        2,        24,       2, 2,   0, 0, 32, 0, 32, 32, 12,
+      4,           0xFF0000, 0x00FF00, 0x0000FF, 8, 256, 2, 2, 2,  0, 0,  0};
   std::vector<std::uint8_t> bytes;
   for (const std::uint32_t f : fields) PutBigEndian(&bytes, f);
   bytes.insert(bytes.end(), name.begin(), name.end());
