@@ -307,14 +307,29 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
 TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   Station station("P01");
   const std::string hsc_command =
-      "echo \"display $DISPLAY\"; echo \"xauthority $XAUTHORITY\"; exec " + kHsc +
-      " session run --db " + station.db +
+      "echo \"hsc pid $$\"; echo \"display $DISPLAY\"; echo \"xauthority $XAUTHORITY\"; "
+      "exec " +
+      kHsc + " session run --db " + station.db +
       " --code P01 --device inprocess --clock lockstep --display window"
       " --participant-model synthetic:skill=0.5,seed=9 --participant-window 1300,0";
   // Two 1280x720 windows side by side, as on a station with the participant's monitor right
   // of the operator's.
   auto hsc = ChildProcess::Start(
       {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", hsc_command});
+  // hsc runs under xvfb-run's shell, which execs it: the pid the shell prints is hsc's. If the
+  // test fails half-way, hsc (waiting for keys) is killed here, then xvfb-run ends its server.
+  const auto pid_line = hsc->WaitForLine("hsc pid ", seconds(30));
+  ASSERT_TRUE(pid_line) << hsc->Output();
+  struct KillOnExit {
+    pid_t pid;
+    ChildProcess* wrapper;
+    ~KillOnExit() {
+      if (pid <= 0) return;
+      kill(pid, SIGKILL);
+      wrapper->WaitForExit(seconds(10));  // xvfb-run then stops its server itself
+    }
+  } hsc_guard{static_cast<pid_t>(std::stol(pid_line->substr(pid_line->find("hsc pid ") + 8))),
+              hsc.get()};
   const auto display_line = hsc->WaitForLine("display ", seconds(30));
   const auto xauthority_line = hsc->WaitForLine("xauthority ", seconds(30));
   ASSERT_TRUE(display_line && xauthority_line) << hsc->Output();
@@ -369,6 +384,7 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   }
   const auto status = hsc->WaitForExit(seconds(180));
   ASSERT_TRUE(status.has_value()) << hsc->Output();
+  hsc_guard.pid = 0;  // xvfb-run has ended, so has hsc (its child)
   EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
   EXPECT_EQ(hsc->CountLines("session 1 of 'P01' complete"), 1) << hsc->Output();
   int complete = 0;
