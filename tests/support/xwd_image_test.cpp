@@ -66,9 +66,9 @@ TEST(XwdImage, ReadsEveryPixelOfAHandMadeDumpAsBgr) {
 
 TEST(XwdImage, RefusesATruncatedDump) {
   const TempDir dir("xwd");
-  std::vector<std::uint8_t> bytes = HandMadeDump();
-  bytes.resize(bytes.size() - 5);
-  Write(dir / "short.xwd", bytes);
+  const std::vector<std::uint8_t> whole = HandMadeDump();
+  const std::vector<std::uint8_t> truncated(whole.begin(), whole.end() - 5);
+  Write(dir / "short.xwd", truncated);
   EXPECT_THROW(ReadXwd(dir / "short.xwd"), std::runtime_error);
 }
 
