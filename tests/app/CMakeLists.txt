@@ -26,7 +26,8 @@ hsc_add_gtest(NAME hsc_program_tests LABEL app USES_FAST_DDS
 target_compile_definitions(hsc_program_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   HSC_BIN="$<TARGET_FILE:hsc>"
-  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>"
+  HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 add_dependencies(hsc_program_tests hsc nact3d-device)
 
 # hsc check-timing in-process, with the real nact3d-device and the bare echo (hsc dds-echo).
@@ -39,6 +40,7 @@ hsc_add_gtest(NAME hsc_check_timing_tests LABEL app USES_FAST_DDS
   TIMEOUT 120)
 target_compile_definitions(hsc_check_timing_tests PRIVATE
   HSC_BIN="$<TARGET_FILE:hsc>"
-  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>"
+  HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 target_link_libraries(hsc_check_timing_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(hsc_check_timing_tests hsc nact3d-device)

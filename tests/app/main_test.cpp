@@ -314,8 +314,17 @@ TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
       " --participant-model synthetic:skill=0.5,seed=9 --participant-window 1300,0";
   // Two 1280x720 windows side by side, as on a station with the participant's monitor right
   // of the operator's.
+  // Under the sanitizer build, the two third-party findings inside Qt's xcb platform that the
+  // ui window test waives for its probe are waived for this hsc too (see window_sink_test.cpp);
+  // a binary built without the sanitizer ignores both variables.
+  ChildOptions sanitizer_waivers;
+  sanitizer_waivers.environment = {
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:"
+      "intercept_strndup=0",
+      std::string("LSAN_OPTIONS=suppressions=") + HSC_WINDOW_LSAN_SUPPRESSIONS};
   auto hsc = ChildProcess::Start(
-      {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", hsc_command});
+      {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", hsc_command},
+      sanitizer_waivers);
   // hsc runs under xvfb-run's shell, which execs it: the pid the shell prints is hsc's. If the
   // test fails half-way, hsc (waiting for keys) is killed here, then xvfb-run ends its server.
   const auto pid_line = hsc->WaitForLine("hsc pid ", seconds(30));
