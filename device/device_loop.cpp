@@ -134,9 +134,10 @@ void DeviceLoop::Service() {
   PublishStatus();
 }
 
-void DeviceLoop::RunFreeRunning(const std::atomic<bool>& stop) {
+void DeviceLoop::RunFreeRunning(const std::atomic<bool>& stop, std::int64_t max_ticks) {
   next_deadline_ns_ = clock_.NowNs() + period_ns_;
-  while (!stop.load(std::memory_order_acquire)) {
+  for (std::int64_t n = 0;
+       !stop.load(std::memory_order_acquire) && (max_ticks <= 0 || n < max_ticks); ++n) {
     clock_.SleepUntilNs(next_deadline_ns_);
     Step(next_deadline_ns_);
     if (clock_.NowNs() - next_deadline_ns_ > kResyncPeriods * period_ns_) {

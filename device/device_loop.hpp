@@ -101,10 +101,11 @@ class DeviceLoop {
   void Service();
 
   /// Real time, on the loop thread: sleeps to each absolute 1 kHz deadline and steps, until
-  /// `stop` is true. A tick that wakes more than a period late is an overrun; the loop then
-  /// runs the missed ticks back to back (device time stays tick × period), or restarts its
-  /// schedule when more than 10 periods behind.
-  void RunFreeRunning(const std::atomic<bool>& stop);
+  /// `stop` is true, or after `max_ticks` ticks when it is > 0 (a measurement's block). A tick
+  /// that wakes more than a period late is an overrun; the loop then runs the missed ticks
+  /// back to back (device time stays tick × period), or restarts its schedule when more than
+  /// 10 periods behind.
+  void RunFreeRunning(const std::atomic<bool>& stop, std::int64_t max_ticks = 0);
   /// Any thread: from the next tick on, the device is in safe hold (velocity ramped to zero,
   /// forces ignored) with the shutdown fault latched. For a clean stop of the process.
   /// Real-time safe.

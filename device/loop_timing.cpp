@@ -17,19 +17,35 @@ namespace hsc::device {
 namespace {
 
 /// The reference: sleep to each absolute 1 ms deadline and record how late it woke.
-void BareLoop(SteadyClock& clock, double seconds, PeriodStats* stats) {
+/// Each error goes to both `pooled` and `half`.
+void BareLoop(SteadyClock& clock, std::int64_t ticks, PeriodStats* pooled, PeriodStats* half) {
   constexpr std::int64_t kPeriodNs = 1'000'000;
-  const auto ticks = static_cast<std::int64_t>(seconds * 1000.0);
   std::int64_t deadline = clock.NowNs() + kPeriodNs;
   for (std::int64_t i = 0; i < ticks; ++i) {
     clock.SleepUntilNs(deadline);
-    stats->Add(static_cast<double>(clock.NowNs() - deadline) * 1e-9);
+    const double error_s = static_cast<double>(clock.NowNs() - deadline) * 1e-9;
+    pooled->Add(error_s);
+    half->Add(error_s);
     deadline += kPeriodNs;
     if (clock.NowNs() - deadline > 10 * kPeriodNs) deadline = clock.NowNs() + kPeriodNs;
   }
 }
 
 }  // namespace
+
+namespace {
+double P99Ratio(const PeriodStats& num, const PeriodStats& den) {
+  return std::max(num.Quantile(0.99), PeriodStats::kBinWidthS) /
+         std::max(den.Quantile(0.99), PeriodStats::kBinWidthS);
+}
+}  // namespace
+
+double DeviceToBareP99Ratio(const LoopTimingResult& r) {
+  return P99Ratio(r.device, r.bare);
+}
+double BareHalvesP99Ratio(const LoopTimingResult& r) {
+  return P99Ratio(r.bare_second, r.bare_first);
+}
 
 LoopTimingResult MeasureLoopTiming(const LoopTimingOptions& options) {
   if (!(options.seconds > 0.0) || !(options.block_seconds > 0.0)) {
@@ -46,31 +62,31 @@ LoopTimingResult MeasureLoopTiming(const LoopTimingOptions& options) {
   DeviceLoop loop(config, 1, arm, clock, clock, &arm);
   LoopTimingResult result(config.period_s);
 
-  std::atomic<bool> stop_device{false};
-  std::atomic<bool> device_running{false};
+  // Each cycle runs a bare block, a device block and a second bare block of the same number of
+  // ticks, so that the loops sample the same stretches of the machine's load (its stalls come
+  // in bursts of tens of milliseconds). The two bare halves against each other give the
+  // measurement's own noise: a ratio that two identical loops also miss says nothing of the
+  // device loop.
+  const auto total_ticks = std::max<std::int64_t>(1, std::llround(options.seconds * 1000.0));
+  const auto block_ticks = std::max<std::int64_t>(1, std::llround(options.block_seconds * 1000.0));
+  const std::atomic<bool> never_stop{false};
   std::atomic<bool> finished{false};
-  std::atomic<std::int64_t> device_end_ns{0};
 
   // The loop thread: real-time setup, then alternating blocks.
   std::thread loop_thread([&] {
     result.grant = TryRealTimeSetup(options.priority);
     loop.SetRealTimeGrant(result.grant);
-    double done = 0.0;
-    while (done < options.seconds - 1e-9) {
-      const double block = std::min(options.block_seconds, options.seconds - done);
-      BareLoop(clock, block, &result.bare);
-      stop_device = false;
-      device_end_ns = clock.NowNs() + SecondsToNs(block);
-      device_running = true;
-      loop.RunFreeRunning(stop_device);
-      device_running = false;
-      done += block;
+    for (std::int64_t done = 0; done < total_ticks; done += block_ticks) {
+      const std::int64_t block = std::min(block_ticks, total_ticks - done);
+      BareLoop(clock, block, &result.bare, &result.bare_first);
+      loop.RunFreeRunning(never_stop, block);
+      BareLoop(clock, block, &result.bare, &result.bare_second);
     }
     finished = true;
   });
 
   // The host: enable, then a command and a frame every 1/60 s (also while the bare loop runs,
-  // so that the load is the same and the watchdog stays fed), and the end of each device block.
+  // so that the load is the same and the watchdog stays fed).
   DeviceControl enable;
   enable.command_id = 1;
   enable.kind = ControlKind::kEnable;
@@ -83,7 +99,6 @@ LoopTimingResult MeasureLoopTiming(const LoopTimingOptions& options) {
   while (!finished) {
     next += SecondsToNs(1.0 / 60.0);
     clock.SleepUntilNs(next);
-    if (device_running && clock.NowNs() >= device_end_ns) stop_device = true;
     ++command.seq;
     command.accept = command.seq % 3 != 0;
     loop.PostFilterCommand(command);

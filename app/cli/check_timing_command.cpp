@@ -428,7 +428,7 @@ void MeasureLoopFigure(const CheckTimingOptions& o,
                        std::vector<Figure>* figures) {
   device::LoopTimingOptions timing;
   timing.seconds = o.loop_seconds;
-  timing.block_seconds = std::min(1.0, o.loop_seconds);
+  timing.block_seconds = std::min(timing.block_seconds, o.loop_seconds);
   timing.unlock_after = true;
   const device::LoopTimingResult r = device::MeasureLoopTiming(timing);
   Figure f;
@@ -438,20 +438,21 @@ void MeasureLoopFigure(const CheckTimingOptions& o,
              {"p99", r.device.Quantile(0.99) * 1e6},
              {"p999", r.device.Quantile(0.999) * 1e6},
              {"max", r.device.max_s() * 1e6}};
-  const double bare_p99 = r.bare.Quantile(0.99);
-  f.extra = {
-      {"bare_p50", r.bare.Quantile(0.5) * 1e6},
-      {"bare_p99", bare_p99 * 1e6},
-      {"bare_max", r.bare.max_s() * 1e6},
-      // The histogram's bin is 2 µs: a bare p99 in the first bin counts as one bin.
-      {"ratio", r.device.Quantile(0.99) / std::max(bare_p99, device::PeriodStats::kBinWidthS)}};
+  f.extra = {{"bare_p50", r.bare.Quantile(0.5) * 1e6},
+             {"bare_p99", r.bare.Quantile(0.99) * 1e6},
+             {"bare_max", r.bare.max_s() * 1e6},
+             {"ratio", device::DeviceToBareP99Ratio(r)},
+             // The two bare halves against each other: how far the ratio moves by chance.
+             {"bare_halves_ratio", device::BareHalvesP99Ratio(r)}};
   f.counts = {{"ticks", static_cast<std::int64_t>(r.device.count())},
               {"overruns", static_cast<std::int64_t>(r.device.overruns())},
               {"bare_overruns", static_cast<std::int64_t>(r.bare.overruns())}};
   f.flags = {{"sched_fifo", r.grant.sched_fifo_granted}, {"mlockall", r.grant.mlockall_granted}};
   f.budget = budgets.at(f.name);
   std::ostringstream note;
-  note << "1 kHz, " << o.loop_seconds << " s each in alternating blocks; SCHED_FIFO "
+  note << "1 kHz, " << o.loop_seconds
+       << " s of each in alternating blocks (bare, device, bare); the bare halves' own p99 ratio "
+       << "is the noise floor; SCHED_FIFO "
        << (r.grant.sched_fifo_granted ? "granted" : "not granted") << ", mlockall "
        << (r.grant.mlockall_granted ? "granted" : "not granted")
        << "; overruns reported, not gated";

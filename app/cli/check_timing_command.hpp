@@ -16,7 +16,7 @@ struct CheckTimingOptions {
   std::string json_path;             ///< --json: write the figures here too (empty: do not).
   std::vector<std::string> budgets;  ///< --budget NAME=VALUE overrides, in order.
   int decisions = 10000;             ///< Decisions per criterion, cycling the SAC states.
-  double loop_seconds = 10.0;        ///< Of the device loop and of the bare loop, each.
+  double loop_seconds = 30.0;        ///< Of the device loop and of the bare loop, each.
   int dds_steps = 10000;             ///< Lockstep steps and bare round trips, each.
   int frames = 600;                  ///< Participant frames drawn.
   int chunks = 60;                   ///< One-second chunks committed.

@@ -2,7 +2,7 @@
 // clock_nanosleep 1 kHz loop, measured in the same run (DESIGN §9: device p99 within 1.2× of
 // the bare loop's), by device/loop_timing (which `hsc check-timing` also runs).
 //
-//   hsc_device_loop_timing [--seconds S (30)] [--block-seconds B (1)] [--priority P (80)]
+//   hsc_device_loop_timing [--seconds S (30)] [--block-seconds B (0.02)] [--priority P (80)]
 
 #include <cstdio>
 #include <exception>
@@ -16,7 +16,7 @@ namespace {
 
 struct Options {
   double seconds = 30.0;
-  double block_seconds = 1.0;
+  double block_seconds = LoopTimingOptions{}.block_seconds;
   int priority = 80;
 };
 
@@ -67,13 +67,17 @@ int Run(const Options& options) {
       grant.sched_fifo_granted ? "" : (grant.sched_fifo_error + ")").c_str(),
       grant.mlockall_granted ? "granted" : "not granted", grant.mlockall_granted ? "" : " (",
       grant.mlockall_granted ? "" : (grant.mlockall_error + ")").c_str());
-  std::printf("run: %.0f s each, alternating blocks of %.1f s\n", options.seconds,
+  std::printf("run: %.0f s each (bare twice), alternating blocks of %.3f s\n", options.seconds,
               options.block_seconds);
   Print("bare loop", bare);
+  Print("  before", r.bare_first);
+  Print("  after", r.bare_second);
   Print("device loop", r.device);
-  const double ratio = r.device.Quantile(0.99) / bare.Quantile(0.99);
+  const double ratio = DeviceToBareP99Ratio(r);
   std::printf("p99 ratio device/bare: %.2f (budget <= 1.20: %s)\n", ratio,
               ratio <= 1.2 ? "within" : "over");
+  std::printf("p99 ratio bare after/before (the measurement's own noise): %.2f\n",
+              BareHalvesP99Ratio(r));
   std::printf(
       "device: mode %d, latched faults 0x%x%s%s, samples collected %llu, dropped %llu, "
       "commands ignored %llu (dropped while the bare loop ran: %llu)\n",
