@@ -18,6 +18,7 @@ add_library(hsc_app STATIC
   cli/science_report.cpp
   cli/session_command.cpp
   cli/session_display.cpp
+  cli/set_outcomes.cpp
   cli/simulate_command.cpp
   cli/station.cpp
   cli/station_commands.cpp

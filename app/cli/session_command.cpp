@@ -14,6 +14,7 @@
 
 #include "hsc/app/cli/device_process.hpp"
 #include "hsc/app/cli/session_display.hpp"
+#include "hsc/app/cli/set_outcomes.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/session/parameter_mapping.hpp"
 #include "hsc/app/session/session_runner.hpp"
@@ -63,40 +64,17 @@ Cursor ResumeCursor(const protocols::ScheduledSession& session,
 
 void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& session_ids,
                   const std::string& code, std::ostream& out) {
-  struct SetSummary {
-    int trials = 0;
-    int success = 0;
-    double balance = 0.0;
-    double pra_sum = 0.0;
-    int pra_n = 0;
-    std::string assistance;
-  };
-  std::map<int, SetSummary> sets;
+  std::map<int, SetOutcomes> sets;
   for (std::int64_t id : session_ids) {
-    for (const storage::TrialRecord& t : db.ListTrialsOfSession(id)) {
-      if (t.status != storage::TrialStatus::kComplete) continue;
-      SetSummary& s = sets[t.set_number];
-      ++s.trials;
-      s.assistance = t.assistance;
-      s.success += t.metrics.success.value_or(0.0) > 0.5 ? 1 : 0;
-      s.balance += t.metrics.balance_time_s.value_or(0.0);
-      const std::optional<double> pra = t.metrics.pra ? t.metrics.pra : t.metrics.shadow_pra;
-      if (pra) {
-        s.pra_sum += *pra;
-        ++s.pra_n;
-      }
-    }
+    for (const storage::TrialRecord& t : db.ListTrialsOfSession(id)) sets[t.set_number].Add(t);
   }
   char line[200];
   out << "  participant  set  assistance  trials  success rate  balance time (s)  PRA (%)\n";
   for (const auto& [number, s] : sets) {
-    const std::string pra =
-        s.pra_n > 0 ? std::to_string(static_cast<int>(std::lround(100.0 * s.pra_sum / s.pra_n)))
-                    : std::string("-");
+    if (s.trials() == 0) continue;
     std::snprintf(line, sizeof line, "  %-11s  %3d  %-10s  %6d  %12.2f  %16.2f  %7s\n",
-                  code.c_str(), number, s.assistance.c_str(), s.trials,
-                  s.trials ? static_cast<double>(s.success) / s.trials : 0.0,
-                  s.trials ? s.balance / s.trials : 0.0, pra.c_str());
+                  code.c_str(), number, s.assistance().c_str(), s.trials(), s.success_rate(),
+                  s.balance_time_s(), s.PraText(0).c_str());
     out << line;
   }
   out << "  (PRA: percent of rejected actions of the applied criterion, or of the shadow "

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "hsc/app/cli/session_command.hpp"
+#include "hsc/app/cli/set_outcomes.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
 #include "hsc/device/synthetic_population.hpp"
@@ -145,48 +146,27 @@ struct JobSlot {
 
 void PrintOutcomes(storage::Database& db, const std::string& study_code,
                    const std::vector<Person>& people, std::ostream& out) {
-  struct Cell {
-    int trials = 0;
-    double success = 0.0;
-    double balance = 0.0;
-    double tts = 0.0;
-    double pra = 0.0;
-    int pra_n = 0;
-    std::string assistance;
-  };
   // (group, session, set) → outcome means.
-  std::map<std::tuple<std::string, int, int>, Cell> cells;
+  std::map<std::tuple<std::string, int, int>, SetOutcomes> cells;
   const StudyContext context = LoadStudy(db, study_code);
   for (const Person& person : people) {
     const auto found = db.FindParticipant(context.study.id, person.code);
     if (!found) continue;
     for (const storage::SessionRecord& s : db.ListSessions(found->id)) {
       for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
-        if (t.status != storage::TrialStatus::kComplete) continue;
-        Cell& cell = cells[{found->group_code, s.session_number, t.set_number}];
-        ++cell.trials;
-        cell.assistance = t.assistance;
-        cell.success += t.metrics.success.value_or(0.0);
-        cell.balance += t.metrics.balance_time_s.value_or(0.0);
-        cell.tts += t.metrics.time_to_success_s.value_or(0.0);
-        const std::optional<double> pra = t.metrics.pra ? t.metrics.pra : t.metrics.shadow_pra;
-        if (pra) {
-          cell.pra += *pra;
-          ++cell.pra_n;
-        }
+        cells[{found->group_code, s.session_number, t.set_number}].Add(t);
       }
     }
   }
   out << "  group        session  set  assistance  trials  success rate  balance (s)  "
          "time to success (s)  PRA (%)\n";
   for (const auto& [key, c] : cells) {
-    const double n = std::max(1, c.trials);
-    char pra[16] = "-";
-    if (c.pra_n > 0) std::snprintf(pra, sizeof pra, "%.1f", 100.0 * c.pra / c.pra_n);
+    if (c.trials() == 0) continue;
     char line[200];
     std::snprintf(line, sizeof line, "  %-11s  %7d  %3d  %-10s  %6d  %12.3f  %11.3f  %19.2f  %7s\n",
                   std::get<0>(key).c_str(), std::get<1>(key), std::get<2>(key),
-                  c.assistance.c_str(), c.trials, c.success / n, c.balance / n, c.tts / n, pra);
+                  c.assistance().c_str(), c.trials(), c.success_rate(), c.balance_time_s(),
+                  c.time_to_success_s(), c.PraText(1).c_str());
     out << line;
   }
 }

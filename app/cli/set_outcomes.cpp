@@ -1,0 +1,36 @@
+#include "hsc/app/cli/set_outcomes.hpp"
+
+#include <cstdio>
+
+namespace hsc::app {
+
+bool SetOutcomes::Add(const storage::TrialRecord& trial) {
+  if (trial.status != storage::TrialStatus::kComplete) return false;
+  ++trials_;
+  assistance_ = trial.assistance;
+  const storage::TrialMetrics& m = trial.metrics;
+  success_ += m.success.value_or(0.0) > 0.5 ? 1.0 : 0.0;
+  balance_s_ += m.balance_time_s.value_or(0.0);
+  time_to_success_s_ += m.time_to_success_s.value_or(0.0);
+  const std::optional<double> pra = m.pra ? m.pra : m.shadow_pra;
+  if (pra) {
+    pra_sum_ += *pra;
+    ++pra_n_;
+  }
+  return true;
+}
+
+std::optional<double> SetOutcomes::pra_percent() const {
+  if (pra_n_ == 0) return std::nullopt;
+  return 100.0 * pra_sum_ / pra_n_;
+}
+
+std::string SetOutcomes::PraText(int decimals) const {
+  const std::optional<double> pra = pra_percent();
+  if (!pra) return "-";
+  char text[32];
+  std::snprintf(text, sizeof text, "%.*f", decimals, *pra);
+  return text;
+}
+
+}  // namespace hsc::app
