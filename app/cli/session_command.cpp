@@ -337,6 +337,27 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     }
     sink.SetSession(started_row->id, acked);
   };
+  runner_options.on_setup_reapplied = [&](const SetupReport& report,
+                                          std::uint64_t previous_incarnation) {
+    const std::unique_lock<std::mutex> setup_lock = db_lock();
+    storage::AuditEvent event;
+    event.who = "operator:" + options.operator_name +
+                (options.confirm_enable ? " (scripted: --confirm-enable)" : "");
+    event.what = "session setup re-applied to a restarted device";
+    event.why = "device incarnation " + std::to_string(previous_incarnation) + " was lost; " +
+                std::to_string(report.incarnation_id) +
+                " was disabled until re-enabling was confirmed; the session's setup was sent " +
+                "again without a walk-through" +
+                (report.sensor_zeroed ? " (force sensor zeroed again)" : "");
+    event.study_id = context.study.id;
+    event.participant_id = participant.id;
+    if (started_row) event.session_id = started_row->id;
+    event.details_json =
+        SetupJson(report, {{"display", options.display}, {"device", options.device}});
+    db.AppendEvent(event);
+    // The trials from here on record what the new incarnation acknowledged.
+    if (started_row) sink.SetSession(started_row->id, report.acknowledged);
+  };
   out << "session " << number << " of '" << participant.code << "' ("
       << (protocol.unblind_operator ? "group " + participant.group_code : std::string("blinded"))
       << "): " << plan.trials.size() - static_cast<std::size_t>(plan.first_index)

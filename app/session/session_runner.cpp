@@ -289,6 +289,8 @@ void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
   if (walk_through) {
     setup_report_ = report;
     if (options_.on_setup) options_.on_setup(setup_report_);
+  } else if (options_.on_setup_reapplied) {
+    options_.on_setup_reapplied(report, incarnation_);
   }
   if (enable) {
     control = {};

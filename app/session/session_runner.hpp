@@ -57,6 +57,12 @@ struct RunnerOptions {
   /// by the device, before the device is enabled and before any trial: the place to store the
   /// session with its setup. When it throws, the device stays disabled and Run() throws.
   std::function<void(const SetupReport&)> on_setup;
+  /// Called on the runner's thread when the session's set-up has been applied again to a
+  /// restarted device (a new incarnation, after the operator confirmed re-enabling it), before
+  /// it is enabled: the place to audit it. The report holds the new incarnation's id, zero
+  /// offset and acknowledged values; `previous_incarnation` the one that was lost. When it
+  /// throws, the device stays disabled and Run() throws.
+  std::function<void(const SetupReport&, std::uint64_t previous_incarnation)> on_setup_reapplied;
 };
 
 /// What the console and the participant display draw; published every tick.

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -42,7 +43,45 @@ std::pair<ExitStatus, std::string> Hsc(const std::vector<std::string>& args,
   return {*status, child->Output()};
 }
 
-// Trial rows read with SQLite directly (not our storage code).
+// The station database read with SQLite directly (not our storage code).
+class ReadOnlyDb {
+ public:
+  explicit ReadOnlyDb(const std::string& path) {
+    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
+      ADD_FAILURE() << "cannot open " << path << ": " << sqlite3_errmsg(db_);
+      sqlite3_close(db_);
+      db_ = nullptr;
+    }
+  }
+  ~ReadOnlyDb() { sqlite3_close(db_); }
+  ReadOnlyDb(const ReadOnlyDb&) = delete;
+  ReadOnlyDb& operator=(const ReadOnlyDb&) = delete;
+
+  /// Runs `sql` with `texts` bound to ?1, ?2, … and calls `row(stmt)` for each result row.
+  template <typename RowFn>
+  void Query(const char* sql, const std::vector<std::string>& texts, RowFn row) {
+    if (db_ == nullptr) return;
+    sqlite3_stmt* stmt = nullptr;
+    if (sqlite3_prepare_v2(db_, sql, -1, &stmt, nullptr) != SQLITE_OK) {
+      ADD_FAILURE() << sql << ": " << sqlite3_errmsg(db_);
+      return;
+    }
+    for (std::size_t i = 0; i < texts.size(); ++i) {
+      sqlite3_bind_text(stmt, static_cast<int>(i) + 1, texts[i].c_str(), -1, SQLITE_TRANSIENT);
+    }
+    while (sqlite3_step(stmt) == SQLITE_ROW) row(stmt);
+    sqlite3_finalize(stmt);
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+std::string Text(sqlite3_stmt* stmt, int column) {
+  const unsigned char* text = sqlite3_column_text(stmt, column);
+  return text ? reinterpret_cast<const char*>(text) : "";
+}
+
 struct TrialRow {
   int set = 0;
   int trial = 0;
@@ -52,56 +91,70 @@ struct TrialRow {
   int samples = 0;
 };
 
+/// Every trial in order, after checking the database's integrity.
 std::vector<TrialRow> ReadTrials(const std::string& db_path) {
-  sqlite3* db = nullptr;
+  ReadOnlyDb db(db_path);
   std::vector<TrialRow> rows;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-    sqlite3_close(db);
-    return rows;
-  }
-  sqlite3_stmt* stmt = nullptr;
-  sqlite3_prepare_v2(db,
-                     "SELECT set_number, trial_number, attempt, status, status_reason, "
-                     "(SELECT COUNT(*) FROM samples s WHERE s.trial_id = t.trial_id) "
-                     "FROM trials t ORDER BY trial_id",
-                     -1, &stmt, nullptr);
-  while (sqlite3_step(stmt) == SQLITE_ROW) {
-    TrialRow row;
-    row.set = sqlite3_column_int(stmt, 0);
-    row.trial = sqlite3_column_int(stmt, 1);
-    row.attempt = sqlite3_column_int(stmt, 2);
-    row.status = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 3));
-    const unsigned char* reason = sqlite3_column_text(stmt, 4);
-    row.reason = reason ? reinterpret_cast<const char*>(reason) : "";
-    row.samples = sqlite3_column_int(stmt, 5);
-    rows.push_back(row);
-  }
-  sqlite3_finalize(stmt);
+  db.Query(
+      "SELECT set_number, trial_number, attempt, status, status_reason, "
+      "(SELECT COUNT(*) FROM samples s WHERE s.trial_id = t.trial_id) "
+      "FROM trials t ORDER BY trial_id",
+      {}, [&](sqlite3_stmt* stmt) {
+        TrialRow row;
+        row.set = sqlite3_column_int(stmt, 0);
+        row.trial = sqlite3_column_int(stmt, 1);
+        row.attempt = sqlite3_column_int(stmt, 2);
+        row.status = Text(stmt, 3);
+        row.reason = Text(stmt, 4);
+        row.samples = sqlite3_column_int(stmt, 5);
+        rows.push_back(row);
+      });
   std::string check;
-  sqlite3_prepare_v2(db, "PRAGMA integrity_check", -1, &stmt, nullptr);
-  if (sqlite3_step(stmt) == SQLITE_ROW) {
-    check = reinterpret_cast<const char*>(sqlite3_column_text(stmt, 0));
-  }
-  sqlite3_finalize(stmt);
-  sqlite3_close(db);
+  db.Query("PRAGMA integrity_check", {}, [&](sqlite3_stmt* stmt) { check = Text(stmt, 0); });
   EXPECT_EQ(check, "ok");
   return rows;
 }
 
-// Audit events whose `what` and `why` match the SQL LIKE patterns (read with SQLite directly).
-int CountEvents(const std::string& db_path, const std::string& what, const std::string& why) {
-  sqlite3* db = nullptr;
-  int count = -1;
-  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
-    sqlite3_stmt* stmt = nullptr;
-    sqlite3_prepare_v2(db, "SELECT COUNT(*) FROM events WHERE what LIKE ?1 AND why LIKE ?2", -1,
-                       &stmt, nullptr);
-    sqlite3_bind_text(stmt, 1, what.c_str(), -1, SQLITE_TRANSIENT);
-    sqlite3_bind_text(stmt, 2, why.c_str(), -1, SQLITE_TRANSIENT);
-    if (sqlite3_step(stmt) == SQLITE_ROW) count = sqlite3_column_int(stmt, 0);
-    sqlite3_finalize(stmt);
+/// Polls (bounded) until the trial's attempt has samples in the database.
+bool WaitForStoredSamples(const std::string& db_path, int set, int trial, int attempt,
+                          std::chrono::seconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    for (const TrialRow& row : ReadTrials(db_path)) {
+      if (row.set == set && row.trial == trial && row.attempt == attempt && row.samples > 0) {
+        return true;
+      }
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
   }
-  sqlite3_close(db);
+  return false;
+}
+
+struct EventRow {
+  std::string why;
+  std::string details_json;
+  std::int64_t session_id = 0;  ///< 0 when NULL
+};
+
+/// The audit events whose `what` is `what`, in order.
+std::vector<EventRow> ReadEvents(const std::string& db_path, const std::string& what) {
+  ReadOnlyDb db(db_path);
+  std::vector<EventRow> rows;
+  db.Query(
+      "SELECT why, details_json, IFNULL(session_id, 0) FROM events WHERE what = ?1 "
+      "ORDER BY event_id",
+      {what}, [&](sqlite3_stmt* stmt) {
+        rows.push_back({Text(stmt, 0), Text(stmt, 1), sqlite3_column_int64(stmt, 2)});
+      });
+  return rows;
+}
+
+// Audit events whose `what` and `why` match the SQL LIKE patterns.
+int CountEvents(const std::string& db_path, const std::string& what, const std::string& why) {
+  ReadOnlyDb db(db_path);
+  int count = -1;
+  db.Query("SELECT COUNT(*) FROM events WHERE what LIKE ?1 AND why LIKE ?2", {what, why},
+           [&](sqlite3_stmt* stmt) { count = sqlite3_column_int(stmt, 0); });
   return count;
 }
 
@@ -223,6 +276,9 @@ TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewA
   for (const std::string& a : SessionArgs(station, "run", domain.id())) argv.push_back(a);
   auto hsc = ChildProcess::Start(argv);
   ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
+  // Killed once some of the trial's samples are on disk (a kill before its first step would
+  // rightly leave none to keep).
+  ASSERT_TRUE(WaitForStoredSamples(station.db, 1, 2, 1, seconds(60))) << hsc->Output();
   const auto killed_at = std::chrono::steady_clock::now();
   kill(device->pid(), SIGKILL);
   device->WaitForExit(seconds(10));
@@ -255,6 +311,14 @@ TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewA
   }
   EXPECT_EQ(aborted, 1);
   EXPECT_EQ(complete, 9);
+  // The restarted device got the session's set-up again, and the audit log says so.
+  const std::vector<EventRow> reapplied =
+      ReadEvents(station.db, "session setup re-applied to a restarted device");
+  ASSERT_EQ(reapplied.size(), 1u);
+  EXPECT_GT(reapplied[0].session_id, 0);
+  EXPECT_NE(reapplied[0].why.find("was lost"), std::string::npos) << reapplied[0].why;
+  EXPECT_NE(reapplied[0].details_json.find("\"device_incarnation\""), std::string::npos)
+      << reapplied[0].details_json;
 }
 
 TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt) {
