@@ -29,14 +29,8 @@ TEST(StationCommands, TheAllocationTableHasNoSeedAndIsNeverOverwritten) {
   const std::string table = Slurp(station.table);
   EXPECT_EQ(table.rfind("protocol_id,stratum,position,block,block_size,group\n", 0), 0u);
   EXPECT_EQ(table.find("seed"), std::string::npos);
-  AllocationOptions again;
-  again.protocol_path = test::DemoProtocol();
-  again.seed = 8;
-  again.size = 2;
-  again.block_sizes = {2};
-  again.out_path = station.table;
   std::ostringstream out;
-  EXPECT_THROW(RunAllocationGenerate(again, out), CommandError);
+  EXPECT_THROW(RunAllocationGenerate(test::DemoAllocation(8, station.table), out), CommandError);
   EXPECT_EQ(Slurp(station.table), table);
 }
 
@@ -163,12 +157,7 @@ TEST(StationCommands, AMalformedProtocolIsRefusedNamingTheFileAndTheProblemAndNo
   RunInit(db, out);
   // A good table, generated from the good protocol.
   const std::string table = (dir / "table.csv").string();
-  AllocationOptions allocation;
-  allocation.protocol_path = test::DemoProtocol();
-  allocation.seed = 3;
-  allocation.size = 2;
-  allocation.block_sizes = {2};
-  allocation.out_path = table;
+  const AllocationOptions allocation = test::DemoAllocation(3, table);
   RunAllocationGenerate(allocation, out);
   const StationContent before = ContentOf(db);
   const std::string good = Slurp(test::DemoProtocol());
@@ -224,13 +213,7 @@ TEST(StationCommands, AMalformedAllocationCsvIsRefusedNamingTheFileAndTheLineAnd
   std::ostringstream out;
   RunInit(db, out);
   const std::string good_path = (dir / "good.csv").string();
-  AllocationOptions allocation;
-  allocation.protocol_path = test::DemoProtocol();
-  allocation.seed = 5;
-  allocation.size = 2;
-  allocation.block_sizes = {2};
-  allocation.out_path = good_path;
-  RunAllocationGenerate(allocation, out);
+  RunAllocationGenerate(test::DemoAllocation(5, good_path), out);
   const std::string good = Slurp(good_path);
   const std::size_t first_row_end = good.find('\n', good.find('\n') + 1);
   ASSERT_NE(first_row_end, std::string::npos);

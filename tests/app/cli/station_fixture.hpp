@@ -3,6 +3,7 @@
 // A station database with the demo study, built through the same command functions `hsc`
 // runs, for the app's command tests.
 
+#include <cstdint>
 #include <sstream>
 #include <string>
 
@@ -15,6 +16,18 @@ inline std::string DemoProtocol() {
   return std::string(HSC_SOURCE_DIR) + "/assets/protocols/demo.json";
 }
 
+/// The statistician's blocks-of-two table for the demo protocol, written to `out_path`.
+inline AllocationOptions DemoAllocation(std::uint64_t seed, const std::string& out_path,
+                                        int rows = 2) {
+  AllocationOptions allocation;
+  allocation.protocol_path = DemoProtocol();
+  allocation.seed = seed;
+  allocation.size = rows;
+  allocation.block_sizes = {2};
+  allocation.out_path = out_path;
+  return allocation;
+}
+
 struct Station {
   hsc::test::TempDir dir{"hsc-app-station"};
   std::string db = (dir / "hsc.db").string();
@@ -24,13 +37,7 @@ struct Station {
   /// init, a blocks-of-two table of `rows` rows, and the demo study.
   explicit Station(int rows = 2) {
     RunInit(db, out);
-    AllocationOptions allocation;
-    allocation.protocol_path = DemoProtocol();
-    allocation.seed = 7;
-    allocation.size = rows;
-    allocation.block_sizes = {2};
-    allocation.out_path = table;
-    RunAllocationGenerate(allocation, out);
+    RunAllocationGenerate(DemoAllocation(7, table, rows), out);
     StudyCreateOptions study;
     study.db_path = db;
     study.protocol_path = DemoProtocol();
