@@ -121,10 +121,7 @@ TEST(DeviceLoop, EStopInRealTimeActsOnTheNextTick) {
   auto config = test::LockstepConfig();
   config.clock_mode = ClockMode::kRealTime;
   Rig rig(config);
-  DeviceControl enable;
-  enable.command_id = 1;
-  enable.kind = ControlKind::kEnable;
-  rig.loop->PostControl(enable);
+  rig.Post(ControlKind::kEnable);
   rig.ideal.force_n = {20.0, 0.0, 0.0};
   for (std::uint64_t seq = 1; seq <= 20; ++seq) {
     FilterCommand command;
@@ -177,10 +174,7 @@ TEST(DeviceLoop, ZeroHeapAllocationsOnTheRealTimePath) {
   SimulatedArm arm(arm_params,
                    std::make_unique<SyntheticParticipant>(ParticipantContextFor(config), 0.5, 7));
   Rig rig(config, &arm, &arm);
-  DeviceControl enable;
-  enable.command_id = 1;
-  enable.kind = ControlKind::kEnable;
-  rig.loop->PostControl(enable);
+  rig.Post(ControlKind::kEnable);
   rig.loop->RunTicks(100);
   DeviceSampleBatch batch;
   FilterCommand command;
@@ -292,10 +286,7 @@ TEST(DeviceLoop, RealTimeWatchdogRunsOnTheLoopClock) {
   config.clock_mode = ClockMode::kRealTime;
   config.watchdog_lease_s = 0.05;
   Rig rig(config);
-  DeviceControl enable;
-  enable.command_id = 1;
-  enable.kind = ControlKind::kEnable;
-  rig.loop->PostControl(enable);
+  rig.Post(ControlKind::kEnable);
   rig.loop->RunTicks(1);   // enable fed the lease at the start of this tick (t = 1 ms)
   rig.loop->RunTicks(49);  // t = 50 ms: 49 ms since the feed
   EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
@@ -375,10 +366,7 @@ TEST(DeviceLoop, RealTimeStaleCommandsDoNotChangeTheAcceptance) {
   auto config = test::LockstepConfig();
   config.clock_mode = ClockMode::kRealTime;
   Rig rig(config);
-  DeviceControl enable;
-  enable.command_id = 1;
-  enable.kind = ControlKind::kEnable;
-  rig.loop->PostControl(enable);
+  rig.Post(ControlKind::kEnable);
   FilterCommand command;
   command.mode = FilterMode::kTrial;
   command.seq = 5;

@@ -61,6 +61,13 @@ struct Rig {
     control.kind = kind;
     return Control(control);
   }
+  /// Posts a control for the next tick to take (real time: the tick services the queue).
+  void Post(ControlKind kind) {
+    DeviceControl control;
+    control.command_id = ++control_id;
+    control.kind = kind;
+    loop->PostControl(control);
+  }
   /// One lockstep command; returns its reply.
   DeviceSampleBatch Command(std::uint32_t ticks, FilterMode mode = FilterMode::kTrial,
                             bool accept = true) {
