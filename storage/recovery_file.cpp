@@ -251,12 +251,38 @@ struct ImportCounts {
 
 // One file's import inside its own transaction. Returns why it was not imported when this
 // database has no such trial (empty when it was imported).
-std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file,
-                      const RecoveryData& data, ImportCounts& counts) {
+// A file without a trial id carries the trial row: it is inserted first and data.trial_id set.
+std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file, RecoveryData& data,
+                      ImportCounts& counts) {
   Transaction transaction(c);
   std::int64_t session_id = 0;
   std::string status;
   bool has_end = false;
+  std::string row_note;
+  if (data.trial_id == 0) {
+    if (!data.row) return "recovery file " + file.string() + " names no trial; it is kept";
+    // The row the writer could not insert. Found by its identity when an earlier import of this
+    // file committed but could not delete it; inserted otherwise.
+    Statement same(c,
+                   "SELECT trial_id FROM trials WHERE session_id = ?1 AND set_number = ?2 AND "
+                   "trial_number = ?3 AND attempt = ?4 AND started_at = ?5");
+    same.Bind(1, data.row->session_id)
+        .Bind(2, data.row->set_number)
+        .Bind(3, data.row->trial_number)
+        .Bind(4, data.row->attempt)
+        .Bind(5, FormatUtc(data.row->started_at));
+    if (same.Step()) {
+      data.trial_id = same.Int(0);
+    } else {
+      try {
+        data.trial_id = store.Begin(*data.row);
+      } catch (const std::invalid_argument& e) {
+        return "recovery file " + file.string() + " holds a trial row this database refuses (" +
+               e.what() + "); it is kept";
+      }
+      row_note = ", whose row was not written when it ran (" + data.reason + ")";
+    }
+  }
   {
     Statement trial(c,
                     "SELECT session_id, status, ended_at IS NOT NULL, set_number, trial_number, "
@@ -332,6 +358,7 @@ std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file,
                             {"first_seq", data.first_seq},
                             {"first_device_index", data.first_device_index},
                             {"written_because", data.reason}};
+  if (!row_note.empty()) details["trial_row"] = "inserted from the file";
   if (data.first_device_index > stored_count && total > 0) {
     details["device_gap"] = data.first_device_index - stored_count;
   }
@@ -354,8 +381,8 @@ std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file,
   event.who = "hsc recovery";
   event.what = "samples recovered";
   event.why = "recovered " + std::to_string(counts.samples_added + counts.device_added) +
-              " samples of trial " + std::to_string(data.trial_id) + " from " + file.string() +
-              (counts.outcome_applied ? ", and the trial's end" : "");
+              " samples of trial " + std::to_string(data.trial_id) + row_note + " from " +
+              file.string() + (counts.outcome_applied ? ", and the trial's end" : "");
   event.session_id = session_id;
   event.trial_id = data.trial_id;
   event.details_json = details.dump();
@@ -378,6 +405,16 @@ std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
                      {"set_number", data.set_number},
                      {"trial_number", data.trial_number},
                      {"attempt", data.attempt}};
+  }
+  if (data.row) {
+    meta["trial"] = {{"session_id", data.row->session_id},
+                     {"set_number", data.row->set_number},
+                     {"trial_number", data.row->trial_number},
+                     {"attempt", data.row->attempt}};
+    meta["row"] = {{"assistance", data.row->assistance},
+                   {"shadow_criterion", data.row->shadow_criterion},
+                   {"parameters_json", data.row->parameters_json},
+                   {"started_at", FormatUtc(data.row->started_at)}};
   }
   if (data.outcome) {
     meta["outcome"] = OutcomeJson(*data.outcome);
@@ -488,6 +525,19 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
       data.trial_number = trial.at("trial_number").get<int>();
       data.attempt = trial.at("attempt").get<int>();
     }
+    if (meta.contains("row")) {
+      const auto& row = meta.at("row");
+      TrialRecord& t = data.row.emplace();
+      t.session_id = data.session_id;
+      t.set_number = data.set_number;
+      t.trial_number = data.trial_number;
+      t.attempt = data.attempt;
+      t.assistance = row.at("assistance").get<std::string>();
+      t.shadow_criterion = row.at("shadow_criterion").get<std::string>();
+      t.parameters_json = row.at("parameters_json").get<std::string>();
+      t.started_at = ParseUtc(row.at("started_at").get<std::string>());
+    }
+    if (data.trial_id == 0 && !data.row) fail("names no trial and carries no trial row");
     if ((flags & kHasOutcome) != 0) {
       data.outcome = OutcomeFromJson(meta.at("outcome"));
       data.samples_dropped = meta.value("samples_dropped", std::int64_t{0});

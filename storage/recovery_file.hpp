@@ -17,6 +17,7 @@ class Connection;
 /// What a TrialWriter could not commit of one trial when it stopped (e.g. the disk was full),
 /// as carried to the next Database::Open by a recovery file.
 struct RecoveryData {
+  /// 0 when the writer could not write the trial row either: `row` then holds it.
   std::int64_t trial_id = 0;
   /// Which trial that is, checked against the trial row at import so that a file never goes
   /// into another database's trial of the same id; session_id 0 when the writer did not know.
@@ -24,6 +25,10 @@ struct RecoveryData {
   int set_number = 0;
   int trial_number = 0;
   int attempt = 0;
+  /// The trial row the writer could not insert (a full disk at the trial's start, or a row the
+  /// database refused): the import inserts it first, or finds it inserted by an earlier import
+  /// of the same file. Its session, set, trial and attempt are the fields above.
+  std::optional<TrialRecord> row;
   std::int64_t first_seq = 0;  ///< `seq` of samples[0]; the others follow one by one
   std::vector<SampleRecord> samples;
   /// Position of device_samples[0] among the trial's device samples, 0-based.
@@ -88,12 +93,12 @@ struct RecoveryFilesReport {
   std::vector<std::string> problems;  ///< one message per file set aside or kept
 };
 
-/// Imports every recovery file of `database` (in RecoveryDirectory) whose trial exists, in one
-/// transaction per file: the samples whose `seq` (filter) or device position is not stored yet
-/// are appended, the file's trial end is applied when the trial is still `running` or was made
-/// `incomplete` by an earlier open (no end time), an audit event "samples recovered" says what
-/// came from where, then the file is deleted. Never throws for a file: what goes wrong is in
-/// the report.
+/// Imports every recovery file of `database` (in RecoveryDirectory) whose trial exists, or whose
+/// file carries the trial row (inserted `running` first), in one transaction per file: the samples
+/// whose `seq` (filter) or device position is not stored yet are appended, the file's trial end is
+/// applied when the trial is still `running` or was made `incomplete` by an earlier open (no end
+/// time), an audit event "samples recovered" says what came from where, then the file is deleted.
+/// Never throws for a file: what goes wrong is in the report.
 RecoveryFilesReport ImportRecoveryFiles(Connection& connection,
                                         const std::filesystem::path& database);
 

@@ -12,21 +12,28 @@
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_store.hpp"
+#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
 using Clock = std::chrono::steady_clock;
 
-struct TrialWriter::Command {
-  enum class Kind { kBegin, kEnd, kFlush, kMaxPageCount } kind;
-  TrialRecord trial;
-  std::int64_t trial_id = 0;
-  TrialOutcome outcome;
-  std::int64_t pages = 0;
-  std::promise<std::int64_t> done;
-};
+namespace {
+
+std::string TrialName(const RecoveryData& data) {
+  if (data.trial_id != 0) return "trial " + std::to_string(data.trial_id);
+  return "the trial (session " + std::to_string(data.session_id) + ", set " +
+         std::to_string(data.set_number) + ", trial " + std::to_string(data.trial_number) +
+         ", attempt " + std::to_string(data.attempt) + ") whose row was not written";
+}
+
+}  // namespace
 
 struct TrialWriter::OpenTrial {
+  std::int64_t id = 0;    // the row's trial id once written
+  bool refused = false;   // the database refused the row: the trial goes to a recovery file
+  std::string refusal;    // why
+  bool reported = false;  // that the row waits for room was said
   std::vector<SampleRecord> pending;
   std::vector<DeviceSample> device_pending;
   std::int64_t next_seq = 0;
@@ -34,6 +41,16 @@ struct TrialWriter::OpenTrial {
   std::int64_t next_device_index = 0;       // position of device_pending[0] in the trial's samples
   TrialRecord record;                       // as begun: names the trial in a recovery file
   std::optional<Clock::time_point> oldest;  // when the oldest pending sample was taken
+};
+
+struct TrialWriter::Command {
+  enum class Kind { kBegin, kEnd, kFlush, kMaxPageCount } kind;
+  std::uint64_t handle = 0;
+  std::unique_ptr<OpenTrial> trial;  // kBegin: moved to open_trials_ when registered
+  TrialOutcome outcome;
+  std::function<void(TrialOutcome&)> complete;  // kEnd: run once, then cleared
+  std::int64_t pages = 0;
+  std::promise<std::int64_t> done;
 };
 
 TrialWriter::TrialWriter(Database& database, const TrialWriterOptions& options)
@@ -77,24 +94,31 @@ void TrialWriter::Enqueue(std::shared_ptr<Command> command, bool in_front) {
   wake_.notify_all();
 }
 
-std::int64_t TrialWriter::BeginTrial(const TrialRecord& trial) {
+TrialHandle TrialWriter::BeginTrial(const TrialRecord& trial) {
   auto command = std::make_shared<Command>();
   command->kind = Command::Kind::kBegin;
-  command->trial = trial;
-  auto result = command->done.get_future();
-  Enqueue(command, false);
-  if (result.wait_for(options_.begin_timeout) != std::future_status::ready) {
-    throw StorageError("database " + path_.string() +
-                       ": the trial row could not be written within " +
-                       std::to_string(options_.begin_timeout.count()) +
-                       " ms; the writer is retrying earlier commits (" + stats().last_error + ")");
+  command->trial = std::make_unique<OpenTrial>();
+  command->trial->record = trial;
+  // The trial starts now, whenever its row is written.
+  if (trial.started_at == UtcTime{}) command->trial->record.started_at = NowUtc();
+  {
+    std::lock_guard lock(mutex_);
+    if (stopping_) {
+      throw StorageError("database " + path_.string() + ": the trial writer is stopped");
+    }
+    // Numbered under the lock, so handles follow the queue's order.
+    command->handle = ++next_handle_;
+    rows_[command->handle] = {};
+    commands_.push_back(command);
+    handles_issued_.store(command->handle, std::memory_order_release);
   }
-  return result.get();
+  wake_.notify_all();
+  return TrialHandle{command->handle};
 }
 
-bool TrialWriter::PushSample(std::int64_t trial_id, const SampleRecord& sample) noexcept {
+bool TrialWriter::PushSample(TrialHandle trial, const SampleRecord& sample) noexcept {
   if (stopped_.load(std::memory_order_relaxed) ||
-      !samples_.TryPush(QueuedSample{trial_id, sample})) {
+      !samples_.TryPush(QueuedSample{trial.value, sample})) {
     samples_dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -102,9 +126,9 @@ bool TrialWriter::PushSample(std::int64_t trial_id, const SampleRecord& sample) 
   return true;
 }
 
-bool TrialWriter::PushDeviceSample(std::int64_t trial_id, const DeviceSample& sample) noexcept {
+bool TrialWriter::PushDeviceSample(TrialHandle trial, const DeviceSample& sample) noexcept {
   if (stopped_.load(std::memory_order_relaxed) ||
-      !device_samples_.TryPush(QueuedDeviceSample{trial_id, sample})) {
+      !device_samples_.TryPush(QueuedDeviceSample{trial.value, sample})) {
     device_samples_dropped_.fetch_add(1, std::memory_order_relaxed);
     return false;
   }
@@ -112,12 +136,25 @@ bool TrialWriter::PushDeviceSample(std::int64_t trial_id, const DeviceSample& sa
   return true;
 }
 
-void TrialWriter::EndTrial(std::int64_t trial_id, const TrialOutcome& outcome) {
+void TrialWriter::EndTrial(TrialHandle trial, const TrialOutcome& outcome,
+                           std::function<void(TrialOutcome&)> complete) {
   auto command = std::make_shared<Command>();
   command->kind = Command::Kind::kEnd;
-  command->trial_id = trial_id;
+  command->handle = trial.value;
   command->outcome = outcome;
+  command->complete = std::move(complete);
   Enqueue(std::move(command), false);
+}
+
+TrialRow TrialWriter::row(TrialHandle trial) const {
+  std::lock_guard lock(mutex_);
+  const auto it = rows_.find(trial.value);
+  return it == rows_.end() ? TrialRow{} : it->second;
+}
+
+void TrialWriter::SetRow(std::uint64_t handle, const TrialRow& row) {
+  std::lock_guard lock(mutex_);
+  rows_[handle] = row;
 }
 
 bool TrialWriter::Flush(std::chrono::milliseconds timeout) {
@@ -160,6 +197,7 @@ TrialWriterStats TrialWriter::stats() const {
   s.commit_failures = commit_failures_.load();
   s.samples_pending = samples_pending_.load();
   s.orphan_samples = orphan_samples_.load();
+  s.rows_refused = rows_refused_.load();
   s.recovery_files = recovery_files_.load();
   s.samples_to_recovery_file = samples_to_recovery_file_.load();
   s.device_samples_to_recovery_file = device_samples_to_recovery_file_.load();
@@ -169,6 +207,10 @@ TrialWriterStats TrialWriter::stats() const {
   s.outcomes_lost = outcomes_lost_.load();
   std::lock_guard lock(mutex_);
   s.last_error = last_error_;
+  s.rows_waiting =
+      static_cast<std::uint64_t>(std::count_if(rows_.begin(), rows_.end(), [](const auto& row) {
+        return row.second.state == TrialRow::State::kWaiting;
+      }));
   return s;
 }
 
@@ -179,6 +221,14 @@ void TrialWriter::RecordFailure(const std::exception& error) {
   last_error_ = error.what();
 }
 
+void TrialWriter::Report(const std::string& message) {
+  {
+    std::lock_guard lock(mutex_);
+    last_error_ = message;
+  }
+  if (options_.on_problem) options_.on_problem(message);
+}
+
 std::uint64_t TrialWriter::Pending() const {
   std::uint64_t pending = 0;
   for (const auto& [id, trial] : open_trials_) {
@@ -187,11 +237,24 @@ std::uint64_t TrialWriter::Pending() const {
   return pending;
 }
 
+// The trials begun since the last look become open before their samples are drained: a handle
+// is issued only once its begin is queued, so every sample pushed for it finds its trial here.
+void TrialWriter::RegisterBegins() {
+  if (handles_registered_ == handles_issued_.load(std::memory_order_acquire)) return;
+  std::lock_guard lock(mutex_);
+  for (const auto& command : commands_) {
+    if (command->kind != Command::Kind::kBegin || command->handle <= handles_registered_) continue;
+    open_trials_[command->handle] = std::move(command->trial);
+    handles_registered_ = command->handle;
+  }
+}
+
 void TrialWriter::DrainQueues() {
+  RegisterBegins();
   const Clock::time_point now = Clock::now();
   OpenTrial* cached = nullptr;
-  std::int64_t cached_id = 0;
-  auto find = [&](std::int64_t id) -> OpenTrial* {
+  std::uint64_t cached_id = 0;
+  auto find = [&](std::uint64_t id) -> OpenTrial* {
     if (cached != nullptr && cached_id == id) return cached;
     const auto it = open_trials_.find(id);
     cached = it == open_trials_.end() ? nullptr : it->second.get();
@@ -200,7 +263,7 @@ void TrialWriter::DrainQueues() {
   };
   QueuedSample sample{};
   while (samples_.TryPop(sample)) {
-    OpenTrial* trial = find(sample.trial_id);
+    OpenTrial* trial = find(sample.trial);
     if (trial == nullptr) {
       orphan_samples_.fetch_add(1);
       continue;
@@ -210,7 +273,7 @@ void TrialWriter::DrainQueues() {
   }
   QueuedDeviceSample device{};
   while (device_samples_.TryPop(device)) {
-    OpenTrial* trial = find(device.trial_id);
+    OpenTrial* trial = find(device.trial);
     if (trial == nullptr) {
       orphan_samples_.fetch_add(1);
       continue;
@@ -221,7 +284,10 @@ void TrialWriter::DrainQueues() {
   samples_pending_.store(Pending());
 }
 
-bool TrialWriter::CommitPending(std::int64_t trial_id, OpenTrial& trial) {
+bool TrialWriter::CommitPending(OpenTrial& trial) {
+  // Without a row there is nothing to commit to: a waiting row is written first, a refused
+  // one's samples go to a recovery file at the trial's end.
+  if (trial.id == 0) return true;
   // One chunk per transaction, oldest first, so a crash loses at most the chunk in flight.
   while (!trial.pending.empty() || !trial.device_pending.empty()) {
     const std::size_t filter = std::min(trial.pending.size(), options_.chunk_filter_samples);
@@ -232,7 +298,7 @@ bool TrialWriter::CommitPending(std::int64_t trial_id, OpenTrial& trial) {
         chunk = EncodeDeviceChunk(std::span(trial.device_pending).first(device),
                                   options_.device_encoding);
       }
-      store_->AppendChunk(trial_id, trial.next_seq, std::span(trial.pending).first(filter),
+      store_->AppendChunk(trial.id, trial.next_seq, std::span(trial.pending).first(filter),
                           chunk ? &*chunk : nullptr, trial.next_device_chunk);
     } catch (const StorageError& error) {
       RecordFailure(error);
@@ -261,67 +327,118 @@ bool TrialWriter::CommitPending(std::int64_t trial_id, OpenTrial& trial) {
 void TrialWriter::CommitDue() {
   const Clock::time_point now = Clock::now();
   if (now < retry_at_) return;
-  for (auto& [id, trial] : open_trials_) {
+  for (auto& [handle, trial] : open_trials_) {
     const bool due = trial->pending.size() >= options_.chunk_filter_samples ||
                      trial->device_pending.size() >= options_.chunk_device_samples ||
                      (trial->oldest && now - *trial->oldest >= options_.chunk_period);
     if (!due) continue;
     // A chunk that is due by age goes in whole; by count, only the full chunks go.
     due_only_ = !(trial->oldest && now - *trial->oldest >= options_.chunk_period);
-    const bool ok = CommitPending(id, *trial);
+    const bool ok = CommitPending(*trial);
     due_only_ = false;
     if (!ok) return;
   }
 }
 
+// Writes the trial's row; false while the disk is full (retried like a chunk).
+bool TrialWriter::WriteRow(std::uint64_t handle, OpenTrial& trial) {
+  const TrialRecord& r = trial.record;
+  const std::string which =
+      "trial (session " + std::to_string(r.session_id) + ", set " + std::to_string(r.set_number) +
+      ", trial " + std::to_string(r.trial_number) + ", attempt " + std::to_string(r.attempt) + ")";
+  try {
+    trial.id = store_->Begin(r);
+  } catch (const DiskFullError& error) {
+    RecordFailure(error);
+    if (!trial.reported) {
+      trial.reported = true;
+      Report("the row of " + which + " waits for room (" + error.what() +
+             "); its samples are kept in memory and the write is retried");
+    }
+    return false;
+  } catch (const std::exception& error) {
+    trial.refused = true;
+    trial.refusal = "the database refused the row of " + which + ": " + error.what();
+    rows_refused_.fetch_add(1);
+    SetRow(handle, {TrialRow::State::kRefused, 0, error.what()});
+    Report(trial.refusal + "; its samples and end go to a recovery file with the row");
+    return true;
+  }
+  SetRow(handle, {TrialRow::State::kWritten, trial.id, {}});
+  if (trial.reported)
+    Report("the row of " + which + " is written after all (trial " + std::to_string(trial.id) +
+           ")");
+  return true;
+}
+
 bool TrialWriter::ProcessCommand(Command& command) {
   switch (command.kind) {
-    case Command::Kind::kBegin:
-      try {
-        const std::int64_t id = store_->Begin(command.trial);
-        auto open = std::make_unique<OpenTrial>();
-        open->record = command.trial;
-        open_trials_[id] = std::move(open);
-        command.done.set_value(id);
-      } catch (...) {
-        command.done.set_exception(std::current_exception());
-      }
-      return true;
+    case Command::Kind::kBegin: {
+      if (Clock::now() < retry_at_) return false;
+      RegisterBegins();
+      const auto it = open_trials_.find(command.handle);
+      return it == open_trials_.end() || WriteRow(command.handle, *it->second);
+    }
     case Command::Kind::kEnd: {
+      // The caller's part of the outcome first: it needs no disk.
+      if (command.complete) {
+        try {
+          command.complete(command.outcome);
+        } catch (const std::exception& error) {
+          std::lock_guard lock(mutex_);
+          last_error_ = std::string("completing the end of a trial failed: ") + error.what();
+        }
+        command.complete = nullptr;
+      }
       if (Clock::now() < retry_at_) return false;
       DrainQueues();
-      const auto it = open_trials_.find(command.trial_id);
-      std::int64_t dropped = 0;
-      std::int64_t device_dropped = 0;
-      if (it != open_trials_.end()) {
-        if (!CommitPending(command.trial_id, *it->second)) return false;
+      const auto it = open_trials_.find(command.handle);
+      if (it == open_trials_.end()) {
+        // Not a passing condition (a trial that was never begun or is over): recorded.
+        RecordFailure(StorageError("database " + path_.string() + ": EndTrial for trial handle " +
+                                   std::to_string(command.handle) + ", which is not open"));
+        retry_at_ = {};
+        return true;
       }
+      OpenTrial& trial = *it->second;
+      if (trial.id == 0 && !trial.refused) return false;  // its row is still to be written
+      if (!CommitPending(trial)) return false;
       const std::uint64_t dropped_total = samples_dropped_.load();
       const std::uint64_t device_dropped_total = device_samples_dropped_.load();
-      dropped = static_cast<std::int64_t>(dropped_total - samples_dropped_attributed_);
-      device_dropped =
+      const auto dropped = static_cast<std::int64_t>(dropped_total - samples_dropped_attributed_);
+      const auto device_dropped =
           static_cast<std::int64_t>(device_dropped_total - device_samples_dropped_attributed_);
-      try {
-        store_->Finish(command.trial_id, command.outcome, dropped, device_dropped);
-      } catch (const DiskFullError& error) {
-        RecordFailure(error);
-        return false;
-      } catch (const std::exception& error) {
-        // Not a passing condition (e.g. the trial was never begun): recorded, not retried.
-        RecordFailure(error);
-        retry_at_ = {};
+      if (trial.refused) {
+        // No row to end: everything of the trial, with the row, goes to a recovery file now.
+        RecoveryData data = RecoveryOf(trial, trial.refusal);
+        data.outcome = command.outcome;
+        data.samples_dropped = dropped;
+        data.device_samples_dropped = device_dropped;
+        KeepForRecovery(data);
+      } else {
+        try {
+          store_->Finish(trial.id, command.outcome, dropped, device_dropped);
+        } catch (const DiskFullError& error) {
+          RecordFailure(error);
+          return false;
+        } catch (const std::exception& error) {
+          // Not a passing condition (e.g. the trial was ended already): recorded, not retried.
+          RecordFailure(error);
+          retry_at_ = {};
+        }
       }
       samples_dropped_attributed_ = dropped_total;
       device_samples_dropped_attributed_ = device_dropped_total;
-      if (it != open_trials_.end()) open_trials_.erase(it);
+      open_trials_.erase(it);
       samples_pending_.store(Pending());
       return true;
     }
     case Command::Kind::kFlush: {
       if (Clock::now() < retry_at_) return false;
       DrainQueues();
-      for (auto& [id, trial] : open_trials_) {
-        if (!CommitPending(id, *trial)) return false;
+      // A trial without a row here was begun after this flush (its row is queued behind it).
+      for (auto& [handle, trial] : open_trials_) {
+        if (!CommitPending(*trial)) return false;
       }
       command.done.set_value(0);
       return true;
@@ -382,15 +499,21 @@ void TrialWriter::Shutdown() {
     std::lock_guard lock(mutex_);
     left.swap(commands_);
   }
-  // Each trial end still queued gets one more try; those that fail go to the recovery files,
-  // with the dropped counts they would have been written with.
+  // Each row and trial end still queued gets one more try; the ends that fail go to the
+  // recovery files, with the dropped counts they would have been written with (and the rows that
+  // fail, with their trials).
   struct PendingEnd {
     TrialOutcome outcome;
     std::int64_t dropped = 0;
     std::int64_t device_dropped = 0;
   };
-  std::map<std::int64_t, PendingEnd> ends;
+  std::map<std::uint64_t, PendingEnd> ends;
   for (const auto& command : left) {
+    if (command->kind == Command::Kind::kBegin) {
+      retry_at_ = {};
+      ProcessCommand(*command);
+      continue;
+    }
     if (command->kind != Command::Kind::kEnd) {
       command->done.set_exception(std::make_exception_ptr(
           StorageError("database " + path_.string() + ": the trial writer stopped")));
@@ -400,44 +523,37 @@ void TrialWriter::Shutdown() {
     if (ProcessCommand(*command)) continue;
     const std::uint64_t dropped_total = samples_dropped_.load();
     const std::uint64_t device_dropped_total = device_samples_dropped_.load();
-    ends[command->trial_id] = {
+    ends[command->handle] = {
         command->outcome, static_cast<std::int64_t>(dropped_total - samples_dropped_attributed_),
         static_cast<std::int64_t>(device_dropped_total - device_samples_dropped_attributed_)};
     samples_dropped_attributed_ = dropped_total;
     device_samples_dropped_attributed_ = device_dropped_total;
   }
-  std::set<std::int64_t> ids;
-  for (auto& [id, trial] : open_trials_) {
+  std::set<std::uint64_t> handles;
+  for (auto& [handle, trial] : open_trials_) {
     retry_at_ = {};
-    CommitPending(id, *trial);
-    if (!trial->pending.empty() || !trial->device_pending.empty()) ids.insert(id);
+    CommitPending(*trial);
+    const bool no_row = trial->id == 0;
+    if (no_row || !trial->pending.empty() || !trial->device_pending.empty()) {
+      handles.insert(handle);
+    }
   }
-  for (const auto& [id, end] : ends) ids.insert(id);
+  for (const auto& [handle, end] : ends) handles.insert(handle);
   std::string reason;
   {
     std::lock_guard lock(mutex_);
     reason = last_error_;
   }
-  for (const std::int64_t id : ids) {
+  for (const std::uint64_t handle : handles) {
     RecoveryData data;
-    data.trial_id = id;
     data.device_encoding = options_.device_encoding;
     data.reason = reason;
-    const auto open = open_trials_.find(id);
+    const auto open = open_trials_.find(handle);
     if (open != open_trials_.end()) {
       OpenTrial& trial = *open->second;
-      data.session_id = trial.record.session_id;
-      data.set_number = trial.record.set_number;
-      data.trial_number = trial.record.trial_number;
-      data.attempt = trial.record.attempt;
-      data.first_seq = trial.next_seq;
-      data.samples = std::move(trial.pending);
-      data.first_device_index = trial.next_device_index;
-      data.device_samples = std::move(trial.device_pending);
-      trial.pending.clear();
-      trial.device_pending.clear();
+      data = RecoveryOf(trial, trial.refused ? trial.refusal : reason);
     }
-    const auto end = ends.find(id);
+    const auto end = ends.find(handle);
     if (end != ends.end()) {
       data.outcome = end->second.outcome;
       data.samples_dropped = end->second.dropped;
@@ -445,6 +561,27 @@ void TrialWriter::Shutdown() {
     }
     KeepForRecovery(data);
   }
+}
+
+// What is left of a trial in memory, for its recovery file: the row too when it was not written.
+RecoveryData TrialWriter::RecoveryOf(OpenTrial& trial, const std::string& reason) {
+  RecoveryData data;
+  data.trial_id = trial.id;
+  data.device_encoding = options_.device_encoding;
+  data.reason = reason;
+  data.session_id = trial.record.session_id;
+  data.set_number = trial.record.set_number;
+  data.trial_number = trial.record.trial_number;
+  data.attempt = trial.record.attempt;
+  if (trial.id == 0) data.row = trial.record;
+  data.first_seq = trial.next_seq;
+  data.samples = std::move(trial.pending);
+  data.first_device_index = trial.next_device_index;
+  data.device_samples = std::move(trial.device_pending);
+  trial.pending.clear();
+  trial.device_pending.clear();
+  trial.oldest.reset();
+  return data;
 }
 
 void TrialWriter::KeepForRecovery(RecoveryData& data) {
@@ -476,11 +613,9 @@ void TrialWriter::KeepForRecovery(RecoveryData& data) {
       device_samples_lost_.fetch_add(device);
       kept = "; its " + std::to_string(samples) + " samples" + (outcome ? " and its end" : "") +
              " were kept in a recovery file";
-      std::lock_guard lock(mutex_);
-      last_error_ = "LOST " + std::to_string(device) + " device samples of trial " +
-                    std::to_string(data.trial_id) +
-                    ": neither committed nor kept in a recovery file in " + directory.string() +
-                    " (" + first_error + ")" + kept;
+      Report("LOST " + std::to_string(device) + " device samples of " + TrialName(data) +
+             ": neither committed nor kept in a recovery file in " + directory.string() + " (" +
+             first_error + ")" + kept);
       return;
     } catch (const std::exception&) {
       // Nothing could be kept; reported below with the first reason.
@@ -489,12 +624,10 @@ void TrialWriter::KeepForRecovery(RecoveryData& data) {
   samples_lost_.fetch_add(samples);
   device_samples_lost_.fetch_add(device);
   outcomes_lost_.fetch_add(outcome);
-  std::lock_guard lock(mutex_);
-  last_error_ = "LOST " + std::to_string(samples) + " samples, " + std::to_string(device) +
-                " device samples" + (outcome ? " and the end" : "") + " of trial " +
-                std::to_string(data.trial_id) +
-                ": neither committed nor kept in a recovery file in " + directory.string() + " (" +
-                first_error + ")";
+  Report("LOST " + std::to_string(samples) + " samples, " + std::to_string(device) +
+         " device samples" + (outcome ? " and the end" : "") + " of " + TrialName(data) +
+         ": neither committed nor kept in a recovery file in " + directory.string() + " (" +
+         first_error + ")");
 }
 
 }  // namespace hsc::storage

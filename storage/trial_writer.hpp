@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <deque>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -31,8 +33,30 @@ struct TrialWriterOptions {
   std::size_t chunk_filter_samples = 60;         ///< … or when this many filter samples wait
   std::size_t chunk_device_samples = 1000;       ///< … or this many device samples
   DeviceEncoding device_encoding = DeviceEncoding::kRawFloat32;
-  std::chrono::milliseconds poll_period{5};        ///< how often the writer looks at the queues
-  std::chrono::milliseconds begin_timeout{10000};  ///< BeginTrial gives up after this
+  std::chrono::milliseconds poll_period{5};  ///< how often the writer looks at the queues
+  /// Called on the writer thread, outside its locks, with a message for the operator when a
+  /// trial row waits for room (once per trial), when the database refuses a trial row, and when
+  /// data could not be kept at all (`LOST …`). Must not block for long; may be empty.
+  std::function<void(const std::string& message)> on_problem = nullptr;
+};
+
+/// Names a trial handed to a TrialWriter from BeginTrial on, whether or not its row exists yet.
+/// Not the database id (TrialWriter::row gives that once the row is written).
+struct TrialHandle {
+  std::uint64_t value = 0;  ///< 1, 2, … in BeginTrial order; 0 names no trial
+  friend bool operator==(TrialHandle, TrialHandle) = default;
+};
+
+/// Where the row of a trial handed to a TrialWriter stands.
+struct TrialRow {
+  enum class State {
+    kWaiting,  ///< not written yet (queued, or the disk is full and it is retried)
+    kWritten,  ///< in the database as `running` (then ended); `id` is its trial id
+    kRefused,  ///< the database refused it for good; `error` says why
+  };
+  State state = State::kWaiting;
+  std::int64_t id = 0;
+  std::string error;
 };
 
 /// Counters of a TrialWriter since it started.
@@ -47,8 +71,11 @@ struct TrialWriterStats {
   std::uint64_t commit_failures = 0;  ///< chunk or trial-end commits that failed (then retried)
   std::uint64_t samples_pending = 0;  ///< taken from the queues, not yet committed
   std::uint64_t orphan_samples = 0;   ///< for a trial that was not open (a caller error)
+  std::uint64_t rows_waiting = 0;     ///< trials whose row is not written yet (a full disk)
+  std::uint64_t rows_refused = 0;     ///< trial rows the database refused (see BeginTrial)
   std::string last_error;             ///< the latest failure, e.g. a full disk
-  // At the stop (Stop or the destructor), what could not be committed:
+  // What could not be committed, at the stop (Stop or the destructor) and at the end of a trial
+  // whose row was refused:
   std::uint64_t recovery_files = 0;                   ///< recovery files written
   std::uint64_t samples_to_recovery_file = 0;         ///< filter samples kept in them
   std::uint64_t device_samples_to_recovery_file = 0;  ///< device samples kept in them
@@ -72,8 +99,15 @@ struct TrialWriterStats {
 /// trial ends) is written to a recovery file per trial beside the database
 /// (`<db>.recovery/<trial>-<n>.hscrec`), which the next Database::Open imports.
 ///
-/// BeginTrial writes the trial row (status `running`) and waits for it; EndTrial is queued behind
-/// the trial's samples and returns at once. Call EndTrial after the trial's last Push returned.
+/// No call waits for the disk. BeginTrial hands the trial row over and returns a handle at once;
+/// the writer thread inserts the row (status `running`) before anything else of the trial, and
+/// the samples pushed meanwhile wait for it in memory. A row that finds the disk full is retried
+/// like a chunk, with the trial's samples kept; one the database refuses (a bad record, an
+/// unknown session) leaves the trial's samples and end to a recovery file that carries the row
+/// itself, written at the trial's end. Either is reported (stats, row(), on_problem). EndTrial is
+/// queued behind the trial's samples and returns at once; the part of the outcome that takes
+/// time to compute can be left to the writer thread (see EndTrial). Call EndTrial after the
+/// trial's last Push returned.
 class TrialWriter {
  public:
   /// Opens the writer's own connection to `database`'s file (the Database keeps the session lock)
@@ -85,25 +119,36 @@ class TrialWriter {
   TrialWriter(const TrialWriter&) = delete;
   TrialWriter& operator=(const TrialWriter&) = delete;
 
-  /// Writes the trial row with status `running` and returns its id. Not for the control thread.
-  /// @throws what storing throws (std::invalid_argument, StorageError), or StorageError when the
-  /// writer is still retrying earlier commits after begin_timeout.
-  std::int64_t BeginTrial(const TrialRecord& trial);
+  /// Hands the trial row over (written with status `running` on the writer thread, see the
+  /// class comment) and returns the trial's handle at once: it never waits for the disk. It
+  /// copies the record and takes the writer's queue lock, which the writer thread only ever
+  /// holds for a few pointer moves, never across I/O. The record is checked when the row is
+  /// written; a refusal is reported through row(), stats() and on_problem.
+  /// @throws StorageError after Stop.
+  TrialHandle BeginTrial(const TrialRecord& trial);
 
   /// Hands one filter sample of an open trial to the writer. Real-time safe; false when the
   /// queue is full (counted).
-  bool PushSample(std::int64_t trial_id, const SampleRecord& sample) noexcept;
+  bool PushSample(TrialHandle trial, const SampleRecord& sample) noexcept;
 
   /// Hands one 1 kHz device sample of an open trial to the writer. Real-time safe; false when
   /// the queue is full (counted). May be called from a different thread than PushSample.
-  bool PushDeviceSample(std::int64_t trial_id, const DeviceSample& sample) noexcept;
+  bool PushDeviceSample(TrialHandle trial, const DeviceSample& sample) noexcept;
 
   /// Queues the trial's end: its remaining samples are committed, then status and metrics.
+  /// `complete`, when given, runs once on the writer thread before the end is written (or kept
+  /// in a recovery file) and may fill in the outcome (e.g. compute the trial's metrics); what it
+  /// throws is recorded in last_error and the outcome is written as it stands.
   /// @throws StorageError after Stop.
-  void EndTrial(std::int64_t trial_id, const TrialOutcome& outcome);
+  void EndTrial(TrialHandle trial, const TrialOutcome& outcome,
+                std::function<void(TrialOutcome&)> complete = {});
+
+  /// Where the trial's row stands; kWaiting for a handle this writer did not issue.
+  TrialRow row(TrialHandle trial) const;
 
   /// Waits until everything handed over before this call is committed; false when that did not
-  /// happen within `timeout` (e.g. the disk is full; the writer keeps retrying).
+  /// happen within `timeout` (e.g. the disk is full; the writer keeps retrying). The samples of a
+  /// trial whose row was refused are not waited for: they go to a recovery file at its end.
   bool Flush(std::chrono::milliseconds timeout);
 
   /// Caps the writer connection's file size at `pages` pages (see Database::SetMaxPageCount).
@@ -115,6 +160,7 @@ class TrialWriter {
   /// end, then what still failed goes to recovery files (see the class comment) and the thread
   /// ends. Returns the final counters: `recovery_files` and the `…_to_recovery_file` counts say
   /// what was kept for the next open; `…_lost` and last_error what could not be kept at all.
+  /// A trial whose row was never written goes to its recovery file with the row.
   /// Afterwards Push* refuse (counted as dropped), BeginTrial, EndTrial and SetMaxPageCount throw
   /// StorageError, Flush returns false. Call it from the thread that owns the writer; a second
   /// call only returns the counters.
@@ -122,26 +168,31 @@ class TrialWriter {
 
  private:
   struct QueuedSample {
-    std::int64_t trial_id;
+    std::uint64_t trial;
     SampleRecord sample;
   };
   struct QueuedDeviceSample {
-    std::int64_t trial_id;
+    std::uint64_t trial;
     DeviceSample sample;
   };
   struct Command;
   struct OpenTrial;
 
   void Run();
+  void RegisterBegins();
   void DrainQueues();
   bool ProcessCommand(Command& command);
-  bool CommitPending(std::int64_t trial_id, OpenTrial& trial);
+  bool WriteRow(std::uint64_t handle, OpenTrial& trial);
+  bool CommitPending(OpenTrial& trial);
   void CommitDue();
   void RecordFailure(const std::exception& error);
+  void Report(const std::string& message);
+  void SetRow(std::uint64_t handle, const TrialRow& row);
   std::uint64_t Pending() const;
   void Enqueue(std::shared_ptr<Command> command, bool in_front);
   void Shutdown();
   void KeepForRecovery(RecoveryData& data);
+  RecoveryData RecoveryOf(OpenTrial& trial, const std::string& reason);
 
   TrialWriterOptions options_;
   std::filesystem::path path_;
@@ -160,6 +211,8 @@ class TrialWriter {
   std::atomic<std::uint64_t> commit_failures_{0};
   std::atomic<std::uint64_t> samples_pending_{0};
   std::atomic<std::uint64_t> orphan_samples_{0};
+  std::atomic<std::uint64_t> rows_refused_{0};
+  std::atomic<std::uint64_t> handles_issued_{0};
   std::atomic<std::uint64_t> recovery_files_{0};
   std::atomic<std::uint64_t> samples_to_recovery_file_{0};
   std::atomic<std::uint64_t> device_samples_to_recovery_file_{0};
@@ -170,7 +223,8 @@ class TrialWriter {
   std::atomic<bool> stopped_{false};  // Push* refuse once set
 
   // Writer-thread state.
-  std::map<std::int64_t, std::unique_ptr<OpenTrial>> open_trials_;
+  std::map<std::uint64_t, std::unique_ptr<OpenTrial>> open_trials_;  // by handle
+  std::uint64_t handles_registered_ = 0;
   std::uint64_t samples_dropped_attributed_ = 0;
   std::uint64_t device_samples_dropped_attributed_ = 0;
   std::chrono::steady_clock::time_point retry_at_{};
@@ -179,6 +233,8 @@ class TrialWriter {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<std::shared_ptr<Command>> commands_;  // guarded by mutex_
+  std::map<std::uint64_t, TrialRow> rows_;         // guarded by mutex_
+  std::uint64_t next_handle_ = 0;                  // guarded by mutex_
   bool stopping_ = false;                          // guarded by mutex_
   std::string last_error_;                         // guarded by mutex_
   std::thread thread_;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <stdexcept>
 #include <string>
 #include <thread>
 
@@ -27,6 +28,17 @@ int Hold(const std::string& path) {
   return 0;
 }
 
+// The trial's database id (the samples' values depend on it): waits for its row.
+std::int64_t RowId(const TrialWriter& writer, TrialHandle trial) {
+  for (int i = 0; i < 10000; ++i) {
+    const TrialRow row = writer.row(trial);
+    if (row.state == TrialRow::State::kWritten) return row.id;
+    if (row.state == TrialRow::State::kRefused) throw std::runtime_error(row.error);
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  throw std::runtime_error("the trial row was not written within 10 s");
+}
+
 int Write(const std::string& path, int complete) {
   Database db = Database::Open(path, {.program = "storage_probe"});
   const StudyRecord study = MakeStudy(db);
@@ -34,20 +46,24 @@ int Write(const std::string& path, int complete) {
   const SessionRecord session = MakeSession(db, participant.id);
   TrialWriter writer(db);
   for (int t = 1; t <= complete; ++t) {
-    const std::int64_t id = writer.BeginTrial(MakeTrial(session.id, 1, t));
+    const TrialHandle trial = writer.BeginTrial(MakeTrial(session.id, 1, t));
+    const std::int64_t id = RowId(writer, trial);
     for (int i = 0; i < 120; ++i) {
-      writer.PushSample(id, MakeSample(id, i));
-      for (int d = 0; d < 17; ++d) writer.PushDeviceSample(id, MakeDeviceSample(id, i * 17 + d));
+      writer.PushSample(trial, MakeSample(id, i));
+      for (int d = 0; d < 17; ++d) {
+        writer.PushDeviceSample(trial, MakeDeviceSample(id, i * 17 + d));
+      }
       if (i % 32 == 31) std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    writer.EndTrial(id, MakeOutcome(id));
+    writer.EndTrial(trial, MakeOutcome(id));
   }
   if (!writer.Flush(std::chrono::seconds(10))) {
     std::printf("flush failed: %s\n", writer.stats().last_error.c_str());
     return 1;
   }
   std::printf("completed %d\n", complete);
-  const std::int64_t id = writer.BeginTrial(MakeTrial(session.id, 1, complete + 1));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(session.id, 1, complete + 1));
+  const std::int64_t id = RowId(writer, trial);
   std::printf("running %lld\n", static_cast<long long>(id));
   std::fflush(stdout);
   // 60 Hz filter ticks, each with its 1 kHz device batch, paced in real time.
@@ -55,9 +71,9 @@ int Write(const std::string& path, int complete) {
   std::int64_t device = 0;
   auto next = std::chrono::steady_clock::now();
   for (int i = 0; i < 60 * 120; ++i) {
-    if (writer.PushSample(id, MakeSample(id, i))) ++filter;
+    if (writer.PushSample(trial, MakeSample(id, i))) ++filter;
     for (int d = 0; d < 17; ++d) {
-      if (writer.PushDeviceSample(id, MakeDeviceSample(id, i * 17 + d))) ++device;
+      if (writer.PushDeviceSample(trial, MakeDeviceSample(id, i * 17 + d))) ++device;
     }
     std::printf("handed %lld %lld\n", static_cast<long long>(filter),
                 static_cast<long long>(device));

@@ -2,8 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <fstream>
+#include <functional>
+#include <mutex>
 #include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/recovery_file.hpp"
@@ -23,6 +30,15 @@ using hsc::test::ChildProcess;
 using hsc::test::TempDir;
 using hsc::test::WaitUntil;
 
+// The trial's database id once its row is written (the samples' values depend on it).
+std::int64_t RowId(const TrialWriter& writer, TrialHandle trial) {
+  EXPECT_TRUE(WaitUntil([&] { return writer.row(trial).state != TrialRow::State::kWaiting; },
+                        std::chrono::seconds(10)));
+  const TrialRow row = writer.row(trial);
+  EXPECT_EQ(row.state, TrialRow::State::kWritten) << row.error;
+  return row.id;
+}
+
 struct WriterSetup {
   explicit WriterSetup(const std::filesystem::path& path) : db(Database::Open(path)) {
     const StudyRecord study = MakeStudy(db);
@@ -36,14 +52,15 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db, {.device_encoding = DeviceEncoding::kZlibFloat32});
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
   EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
   for (int i = 0; i < 150; ++i) {
-    ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
     for (int d = 0; d < 17; ++d)
-      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i * 17 + d)));
+      ASSERT_TRUE(writer.PushDeviceSample(trial, MakeDeviceSample(id, i * 17 + d)));
   }
-  writer.EndTrial(id, MakeOutcome(id));
+  writer.EndTrial(trial, MakeOutcome(id));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const TrialRecord t = setup.db.GetTrial(id);
   EXPECT_EQ(t.status, TrialStatus::kComplete);
@@ -67,8 +84,9 @@ TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
   // A long period: only the sample counts make chunks here.
   TrialWriter writer(setup.db,
                      {.chunk_period = std::chrono::seconds(60), .chunk_filter_samples = 60});
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
-  for (int i = 0; i < 130; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
+  for (int i = 0; i < 130; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
   ASSERT_TRUE(
       WaitUntil([&] { return writer.stats().samples_committed >= 120; }, std::chrono::seconds(10)));
   // Another program sees the committed chunks while the trial still runs.
@@ -81,7 +99,7 @@ TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
   }
   EXPECT_EQ(writer.stats().chunks_committed, 2u);
   EXPECT_EQ(writer.stats().samples_pending, 10u);
-  writer.EndTrial(id, MakeOutcome(id));
+  writer.EndTrial(trial, MakeOutcome(id));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 130u);
 }
@@ -90,19 +108,20 @@ TEST(TrialWriter, PushAllocatesNothingAndNeverWaits) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db);
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
   const SampleRecord sample = MakeSample(id, 1);
   const DeviceSample device = MakeDeviceSample(id, 1);
   std::uint64_t accepted = 0;
   {
     hsc::test::ScopedAllocationCounter counter;
     for (int i = 0; i < 600; ++i) {
-      accepted += writer.PushSample(id, sample) ? 1 : 0;
-      for (int d = 0; d < 17; ++d) accepted += writer.PushDeviceSample(id, device) ? 1 : 0;
+      accepted += writer.PushSample(trial, sample) ? 1 : 0;
+      for (int d = 0; d < 17; ++d) accepted += writer.PushDeviceSample(trial, device) ? 1 : 0;
     }
     EXPECT_EQ(counter.allocations(), 0u);
   }
-  writer.EndTrial(id, MakeOutcome(id));
+  writer.EndTrial(trial, MakeOutcome(id));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(accepted, 600u * 18);
 }
@@ -114,18 +133,20 @@ TEST(TrialWriter, FullQueueRefusesCountsAndFlagsTheTrial) {
   // fill the filter queue deterministically.
   TrialWriter writer(setup.db,
                      {.filter_queue_capacity = 8, .poll_period = std::chrono::seconds(30)});
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
   int accepted = 0;
-  for (int i = 0; i < 20; ++i) accepted += writer.PushSample(id, MakeSample(id, i)) ? 1 : 0;
+  for (int i = 0; i < 20; ++i) accepted += writer.PushSample(trial, MakeSample(id, i)) ? 1 : 0;
   EXPECT_EQ(accepted, 8);
   EXPECT_EQ(writer.stats().samples_dropped, 12u);
-  writer.EndTrial(id, MakeOutcome(id));
+  writer.EndTrial(trial, MakeOutcome(id));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.GetTrial(id).samples_dropped, 12);
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 8u);
   // The next trial starts with a clean count.
-  const std::int64_t next = writer.BeginTrial(MakeTrial(setup.session.id, 1, 2));
-  writer.EndTrial(next, MakeOutcome(next));
+  const TrialHandle next_trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 2));
+  const std::int64_t next = RowId(writer, next_trial);
+  writer.EndTrial(next_trial, MakeOutcome(next));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(setup.db.GetTrial(next).samples_dropped, 0);
 }
@@ -134,12 +155,13 @@ TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
-  for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
+  for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   const auto pages = setup.db.connection().QueryInt("PRAGMA page_count");
   writer.SetMaxPageCount(pages);
-  for (int i = 60; i < 900; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  for (int i = 60; i < 900; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
   ASSERT_TRUE(
       WaitUntil([&] { return writer.stats().commit_failures >= 2; }, std::chrono::seconds(10)));
   const TrialWriterStats full = writer.stats();
@@ -148,7 +170,7 @@ TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   EXPECT_EQ(full.samples_pending, 840u);
   EXPECT_EQ(setup.db.LoadSamples(id).size(), 60u);  // earlier data untouched
   EXPECT_EQ(setup.db.IntegrityCheck(), std::vector<std::string>{"ok"});
-  writer.EndTrial(id, MakeOutcome(id));
+  writer.EndTrial(trial, MakeOutcome(id));
   EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
   EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
   // Room again: the kept samples and the trial's end go in.
@@ -168,17 +190,18 @@ TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
   {
     WriterSetup setup(dir / "hsc.db");
     TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
-    id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
-    for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+    id = RowId(writer, trial);
+    for (int i = 0; i < 60; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
     for (int i = 0; i < 1000; ++i)
-      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i)));
+      ASSERT_TRUE(writer.PushDeviceSample(trial, MakeDeviceSample(id, i)));
     ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
     writer.SetMaxPageCount(setup.db.connection().QueryInt("PRAGMA page_count"));
-    for (int i = 60; i < 300; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+    for (int i = 60; i < 300; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
     for (int i = 1000; i < 5000; ++i) {
-      ASSERT_TRUE(writer.PushDeviceSample(id, MakeDeviceSample(id, i)));
+      ASSERT_TRUE(writer.PushDeviceSample(trial, MakeDeviceSample(id, i)));
     }
-    writer.EndTrial(id, MakeOutcome(id));
+    writer.EndTrial(trial, MakeOutcome(id));
     EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
     const TrialWriterStats stopped = writer.Stop();
     EXPECT_EQ(stopped.recovery_files, 1u) << stopped.last_error;
@@ -186,8 +209,8 @@ TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
     EXPECT_EQ(stopped.device_samples_to_recovery_file, 4000u);
     EXPECT_EQ(stopped.outcomes_to_recovery_file, 1u);
     EXPECT_EQ(stopped.samples_lost + stopped.device_samples_lost + stopped.outcomes_lost, 0u);
-    EXPECT_FALSE(writer.PushSample(id, MakeSample(id, 300)));
-    EXPECT_THROW(writer.EndTrial(id, MakeOutcome(id)), StorageError);
+    EXPECT_FALSE(writer.PushSample(trial, MakeSample(id, 300)));
+    EXPECT_THROW(writer.EndTrial(trial, MakeOutcome(id)), StorageError);
     EXPECT_EQ(setup.db.LoadSamples(id).size(), 60u);
   }
   const auto file = RecoveryDirectory(dir / "hsc.db") / (std::to_string(id) + "-1.hscrec");
@@ -212,9 +235,10 @@ TEST(TrialWriter, RecoveryFileThatCannotBeWrittenEitherIsReportedAsLost) {
   WriterSetup setup(dir / "hsc.db");
   std::ofstream(RecoveryDirectory(dir / "hsc.db")) << "a file where the directory would go";
   TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
-  const std::int64_t id = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
   writer.SetMaxPageCount(setup.db.connection().QueryInt("PRAGMA page_count"));
-  for (int i = 0; i < 90; ++i) ASSERT_TRUE(writer.PushSample(id, MakeSample(id, i)));
+  for (int i = 0; i < 90; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
   EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
   const TrialWriterStats stopped = writer.Stop();
   EXPECT_EQ(stopped.recovery_files, 0u);
@@ -227,20 +251,217 @@ TEST(TrialWriter, SamplesForATrialThatIsNotOpenAreCountedNotStored) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db);
-  EXPECT_TRUE(writer.PushSample(999, MakeSample(1, 1)));
+  EXPECT_TRUE(writer.PushSample(TrialHandle{999}, MakeSample(1, 1)));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10)));
   EXPECT_EQ(writer.stats().orphan_samples, 1u);
   EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM samples"), 0);
 }
 
-TEST(TrialWriter, BadTrialIsReportedToTheCaller) {
+// Messages the writer reports to the operator, collected from its thread.
+struct Problems {
+  std::function<void(const std::string&)> Sink() {
+    return [this](const std::string& message) {
+      std::lock_guard lock(mutex);
+      messages.push_back(message);
+    };
+  }
+  bool Contains(const std::string& text) {
+    std::lock_guard lock(mutex);
+    return std::any_of(messages.begin(), messages.end(),
+                       [&](const std::string& m) { return m.find(text) != std::string::npos; });
+  }
+  std::mutex mutex;
+  std::vector<std::string> messages;
+};
+
+// Fills the database to a page limit for both connections, down to the last trial row that fits,
+// so that the writer's next trial row finds the disk full. The filler trials stay `running`.
+void FillTheDisk(WriterSetup& setup, TrialWriter& writer) {
+  const std::int64_t pages = setup.db.connection().QueryInt("PRAGMA page_count");
+  setup.db.SetMaxPageCount(pages);
+  writer.SetMaxPageCount(pages);
+  int number = 100;
+  for (const std::size_t padding : {2000u, 200u, 0u}) {
+    for (int i = 0; i < 10000; ++i) {
+      TrialRecord filler = MakeTrial(setup.session.id, 9, ++number);
+      filler.assistance += std::string(padding, 'x');
+      try {
+        setup.db.BeginTrial(filler);
+      } catch (const DiskFullError&) {
+        break;
+      }
+    }
+  }
+}
+
+// A disk that stalls (here: another connection holds the write lock, so the writer thread sits
+// in SQLite's busy wait): BeginTrial still returns at once, the trial's samples wait in memory,
+// and everything lands in order once the disk is back.
+TEST(TrialWriter, BeginTrialReturnsAtOnceWhileTheDiskStallsAndTheSamplesLandAfterwards) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db, {.chunk_filter_samples = 20});
+  TrialHandle trial;
+  {
+    Connection other(dir / "hsc.db", false);
+    const Transaction stall(other);  // BEGIN IMMEDIATE: the write lock, until rolled back
+    trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+    // Returned while the row cannot have been written.
+    EXPECT_EQ(writer.row(trial).state, TrialRow::State::kWaiting);
+    EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM trials"), 0);
+    for (int i = 0; i < 90; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(7, i)));
+    writer.EndTrial(trial, MakeOutcome(7));
+    EXPECT_EQ(writer.row(trial).state, TrialRow::State::kWaiting);
+  }  // rolled back: the disk is back
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  const TrialRow row = writer.row(trial);
+  ASSERT_EQ(row.state, TrialRow::State::kWritten) << row.error;
+  const TrialRecord t = setup.db.GetTrial(row.id);
+  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(7).metrics.ergodic_metric);
+  const auto samples = setup.db.LoadSamples(row.id);
+  ASSERT_EQ(samples.size(), 90u);
+  for (int i = 0; i < 90; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(7, i).theta_rad) << i;
+  EXPECT_EQ(writer.stats().orphan_samples, 0u);
+}
+
+// A full disk at the trial's start: the row is retried like a chunk, the operator is told, the
+// samples are kept, and all of it goes in once there is room.
+TEST(TrialWriter, RowThatFindsTheDiskFullIsRetriedAndReportedWithNothingLost) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  Problems problems;
+  TrialWriter writer(
+      setup.db, {.chunk_period = std::chrono::milliseconds(100), .on_problem = problems.Sink()});
+  FillTheDisk(setup, writer);
+  const std::int64_t trials_before = setup.db.connection().QueryInt("SELECT count(*) FROM trials");
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  for (int i = 0; i < 300; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(7, i)));
+  for (int i = 0; i < 3000; ++i)
+    ASSERT_TRUE(writer.PushDeviceSample(trial, MakeDeviceSample(7, i)));
+  writer.EndTrial(trial, MakeOutcome(7));
+  ASSERT_TRUE(
+      WaitUntil([&] { return writer.stats().commit_failures >= 2; }, std::chrono::seconds(10)));
+  EXPECT_EQ(writer.row(trial).state, TrialRow::State::kWaiting);
+  EXPECT_EQ(writer.stats().rows_waiting, 1u);
+  EXPECT_TRUE(problems.Contains("waits for room")) << writer.stats().last_error;
+  EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
+  EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM trials"), trials_before);
+  writer.SetMaxPageCount(1 << 30);
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  const TrialRow row = writer.row(trial);
+  ASSERT_EQ(row.state, TrialRow::State::kWritten);
+  EXPECT_TRUE(problems.Contains("written after all"));
+  EXPECT_EQ(writer.stats().rows_waiting, 0u);
+  EXPECT_EQ(setup.db.GetTrial(row.id).status, TrialStatus::kComplete);
+  const auto samples = setup.db.LoadSamples(row.id);
+  ASSERT_EQ(samples.size(), 300u);
+  EXPECT_EQ(samples[299].u_c_m_s2, MakeSample(7, 299).u_c_m_s2);
+  const auto device = setup.db.LoadDeviceSamples(row.id);
+  ASSERT_EQ(device.size(), 3000u);
+  EXPECT_EQ(device[2999].flags, MakeDeviceSample(7, 2999).flags);
+}
+
+// Still no room when the writer stops: the trial, row and all, goes to a recovery file, and the
+// next open inserts the row, then its samples and its end.
+TEST(TrialWriter, RowNeverWrittenGoesToTheRecoveryFileAndTheNextOpenInsertsIt) {
+  TempDir dir("hsc-storage");
+  std::int64_t session = 0;
+  {
+    WriterSetup setup(dir / "hsc.db");
+    session = setup.session.id;
+    TrialWriter writer(setup.db, {.chunk_period = std::chrono::milliseconds(100)});
+    FillTheDisk(setup, writer);
+    const TrialHandle trial = writer.BeginTrial(MakeTrial(session, 2, 3));
+    for (int i = 0; i < 120; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(7, i)));
+    for (int i = 0; i < 2000; ++i) {
+      ASSERT_TRUE(writer.PushDeviceSample(trial, MakeDeviceSample(7, i)));
+    }
+    writer.EndTrial(trial, MakeOutcome(7));
+    EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
+    const TrialWriterStats stopped = writer.Stop();
+    EXPECT_EQ(stopped.recovery_files, 1u) << stopped.last_error;
+    EXPECT_EQ(stopped.samples_to_recovery_file, 120u);
+    EXPECT_EQ(stopped.device_samples_to_recovery_file, 2000u);
+    EXPECT_EQ(stopped.outcomes_to_recovery_file, 1u);
+    EXPECT_EQ(stopped.samples_lost + stopped.device_samples_lost + stopped.outcomes_lost, 0u);
+  }
+  ASSERT_TRUE(std::filesystem::exists(RecoveryDirectory(dir / "hsc.db") / "0-1.hscrec"));
+  Database db = Database::Open(dir / "hsc.db");
+  ASSERT_EQ(db.recovery().files.imported.size(), 1u)
+      << ::testing::PrintToString(db.recovery().problems);
+  const std::int64_t id = db.recovery().files.imported[0].trial_id;
+  const TrialRecord t = db.GetTrial(id);
+  EXPECT_EQ(t.session_id, session);
+  EXPECT_EQ(t.set_number, 2);
+  EXPECT_EQ(t.trial_number, 3);
+  EXPECT_EQ(t.parameters_json, MakeTrial(session, 2, 3).parameters_json);
+  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(7).metrics.shadow_pra);
+  const auto samples = db.LoadSamples(id);
+  ASSERT_EQ(samples.size(), 120u);
+  for (int i = 0; i < 120; ++i) EXPECT_EQ(samples[i].x_c_m, MakeSample(7, i).x_c_m) << i;
+  EXPECT_EQ(db.LoadDeviceSamples(id).size(), 2000u);
+  const auto& incomplete = db.recovery().trials_made_incomplete;  // the filler trials only
+  EXPECT_EQ(std::count(incomplete.begin(), incomplete.end(), id), 0);
+}
+
+// A row the database refuses (here: an unknown session; a bad record alike) is reported at once,
+// and the trial's samples and end are kept in a recovery file with the row at the trial's end.
+TEST(TrialWriter, RefusedRowIsReportedAndTheTrialIsKeptInARecoveryFile) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  Problems problems;
+  TrialWriter writer(setup.db, {.on_problem = problems.Sink()});
+  TrialRecord bad = MakeTrial(setup.session.id, 1, 1);
+  bad.parameters_json = "[]";
+  const TrialHandle refused_json = writer.BeginTrial(bad);
+  const TrialHandle unknown = writer.BeginTrial(MakeTrial(setup.session.id + 50, 1, 2));
+  for (int i = 0; i < 30; ++i) ASSERT_TRUE(writer.PushSample(unknown, MakeSample(7, i)));
+  writer.EndTrial(unknown, MakeOutcome(7));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  EXPECT_EQ(writer.row(refused_json).state, TrialRow::State::kRefused);
+  EXPECT_NE(writer.row(refused_json).error.find("not a JSON object"), std::string::npos);
+  EXPECT_EQ(writer.row(unknown).state, TrialRow::State::kRefused);
+  EXPECT_EQ(writer.stats().rows_refused, 2u);
+  EXPECT_TRUE(problems.Contains("refused the row of trial (session " +
+                                std::to_string(setup.session.id + 50) + ", set 1, trial 2"));
+  EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM trials"), 0);
+  // The ended one is on disk already; the other at the stop.
+  EXPECT_EQ(writer.stats().recovery_files, 1u);
+  const RecoveryData kept = ReadRecoveryFile(RecoveryDirectory(dir / "hsc.db") / "0-1.hscrec");
+  EXPECT_EQ(kept.trial_id, 0);
+  ASSERT_TRUE(kept.row.has_value());
+  EXPECT_EQ(kept.row->session_id, setup.session.id + 50);
+  ASSERT_EQ(kept.samples.size(), 30u);
+  EXPECT_EQ(kept.samples[29].theta_rad, MakeSample(7, 29).theta_rad);
+  ASSERT_TRUE(kept.outcome.has_value());
+  EXPECT_NE(kept.reason.find("refused"), std::string::npos) << kept.reason;
+  const TrialWriterStats stopped = writer.Stop();
+  EXPECT_EQ(stopped.recovery_files, 2u);
+  EXPECT_EQ(stopped.samples_lost + stopped.outcomes_lost, 0u);
+}
+
+TEST(TrialWriter, EndTrialCompletesTheOutcomeOnTheWriterThread) {
   TempDir dir("hsc-storage");
   WriterSetup setup(dir / "hsc.db");
   TrialWriter writer(setup.db);
-  TrialRecord bad = MakeTrial(setup.session.id, 1, 1);
-  bad.parameters_json = "[]";
-  EXPECT_THROW(writer.BeginTrial(bad), std::invalid_argument);
-  EXPECT_THROW(writer.BeginTrial(MakeTrial(setup.session.id + 50, 1, 1)), StorageError);
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  for (int i = 0; i < 10; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(7, i)));
+  std::atomic<bool> on_caller_thread{true};
+  const std::thread::id caller = std::this_thread::get_id();
+  TrialOutcome partial;
+  partial.timing.ticks = 10.0;
+  writer.EndTrial(trial, partial, [&](TrialOutcome& outcome) {
+    on_caller_thread = std::this_thread::get_id() == caller;
+    outcome.metrics.rms_error = 0.25;
+  });
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  EXPECT_FALSE(on_caller_thread.load());
+  const TrialRecord t = setup.db.GetTrial(writer.row(trial).id);
+  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.rms_error, 0.25);
+  EXPECT_EQ(t.timing.ticks, 10.0);
 }
 
 // A writer killed with SIGKILL mid-trial: the file stays sound, finished trials intact, the
