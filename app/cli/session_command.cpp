@@ -314,12 +314,19 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     writer_options.filter_queue_capacity =
         std::max(writer_options.filter_queue_capacity, 2 * options.chunk_filter_samples);
   }
+  // What the writer's thread reports (a trial row waiting for room, a refused row, lost data)
+  // reaches the operator through the runner's snapshot.
+  StorageProblems storage_problems;
+  writer_options.on_problem = [&storage_problems](const std::string& message) {
+    storage_problems.Publish(message);
+  };
   storage::TrialWriter writer(db, writer_options);
   // From here the runner's thread (the session row) and the console thread (notes) take the
   // lock in turn; simulate's parallel sessions share it (options.db_mutex).
   locked.unlock();
   StorageTrialSink sink(writer, 0, plan.timings, runner_options.setup,
-                        "operator:" + options.operator_name, options.device_samples, lockstep);
+                        "operator:" + options.operator_name, options.device_samples, lockstep,
+                        &storage_problems);
   runner_options.on_setup = [&](const SetupReport& report) {
     const std::unique_lock<std::mutex> setup_lock = db_lock();
     const std::string who = "operator:" + options.operator_name;
@@ -446,6 +453,12 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
         << final_stats.recovery_files
         << " recovery file(s) beside the database; the next hsc command that opens it imports "
            "them (free disk space first)\n";
+  }
+  if (final_stats.rows_refused > 0) {
+    out << "warning: the database refused " << final_stats.rows_refused
+        << " trial row(s); those trials are kept, row and all, in the recovery files above (the "
+           "latest reason: "
+        << final_stats.last_error << ")\n";
   }
   if (final_stats.samples_lost + final_stats.device_samples_lost + final_stats.outcomes_lost > 0) {
     out << "ERROR: data lost: " << final_stats.samples_lost << " samples, "

@@ -34,7 +34,7 @@ struct SessionRunner::ActiveTrial {
   core::SharedControl* control = nullptr;
   double start_time_s = 0.0;
   int ticks = 0;
-  std::vector<core::MetricSample> samples;  // reserved for the whole trial
+  std::shared_ptr<TrialSamples> samples;  // one of sample_buffers_, handed to the sink at the end
   TrialTiming timing;
   int actions = 0;
   int rejected = 0;
@@ -88,8 +88,8 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
     controls_.push_back(std::make_unique<core::SharedControl>(params));
   }
   trial_ = std::make_unique<ActiveTrial>();
-  const double period_s = plan_.metrics.sample_period_s;
-  trial_->samples.reserve(static_cast<std::size_t>(plan_.timings.trial_s / period_s) + 16);
+  for (int i = 0; i < kSampleBuffers; ++i) sample_buffers_.push_back(MakeSampleBuffer());
+  trial_->samples = sample_buffers_.front();
   displayed_.x = plan_.initial_state;
   x_ = plan_.initial_state;
   shown_.plan_size = machine_.plan_size();
@@ -103,6 +103,14 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
 }
 
 SessionRunner::~SessionRunner() = default;
+
+std::shared_ptr<TrialSamples> SessionRunner::MakeSampleBuffer() const {
+  auto buffer = std::make_shared<TrialSamples>();
+  const double period_s = plan_.metrics.sample_period_s;
+  buffer->samples.reserve(static_cast<std::size_t>(plan_.timings.trial_s / period_s) + 16);
+  buffer->params = plan_.metrics;
+  return buffer;
+}
 
 bool SessionRunner::Post(OperatorRequest request) {
   return requests_.TryPush(request);
@@ -321,6 +329,8 @@ SessionResult SessionRunner::Run() {
     }
     DrainRequests();
     if (options_.scripted && machine_.state() == RunnerState::kFaulted) HandleReset();
+    std::array<char, 160> problem{};
+    if (sink_.TakeProblem(&problem)) shown_.message = problem;
     Publish();
     if (device_lost_) {
       // Nothing to exchange with: poll for the device's return without spinning.
@@ -445,7 +455,8 @@ void SessionRunner::ProcessBatch() {
     record.device_ticks = batch_.count;
     if (!sink_.Push(record)) ++trial.timing.samples_dropped;
     if (!sink_.PushDeviceBatch(batch_)) ++trial.timing.samples_dropped;
-    if (trial.samples.size() < trial.samples.capacity()) {
+    std::vector<core::MetricSample>& metric_samples = trial.samples->samples;
+    if (metric_samples.size() < metric_samples.capacity()) {
       core::MetricSample sample;
       sample.x = x_;
       sample.u_user = newest.u_user_mps2;
@@ -453,7 +464,7 @@ void SessionRunner::ProcessBatch() {
       sample.accepted = decision.accepted;
       sample.shadow_evaluated = decision.shadow_evaluated;
       sample.shadow_accepted = decision.shadow_accepted;
-      trial.samples.push_back(sample);
+      metric_samples.push_back(sample);
     }
     ++trial.ticks;
     ++trial.timing.filter_ticks;
@@ -536,7 +547,21 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   trial.begin.trial_id = next_trial_id_++;
   trial.start_time_s = session_time_s_;
   trial.ticks = 0;
-  trial.samples.clear();
+  // A buffer the sink is done with. All still in use means a sink whose metrics have waited
+  // for whole trials (a writer stalled on its disk): then, and only then, one more is made.
+  trial.samples = nullptr;
+  for (const std::shared_ptr<TrialSamples>& buffer : sample_buffers_) {
+    if (!buffer->in_use.load(std::memory_order_acquire)) {
+      trial.samples = buffer;
+      break;
+    }
+  }
+  if (!trial.samples) {
+    sample_buffers_.push_back(MakeSampleBuffer());
+    trial.samples = sample_buffers_.back();
+  }
+  trial.samples->samples.clear();
+  trial.samples->in_use.store(true, std::memory_order_relaxed);
   trial.timing = {};
   trial.actions = 0;
   trial.rejected = 0;
@@ -560,7 +585,8 @@ void SessionRunner::EndTrial(TrialStatus status, const std::string& reason) {
   end.reason = reason;
   end.timing = trial.timing;
   end.timing.max_period_error_s = loop_error_max_s_;
-  if (!trial.samples.empty()) end.metrics = core::ComputeTrialMetrics(trial.samples, plan_.metrics);
+  // Handed over: the sink computes the metrics off this thread and then releases the buffer.
+  end.samples = trial.samples;
   sink_.EndTrial(end);
   result_.samples_dropped += trial.timing.samples_dropped;
   if (status == TrialStatus::kComplete) {

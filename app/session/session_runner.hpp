@@ -6,8 +6,9 @@
 //   device sample batch → integrate θ over it → u_user → criterion (+ shadow) → FilterCommand
 //   → TaskState to the displays and the participant model → samples to the sink.
 // It never waits on a display or a disk: the console and display threads read the newest
-// RunnerSnapshot, and the sink's Push never blocks. Operator commands arrive through a
-// single-producer queue (Post, from the console thread).
+// RunnerSnapshot, and no call of the sink waits for the disk (the storage writer's thread writes
+// the trial rows and computes the metrics from the samples handed over at a trial's end).
+// Operator commands arrive through a single-producer queue (Post, from the console thread).
 
 #include <array>
 #include <chrono>
@@ -149,6 +150,11 @@ class SessionRunner {
   void Publish();
   std::uint32_t TicksForPeriod(std::int64_t period) const;
   void SetMessage(const std::string& text);
+  std::shared_ptr<TrialSamples> MakeSampleBuffer() const;
+
+  /// Sample buffers made up front: the trial running, the one whose metrics are being computed,
+  /// and one to spare.
+  static constexpr int kSampleBuffers = 3;
 
   SessionPlan plan_;
   device::DeviceLink& link_;
@@ -185,6 +191,7 @@ class SessionRunner {
   double loop_error_max_s_ = 0.0;
   std::int64_t missed_total_ = 0;
   std::unique_ptr<ActiveTrial> trial_;
+  std::vector<std::shared_ptr<TrialSamples>> sample_buffers_;
 };
 
 }  // namespace hsc::app

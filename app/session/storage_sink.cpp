@@ -1,6 +1,9 @@
 #include "hsc/app/session/storage_sink.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cstring>
+#include <optional>
 #include <thread>
 #include <utility>
 
@@ -11,16 +14,51 @@ namespace hsc::app {
 
 StorageTrialSink::StorageTrialSink(storage::TrialWriter& writer, std::int64_t session_id,
                                    const RunnerTimings& timings, const DeviceSetup& setup,
-                                   std::string actor, bool device_samples, bool wait_when_full)
+                                   std::string actor, bool device_samples, bool wait_when_full,
+                                   StorageProblems* problems)
     : writer_(writer),
       session_id_(session_id),
       timings_(timings),
       setup_(setup),
       actor_(std::move(actor)),
       device_samples_(device_samples),
-      wait_when_full_(wait_when_full) {}
+      wait_when_full_(wait_when_full),
+      problems_(problems) {}
+
+void StorageProblems::Publish(const std::string& message) {
+  Problem problem;
+  problem.count = ++published_;
+  std::memcpy(problem.text.data(), message.data(),
+              std::min(message.size(), problem.text.size() - 1));
+  latest_.Publish(problem);
+}
+
+bool StorageProblems::Take(std::array<char, 160>* out) {
+  Problem problem;
+  if (!latest_.Read(&problem) || problem.count == taken_) return false;
+  taken_ = problem.count;
+  *out = problem.text;
+  return true;
+}
+
+bool StorageTrialSink::TakeProblem(std::array<char, 160>* out) {
+  return problems_ != nullptr && problems_->Take(out);
+}
 
 namespace {
+
+// The stored form of the core metrics.
+void StoreMetrics(const core::TrialMetrics& m, storage::TrialMetrics* out) {
+  out->success = m.success ? 1.0 : 0.0;
+  out->time_to_success_s = m.time_to_success_s;
+  out->balance_time_s = m.balance_time_s;
+  out->rms_error = m.rms_error;
+  out->ergodic_metric = m.ergodic_metric;
+  out->pra = m.pra;
+  out->shadow_pra = m.shadow_pra;
+  out->actions = m.actions;
+  if (m.pra) out->rejected_actions = m.rejected_actions;
+}
 
 // Retries a hand-off for up to 10 s of waiting when allowed; once otherwise.
 template <typename Push>
@@ -48,7 +86,7 @@ void StorageTrialSink::BeginTrial(const TrialBegin& begin) {
   if (shadow_) trial.shadow_criterion = std::string(core::ToString(begin.control->shadow.kind));
   trial.parameters_json = TrialParametersJson(*begin.control, *begin.metrics, timings_, setup_);
   trial.started_at = storage::NowUtc();
-  trial_id_ = writer_.BeginTrial(trial);
+  trial_ = writer_.BeginTrial(trial);
   ++trials_begun_;
   device_t0_s_ = -1.0;
 }
@@ -70,7 +108,7 @@ bool StorageTrialSink::Push(const TickRecord& r) {
     s.shadow_value = r.shadow_value;
   }
   s.handle_force_n = r.force_x_n;
-  return HandOver(wait_when_full_, [&] { return writer_.PushSample(trial_id_, s); });
+  return HandOver(wait_when_full_, [&] { return writer_.PushSample(trial_, s); });
 }
 
 bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
@@ -87,7 +125,7 @@ bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
     s.force_n = static_cast<float>(d.force_n[0]);
     s.u_user_m_s2 = static_cast<float>(d.u_user_mps2);
     s.flags = (static_cast<std::uint32_t>(d.mode) << 24) | (d.faults & 0x00FFFFFFu);
-    all = HandOver(wait_when_full_, [&] { return writer_.PushDeviceSample(trial_id_, s); }) && all;
+    all = HandOver(wait_when_full_, [&] { return writer_.PushDeviceSample(trial_, s); }) && all;
   }
   return all;
 }
@@ -99,22 +137,22 @@ void StorageTrialSink::EndTrial(const TrialEnd& end) {
   outcome.reason = end.reason;
   outcome.ended_at = storage::NowUtc();
   outcome.actor = {actor_, end.reason};
-  if (end.metrics) {
-    const core::TrialMetrics& m = *end.metrics;
-    outcome.metrics.success = m.success ? 1.0 : 0.0;
-    outcome.metrics.time_to_success_s = m.time_to_success_s;
-    outcome.metrics.balance_time_s = m.balance_time_s;
-    outcome.metrics.rms_error = m.rms_error;
-    outcome.metrics.ergodic_metric = m.ergodic_metric;
-    outcome.metrics.pra = m.pra;
-    outcome.metrics.shadow_pra = m.shadow_pra;
-    outcome.metrics.actions = m.actions;
-    if (m.pra) outcome.metrics.rejected_actions = m.rejected_actions;
-  }
   outcome.timing.ticks = static_cast<double>(end.timing.filter_ticks);
   outcome.timing.overruns = static_cast<double>(end.timing.missed_ticks);
   outcome.timing.tick_jitter_max_s = end.timing.max_period_error_s;
-  writer_.EndTrial(trial_id_, outcome);
+  // The metrics are computed on the writer's thread, just before the end is written; the
+  // samples' buffer goes back to the runner then.
+  writer_.EndTrial(trial_, outcome, [samples = end.samples](storage::TrialOutcome& stored) {
+    std::optional<core::TrialMetrics> metrics;
+    try {
+      metrics = samples->ComputeMetrics();
+    } catch (...) {
+      samples->in_use.store(false, std::memory_order_release);
+      throw;  // recorded by the writer; the end is stored without metrics
+    }
+    samples->in_use.store(false, std::memory_order_release);
+    if (metrics) StoreMetrics(*metrics, &stored.metrics);
+  });
 }
 
 }  // namespace hsc::app

@@ -1,27 +1,52 @@
 #pragma once
 
 // TrialSink onto the storage writer: trial rows, per-tick samples (and optionally the 1 kHz
-// device samples) and the trial's outcome with metrics and timing QC.
+// device samples) and the trial's outcome with metrics and timing QC. Nothing here waits for the
+// disk: the writer's thread writes the row and computes the metrics (see storage::TrialWriter).
 
+#include <array>
 #include <cstdint>
 #include <string>
 
+#include "hsc/app/session/latest_value.hpp"
 #include "hsc/app/session/session_runner.hpp"
 #include "hsc/app/session/trial_sink.hpp"
 #include "hsc/storage/trial_writer.hpp"
 
 namespace hsc::app {
 
+/// The storage writer's messages for the operator (TrialWriterOptions::on_problem), carried to
+/// the runner's thread without a lock: Publish from the writer's thread only, Take from the
+/// runner's only.
+class StorageProblems {
+ public:
+  /// Writer thread. Keeps the first 159 bytes of the message.
+  void Publish(const std::string& message);
+  /// Runner thread; real-time safe. True, with the newest message, when one came since the last.
+  bool Take(std::array<char, 160>* out);
+
+ private:
+  struct Problem {
+    std::uint64_t count = 0;
+    std::array<char, 160> text{};
+  };
+  LatestValue<Problem> latest_;
+  std::uint64_t published_ = 0;  // writer thread
+  std::uint64_t taken_ = 0;      // runner thread
+};
+
 class StorageTrialSink final : public TrialSink {
  public:
   StorageTrialSink(storage::TrialWriter& writer, std::int64_t session_id,
                    const RunnerTimings& timings, const DeviceSetup& setup, std::string actor,
-                   bool device_samples, bool wait_when_full = false);
+                   bool device_samples, bool wait_when_full = false,
+                   StorageProblems* problems = nullptr);
 
   void BeginTrial(const TrialBegin& begin) override;
   bool Push(const TickRecord& record) override;
   bool PushDeviceBatch(const device::DeviceSampleBatch& batch) override;
   void EndTrial(const TrialEnd& end) override;
+  bool TakeProblem(std::array<char, 160>* out) override;
 
   /// The session the trials belong to and the setup the device acknowledged for it, once the
   /// session row exists (after the set-up walk-through; before the first trial).
@@ -30,8 +55,8 @@ class StorageTrialSink final : public TrialSink {
     setup_ = setup;
   }
 
-  /// The database id of the open (or last) trial; 0 before the first.
-  std::int64_t trial_id() const { return trial_id_; }
+  /// The writer's handle of the open (or last) trial; value 0 before the first.
+  storage::TrialHandle trial() const { return trial_; }
   int trials_begun() const { return trials_begun_; }
 
  private:
@@ -44,7 +69,8 @@ class StorageTrialSink final : public TrialSink {
   /// Lockstep runs go faster than real time and may outrun the disk; there, and only there,
   /// a full queue is waited on (bounded) instead of dropping the sample.
   bool wait_when_full_;
-  std::int64_t trial_id_ = 0;
+  StorageProblems* problems_;
+  storage::TrialHandle trial_;
   int trials_begun_ = 0;
   double device_t0_s_ = -1.0;
   bool shadow_ = false;

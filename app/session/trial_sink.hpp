@@ -1,12 +1,17 @@
 #pragma once
 
 // Where the runner's trial data goes (the storage writer in the app; a recorder in tests).
-// The runner calls these on its filter thread: Push must never block (hand the sample to a
-// queue and count a full one); Begin and End are called at trial boundaries.
+// The runner calls these on its filter thread, and none of them may wait for a disk: Push hands
+// the sample to a queue (and counts a full one); Begin and End, at trial boundaries, hand over
+// what the runner has and leave the work (rows, metrics) to other threads.
 
+#include <array>
+#include <atomic>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "hsc/core/filter/shared_control.hpp"
 #include "hsc/core/metrics/trial_metrics.hpp"
@@ -56,10 +61,30 @@ struct TrialTiming {
   std::int64_t samples_dropped = 0;  ///< Samples the sink could not take (full queue).
 };
 
+/// The metric samples of one trial, handed from the runner to its sink at the trial's end so
+/// that the metrics are computed off the filter thread. The runner owns a few of these, sized
+/// once for a whole trial, and fills one again only after its `in_use` was cleared.
+struct TrialSamples {
+  std::vector<core::MetricSample> samples;  ///< One per filter tick of the trial.
+  core::MetricParams params;
+  /// Set by the runner while the buffer is a trial's; cleared (release) by whoever is done with
+  /// it after the trial's end, from any thread.
+  std::atomic<bool> in_use{false};
+
+  /// The trial's metrics (ComputeTrialMetrics); empty when no sample was taken. Any thread; it
+  /// takes time (the ergodic metric), so not the filter thread's.
+  std::optional<core::TrialMetrics> ComputeMetrics() const {
+    if (samples.empty()) return std::nullopt;
+    return core::ComputeTrialMetrics(samples, params);
+  }
+};
+
 struct TrialEnd {
   TrialStatus status = TrialStatus::kComplete;
-  std::string reason;                         ///< Why it was aborted.
-  std::optional<core::TrialMetrics> metrics;  ///< Empty when no sample was taken.
+  std::string reason;  ///< Why it was aborted.
+  /// The trial's samples (never null): compute the metrics from them off the filter thread, then
+  /// clear `in_use`.
+  std::shared_ptr<TrialSamples> samples;
   TrialTiming timing;
 };
 
@@ -72,6 +97,9 @@ class TrialSink {
   /// The 1 kHz samples of this filter tick (optional; default drops them). Never blocks.
   virtual bool PushDeviceBatch(const device::DeviceSampleBatch& /*batch*/) { return true; }
   virtual void EndTrial(const TrialEnd& end) = 0;
+  /// A problem of the sink's storage the operator should see (e.g. a trial row that waits for
+  /// room), once each: true and the message in `out` when there is a new one. Never blocks.
+  virtual bool TakeProblem(std::array<char, 160>* /*out*/) { return false; }
 };
 
 }  // namespace hsc::app

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -23,6 +25,8 @@ class RecordingSink : public TrialSink {
     TrialBegin begin;
     std::vector<TickRecord> ticks;
     TrialEnd end;
+    std::optional<core::TrialMetrics> metrics;  ///< From the samples handed over at the end.
+    const TrialSamples* buffer = nullptr;
     bool ended = false;
   };
   void BeginTrial(const TrialBegin& begin) override {
@@ -35,11 +39,25 @@ class RecordingSink : public TrialSink {
     return true;
   }
   void EndTrial(const TrialEnd& end) override {
-    trials.back().end = end;
-    trials.back().ended = true;
+    Trial& trial = trials.back();
+    trial.end = end;
+    trial.ended = true;
+    trial.buffer = end.samples.get();
+    trial.metrics = end.samples->ComputeMetrics();
+    if (release_samples) end.samples->in_use.store(false, std::memory_order_release);
+    trial.end.samples.reset();  // as a sink that is done with them
+  }
+  bool TakeProblem(std::array<char, 160>* out) override {
+    if (problem.empty()) return false;
+    out->fill('\0');
+    problem.copy(out->data(), out->size() - 1);
+    problem.clear();
+    return true;
   }
   std::vector<Trial> trials;
   std::function<void(const Trial&)> on_push;
+  bool release_samples = true;
+  std::string problem;  ///< Reported once, at the next tick.
 };
 
 // Two sets of two 2-s trials: set 1 unassisted with a MIG shadow, set 2 with MIG applied.
@@ -94,8 +112,8 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
     EXPECT_EQ(trial.end.status, TrialStatus::kComplete);
     EXPECT_EQ(trial.ticks.size(), 120u) << "2 s at 60 Hz, trial " << i;
     EXPECT_EQ(trial.end.timing.device_ticks, 2000) << "2 s at 1 kHz, trial " << i;
-    ASSERT_TRUE(trial.end.metrics.has_value());
-    EXPECT_DOUBLE_EQ(trial.end.metrics->duration_s, 2.0);
+    ASSERT_TRUE(trial.metrics.has_value());
+    EXPECT_DOUBLE_EQ(trial.metrics->duration_s, 2.0);
     EXPECT_EQ(trial.begin.set_index, static_cast<int>(i / 2));
     EXPECT_EQ(trial.begin.attempt, 1);
     // The trial starts hanging down at rest, with the arm re-homed to the start position.
@@ -105,10 +123,73 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
   // Set 1: unassisted, shadow MIG evaluated; set 2: MIG applied, no shadow.
   EXPECT_FALSE(sink.trials[0].ticks[10].criterion_evaluated);
   EXPECT_TRUE(sink.trials[0].ticks[10].shadow_evaluated);
-  EXPECT_FALSE(sink.trials[0].end.metrics->pra.has_value());
-  EXPECT_TRUE(sink.trials[0].end.metrics->shadow_pra.has_value());
+  EXPECT_FALSE(sink.trials[0].metrics->pra.has_value());
+  EXPECT_TRUE(sink.trials[0].metrics->shadow_pra.has_value());
   EXPECT_TRUE(sink.trials[2].ticks[10].criterion_evaluated);
-  EXPECT_TRUE(sink.trials[2].end.metrics->pra.has_value());
+  EXPECT_TRUE(sink.trials[2].metrics->pra.has_value());
+}
+
+// The samples handed over at a trial's end are the trial's, one per tick, with the plan's metric
+// parameters; a buffer is filled again only once the sink has released it.
+TEST(SessionRunner, HandsEachTrialsSamplesToTheSinkAndReusesABufferOnlyOnceReleased) {
+  for (const bool release : {true, false}) {
+    auto link = LockstepDevice("none");
+    RecordingSink sink;
+    sink.release_samples = release;
+    SessionPlan plan = ShortPlan();
+    plan.trials.insert(plan.trials.end(), plan.trials.begin(), plan.trials.end());  // 8 trials
+    SessionRunner runner(plan, *link, sink, Scripted());
+    runner.Run();
+    ASSERT_EQ(sink.trials.size(), 8u);
+    std::vector<const TrialSamples*> distinct;
+    for (const RecordingSink::Trial& trial : sink.trials) {
+      ASSERT_TRUE(trial.metrics.has_value());
+      // Against the metrics of the ticks the sink received, computed independently.
+      std::vector<core::MetricSample> samples;
+      for (const TickRecord& tick : trial.ticks) {
+        core::MetricSample m;
+        m.x = tick.x;
+        m.u_user = tick.u_user;
+        m.criterion_evaluated = tick.criterion_evaluated;
+        m.accepted = tick.accepted;
+        m.shadow_evaluated = tick.shadow_evaluated;
+        m.shadow_accepted = tick.shadow_accepted;
+        samples.push_back(m);
+      }
+      const core::TrialMetrics expected = core::ComputeTrialMetrics(samples, plan.metrics);
+      EXPECT_EQ(trial.metrics->ergodic_metric, expected.ergodic_metric);
+      EXPECT_EQ(trial.metrics->rms_error, expected.rms_error);
+      EXPECT_EQ(trial.metrics->balance_time_s, expected.balance_time_s);
+      EXPECT_EQ(trial.metrics->shadow_pra, expected.shadow_pra);
+      EXPECT_EQ(trial.metrics->pra, expected.pra);
+      if (std::find(distinct.begin(), distinct.end(), trial.buffer) == distinct.end()) {
+        distinct.push_back(trial.buffer);
+      }
+    }
+    if (release) {
+      EXPECT_EQ(distinct.size(), 1u) << "released at once: the same buffer every trial";
+    } else {
+      EXPECT_EQ(distinct.size(), 8u) << "never released: never filled again";
+    }
+  }
+}
+
+TEST(SessionRunner, AProblemOfTheSinksStorageReachesTheOperatorsMessage) {
+  auto link = LockstepDevice("none");
+  RecordingSink sink;
+  bool reported = false;
+  sink.on_push = [&](const RecordingSink::Trial& trial) {
+    if (!reported && trial.ticks.size() == 10) {
+      reported = true;
+      sink.problem = "the row of trial (session 1, set 1, trial 1, attempt 1) waits for room";
+    }
+  };
+  SessionRunner runner(ShortPlan(), *link, sink, Scripted());
+  runner.Run();
+  RunnerSnapshot snapshot;
+  ASSERT_TRUE(runner.ReadSnapshot(&snapshot));
+  EXPECT_STREQ(snapshot.message.data(),
+               "the row of trial (session 1, set 1, trial 1, attempt 1) waits for room");
 }
 
 TEST(SessionRunner, UnassistedTrialsAcceptEveryInputAndAppliedEqualsSaturatedUserInput) {

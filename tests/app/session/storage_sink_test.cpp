@@ -1,0 +1,182 @@
+#include "hsc/app/session/storage_sink.hpp"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "../../storage/storage_fixture.hpp"  // a study, participant and session row
+#include "hsc/core/filter/shared_control.hpp"
+#include "hsc/storage/database.hpp"
+#include "hsc/storage/sqlite_connection.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/wait.hpp"
+
+namespace hsc::app {
+namespace {
+
+using hsc::test::TempDir;
+using hsc::test::WaitUntil;
+
+struct SinkSetup {
+  explicit SinkSetup(const std::filesystem::path& path) : db(storage::Database::Open(path)) {
+    const storage::StudyRecord study = storage::testing::MakeStudy(db);
+    session =
+        storage::testing::MakeSession(db, storage::testing::MakeParticipant(db, study.id, "P1").id)
+            .id;
+    control.controller = core::NominalControllerDefaults();
+    control.criterion.kind = core::CriterionKind::kMig;
+  }
+  TrialBegin Begin() const {
+    TrialBegin begin;
+    begin.assistance = "mig";
+    begin.control = &control;
+    begin.metrics = &metrics;
+    return begin;
+  }
+  storage::Database db;
+  std::int64_t session = 0;
+  core::SharedControlParams control;
+  core::MetricParams metrics;
+  RunnerTimings timings;
+  DeviceSetup setup;
+};
+
+// A swing-up that reaches the success region half way, with some actions.
+std::shared_ptr<TrialSamples> Samples(const core::MetricParams& params, int n) {
+  auto samples = std::make_shared<TrialSamples>();
+  samples->params = params;
+  for (int i = 0; i < n; ++i) {
+    core::MetricSample s;
+    s.x[core::kTheta] = 3.0 * (1.0 - static_cast<double>(i) / (n / 2));
+    if (i >= n / 2) s.x[core::kTheta] = 0.01;
+    s.u_user = i % 3 == 0 ? 2.0 : 0.0;
+    s.criterion_evaluated = true;
+    s.accepted = i % 6 != 0;
+    samples->samples.push_back(s);
+  }
+  samples->in_use = true;
+  return samples;
+}
+
+TickRecord Tick(int i) {
+  TickRecord r;
+  r.tick = i;
+  r.t_s = (i + 1) / 60.0;
+  r.u_user = 0.1 * i;
+  return r;
+}
+
+// The metrics stored are ComputeTrialMetrics of the samples handed over, computed on the
+// writer's thread; the buffer is released to the runner afterwards.
+TEST(StorageTrialSink, StoresTheMetricsOfTheHandedOverSamplesAndReleasesTheirBuffer) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  storage::TrialWriter writer(setup.db);
+  StorageTrialSink sink(writer, setup.session, setup.timings, setup.setup, "operator:test", false);
+  sink.BeginTrial(setup.Begin());
+  for (int i = 0; i < 120; ++i) ASSERT_TRUE(sink.Push(Tick(i)));
+  TrialEnd end;
+  end.samples = Samples(setup.metrics, 120);
+  end.timing.filter_ticks = 120;
+  end.timing.max_period_error_s = 0.002;
+  const std::shared_ptr<TrialSamples> samples = end.samples;
+  sink.EndTrial(end);
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  EXPECT_FALSE(samples->in_use.load());
+  const storage::TrialRow row = writer.row(sink.trial());
+  ASSERT_EQ(row.state, storage::TrialRow::State::kWritten);
+  const storage::TrialRecord t = setup.db.GetTrial(row.id);
+  const core::TrialMetrics expected = core::ComputeTrialMetrics(samples->samples, setup.metrics);
+  EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+  EXPECT_EQ(t.metrics.success, 1.0);
+  EXPECT_EQ(t.metrics.time_to_success_s, expected.time_to_success_s);
+  EXPECT_EQ(t.metrics.balance_time_s, expected.balance_time_s);
+  EXPECT_EQ(t.metrics.rms_error, expected.rms_error);
+  EXPECT_EQ(t.metrics.ergodic_metric, expected.ergodic_metric);
+  ASSERT_TRUE(expected.pra.has_value());
+  EXPECT_EQ(t.metrics.pra, expected.pra);
+  EXPECT_EQ(t.metrics.rejected_actions, expected.rejected_actions);
+  EXPECT_EQ(t.metrics.actions, expected.actions);
+  EXPECT_EQ(t.timing.ticks, 120.0);
+  EXPECT_EQ(t.timing.tick_jitter_max_s, 0.002);
+  EXPECT_EQ(setup.db.LoadSamples(row.id).size(), 120u);
+}
+
+TEST(StorageTrialSink, ATrialWithoutSamplesIsStoredWithoutMetrics) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  storage::TrialWriter writer(setup.db);
+  StorageTrialSink sink(writer, setup.session, setup.timings, setup.setup, "operator:test", false);
+  sink.BeginTrial(setup.Begin());
+  TrialEnd end;
+  end.status = TrialStatus::kAborted;
+  end.reason = "operator abort";
+  end.samples = Samples(setup.metrics, 0);
+  sink.EndTrial(end);
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  EXPECT_FALSE(end.samples->in_use.load());
+  const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
+  EXPECT_EQ(t.status, storage::TrialStatus::kAborted);
+  EXPECT_FALSE(t.metrics.rms_error.has_value());
+  EXPECT_FALSE(t.metrics.success.has_value());
+}
+
+// While another connection holds the write lock (a stalled disk), BeginTrial, the pushes and
+// EndTrial all return, and the trial is stored once the lock is gone.
+TEST(StorageTrialSink, TrialBoundariesDoNotWaitForAStalledDisk) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  storage::TrialWriter writer(setup.db);
+  StorageTrialSink sink(writer, setup.session, setup.timings, setup.setup, "operator:test", false);
+  const std::shared_ptr<TrialSamples> samples = Samples(setup.metrics, 30);
+  {
+    storage::Connection other(dir / "hsc.db", false);
+    const storage::Transaction stall(other);
+    sink.BeginTrial(setup.Begin());
+    EXPECT_EQ(writer.row(sink.trial()).state, storage::TrialRow::State::kWaiting);
+    for (int i = 0; i < 30; ++i) ASSERT_TRUE(sink.Push(Tick(i)));
+    TrialEnd end;
+    end.samples = samples;
+    sink.EndTrial(end);
+    EXPECT_EQ(writer.row(sink.trial()).state, storage::TrialRow::State::kWaiting);
+  }
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
+  EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+  EXPECT_TRUE(t.metrics.ergodic_metric.has_value());
+  EXPECT_EQ(setup.db.LoadSamples(t.id).size(), 30u);
+}
+
+// What the writer reports on its thread (here a row the database refuses) reaches the runner's
+// thread through TakeProblem, once.
+TEST(StorageTrialSink, AWriterProblemIsTakenOnceByTheRunner) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  StorageProblems problems;
+  storage::TrialWriterOptions options;
+  options.on_problem = [&problems](const std::string& message) { problems.Publish(message); };
+  storage::TrialWriter writer(setup.db, options);
+  StorageTrialSink sink(writer, setup.session + 50, setup.timings, setup.setup, "operator:test",
+                        false, false, &problems);
+  std::array<char, 160> message{};
+  EXPECT_FALSE(sink.TakeProblem(&message));
+  sink.BeginTrial(setup.Begin());
+  ASSERT_TRUE(WaitUntil([&] { return sink.TakeProblem(&message); }, std::chrono::seconds(10)));
+  const std::string text(message.data());
+  EXPECT_NE(text.find("refused the row of trial (session " + std::to_string(setup.session + 50)),
+            std::string::npos)
+      << text;
+  EXPECT_LE(text.size(), 159u);
+  EXPECT_FALSE(sink.TakeProblem(&message)) << "each problem once";
+  problems.Publish(std::string(400, 'x'));
+  ASSERT_TRUE(sink.TakeProblem(&message));
+  EXPECT_EQ(std::string(message.data()), std::string(159, 'x'));
+}
+
+}  // namespace
+}  // namespace hsc::app
