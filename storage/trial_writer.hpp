@@ -103,11 +103,11 @@ struct TrialWriterStats {
 /// the writer thread inserts the row (status `running`) before anything else of the trial, and
 /// the samples pushed meanwhile wait for it in memory. A row that finds the disk full is retried
 /// like a chunk, with the trial's samples kept; one the database refuses (a bad record, an
-/// unknown session) leaves the trial's samples and end to a recovery file that carries the row
-/// itself, written at the trial's end. Either is reported (stats, row(), on_problem). EndTrial is
-/// queued behind the trial's samples and returns at once; the part of the outcome that takes
-/// time to compute can be left to the writer thread (see EndTrial). Call EndTrial after the
-/// trial's last Push returned.
+/// unknown session, a database still locked by another program after the busy timeout) leaves the
+/// trial's samples and end to a recovery file that carries the row itself, written at the trial's
+/// end. Either is reported (stats, row(), on_problem). EndTrial is queued behind the trial's
+/// samples and returns at once; the part of the outcome that takes time to compute can be left to
+/// the writer thread (see EndTrial). Call EndTrial after the trial's last Push returned.
 class TrialWriter {
  public:
   /// Opens the writer's own connection to `database`'s file (the Database keeps the session lock)
@@ -122,8 +122,8 @@ class TrialWriter {
   /// Hands the trial row over (written with status `running` on the writer thread, see the
   /// class comment) and returns the trial's handle at once: it never waits for the disk. It
   /// copies the record and takes the writer's queue lock, which the writer thread only ever
-  /// holds for a few pointer moves, never across I/O. The record is checked when the row is
-  /// written; a refusal is reported through row(), stats() and on_problem.
+  /// holds briefly (pointer moves, short string copies), never across I/O. The record is checked
+  /// when the row is written; a refusal is reported through row(), stats() and on_problem.
   /// @throws StorageError after Stop.
   TrialHandle BeginTrial(const TrialRecord& trial);
 
