@@ -327,6 +327,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   StorageTrialSink sink(writer, 0, plan.timings, runner_options.setup,
                         "operator:" + options.operator_name, options.device_samples, lockstep,
                         &storage_problems);
+  sink.PrepareParameters(plan.set_controls, plan.metrics);
   runner_options.on_setup = [&](const SetupReport& report) {
     const std::unique_lock<std::mutex> setup_lock = db_lock();
     const std::string who = "operator:" + options.operator_name;

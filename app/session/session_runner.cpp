@@ -542,6 +542,7 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   trial.begin.trial_in_set = planned.position.trial_in_set;
   trial.begin.attempt = events.attempt;
   trial.begin.assistance = planned.assistance;
+  trial.begin.control_index = planned.control_index;
   trial.begin.control = &trial.control->params();
   trial.begin.metrics = &plan_.metrics;
   trial.begin.trial_id = next_trial_id_++;

@@ -41,6 +41,22 @@ bool StorageProblems::Take(std::array<char, 160>* out) {
   return true;
 }
 
+void StorageTrialSink::PrepareParameters(std::vector<core::SharedControlParams> set_controls,
+                                         const core::MetricParams& metrics) {
+  set_controls_ = std::move(set_controls);
+  metrics_ = metrics;
+  parameters_json_.clear();
+}
+
+void StorageTrialSink::SetSession(std::int64_t session_id, const DeviceSetup& setup) {
+  session_id_ = session_id;
+  setup_ = setup;
+  parameters_json_.clear();
+  for (const core::SharedControlParams& control : set_controls_) {
+    parameters_json_.push_back(TrialParametersJson(control, metrics_, timings_, setup_));
+  }
+}
+
 bool StorageTrialSink::TakeProblem(std::array<char, 160>* out) {
   return problems_ != nullptr && problems_->Take(out);
 }
@@ -84,7 +100,12 @@ void StorageTrialSink::BeginTrial(const TrialBegin& begin) {
   criterion_ = begin.control->criterion.kind != core::CriterionKind::kNone;
   shadow_ = begin.control->shadow.kind != core::CriterionKind::kNone;
   if (shadow_) trial.shadow_criterion = std::string(core::ToString(begin.control->shadow.kind));
-  trial.parameters_json = TrialParametersJson(*begin.control, *begin.metrics, timings_, setup_);
+  // Built before the first trial when prepared; otherwise here.
+  const auto index = static_cast<std::size_t>(begin.control_index);
+  trial.parameters_json =
+      begin.control_index >= 0 && index < parameters_json_.size()
+          ? parameters_json_[index]
+          : TrialParametersJson(*begin.control, *begin.metrics, timings_, setup_);
   trial.started_at = storage::NowUtc();
   trial_ = writer_.BeginTrial(trial);
   ++trials_begun_;

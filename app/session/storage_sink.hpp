@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "hsc/app/session/latest_value.hpp"
 #include "hsc/app/session/session_runner.hpp"
@@ -48,12 +49,15 @@ class StorageTrialSink final : public TrialSink {
   void EndTrial(const TrialEnd& end) override;
   bool TakeProblem(std::array<char, 160>* out) override;
 
+  /// The plan's set controls and metric parameters, so that SetSession can build each set's
+  /// parameter JSON before the first trial instead of BeginTrial on the filter thread.
+  void PrepareParameters(std::vector<core::SharedControlParams> set_controls,
+                         const core::MetricParams& metrics);
+
   /// The session the trials belong to and the setup the device acknowledged for it, once the
-  /// session row exists (after the set-up walk-through; before the first trial).
-  void SetSession(std::int64_t session_id, const DeviceSetup& setup) {
-    session_id_ = session_id;
-    setup_ = setup;
-  }
+  /// session row exists (after the set-up walk-through; before the first trial). Builds the
+  /// parameter JSON of every prepared set control.
+  void SetSession(std::int64_t session_id, const DeviceSetup& setup);
 
   /// The writer's handle of the open (or last) trial; value 0 before the first.
   storage::TrialHandle trial() const { return trial_; }
@@ -72,6 +76,9 @@ class StorageTrialSink final : public TrialSink {
   StorageProblems* problems_;
   storage::TrialHandle trial_;
   int trials_begun_ = 0;
+  std::vector<core::SharedControlParams> set_controls_;
+  core::MetricParams metrics_;
+  std::vector<std::string> parameters_json_;  // by control index, built by SetSession
   double device_t0_s_ = -1.0;
   bool shadow_ = false;
   bool criterion_ = false;

@@ -44,6 +44,7 @@ struct TrialBegin {
   int trial_in_set = 0;  ///< 0-based.
   int attempt = 1;
   std::string assistance;
+  int control_index = 0;  ///< Of `control` in the plan's set_controls.
   const core::SharedControlParams* control = nullptr;
   const core::MetricParams* metrics = nullptr;
   std::uint64_t trial_id = 0;  ///< What the FilterCommands carry.

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../../storage/storage_fixture.hpp"  // a study, participant and session row
+#include "hsc/app/session/trial_parameters.hpp"
 #include "hsc/core/filter/shared_control.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
@@ -124,6 +125,35 @@ TEST(StorageTrialSink, ATrialWithoutSamplesIsStoredWithoutMetrics) {
   EXPECT_EQ(t.status, storage::TrialStatus::kAborted);
   EXPECT_FALSE(t.metrics.rms_error.has_value());
   EXPECT_FALSE(t.metrics.success.has_value());
+}
+
+// Each set's parameter JSON is built at SetSession (before the first trial, off the filter loop)
+// and stored with the trials of that set: chosen by the trial's control index.
+TEST(StorageTrialSink, StoresTheParameterJsonPreparedForTheTrialsSetControl) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  storage::TrialWriter writer(setup.db);
+  StorageTrialSink sink(writer, 0, setup.timings, setup.setup, "operator:test", false);
+  core::SharedControlParams unassisted = setup.control;
+  unassisted.criterion.kind = core::CriterionKind::kNone;
+  sink.PrepareParameters({unassisted, setup.control}, setup.metrics);
+  DeviceSetup acked = setup.setup;
+  acked.arm_mass_kg = 3.25;
+  sink.SetSession(setup.session, acked);
+  TrialBegin begin = setup.Begin();
+  begin.control_index = 1;
+  begin.control = &unassisted;  // not what is looked at once prepared
+  sink.BeginTrial(begin);
+  TrialEnd end;
+  end.samples = Samples(setup.metrics, 0);
+  sink.EndTrial(end);
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
+  EXPECT_EQ(t.parameters_json,
+            TrialParametersJson(setup.control, setup.metrics, setup.timings, acked));
+  EXPECT_NE(t.parameters_json,
+            TrialParametersJson(unassisted, setup.metrics, setup.timings, acked));
+  EXPECT_NE(t.parameters_json.find("3.25"), std::string::npos) << "the acknowledged setup";
 }
 
 // While another connection holds the write lock (a stalled disk), BeginTrial, the pushes and
