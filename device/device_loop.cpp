@@ -15,6 +15,15 @@ namespace {
 constexpr int kStatsRefreshTicks = 100;  // quantiles refreshed at 10 Hz
 constexpr int kResyncPeriods = 10;
 
+// The nearest float32 no larger in magnitude (a clamped force stays within its limit).
+double TowardZeroFloat32(double value) {
+  float rounded = static_cast<float>(value);
+  if (std::abs(static_cast<double>(rounded)) > std::abs(value)) {
+    rounded = std::nextafter(rounded, 0.0F);
+  }
+  return rounded;
+}
+
 template <std::size_t N>
 void CopyText(std::array<char, N>* out, const char* text) {
   std::snprintf(out->data(), N, "%s", text);
@@ -188,6 +197,9 @@ void DeviceLoop::Step(std::int64_t deadline_ns) {
       supervisor_.FilterForce(reading.force_n, force_offset_n_, &force);
   faults |= force_faults;
   if ((force_faults & kFaultSensor) != 0) ++counters_.sensor_faults;
+  // The force is used at the precision it is stored with (float32: 0.06 ppm, far finer than
+  // any force sensor), so a stored trial holds exactly the forces that drove it.
+  for (double& component : force) component = TowardZeroFloat32(component);
   if (zero_ticks_left_ > 0) {
     // Zeroing: average the raw force while the model ignores it.
     if ((force_faults & kFaultSensor) == 0) {
@@ -386,6 +398,11 @@ bool DeviceLoop::ApplyFilterCommand(const FilterCommand& command) {
   wall_lease_.Feed(wall_clock_.NowNs());
   if (command.mode == FilterMode::kRehome && filter_mode_ != FilterMode::kRehome) {
     rehome_done_ = false;
+  }
+  // The first tick in trial mode is the trial's first: the participant hears of it before.
+  if (participants_ != nullptr && command.mode == FilterMode::kTrial &&
+      filter_mode_ != FilterMode::kTrial) {
+    participants_->ObserveTrialStart();
   }
   filter_mode_ = command.mode;
   accept_ = command.accept;

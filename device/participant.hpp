@@ -37,6 +37,12 @@ class Participant {
   virtual void ObserveTaskState(const core::TaskState& state) = 0;
   /// The force the person applies to the handle during this tick (N). Real-time safe.
   virtual Vec3 HandleForce(const HandleState& handle) = 0;
+  /// A trial starts: the next HandleForce call is its first device tick (what the person sees
+  /// as the end of the countdown). Real-time safe.
+  virtual void ObserveTrialStart() {}
+  /// True when HandleForce returns a recorded force-sensor reading (a replay), which already
+  /// holds the sensor's noise: the simulated arm then adds none of its own.
+  virtual bool IsSensorRecording() const { return false; }
 };
 
 /// Nobody at the handle: zero force ("none").
@@ -52,6 +58,8 @@ class ParticipantPort {
   virtual ~ParticipantPort() = default;
   /// Forwards the displayed task state to the participant. Real-time safe (loop thread).
   virtual void ObserveTaskState(const core::TaskState& state) = 0;
+  /// Tells the participant that a trial starts at the next tick. Real-time safe (loop thread).
+  virtual void ObserveTrialStart() = 0;
   /// Hands a new participant (nullptr: nobody pushes) to the loop thread, which takes it at
   /// its next tick. Host thread only (frees the model it replaced earlier); not real-time.
   virtual void ReplaceParticipant(std::unique_ptr<Participant> participant) = 0;

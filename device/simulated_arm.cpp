@@ -51,8 +51,9 @@ void SimulatedArm::Read(ArmReading* reading) {
   TakePendingParticipant();
   const HandleState handle{time_s_, position_m_, velocity_mps_};
   const Vec3 push = active_->HandleForce(handle);
+  const double force_noise_n = active_->IsSensorRecording() ? 0.0 : params_.force_noise_n;
   for (int i = 0; i < 3; ++i) {
-    reading->force_n[i] = push[i] + external_force_n_[i] + params_.force_noise_n * rng_.Normal();
+    reading->force_n[i] = push[i] + external_force_n_[i] + force_noise_n * rng_.Normal();
     reading->position_m[i] = position_m_[i] + params_.position_noise_m * rng_.Normal();
   }
 }
@@ -70,6 +71,12 @@ void SimulatedArm::CommandVelocity(const Vec3& velocity_mps) {
 
 void SimulatedArm::ObserveTaskState(const core::TaskState& state) {
   active_->ObserveTaskState(state);
+}
+
+void SimulatedArm::ObserveTrialStart() {
+  // A model handed over just before the trial hears of it too.
+  TakePendingParticipant();
+  active_->ObserveTrialStart();
 }
 
 void SimulatedArm::ReplaceParticipant(std::unique_ptr<Participant> participant) {

@@ -3,6 +3,8 @@
 // The simulated NACT-3D (STYLE §11: it implements the real hardware interface): first-order
 // velocity tracking of the commanded velocity, seeded Gaussian sensor noise, and a participant
 // model pushing on the handle. All state, including the noise generator, lives in the object.
+// A participant that replays recorded sensor readings gets no force noise added (the
+// recording holds the noise of the arm it was made on), so the replay is exact.
 
 #include <atomic>
 #include <cstdint>
@@ -38,6 +40,7 @@ class SimulatedArm final : public ArmHardware, public ParticipantPort {
   void CommandVelocity(const Vec3& velocity_mps) override;
 
   void ObserveTaskState(const core::TaskState& state) override;
+  void ObserveTrialStart() override;
   void ReplaceParticipant(std::unique_ptr<Participant> participant) override;
 
   /// Adds a force on the handle besides the participant's (tests: bumps, sensor faults).

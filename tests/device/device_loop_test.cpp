@@ -615,6 +615,21 @@ TEST(DeviceLoop, ForceMagnitudeIsClampedToTheLimit) {
   EXPECT_NEAR(s.force_n[0] / s.force_n[2], 0.75, 1e-12);  // direction kept
 }
 
+TEST(DeviceLoop, TheForceIsUsedAtTheFloat32PrecisionItIsStoredWithNeverRoundedUp) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  const Vec3 pushed{0.1, -1.0 / 3.0, 2.0 / 7.0};
+  rig.ideal.force_n = pushed;
+  const auto s = rig.Run(1).back();
+  for (int i = 0; i < 3; ++i) {
+    const double used = s.force_n[static_cast<std::size_t>(i)];
+    const double pushed_i = pushed[static_cast<std::size_t>(i)];
+    EXPECT_EQ(static_cast<double>(static_cast<float>(used)), used) << "float32-exact, axis " << i;
+    EXPECT_LE(std::abs(used), std::abs(pushed_i)) << "toward zero, axis " << i;
+    EXPECT_NEAR(used, pushed_i, std::abs(pushed_i) * 1.2e-7) << "one float32 step, axis " << i;
+  }
+}
+
 // --- limits against a participant pushing as hard as it can --------------------------------
 
 /// Pushes with a fixed force, whatever it sees.
@@ -627,6 +642,41 @@ class ConstantPush final : public Participant {
  private:
   Vec3 force_n_;
 };
+
+/// Notes the device time of each trial start it hears of.
+class TrialStartRecorder final : public Participant {
+ public:
+  void ObserveTaskState(const core::TaskState&) override {}
+  Vec3 HandleForce(const HandleState& handle) override {
+    if (start_pending_) starts_s.push_back(handle.time_s);
+    start_pending_ = false;
+    return {};
+  }
+  void ObserveTrialStart() override { start_pending_ = true; }
+  std::vector<double> starts_s;
+
+ private:
+  bool start_pending_ = false;
+};
+
+TEST(DeviceLoop, TheParticipantHearsOfEachTrialStartJustBeforeItsFirstTick) {
+  auto recorder = std::make_unique<TrialStartRecorder>();
+  TrialStartRecorder* seen = recorder.get();
+  SimulatedArmParams arm_params;
+  SimulatedArm arm(arm_params, std::move(recorder));
+  Rig rig(test::LockstepConfig(), &arm, &arm);
+  rig.Control(ControlKind::kEnable);
+  rig.Run(37, FilterMode::kIdle);
+  const DeviceSample first = rig.Run(50).front();  // trial ticks 38 … 87
+  rig.Run(20, FilterMode::kRehome);
+  rig.Run(5, FilterMode::kIdle);
+  rig.Run(16);  // the second trial starts at tick 113
+  // The arm's time at the start of tick n is (n − 1) periods; samples stamp its end.
+  ASSERT_EQ(seen->starts_s.size(), 2u);
+  EXPECT_EQ(first.tick, 38);
+  EXPECT_NEAR(seen->starts_s[0], 37 * 0.001, 1e-12);
+  EXPECT_NEAR(seen->starts_s[1], 112 * 0.001, 1e-12);
+}
 
 TEST(DeviceLoop, WallsAndLimitsHoldAgainstMaximalPushesInEveryDirection) {
   auto config = test::LockstepConfig();

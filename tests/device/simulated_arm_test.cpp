@@ -103,5 +103,28 @@ TEST(SimulatedArm, BadParametersAreRefused) {
   EXPECT_THROW(SimulatedArm{params}, std::invalid_argument);
 }
 
+/// Replays a recorded sensor reading.
+class RecordedReading final : public Participant {
+ public:
+  void ObserveTaskState(const core::TaskState&) override {}
+  Vec3 HandleForce(const HandleState&) override { return {2.5, -1.0, 0.25}; }
+  bool IsSensorRecording() const override { return true; }
+};
+
+TEST(SimulatedArm, ARecordedSensorReadingIsReadBackWithoutNoiseAPushWithIt) {
+  SimulatedArmParams params;
+  params.force_noise_n = 0.5;
+  SimulatedArm recorded(params, std::make_unique<RecordedReading>());
+  SimulatedArm pushed(params, std::make_unique<ConstantPush>(2.5));
+  for (int i = 0; i < 100; ++i) {
+    ArmReading reading;
+    recorded.Read(&reading);
+    ASSERT_EQ(reading.force_n, (Vec3{2.5, -1.0, 0.25})) << i;
+    recorded.CommandVelocity({});
+  }
+  ArmReading reading;
+  pushed.Read(&reading);
+  EXPECT_NE(reading.force_n[0], 2.5) << "a model's push gets the sensor's noise";
+}
 }  // namespace
 }  // namespace hsc::device
