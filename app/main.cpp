@@ -158,7 +158,8 @@ int main(int argc, char** argv) {
     sub->add_option("--participant-profile", session.participant_profile,
                     "participant profile in --profile (default: the file's default)");
     sub->add_option("--participant-model", session.participant_model,
-                    "simulated device: synthetic:skill=S,seed=N or replay:FILE");
+                    "simulated device: synthetic:skill=S,seed=N or replay:FILE (an exported "
+                    "trial's _device.csv, replayed from each trial's start)");
     sub->add_option("--display", session.display, "window, offscreen or none")
         ->check(CLI::IsMember({"window", "offscreen", "none"}));
     sub->add_option("--participant-window", session.participant_window,

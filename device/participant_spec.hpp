@@ -5,7 +5,8 @@
 //   "none"                          nobody pushes
 //   "synthetic:skill=S,seed=N"      SyntheticParticipant, S in [0, 1], N an unsigned integer
 //                                   (either key may be left out: skill 0.5, seed 1)
-//   "replay:FILE"                   ReplayParticipant of FILE's handle-force column
+//   "replay:FILE"                   ReplayParticipant of FILE's handle-force column (an
+//                                   exported trial's `_device.csv`), from each trial's start
 
 #include <cstdint>
 #include <memory>

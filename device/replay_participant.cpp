@@ -111,7 +111,14 @@ ReplayParticipant ReplayParticipant::FromCsv(const std::filesystem::path& path,
   }
 }
 
+void ReplayParticipant::ObserveTrialStart() {
+  in_trial_ = true;
+  started_ = false;
+  next_ = 0;
+}
+
 Vec3 ReplayParticipant::HandleForce(const HandleState& handle) {
+  if (!in_trial_) return {};
   if (time_s_.empty()) {
     if (next_ >= force_x_n_.size()) return {};
     return {force_x_n_[next_++], 0.0, 0.0};
@@ -120,13 +127,15 @@ Vec3 ReplayParticipant::HandleForce(const HandleState& handle) {
     started_ = true;
     start_time_s_ = handle.time_s;
   }
-  // The row in force: the last one whose time has come (a small tolerance for tick rounding);
-  // the last row lasts as long as the interval before it.
-  const double elapsed = handle.time_s - start_time_s_ + 1e-9;
+  // The row in force: the last one whose time has come. Times are compared to 10 µs: above
+  // the float32 rounding of an exported trial's times, below any device tick.
+  constexpr double kTimeTolerance_s = 1e-5;
+  const double elapsed = handle.time_s - start_time_s_ + kTimeTolerance_s;
   const std::size_t n = time_s_.size();
   while (next_ < n && time_s_[next_] - time_s_[0] <= elapsed) ++next_;
   if (next_ == 0) return {};
   const std::size_t row = next_ - 1;
+  // The last row lasts as long as the interval before it.
   if (row == n - 1) {
     const double last_span = n > 1 ? time_s_[n - 1] - time_s_[n - 2] : 0.0;
     if (elapsed >= time_s_[n - 1] - time_s_[0] + last_span) return {};
