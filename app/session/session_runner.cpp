@@ -362,7 +362,10 @@ bool SessionRunner::ExchangeLockstep() {
   command.mode = machine_.filter_mode();
   command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
   command.accept = accept_next_;
-  command.ticks_to_advance = TicksForPeriod(period_);
+  // In a trial the periods are counted from its start, so its device ticks fall into the same
+  // filter periods whatever ran before it (a replayed trial meets every decision on its tick).
+  command.ticks_to_advance = TicksForPeriod(
+      machine_.state() == RunnerState::kTrial ? std::int64_t{trial_->ticks} : period_);
   command.task_state = displayed_;
   const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
   if (result != device::LinkResult::kOk) {

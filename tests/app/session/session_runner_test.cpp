@@ -192,6 +192,25 @@ TEST(SessionRunner, AProblemOfTheSinksStorageReachesTheOperatorsMessage) {
                "the row of trial (session 1, set 1, trial 1, attempt 1) waits for room");
 }
 
+TEST(SessionRunner, EachTrialSplitsItsDeviceTicksIntoFilterPeriodsCountedFromItsOwnStart) {
+  // Whatever ran before a trial, filter tick j of it covers device ticks
+  // floor(j·t_s/dt) … floor((j+1)·t_s/dt) − 1 of the trial (1/60 s at 1 kHz: 16, 17, 17, …),
+  // so a replayed trial meets every decision on the device tick the stored one did.
+  auto link = LockstepDevice("none");
+  RecordingSink sink;
+  SessionRunner runner(ShortPlan(), *link, sink, Scripted());
+  runner.Run();
+  ASSERT_EQ(sink.trials.size(), 4u);
+  for (std::size_t i = 0; i < sink.trials.size(); ++i) {
+    const std::vector<TickRecord>& ticks = sink.trials[i].ticks;
+    ASSERT_EQ(ticks.size(), 120u);
+    for (std::uint32_t j = 0; j < ticks.size(); ++j) {
+      ASSERT_EQ(ticks[j].device_ticks, (j + 1) * 50 / 3 - j * 50 / 3)
+          << "filter tick " << j << " of trial " << i;
+    }
+  }
+}
+
 TEST(SessionRunner, UnassistedTrialsAcceptEveryInputAndAppliedEqualsSaturatedUserInput) {
   auto link = LockstepDevice("none");
   RecordingSink sink;
