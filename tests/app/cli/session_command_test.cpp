@@ -3,6 +3,10 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <nlohmann/json.hpp>
@@ -300,8 +304,8 @@ TEST(SessionCommand, AReplayParticipantPushingRightMovesTheStoredAndDrawnCartRig
   {
     std::ofstream csv(trace);
     csv << "t_s,handle_force_n\n";
-    // Relaxed while the force sensor is zeroed at set-up, then +x for the rest of the trace.
-    for (int i = 0; i < 400; ++i) csv << i * 0.1 << (i < 20 ? ",0.0\n" : ",4.0\n");
+    // +x from each trial's start on (nobody pushes before it, so the sensor is zeroed at rest).
+    for (int i = 0; i < 400; ++i) csv << i * 0.1 << ",4.0\n";
   }
   SessionRunOptions options = InProcess(station, "P01");
   options.participant_model = "replay:" + trace;
@@ -317,6 +321,81 @@ TEST(SessionCommand, AReplayParticipantPushingRightMovesTheStoredAndDrawnCartRig
   const ui::SceneGeometry geometry = ui::MakeSceneGeometry(config);
   EXPECT_GT(ui::CartPixelX(geometry, samples[60].x_c_m),
             ui::CartPixelX(geometry, samples[0].x_c_m));
+}
+
+std::string GroupOf(const std::string& db_path, const std::string& code) {
+  storage::Database db = OpenStation(db_path, "test");
+  return LoadParticipant(db, code, "").second.group_code;
+}
+
+// The end-to-end sign of a replay: an assisted trial of a synthetic participant, exported, and
+// its 1 kHz device file replayed as the participant model of another participant's session in
+// the same group. Each of that session's MIG trials (same parameters, replay aligned to the
+// trial start) reproduces the stored accept/reject decisions, u_user and the task state tick
+// for tick, bit for bit.
+TEST(SessionCommand, AnExportedTrialReplayedThroughTheWholeRunnerReproducesItsDecisions) {
+  Station station(4);
+  std::ostringstream out;
+  std::vector<std::string> assisted;
+  for (const char* code : {"P01", "P02", "P03", "P04"}) {
+    RunEnroll(station.Candidate(code), out);
+    if (GroupOf(station.db, code) == "assisted") assisted.push_back(code);
+  }
+  ASSERT_EQ(assisted.size(), 2u) << "blocks of two: one of each group per block";
+  const std::string original = assisted[0];
+  const std::string replayed = assisted[1];
+  SessionRunOptions recorded = InProcess(station, original);
+  recorded.device_samples = true;
+  ASSERT_EQ(RunSession(recorded, out), 0) << out.str();
+  const std::string exported = (station.dir / "export").string();
+  ASSERT_EQ(RunExport(station.db, "", exported, true, "test", out), 0) << out.str();
+  const std::string stem =
+      exported + "/sub-" + original + "/ses-1/sub-" + original + "_ses-1_set-2_trial-1_att-1";
+  ASSERT_TRUE(std::filesystem::exists(stem + "_device.csv")) << stem;
+
+  SessionRunOptions replay = InProcess(station, replayed);
+  replay.participant_model = "replay:" + stem + "_device.csv";
+  ASSERT_EQ(RunSession(replay, out), 0) << out.str();
+
+  auto set2 = [&](const std::string& code) {
+    std::vector<storage::TrialRecord> trials;
+    for (const storage::TrialRecord& t : TrialsOf(station.db, code)) {
+      if (t.set_number == 2) trials.push_back(t);
+    }
+    return trials;
+  };
+  const std::vector<storage::TrialRecord> stored_trials = set2(original);
+  const std::vector<storage::TrialRecord> replay_trials = set2(replayed);
+  storage::Database db = OpenStation(station.db, "test");
+  ASSERT_EQ(stored_trials.size(), 3u);
+  ASSERT_EQ(stored_trials[0].assistance, "mig");
+  const std::vector<storage::SampleRecord> stored = db.LoadSamples(stored_trials[0].id);
+  ASSERT_EQ(stored.size(), 1800u);
+  const auto rejected = std::count_if(stored.begin(), stored.end(),
+                                      [](const storage::SampleRecord& x) { return !x.accepted; });
+  ASSERT_GT(rejected, 20) << "the trial has rejections";
+  ASSERT_LT(rejected, 1780) << "and acceptances";
+
+  // Every parameter but the participant model is the stored trial's.
+  auto parameters = [](const storage::TrialRecord& trial) {
+    nlohmann::json j = nlohmann::json::parse(trial.parameters_json);
+    j["device"].erase("participant_model");
+    return j;
+  };
+  ASSERT_EQ(replay_trials.size(), 3u);
+  for (const storage::TrialRecord& trial : replay_trials) {
+    ASSERT_EQ(parameters(trial), parameters(stored_trials[0])) << "trial " << trial.trial_number;
+    const std::vector<storage::SampleRecord> again = db.LoadSamples(trial.id);
+    ASSERT_EQ(again.size(), stored.size());
+    for (std::size_t k = 0; k < stored.size(); ++k) {
+      ASSERT_EQ(again[k].accepted, stored[k].accepted)
+          << "filter tick " << k << " of trial " << trial.trial_number;
+      // Bit-identical (tolerance 0): the device used the forces at the precision it stored.
+      ASSERT_EQ(again[k].u_user_m_s2, stored[k].u_user_m_s2) << "filter tick " << k;
+      ASSERT_EQ(again[k].x_c_m, stored[k].x_c_m) << "filter tick " << k;
+      ASSERT_EQ(again[k].theta_rad, stored[k].theta_rad) << "filter tick " << k;
+    }
+  }
 }
 
 }  // namespace
