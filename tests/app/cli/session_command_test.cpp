@@ -332,9 +332,17 @@ std::string GroupOf(const std::string& db_path, const std::string& code) {
 // its 1 kHz device file replayed as the participant model of another participant's session in
 // the same group. Each of that session's MIG trials (same parameters, replay aligned to the
 // trial start) reproduces the stored accept/reject decisions, u_user and the task state tick
-// for tick, bit for bit.
+// for tick, bit for bit. The demo study with sets of 1, 2 and 1 trials keeps it fast.
 TEST(SessionCommand, AnExportedTrialReplayedThroughTheWholeRunnerReproducesItsDecisions) {
-  Station station(4);
+  hsc::test::TempDir protocol_dir;
+  const std::string protocol = (protocol_dir / "demo-short.json").string();
+  {
+    std::ifstream in(test::DemoProtocol());
+    nlohmann::json json = nlohmann::json::parse(in);
+    for (int set = 0; set < 3; ++set) json["sessions"][0]["sets"][set]["trials"] = set == 1 ? 2 : 1;
+    std::ofstream(protocol) << json.dump(2);
+  }
+  Station station(4, protocol);
   std::ostringstream out;
   std::vector<std::string> assisted;
   for (const char* code : {"P01", "P02", "P03", "P04"}) {
@@ -367,7 +375,7 @@ TEST(SessionCommand, AnExportedTrialReplayedThroughTheWholeRunnerReproducesItsDe
   const std::vector<storage::TrialRecord> stored_trials = set2(original);
   const std::vector<storage::TrialRecord> replay_trials = set2(replayed);
   storage::Database db = OpenStation(station.db, "test");
-  ASSERT_EQ(stored_trials.size(), 3u);
+  ASSERT_EQ(stored_trials.size(), 2u);
   ASSERT_EQ(stored_trials[0].assistance, "mig");
   const std::vector<storage::SampleRecord> stored = db.LoadSamples(stored_trials[0].id);
   ASSERT_EQ(stored.size(), 1800u);
@@ -382,7 +390,7 @@ TEST(SessionCommand, AnExportedTrialReplayedThroughTheWholeRunnerReproducesItsDe
     j["device"].erase("participant_model");
     return j;
   };
-  ASSERT_EQ(replay_trials.size(), 3u);
+  ASSERT_EQ(replay_trials.size(), 2u);
   for (const storage::TrialRecord& trial : replay_trials) {
     ASSERT_EQ(parameters(trial), parameters(stored_trials[0])) << "trial " << trial.trial_number;
     const std::vector<storage::SampleRecord> again = db.LoadSamples(trial.id);

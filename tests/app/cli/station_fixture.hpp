@@ -34,13 +34,16 @@ struct Station {
   std::string table = (dir / "table.csv").string();
   std::ostringstream out;
 
-  /// init, a blocks-of-two table of `rows` rows, and the demo study.
-  explicit Station(int rows = 2) {
+  /// init, a blocks-of-two table of `rows` rows, and the demo study (or the study of
+  /// `protocol`).
+  explicit Station(int rows = 2, const std::string& protocol = DemoProtocol()) {
     RunInit(db, out);
-    RunAllocationGenerate(DemoAllocation(7, table, rows), out);
+    AllocationOptions allocation = DemoAllocation(7, table, rows);
+    allocation.protocol_path = protocol;
+    RunAllocationGenerate(allocation, out);
     StudyCreateOptions study;
     study.db_path = db;
-    study.protocol_path = DemoProtocol();
+    study.protocol_path = protocol;
     study.allocation_path = table;
     RunStudyCreate(study, out);
   }
