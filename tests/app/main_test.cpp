@@ -1,7 +1,7 @@
 // The `hsc` program as an operator runs it: every sub-command's --help, clear errors, and the
 // real-process faults of issue-level behaviour — the nact3d-device process killed mid-trial,
-// and hsc itself killed mid-trial — over real DDS on loopback (the test profile, a domain id of
-// this test's own).
+// and hsc itself killed mid-trial — and the replay of an exported trial, over real DDS on
+// loopback (the test profile, a domain id of this test's own).
 
 #include <signal.h>
 #include <sqlite3.h>
@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <fstream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
 #include <vector>
@@ -368,6 +370,133 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
 // The whole session in the real windows under a private X server (xvfb-run -a), driven only by
 // the operator's keys typed into the console window with xdotool: nothing starts until the
 // operator presses the start key, and each set break waits for it again.
+// One filter tick as stored, read with SQLite directly.
+struct StoredTick {
+  bool accepted = false;
+  double u_user = 0.0;
+  double x_c = 0.0;
+  double theta = 0.0;
+};
+
+std::vector<StoredTick> ReadTicks(const std::string& db_path, const std::string& code, int set,
+                                  int trial) {
+  sqlite3* db = nullptr;
+  std::vector<StoredTick> ticks;
+  if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
+    sqlite3_stmt* stmt = nullptr;
+    sqlite3_prepare_v2(db,
+                       "SELECT s.accepted, s.u_user_m_s2, s.x_c_m, s.theta_rad FROM samples s "
+                       "JOIN trials t ON t.trial_id = s.trial_id "
+                       "JOIN sessions n ON n.session_id = t.session_id "
+                       "JOIN participants p ON p.participant_id = n.participant_id "
+                       "WHERE p.code = ?1 AND t.set_number = ?2 AND t.trial_number = ?3 "
+                       "AND t.attempt = 1 ORDER BY s.seq",
+                       -1, &stmt, nullptr);
+    sqlite3_bind_text(stmt, 1, code.c_str(), -1, SQLITE_TRANSIENT);
+    sqlite3_bind_int(stmt, 2, set);
+    sqlite3_bind_int(stmt, 3, trial);
+    while (sqlite3_step(stmt) == SQLITE_ROW) {
+      ticks.push_back({sqlite3_column_int(stmt, 0) != 0, sqlite3_column_double(stmt, 1),
+                       sqlite3_column_double(stmt, 2), sqlite3_column_double(stmt, 3)});
+    }
+    sqlite3_finalize(stmt);
+  }
+  sqlite3_close(db);
+  return ticks;
+}
+
+// The operator's replay path over real DDS: a synthetic participant's MIG trial (in-process
+// device), exported with its device samples; its `_device.csv` replayed by a spawned lockstep
+// nact3d-device in another assisted participant's session. The replayed trial reproduces the
+// stored decisions, u_user and task state tick for tick, bit for bit. A short study (the demo
+// protocol with one 5-s trial per set) keeps it fast.
+TEST(HscProgram, AnExportedTrialReplayedOverDdsReproducesItsDecisions) {
+  TempDir dir{"hsc-main-replay"};
+  const std::string db = (dir / "hsc.db").string();
+  const std::string protocol = (dir / "short.json").string();
+  {
+    std::ifstream in(kDemoProtocol);
+    nlohmann::json json = nlohmann::json::parse(in);
+    json["timing"]["trial_duration_s"] = 5.0;
+    for (auto& set : json["sessions"][0]["sets"]) set["trials"] = 1;
+    std::ofstream(protocol) << json.dump(2);
+  }
+  const std::string table = (dir / "table.csv").string();
+  for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+           {"init", "--db", db},
+           {"allocation", "generate", "--protocol", protocol, "--seed", "5", "--size", "4",
+            "--block-sizes", "2", "--out", table},
+           {"study", "create", "--db", db, "--protocol", protocol, "--allocation", table}}) {
+    const auto [status, output] = Hsc(args);
+    ASSERT_TRUE(status.Succeeded()) << args[0] << ": " << output;
+  }
+  std::vector<std::string> assisted;
+  for (const char* code : {"P01", "P02", "P03", "P04"}) {
+    const auto [status, output] =
+        Hsc({"enroll", "--db", db, "--code", code, "--sex", "F", "--age", "30", "--handedness",
+             "right", "--consent-version", "demo-consent-1.0"});
+    ASSERT_TRUE(status.Succeeded()) << output;
+    if (output.find("group assisted") != std::string::npos) assisted.push_back(code);
+  }
+  ASSERT_EQ(assisted.size(), 2u) << "blocks of two: one of each group per block";
+  {
+    const auto [status, output] =
+        Hsc({"session", "run", "--db", db, "--code", assisted[0], "--device", "inprocess",
+             "--clock", "lockstep", "--display", "none", "--auto-start", "--device-samples",
+             "--participant-model", "synthetic:skill=0.5,seed=3"});
+    ASSERT_TRUE(status.Succeeded()) << output;
+  }
+  const std::string exported = (dir / "export").string();
+  {
+    const auto [status, output] =
+        Hsc({"export", "--db", db, "--out", exported, "--device-samples"});
+    ASSERT_TRUE(status.Succeeded()) << output;
+  }
+  const std::string device_csv = exported + "/sub-" + assisted[0] + "/ses-1/sub-" + assisted[0] +
+                                 "_ses-1_set-2_trial-1_att-1_device.csv";
+  const DomainLease domain;
+  auto device = StartDevice(domain.id());
+  {
+    const auto [status, output] = Hsc({"session",
+                                       "run",
+                                       "--db",
+                                       db,
+                                       "--code",
+                                       assisted[1],
+                                       "--device",
+                                       "dds",
+                                       "--domain",
+                                       std::to_string(domain.id()),
+                                       "--profile",
+                                       TestDdsProfile().xml_file,
+                                       "--clock",
+                                       "lockstep",
+                                       "--display",
+                                       "none",
+                                       "--auto-start",
+                                       "--participant-model",
+                                       "replay:" + device_csv,
+                                       "--liveliness-lease-ms",
+                                       "500"});
+    ASSERT_TRUE(status.Succeeded()) << output;
+  }
+  device->Stop();
+  const std::vector<StoredTick> stored = ReadTicks(db, assisted[0], 2, 1);
+  const std::vector<StoredTick> again = ReadTicks(db, assisted[1], 2, 1);
+  ASSERT_EQ(stored.size(), 300u) << "5 s at 60 Hz";
+  ASSERT_EQ(again.size(), stored.size());
+  int rejected = 0;
+  for (std::size_t k = 0; k < stored.size(); ++k) {
+    rejected += stored[k].accepted ? 0 : 1;
+    ASSERT_EQ(again[k].accepted, stored[k].accepted) << "filter tick " << k;
+    ASSERT_EQ(again[k].u_user, stored[k].u_user) << "filter tick " << k;
+    ASSERT_EQ(again[k].x_c, stored[k].x_c) << "filter tick " << k;
+    ASSERT_EQ(again[k].theta, stored[k].theta) << "filter tick " << k;
+  }
+  EXPECT_GT(rejected, 5) << "the trial has rejections";
+  EXPECT_LT(rejected, 295) << "and acceptances";
+}
+
 TEST(HscProgram, AWindowSessionRunsOnTheOperatorsKeysAlone) {
   Station station("P01");
   const std::string hsc_command =
