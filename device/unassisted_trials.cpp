@@ -81,14 +81,16 @@ struct UnassistedTrials::Impl {
     return static_cast<std::uint32_t>(before(k + 1) - before(k));
   }
 
-  // One filter period: the command (with the state on display), then the device's batch.
-  void Exchange(FilterMode mode) {
+  // One filter period: the command (with the state on display), then the device's batch. In a
+  // trial the periods count from its start (`trial_period`), as the session runner counts them.
+  void Exchange(FilterMode mode, std::int64_t trial_period = -1) {
     FilterCommand command;
     command.seq = ++seq;
     command.mode = mode;
     command.trial_id = mode == FilterMode::kTrial ? trial_id : 0;
     command.accept = true;
-    command.ticks_to_advance = TicksForPeriod(period++);
+    command.ticks_to_advance = TicksForPeriod(trial_period >= 0 ? trial_period : period);
+    ++period;
     command.task_state = displayed;
     loop.Lockstep(command, &batch);
     // Momentary faults (a track end, a clamped force) are part of a trial; a latched one
@@ -136,7 +138,7 @@ struct UnassistedTrials::Impl {
     samples.clear();
     const std::int64_t trial_periods = periods(options.trial_s);
     for (std::int64_t k = 0; k < trial_periods; ++k) {
-      Exchange(FilterMode::kTrial);
+      Exchange(FilterMode::kTrial, k);
       for (std::uint32_t i = 0; i < batch.count; ++i) {
         const DeviceSample& s = batch.samples[i];
         x = core::Rk4Step(config.task, x, s.cart_acc_mps2, config.period_s);
