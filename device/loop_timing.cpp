@@ -31,13 +31,11 @@ void BareLoop(SteadyClock& clock, std::int64_t ticks, PeriodStats* pooled, Perio
   }
 }
 
-}  // namespace
-
-namespace {
 double P99Ratio(const PeriodStats& num, const PeriodStats& den) {
   return std::max(num.Quantile(0.99), PeriodStats::kBinWidthS) /
          std::max(den.Quantile(0.99), PeriodStats::kBinWidthS);
 }
+
 }  // namespace
 
 double DeviceToBareP99Ratio(const LoopTimingResult& r) {

@@ -19,7 +19,7 @@
 namespace hsc::device {
 
 struct LoopTimingOptions {
-  double seconds = 30.0;  ///< Of each loop (so the run takes twice as long).
+  double seconds = 30.0;  ///< Of the device loop and of each bare half (the run takes 3×).
   /// Length of each alternating block. Short blocks (tens of ms) let both loops meet the
   /// same bursts of load on a shared machine; a 1-s block leaves the p99 ratio to chance.
   double block_seconds = 0.02;

@@ -20,11 +20,17 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 
+// "(session S, set N, trial T, attempt A)": a trial before its row has an id.
+std::string TrialPosition(std::int64_t session_id, int set_number, int trial_number, int attempt) {
+  return "(session " + std::to_string(session_id) + ", set " + std::to_string(set_number) +
+         ", trial " + std::to_string(trial_number) + ", attempt " + std::to_string(attempt) + ")";
+}
+
 std::string TrialName(const RecoveryData& data) {
   if (data.trial_id != 0) return "trial " + std::to_string(data.trial_id);
-  return "the trial (session " + std::to_string(data.session_id) + ", set " +
-         std::to_string(data.set_number) + ", trial " + std::to_string(data.trial_number) +
-         ", attempt " + std::to_string(data.attempt) + ") whose row was not written";
+  return "the trial " +
+         TrialPosition(data.session_id, data.set_number, data.trial_number, data.attempt) +
+         " whose row was not written";
 }
 
 }  // namespace
@@ -344,8 +350,7 @@ void TrialWriter::CommitDue() {
 bool TrialWriter::WriteRow(std::uint64_t handle, OpenTrial& trial) {
   const TrialRecord& r = trial.record;
   const std::string which =
-      "trial (session " + std::to_string(r.session_id) + ", set " + std::to_string(r.set_number) +
-      ", trial " + std::to_string(r.trial_number) + ", attempt " + std::to_string(r.attempt) + ")";
+      "trial " + TrialPosition(r.session_id, r.set_number, r.trial_number, r.attempt);
   try {
     trial.id = store_->Begin(r);
   } catch (const DiskFullError& error) {
