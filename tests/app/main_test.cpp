@@ -14,6 +14,7 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -117,19 +118,52 @@ std::vector<TrialRow> ReadTrials(const std::string& db_path) {
   return rows;
 }
 
-/// Polls (bounded) until the trial's attempt has samples in the database.
-bool WaitForStoredSamples(const std::string& db_path, int set, int trial, int attempt,
-                          std::chrono::seconds timeout) {
-  const auto until = std::chrono::steady_clock::now() + timeout;
+// Waits (bounded) until the process is stopped by a signal (state T or t in /proc).
+bool WaitUntilStopped(pid_t pid) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(5);
   while (std::chrono::steady_clock::now() < until) {
-    for (const TrialRow& row : ReadTrials(db_path)) {
-      if (row.set == set && row.trial == trial && row.attempt == attempt && row.samples > 0) {
-        return true;
-      }
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    std::ifstream stat("/proc/" + std::to_string(pid) + "/stat");
+    std::string line;
+    std::getline(stat, line);
+    const std::size_t after_name = line.rfind(") ");
+    if (after_name == std::string::npos) return false;  // gone
+    const char state = line[after_name + 2];
+    if (state == 'T' || state == 't') return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   return false;
+}
+
+/// Freezes `hsc` (SIGSTOP) at a moment the trial's first attempt is running with some samples
+/// stored, so that what the test then kills falls mid-trial however fast the session runs.
+/// Bounded. False when the trial ended first (hsc then runs on).
+bool FreezeMidTrial(pid_t hsc, const std::string& db_path, int set, int trial) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (std::chrono::steady_clock::now() < until) {
+    kill(hsc, SIGSTOP);
+    if (!WaitUntilStopped(hsc)) return false;
+    std::optional<TrialRow> found;
+    for (const TrialRow& row : ReadTrials(db_path)) {
+      if (row.set == set && row.trial == trial && row.attempt == 1) found = row;
+    }
+    if (found && found->status == "running" && found->samples > 0) return true;
+    kill(hsc, SIGCONT);
+    if (found && found->status != "running") return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
+/// Lets `hsc` run until one of the first attempts of set `set`'s trials 1..`trials` is frozen
+/// mid-run (FreezeMidTrial); returns that trial's number, or 0 when none was caught.
+int FreezeInATrialOfSet(ChildProcess& hsc, const std::string& db_path, int set, int trials) {
+  for (int trial = 1; trial <= trials; ++trial) {
+    const std::string line =
+        "set " + std::to_string(set) + " trial " + std::to_string(trial) + " attempt 1: running";
+    if (!hsc.WaitForLine(line, std::chrono::seconds(120))) return 0;
+    if (FreezeMidTrial(hsc.pid(), db_path, set, trial)) return trial;
+  }
+  return 0;
 }
 
 struct EventRow {
@@ -186,14 +220,16 @@ std::unique_ptr<ChildProcess> StartDevice(int domain) {
                               "--lockstep-wall-lease-ms", "1000"});
 }
 
-std::vector<std::string> SessionArgs(const Station& station, const std::string& command,
-                                     int domain) {
+// `hsc session COMMAND` for `code` against a lockstep nact3d-device on `domain`, scripted.
+std::vector<std::string> SessionArgs(
+    const std::string& db, const std::string& code, const std::string& command, int domain,
+    const std::string& participant_model = "synthetic:skill=0.5,seed=9") {
   return {"session",
           command,
           "--db",
-          station.db,
+          db,
           "--code",
-          "P01",
+          code,
           "--device",
           "dds",
           "--domain",
@@ -207,7 +243,7 @@ std::vector<std::string> SessionArgs(const Station& station, const std::string& 
           "--auto-start",
           "--confirm-enable",
           "--participant-model",
-          "synthetic:skill=0.5,seed=9",
+          participant_model,
           "--liveliness-lease-ms",
           "500"};
 }
@@ -275,15 +311,17 @@ TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewA
   auto device = StartDevice(domain.id());
   ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
   std::vector<std::string> argv = {kHsc};
-  for (const std::string& a : SessionArgs(station, "run", domain.id())) argv.push_back(a);
+  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
   auto hsc = ChildProcess::Start(argv);
-  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
-  // Killed once some of the trial's samples are on disk (a kill before its first step would
-  // rightly leave none to keep).
-  ASSERT_TRUE(WaitForStoredSamples(station.db, 1, 2, 1, seconds(60))) << hsc->Output();
+  // The device is killed while hsc is frozen in a trial that has stored samples (a kill before
+  // its first step would rightly leave none to keep, and one after its end aborts nothing).
+  const int trial = FreezeInATrialOfSet(*hsc, station.db, 1, 3);
+  ASSERT_GT(trial, 0) << hsc->Output();
+  std::printf("hsc frozen in set 1 trial %d; the device is killed\n", trial);
   const auto killed_at = std::chrono::steady_clock::now();
   kill(device->pid(), SIGKILL);
   device->WaitForExit(seconds(10));
+  kill(hsc->pid(), SIGCONT);
   ASSERT_TRUE(hsc->WaitForLine("runner: device lost", seconds(30))) << hsc->Output();
   const double detect_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - killed_at)
@@ -291,7 +329,9 @@ TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewA
   std::printf("device killed: the session reported it after %.0f ms\n", detect_ms);
   auto restarted = StartDevice(domain.id());
   ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();
-  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 2: running", seconds(60))) << hsc->Output();
+  ASSERT_TRUE(
+      hsc->WaitForLine("set 1 trial " + std::to_string(trial) + " attempt 2: running", seconds(60)))
+      << hsc->Output();
   const auto status = hsc->WaitForExit(seconds(180));
   ASSERT_TRUE(status.has_value()) << hsc->Output();
   EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
@@ -300,7 +340,7 @@ TEST(HscProgram, DeviceKilledMidTrialAbortsItAndARestartedDeviceResumesWithANewA
   int aborted = 0;
   int complete = 0;
   for (const TrialRow& row : rows) {
-    if (row.set == 1 && row.trial == 2 && row.attempt == 1) {
+    if (row.set == 1 && row.trial == trial && row.attempt == 1) {
       EXPECT_EQ(row.status, "aborted");
       EXPECT_NE(row.reason.find("device lost"), std::string::npos) << row.reason;
       EXPECT_GT(row.samples, 0) << "the aborted trial's samples are kept";
@@ -329,9 +369,12 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   auto device = StartDevice(domain.id());
   ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
   std::vector<std::string> argv = {kHsc};
-  for (const std::string& a : SessionArgs(station, "run", domain.id())) argv.push_back(a);
+  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
   auto hsc = ChildProcess::Start(argv);
-  ASSERT_TRUE(hsc->WaitForLine("set 2 trial 1 attempt 1: running", seconds(120))) << hsc->Output();
+  // Killed while frozen in a running trial (one that ended before could not be interrupted).
+  const int trial = FreezeInATrialOfSet(*hsc, station.db, 2, 3);
+  ASSERT_GT(trial, 0) << hsc->Output();
+  std::printf("hsc frozen in set 2 trial %d; it is killed\n", trial);
   kill(hsc->pid(), SIGKILL);
   hsc->WaitForExit(seconds(10));
   // The device goes to safe hold on its own (the lockstep wall-clock lease): its exit line
@@ -347,7 +390,7 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   auto restarted = StartDevice(domain.id());
   ASSERT_TRUE(restarted->WaitForLine("ready", seconds(30))) << restarted->Output();
   const auto [resumed, output] =
-      Hsc(SessionArgs(station, "resume", domain.id()), milliseconds(180000));
+      Hsc(SessionArgs(station.db, "P01", "resume", domain.id()), milliseconds(180000));
   EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << output;
   restarted->Stop();
   const std::vector<TrialRow> rows = ReadTrials(station.db);
@@ -355,11 +398,13 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   int rerun = 0;
   int complete = 0;
   for (const TrialRow& row : rows) {
-    if (row.set == 2 && row.trial == 1 && row.attempt == 1) {
+    if (row.set == 2 && row.trial == trial && row.attempt == 1) {
       EXPECT_EQ(row.status, "incomplete");
       ++incomplete;
     }
-    if (row.set == 2 && row.trial == 1 && row.attempt == 2 && row.status == "complete") ++rerun;
+    if (row.set == 2 && row.trial == trial && row.attempt == 2 && row.status == "complete") {
+      ++rerun;
+    }
     complete += row.status == "complete" ? 1 : 0;
   }
   EXPECT_EQ(incomplete, 1);
@@ -457,27 +502,8 @@ TEST(HscProgram, AnExportedTrialReplayedOverDdsReproducesItsDecisions) {
   const DomainLease domain;
   auto device = StartDevice(domain.id());
   {
-    const auto [status, output] = Hsc({"session",
-                                       "run",
-                                       "--db",
-                                       db,
-                                       "--code",
-                                       assisted[1],
-                                       "--device",
-                                       "dds",
-                                       "--domain",
-                                       std::to_string(domain.id()),
-                                       "--profile",
-                                       TestDdsProfile().xml_file,
-                                       "--clock",
-                                       "lockstep",
-                                       "--display",
-                                       "none",
-                                       "--auto-start",
-                                       "--participant-model",
-                                       "replay:" + device_csv,
-                                       "--liveliness-lease-ms",
-                                       "500"});
+    const auto [status, output] =
+        Hsc(SessionArgs(db, assisted[1], "run", domain.id(), "replay:" + device_csv));
     ASSERT_TRUE(status.Succeeded()) << output;
   }
   device->Stop();
