@@ -59,8 +59,25 @@ function(hsc_add_gtest)
   else()
     hsc_sanitizer_defaults(${ARG_NAME})
   endif()
+  # Cases of a suite named `…Faults` (fault injection: kills, full disks, bad input) carry the
+  # label `faults` too (`ctest -L faults`). gtest_discover_tests cannot give a test two labels
+  # (its PROPERTIES lose the list), so the second label is set by a CTest include file read after
+  # the discovered tests, over the list of that discovery's names.
   gtest_discover_tests(${ARG_NAME}
     DISCOVERY_MODE PRE_TEST
     DISCOVERY_TIMEOUT 60
+    TEST_FILTER "-*Faults.*"
     PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+  gtest_discover_tests(${ARG_NAME}
+    DISCOVERY_MODE PRE_TEST
+    DISCOVERY_TIMEOUT 60
+    TEST_FILTER "*Faults.*"
+    TEST_LIST ${ARG_NAME}_FAULT_TESTS
+    PROPERTIES LABELS ${ARG_LABEL} TIMEOUT ${ARG_TIMEOUT})
+  set(labels_file "${CMAKE_CURRENT_BINARY_DIR}/${ARG_NAME}_fault_labels.cmake")
+  file(WRITE "${labels_file}"
+    "foreach(test IN LISTS ${ARG_NAME}_FAULT_TESTS)\n"
+    "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${ARG_LABEL};faults\")\n"
+    "endforeach()\n")
+  set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${labels_file}")
 endfunction()

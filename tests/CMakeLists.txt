@@ -9,6 +9,7 @@ add_library(hsc_test_support STATIC
   support/dds_test_profile.cpp
   support/include_policy.cpp
   support/process_sockets.cpp
+  support/small_file_system.cpp
   support/temp_dir.cpp
   support/xwd_image.cpp)
 hsc_include_root(hsc_test_support tests PUBLIC)
@@ -38,6 +39,7 @@ hsc_add_gtest(NAME hsc_support_tests LABEL support
     support/dds_domain_test.cpp
     support/include_policy_test.cpp
     support/process_sockets_test.cpp
+    support/small_file_system_test.cpp
     support/temp_dir_test.cpp
     support/xwd_image_test.cpp
   LIBS hsc_test_support Eigen3::Eigen)
