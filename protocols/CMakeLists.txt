@@ -11,7 +11,8 @@ add_library(hsc_protocols STATIC
   protocol_loader.cpp
   schedule.cpp
   settings.cpp
-  sha256.cpp)
+  sha256.cpp
+  text_file.cpp)
 hsc_include_root(hsc_protocols protocols PUBLIC)
 hsc_target_warnings(hsc_protocols)
 target_link_libraries(hsc_protocols PUBLIC hsc_core

@@ -6,6 +6,7 @@
 #include <utility>
 
 #include "hsc/protocols/sha256.hpp"
+#include "hsc/protocols/text_file.hpp"
 
 namespace hsc::protocols {
 namespace {
@@ -148,6 +149,9 @@ std::string WriteAllocationCsv(const AllocationTableData& table) {
 
 AllocationTableData ReadAllocationCsv(const Protocol& protocol, std::string_view csv_text,
                                       const std::string& source) {
+  if (const auto problem = ImportedTextProblem(csv_text)) {
+    throw AllocationError(source + ":1: " + *problem);
+  }
   const int ratio_sum = RatioSum(protocol);
   if (ratio_sum <= 0)
     throw AllocationError("protocol " + protocol.id + ": expected groups with ratios");

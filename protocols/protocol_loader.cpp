@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <initializer_list>
@@ -16,6 +17,8 @@
 #include <set>
 #include <sstream>
 #include <utility>
+
+#include "hsc/protocols/text_file.hpp"
 
 namespace hsc::protocols {
 
@@ -34,6 +37,13 @@ constexpr const char* kFormat = "hsc-protocol/1";
 constexpr int kMaxDepth = 32;
 constexpr std::size_t kMaxFileBytes = 1 << 20;
 constexpr std::int64_t kMaxStrata = 1000;
+// What a study can mean (FORMAT.md, "Timing"): a trial of at most 10 min, a countdown of at most
+// a minute, rests of at most an hour, and a session of at most 8 h in all.
+constexpr double kMaxTrialDurationS = 600.0;
+constexpr double kMaxCountdownS = 60.0;
+constexpr double kMaxRestS = 3600.0;
+constexpr double kMaxSessionS = 8.0 * 3600.0;
+constexpr int kMaxTrialsPerSet = 1000;
 
 std::string EscapeToken(std::string_view token) {
   std::string out;
@@ -274,15 +284,38 @@ Timing ReadTiming(const Context& c, const Json& value, const std::string& pointe
   const ObjectReader o(
       c, value, pointer,
       {"trial_duration_s", "countdown_s", "rest_between_trials_s", "rest_between_sets_s"});
-  const auto seconds = [&](const std::string& key) {
-    return ReadNumber(c, o.Required(key), o.Pointer(key), "a number of seconds", Positive());
+  const auto seconds = [&](const std::string& key, double most_s) {
+    return ReadNumber(c, o.Required(key), o.Pointer(key), "a number of seconds",
+                      Range{0.0, false, most_s, true});
   };
   Timing t;
-  t.trial_duration_s = seconds("trial_duration_s");
-  t.countdown_s = seconds("countdown_s");
-  t.rest_between_trials_s = seconds("rest_between_trials_s");
-  t.rest_between_sets_s = seconds("rest_between_sets_s");
+  t.trial_duration_s = seconds("trial_duration_s", kMaxTrialDurationS);
+  t.countdown_s = seconds("countdown_s", kMaxCountdownS);
+  t.rest_between_trials_s = seconds("rest_between_trials_s", kMaxRestS);
+  t.rest_between_sets_s = seconds("rest_between_sets_s", kMaxRestS);
   return t;
+}
+
+// A session a participant can sit through: its trials, countdowns and rests together.
+void CheckSessionLengths(const Context& c, const Protocol& p) {
+  for (std::size_t i = 0; i < p.sessions.size(); ++i) {
+    const SessionSpec& s = p.sessions[i];
+    double total_s = 0.0;
+    for (std::size_t k = 0; k < s.sets.size(); ++k) {
+      const double trials = s.sets[k].trials;
+      total_s += trials * (p.timing.countdown_s + p.timing.trial_duration_s) +
+                 (trials - 1.0) * p.timing.rest_between_trials_s;
+      if (k + 1 < s.sets.size()) total_s += p.timing.rest_between_sets_s;
+    }
+    if (total_s > kMaxSessionS) {
+      char hours[32];
+      std::snprintf(hours, sizeof hours, "%.1f", total_s / 3600.0);
+      c.Fail(Child("/sessions", i), "expected a session of at most " +
+                                        FormatNumber(kMaxSessionS / 3600.0) +
+                                        " h of trials, countdowns and rests, got " + hours +
+                                        " h (shorten /timing or the sets' trial counts)");
+    }
+  }
 }
 
 std::vector<Group> ReadGroups(const Context& c, const Json& value, const std::string& pointer) {
@@ -368,8 +401,8 @@ std::vector<SessionSpec> ReadSessions(const Context& c, const Json& value,
                  "expected a set id unique within its session, got \"" + set.id + "\" twice");
         }
       }
-      set.trials =
-          ReadInt(c, so.Required("trials"), so.Pointer("trials"), "a number of trials", 1, 1000);
+      set.trials = ReadInt(c, so.Required("trials"), so.Pointer("trials"), "a number of trials", 1,
+                           kMaxTrialsPerSet);
       s.sets.push_back(std::move(set));
     }
     sessions.push_back(std::move(s));
@@ -586,7 +619,8 @@ ControllerSettings ReadController(const Context& c, const Json& value, const std
         so, "gamma", &a.gamma,
         number("a number", Range{-std::numeric_limits<double>::infinity(), true, 0.0, false}));
     Optionally(so, "beta", &a.beta, number("an exponent", Positive()));
-    Optionally(so, "lambda0_s", &a.lambda0_s, number("a duration (s)", Positive()));
+    Optionally(so, "lambda0_s", &a.lambda0_s,
+               number("a duration (s)", Range{0.0, false, 60.0, true}));
     Optionally(so, "omega", &a.omega, number("a factor", Range{0.0, false, 1.0, false}));
     Optionally(so, "k_max", &a.k_max, [&](const Json& v, const std::string& p) {
       return ReadInt(c, v, p, "a line-search step count", 0, 30);
@@ -701,6 +735,7 @@ std::pair<std::size_t, std::size_t> LineColumn(std::string_view text, std::size_
 }
 
 Json ParseJson(const Context& c, std::string_view text) {
+  if (const auto problem = ImportedTextProblem(text)) c.Fail("", *problem);
   std::vector<Frame> frames;
   const Json::parser_callback_t callback = [&](int depth, Json::parse_event_t event, Json& parsed) {
     if (depth > kMaxDepth)
@@ -793,6 +828,7 @@ Protocol ParseProtocol(std::string_view json_text, const std::string& source) {
   if (const Json* k = o.Optional("controller"))
     p.controller = ReadController(c, *k, o.Pointer("controller"));
   if (const Json* m = o.Optional("metrics")) p.metrics = ReadMetrics(c, *m, o.Pointer("metrics"));
+  CheckSessionLengths(c, p);
   return p;
 }
 

@@ -256,6 +256,19 @@ TEST(Allocation, CsvRoundTripsWithAHeaderAndWithoutTheSeed) {
   EXPECT_EQ(lines, t.rows.size() + 1);
 }
 
+TEST(AllocationFaults, ATableWithAByteOrderMarkIsRefusedNamingTheMark) {
+  const Protocol p = MakeProtocol({1, 1});
+  const std::string csv = WriteAllocationCsv(GenerateAllocationTable(p, 5, 8, {2, 4}));
+  try {
+    ReadAllocationCsv(p, "\xEF\xBB\xBF" + csv, "table.csv");
+    FAIL() << "a table with a byte-order mark was read";
+  } catch (const AllocationError& e) {
+    EXPECT_EQ(
+        std::string(e.what()).rfind("table.csv:1: expected UTF-8 without a byte-order mark", 0), 0u)
+        << e.what();
+  }
+}
+
 TEST(Allocation, TheHashIsSha256OfTheCanonicalCsvWhateverTheLineEnds) {
   const Protocol p = MakeProtocol({1, 1});
   const AllocationTableData t = GenerateAllocationTable(p, 5, 8, {2, 4});
