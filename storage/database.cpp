@@ -187,6 +187,41 @@ void ConfigureConnection(Connection& connection) {
   connection.Exec("PRAGMA synchronous = FULL; PRAGMA foreign_keys = ON");
 }
 
+namespace {
+
+// A file that is an SQLite database but not a station's (another program's tables, without our
+// schema version; or a version without our tables) is refused before anything is written to it.
+void RequireStationSchema(const fs::path& path, Connection& connection, int version) {
+  std::vector<std::string> tables;
+  try {
+    tables = connection.QueryTexts(
+        "SELECT name FROM sqlite_master WHERE type = 'table' AND name NOT LIKE 'sqlite_%' "
+        "ORDER BY name");
+  } catch (const StorageError& e) {
+    throw NotADatabaseError(
+        "database " + path.string() +
+        " is corrupt; it was left untouched (its schema cannot be read: " + e.what() + ")");
+  }
+  const auto has = [&tables](const char* name) {
+    return std::find(tables.begin(), tables.end(), name) != tables.end();
+  };
+  const bool station = has("studies") && has("participants") && has("sessions") && has("trials") &&
+                       has("samples") && has("events");
+  if ((version == 0 && tables.empty()) || (version > 0 && station)) return;
+  std::string found;
+  for (std::size_t i = 0; i < tables.size() && i < 5; ++i) {
+    found += (i == 0 ? "" : ", ") + tables[i];
+  }
+  if (tables.size() > 5) found += ", ...";
+  throw NotADatabaseError("file " + path.string() + " is an SQLite database but not a station's " +
+                          "(schema version " + std::to_string(version) +
+                          ", tables: " + (found.empty() ? std::string("none") : found) +
+                          "); it was left untouched. Expected a new or empty file, or a station "
+                          "database made by `hsc init`");
+}
+
+}  // namespace
+
 Database Database::Open(const fs::path& path, const OpenOptions& options) {
   CheckPath(path, options.create);
   auto lock = std::make_unique<DatabaseLock>(path, options.program);
@@ -212,6 +247,7 @@ Database Database::Open(const fs::path& path, const OpenOptions& options) {
                                 " that this program supports; use a newer program",
                             version, kSchemaVersion);
   }
+  if (exists) RequireStationSchema(path, *connection, version);
   if (exists && options.check_integrity) {
     std::vector<std::string> problems;
     try {
@@ -672,6 +708,30 @@ void Database::EndSession(std::int64_t session_id, SessionStatus status, const s
   if (!reason.empty()) e.why = reason;
   e.session_id = session_id;
   e.details_json = nlohmann::json{{"status", ToString(status)}}.dump();
+  storage::AppendEvent(c, e);
+  transaction.Commit();
+}
+
+void Database::CompleteInterruptedSession(std::int64_t session_id, const std::string& reason,
+                                          const Actor& actor) {
+  Connection& c = *connection_;
+  Transaction transaction(c);
+  const SessionRecord before = GetSession(session_id);
+  if (before.status != SessionStatus::kIncomplete && before.status != SessionStatus::kRunning) {
+    throw StorageError("session " + std::to_string(session_id) + " is " + ToString(before.status) +
+                       "; expected an interrupted one to complete");
+  }
+  const UtcTime now = NowUtc();
+  Statement update(c,
+                   "UPDATE sessions SET status = 'complete', status_reason = ?, "
+                   "ended_at = COALESCE(ended_at, ?) WHERE session_id = ?");
+  update.Bind(1, reason).Bind(2, FormatUtc(now)).Bind(3, session_id);
+  update.Run();
+  AuditEvent e = Event(actor, "session end");
+  e.at = now;
+  e.why = reason;
+  e.session_id = session_id;
+  e.details_json = nlohmann::json{{"status", "complete"}, {"was", ToString(before.status)}}.dump();
   storage::AppendEvent(c, e);
   transaction.Commit();
 }

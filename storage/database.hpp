@@ -115,6 +115,13 @@ class Database {
   void EndSession(std::int64_t session_id, SessionStatus status, const std::string& reason,
                   const Actor& actor);
 
+  /// Closes as complete an interrupted session (`incomplete`, or still `running`) whose every
+  /// trial was stored before the program ended; keeps its end time if it has one; audits
+  /// "session end" with the status it had.
+  /// @throws StorageError for an unknown session or one already complete or aborted.
+  void CompleteInterruptedSession(std::int64_t session_id, const std::string& reason,
+                                  const Actor& actor);
+
   SessionRecord GetSession(std::int64_t session_id);
   /// Sessions of a participant by session number, then start.
   std::vector<SessionRecord> ListSessions(std::int64_t participant_id);

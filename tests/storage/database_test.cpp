@@ -159,6 +159,43 @@ TEST(Database, NewerSchemaIsRefusedNamingBothVersions) {
   EXPECT_EQ(ReadBytes(dir / "hsc.db"), before);
 }
 
+TEST(DatabaseFaults, AnotherProgramsSqliteFileIsRefusedAndLeftUntouched) {
+  TempDir dir("hsc-storage");
+  {
+    Connection raw(dir / "other.sqlite", true);
+    raw.Exec("CREATE TABLE invoices (id INTEGER PRIMARY KEY, amount REAL)");
+    raw.Exec("INSERT INTO invoices (amount) VALUES (12.5)");
+  }
+  const std::string before = ReadBytes(dir / "other.sqlite");
+  try {
+    Database::Open(dir / "other.sqlite");
+    FAIL() << "opened another program's database";
+  } catch (const NotADatabaseError& e) {
+    ExpectMessageHas(e, "not a station's");
+    ExpectMessageHas(e, "invoices");
+    ExpectMessageHas(e, "untouched");
+  }
+  EXPECT_EQ(ReadBytes(dir / "other.sqlite"), before);
+  EXPECT_FALSE(fs::exists(dir / "other.sqlite-wal"));
+}
+
+TEST(DatabaseFaults, AVersionedFileWithoutTheStationsTablesIsRefused) {
+  TempDir dir("hsc-storage");
+  {
+    Connection raw(dir / "other.sqlite", true);
+    raw.Exec("CREATE TABLE studies (id INTEGER PRIMARY KEY)");
+    raw.Exec("PRAGMA user_version = 1");
+  }
+  EXPECT_THROW(Database::Open(dir / "other.sqlite"), NotADatabaseError);
+}
+
+TEST(Database, AnEmptySqliteFileBecomesAStationDatabase) {
+  TempDir dir("hsc-storage");
+  { Connection raw(dir / "empty.sqlite", true); }
+  Database db = Database::Open(dir / "empty.sqlite");
+  EXPECT_EQ(db.schema_version(), kSchemaVersion);
+}
+
 TEST(Database, SecondOpenInTheSameProgramIsInUse) {
   TempDir dir("hsc-storage");
   Database first = Database::Open(dir / "hsc.db", {.program = "hsc session run"});
