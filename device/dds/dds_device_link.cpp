@@ -121,6 +121,7 @@ struct DdsDeviceLink::Impl {
       const std::lock_guard lock(mutex);
       if (FromIdl(wire, scratch) != WireError::kOk) {
         ++shared.health.replies_invalid;
+        PublishLocked();
         return;
       }
       if (options.lockstep) {
@@ -129,6 +130,7 @@ struct DdsDeviceLink::Impl {
           shared.reply_ready = true;
         } else {
           ++shared.health.replies_late;
+          PublishLocked();
           return;
         }
       } else {
@@ -139,7 +141,10 @@ struct DdsDeviceLink::Impl {
         const std::uint32_t n = std::min(room, scratch.count);
         std::copy_n(scratch.samples.begin(), n, pending.samples.begin() + pending.count);
         pending.count += n;
-        if (n < scratch.count) ++shared.health.batches_dropped;
+        if (n < scratch.count) {
+          ++shared.health.batches_dropped;
+          PublishLocked();
+        }
       }
     }
     changed.notify_all();
@@ -159,6 +164,7 @@ struct DdsDeviceLink::Impl {
       shared.alive = true;
       shared.health.connected = true;
       reachable = LinkResult::kOk;
+      PublishLocked();
     }
     changed.notify_all();
   }
@@ -170,6 +176,7 @@ struct DdsDeviceLink::Impl {
       shared.alive = alive && shared.have_status;
       shared.health.connected = shared.alive;
       if (shared.have_status) reachable = shared.alive ? LinkResult::kOk : LinkResult::kDeviceLost;
+      PublishLocked();
     }
     changed.notify_all();
   }
@@ -202,6 +209,13 @@ struct DdsDeviceLink::Impl {
     return command.current_count > 0 && control.current_count > 0;
   }
 
+  // The newest status and health for Status() and Health(), which read them without the lock
+  // (they run on the filter thread every period). Lock held: the writers take turns under it.
+  void PublishLocked() {
+    status_out.Publish(shared.status);
+    health_out.Publish(shared.health);
+  }
+
   // For calls that need a live device: kOk, kNotConnected or kDeviceLost. Lock held.
   LinkResult Reachable() const {
     if (shared.health.incarnations_seen == 0) return LinkResult::kNotConnected;
@@ -221,7 +235,11 @@ struct DdsDeviceLink::Impl {
   mutable std::mutex mutex;
   std::condition_variable changed;
   Shared shared;
-  DeviceSampleBatch scratch;  // guarded by mutex
+  DeviceSampleBatch scratch;              // guarded by mutex
+  TripleBuffer<DeviceStatus> status_out;  // written under mutex, read by Status()
+  TripleBuffer<LinkHealth> health_out;    // written under mutex, read by Health()
+  DeviceStatus status_read;               // Status()'s thread only
+  LinkHealth health_read;                 // Health()'s thread only
 
   // Real time: app thread -> sender thread (single writer each, never blocking).
   std::atomic<LinkResult> reachable{LinkResult::kNotConnected};
@@ -300,6 +318,7 @@ LinkResult DdsDeviceLink::Step(const FilterCommand& command, DeviceSampleBatch* 
     impl_->shared.awaiting_seq = command.seq;
     impl_->shared.reply_ready = false;
     ++impl_->shared.health.commands_sent;
+    impl_->PublishLocked();
   }
   ToIdl(command, impl_->command_wire);
   impl_->command_writer->write(&impl_->command_wire);
@@ -313,6 +332,7 @@ LinkResult DdsDeviceLink::Step(const FilterCommand& command, DeviceSampleBatch* 
     return LinkResult::kOk;
   }
   ++impl_->shared.health.replies_missing;
+  impl_->PublishLocked();
   return impl_->shared.alive ? LinkResult::kTimeout : LinkResult::kDeviceLost;
 }
 
@@ -355,13 +375,13 @@ std::uint32_t DdsDeviceLink::TakeSamples(DeviceSampleBatch* batch) {
 }
 
 DeviceStatus DdsDeviceLink::Status() const {
-  const std::lock_guard lock(impl_->mutex);
-  return impl_->shared.status;
+  impl_->status_out.Read(&impl_->status_read);
+  return impl_->status_read;
 }
 
 LinkHealth DdsDeviceLink::Health() const {
-  const std::lock_guard lock(impl_->mutex);
-  LinkHealth health = impl_->shared.health;
+  impl_->health_out.Read(&impl_->health_read);
+  LinkHealth health = impl_->health_read;
   health.commands_sent += impl_->commands_sent.load();
   health.commands_dropped = impl_->commands_dropped.load();
   return health;

@@ -13,8 +13,8 @@ struct DdsProfile {
   std::string participant_profile;  ///< Participant profile in it; empty: the file's default.
 };
 
-/// The shipped default, `assets/dds/default-loopback.xml`: loopback only (UDPv4 on 127.0.0.1
-/// and shared memory, multicast off, unicast initial peers on 127.0.0.1).
+/// The shipped default, `assets/dds/default-loopback.xml`: loopback only (UDPv4 on 127.0.0.1, no
+/// shared memory, multicast off, unicast initial peers on 127.0.0.1).
 DdsProfile DefaultDdsProfile();
 
 /// The timing parts of the QoS (DESIGN §4): the liveliness lease of every writer (announced

@@ -91,9 +91,11 @@ class DeviceLink {
   virtual std::uint32_t TakeSamples(DeviceSampleBatch* batch) = 0;
 
   /// The newest DeviceStatus: mode, latched faults and their reason, acknowledgements, loop
-  /// statistics. All zero before the first one arrived.
+  /// statistics. All zero before the first one arrived. Never blocks or locks (the runner
+  /// calls it every filter period); call it from one thread.
   virtual DeviceStatus Status() const = 0;
-  /// Connection, restarts (new incarnation id) and losses (liveliness).
+  /// Connection, restarts (new incarnation id) and losses (liveliness). Never blocks or locks;
+  /// call it from one thread.
   virtual LinkHealth Health() const = 0;
 };
 

@@ -68,7 +68,13 @@ int main(int argc, char** argv) {
                  "(default: the device configuration's, 2 s)")
       ->check(CLI::Range(10.0, 600000.0));
   app.add_option("--arm-seed", arm_seed, "seed of the simulated arm's sensor noise");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // CLI11 prints the message (or the help); a bad argument exits 2 (CLI11's own codes are
+    // not ours).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
 
   struct sigaction action {};
   action.sa_handler = OnSignal;

@@ -101,7 +101,9 @@ TEST(ParticipantFactory, AnEmptyProfileNameTakesTheFilesDefaultProfile) {
   ExpectLoopbackOnly({test::TestDdsProfile().xml_file, ""});
 }
 
-TEST(ParticipantFactory, DefaultProfileConfiguresLoopbackUdpAndSharedMemoryWithoutMulticast) {
+// No shared memory: a killed peer leaves Fast DDS 2.9's interprocess mutexes locked and takes
+// the survivor down (tested by killing the device in a loop, tests/app/main_test.cpp).
+TEST(ParticipantFactory, DefaultProfileConfiguresLoopbackUdpOnlyWithoutMulticast) {
   ParticipantPtr participant = CreateParticipant(DefaultDdsProfile(), test::UniqueDomainId());
   const fdds::DomainParticipantQos& qos = participant->get_qos();
   EXPECT_FALSE(qos.transport().use_builtin_transports);
@@ -120,7 +122,7 @@ TEST(ParticipantFactory, DefaultProfileConfiguresLoopbackUdpAndSharedMemoryWitho
     }
   }
   EXPECT_EQ(udp, 1);
-  EXPECT_EQ(shm, 1);
+  EXPECT_EQ(shm, 0);
   const auto& builtin = qos.wire_protocol().builtin;
   EXPECT_TRUE(builtin.metatrafficMulticastLocatorList.empty());
   EXPECT_TRUE(qos.wire_protocol().default_multicast_locator_list.empty());
