@@ -57,6 +57,16 @@ class SpscQueue {
   /// Items the ring can hold.
   std::size_t capacity() const { return capacity_ - 1; }
 
+  /// Producer side: how many items TryPush would take now (at least; the consumer may free more
+  /// meanwhile). Real-time safe.
+  std::size_t Free() noexcept {
+    const std::size_t tail = tail_.load(std::memory_order_relaxed);
+    head_cache_ = head_.load(std::memory_order_acquire);
+    const std::size_t used =
+        tail >= head_cache_ ? tail - head_cache_ : capacity_ - head_cache_ + tail;
+    return capacity_ - 1 - used;
+  }
+
  private:
   static constexpr std::size_t kLine = 64;
   const std::size_t capacity_;

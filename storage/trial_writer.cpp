@@ -1,5 +1,7 @@
 #include "hsc/storage/trial_writer.hpp"
 
+#include <sys/statvfs.h>
+
 #include <algorithm>
 #include <future>
 #include <optional>
@@ -17,6 +19,7 @@
 namespace hsc::storage {
 
 using Clock = std::chrono::steady_clock;
+namespace fs = std::filesystem;
 
 namespace {
 
@@ -223,12 +226,44 @@ TrialWriterStats TrialWriter::stats() const {
 void TrialWriter::RecordFailure(const std::exception& error) {
   commit_failures_.fetch_add(1);
   retry_at_ = Clock::now() + options_.chunk_period;
-  std::lock_guard lock(mutex_);
-  last_error_ = error.what();
+  if (dynamic_cast<const DiskFullError*>(&error) != nullptr) {
+    disk_full_.store(true, std::memory_order_relaxed);
+  }
+  {
+    std::lock_guard lock(mutex_);
+    last_error_ = error.what();
+  }
+  // The operator hears of the first failure of a run of them, not only at the session's end.
+  if (!failing_) {
+    failing_ = true;
+    Report(std::string("storage: a commit failed (") + error.what() +
+           "); what is not committed is kept in memory and retried");
+  }
 }
 
-void TrialWriter::Report(const std::string& message) {
-  {
+void TrialWriter::RecordSuccess() {
+  disk_full_.store(false, std::memory_order_relaxed);
+  if (!failing_) return;
+  failing_ = false;
+  Report("storage: commits succeed again", false);
+}
+
+void TrialWriter::MeasureFreeSpace() {
+  const Clock::time_point now = Clock::now();
+  if (now < free_space_at_) return;
+  free_space_at_ = now + options_.free_space_period;
+  struct statvfs fs {};
+  const fs::path folder = path_.has_parent_path() ? path_.parent_path() : fs::path(".");
+  if (statvfs(folder.c_str(), &fs) != 0) {
+    free_bytes_.store(-1, std::memory_order_relaxed);
+    return;
+  }
+  free_bytes_.store(static_cast<std::int64_t>(fs.f_bavail) * static_cast<std::int64_t>(fs.f_frsize),
+                    std::memory_order_relaxed);
+}
+
+void TrialWriter::Report(const std::string& message, bool is_error) {
+  if (is_error) {
     std::lock_guard lock(mutex_);
     last_error_ = message;
   }
@@ -310,6 +345,7 @@ bool TrialWriter::CommitPending(OpenTrial& trial) {
       RecordFailure(error);
       return false;
     }
+    RecordSuccess();
     trial.next_seq += static_cast<std::int64_t>(filter);
     if (device > 0) ++trial.next_device_chunk;
     trial.next_device_index += static_cast<std::int64_t>(device);
@@ -369,6 +405,7 @@ bool TrialWriter::WriteRow(std::uint64_t handle, OpenTrial& trial) {
     Report(trial.refusal + "; its samples and end go to a recovery file with the row");
     return true;
   }
+  RecordSuccess();
   SetRow(handle, {TrialRow::State::kWritten, trial.id, {}});
   if (trial.reported)
     Report("the row of " + which + " is written after all (trial " + std::to_string(trial.id) +
@@ -423,6 +460,7 @@ bool TrialWriter::ProcessCommand(Command& command) {
       } else {
         try {
           store_->Finish(trial.id, command.outcome, dropped, device_dropped);
+          RecordSuccess();
         } catch (const DiskFullError& error) {
           RecordFailure(error);
           return false;
@@ -464,6 +502,7 @@ bool TrialWriter::ProcessCommand(Command& command) {
 void TrialWriter::Run() {
   bool last_pass = false;
   while (true) {
+    MeasureFreeSpace();
     DrainQueues();
     bool blocked = false;
     while (true) {

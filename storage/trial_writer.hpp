@@ -38,6 +38,9 @@ struct TrialWriterOptions {
   /// trial row waits for room (once per trial), when the database refuses a trial row, and when
   /// data could not be kept at all (`LOST …`). Must not block for long; may be empty.
   std::function<void(const std::string& message)> on_problem = nullptr;
+  /// How often the writer thread measures the free space of the database's file system
+  /// (free_bytes()).
+  std::chrono::milliseconds free_space_period{250};
 };
 
 /// Names a trial handed to a TrialWriter from BeginTrial on, whether or not its row exists yet.
@@ -131,6 +134,13 @@ class TrialWriter {
   /// queue is full (counted).
   bool PushSample(TrialHandle trial, const SampleRecord& sample) noexcept;
 
+  /// Whether the queues would take `samples` filter samples and `device_samples` device samples
+  /// now (called from the thread that pushes both). Real-time safe. Lockstep runs, which may
+  /// outrun the disk, hold the simulation while it is false instead of dropping samples.
+  bool HasRoom(std::size_t samples, std::size_t device_samples) noexcept {
+    return samples_.Free() >= samples && device_samples_.Free() >= device_samples;
+  }
+
   /// Hands one 1 kHz device sample of an open trial to the writer. Real-time safe; false when
   /// the queue is full (counted). May be called from a different thread than PushSample.
   bool PushDeviceSample(TrialHandle trial, const DeviceSample& sample) noexcept;
@@ -155,6 +165,14 @@ class TrialWriter {
   void SetMaxPageCount(std::int64_t pages);
 
   TrialWriterStats stats() const;
+
+  /// The bytes an unprivileged program may still write on the database's file system, as the
+  /// writer thread last measured them (statvfs, every free_space_period); -1 before the first
+  /// measurement or when it failed. Real-time safe: one atomic load.
+  std::int64_t free_bytes() const noexcept { return free_bytes_.load(std::memory_order_relaxed); }
+  /// True from a commit that found the disk full (or the page cap reached) until one succeeds.
+  /// Real-time safe.
+  bool disk_full() const noexcept { return disk_full_.load(std::memory_order_relaxed); }
 
   /// Stops the writer: one last attempt to commit everything handed over and every queued trial
   /// end, then what still failed goes to recovery files (see the class comment) and the thread
@@ -186,7 +204,9 @@ class TrialWriter {
   bool CommitPending(OpenTrial& trial);
   void CommitDue();
   void RecordFailure(const std::exception& error);
-  void Report(const std::string& message);
+  void RecordSuccess();
+  void MeasureFreeSpace();
+  void Report(const std::string& message, bool is_error = true);
   void SetRow(std::uint64_t handle, const TrialRow& row);
   std::uint64_t Pending() const;
   void Enqueue(std::shared_ptr<Command> command, bool in_front);
@@ -221,6 +241,8 @@ class TrialWriter {
   std::atomic<std::uint64_t> device_samples_lost_{0};
   std::atomic<std::uint64_t> outcomes_lost_{0};
   std::atomic<bool> stopped_{false};  // Push* refuse once set
+  std::atomic<std::int64_t> free_bytes_{-1};
+  std::atomic<bool> disk_full_{false};
 
   // Writer-thread state.
   std::map<std::uint64_t, std::unique_ptr<OpenTrial>> open_trials_;  // by handle
@@ -229,6 +251,8 @@ class TrialWriter {
   std::uint64_t device_samples_dropped_attributed_ = 0;
   std::chrono::steady_clock::time_point retry_at_{};
   bool due_only_ = false;  // CommitPending stops when what is left is less than a chunk
+  bool failing_ = false;   // the latest commit failed (said once through on_problem)
+  std::chrono::steady_clock::time_point free_space_at_{};  // when to measure it next
 
   mutable std::mutex mutex_;
   std::condition_variable wake_;

@@ -27,6 +27,24 @@ TEST(SpscQueue, KeepsOrderAndRefusesWhenFull) {
   EXPECT_FALSE(queue.TryPop(value));
 }
 
+TEST(SpscQueue, FreeCountsTheItemsAPushWouldTakeAcrossTheWrap) {
+  SpscQueue<int> queue(3);
+  int value = 0;
+  for (int round = 0; round < 5; ++round) {  // the indices wrap around the ring
+    EXPECT_EQ(queue.Free(), 3u);
+    EXPECT_TRUE(queue.TryPush(round));
+    EXPECT_EQ(queue.Free(), 2u);
+    EXPECT_TRUE(queue.TryPush(round));
+    EXPECT_TRUE(queue.TryPush(round));
+    EXPECT_EQ(queue.Free(), 0u);
+    EXPECT_FALSE(queue.TryPush(round));
+    ASSERT_TRUE(queue.TryPop(value));
+    EXPECT_EQ(queue.Free(), 1u);
+    ASSERT_TRUE(queue.TryPop(value));
+    ASSERT_TRUE(queue.TryPop(value));
+  }
+}
+
 TEST(SpscQueue, PushAndPopAllocateNothing) {
   SpscQueue<double> queue(16);
   double out = 0;

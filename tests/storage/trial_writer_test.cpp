@@ -1,6 +1,7 @@
 #include "hsc/storage/trial_writer.hpp"
 
 #include <gtest/gtest.h>
+#include <sys/statvfs.h>
 
 #include <algorithm>
 #include <atomic>
@@ -292,6 +293,46 @@ void FillTheDisk(WriterSetup& setup, TrialWriter& writer) {
       }
     }
   }
+}
+
+// A chunk that finds the disk full is said to the operator at once (not only at the stop), once
+// per run of failures, and so is the end of it.
+TEST(TrialWriterFaults, AFailingCommitIsReportedAtOnceAndOnceAndSoIsItsEnd) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  Problems problems;
+  TrialWriter writer(
+      setup.db, {.chunk_period = std::chrono::milliseconds(100), .on_problem = problems.Sink()});
+  const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
+  const std::int64_t id = RowId(writer, trial);
+  writer.SetMaxPageCount(setup.db.connection().QueryInt("PRAGMA page_count"));
+  for (int i = 0; i < 900; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
+  ASSERT_TRUE(
+      WaitUntil([&] { return writer.stats().commit_failures >= 3; }, std::chrono::seconds(10)));
+  EXPECT_TRUE(problems.Contains("storage: a commit failed (")) << writer.stats().last_error;
+  {
+    std::lock_guard lock(problems.mutex);
+    EXPECT_EQ(problems.messages.size(), 1u) << "one message for a run of failures";
+  }
+  writer.SetMaxPageCount(1 << 30);
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+  EXPECT_TRUE(problems.Contains("storage: commits succeed again"));
+  EXPECT_EQ(setup.db.LoadSamples(id).size(), 900u);
+}
+
+TEST(TrialWriter, FreeBytesAreThoseOfTheDatabasesFileSystem) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db, {.free_space_period = std::chrono::milliseconds(10)});
+  ASSERT_TRUE(WaitUntil([&] { return writer.free_bytes() >= 0; }, std::chrono::seconds(10)));
+  struct statvfs fs {};
+  ASSERT_EQ(statvfs(dir.path().c_str(), &fs), 0);
+  const double total = static_cast<double>(fs.f_blocks) * static_cast<double>(fs.f_frsize);
+  const double free_now = static_cast<double>(fs.f_bavail) * static_cast<double>(fs.f_frsize);
+  EXPECT_GT(writer.free_bytes(), 0);
+  EXPECT_LE(static_cast<double>(writer.free_bytes()), total);
+  // Other programs write meanwhile; the two readings agree to well within a gigabyte.
+  EXPECT_NEAR(static_cast<double>(writer.free_bytes()), free_now, 1e9);
 }
 
 // A disk that stalls (here: another connection holds the write lock, so the writer thread sits
