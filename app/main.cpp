@@ -1,5 +1,6 @@
 // hsc: the operator application of HSC Trainer. Every sub-command has --help; exit code 0 on
-// success, 1 with a message naming what was wrong, 3 when a session ended early.
+// success, 1 with a message naming what was wrong, 3 when a session ended early, 4 when trials
+// ran that could not be stored (a full disk).
 
 #include <signal.h>
 
@@ -177,7 +178,8 @@ int main(int argc, char** argv) {
     sub->add_option("--frames", session.frames_dir, "offscreen: folder for the screen PNGs");
     sub->add_flag("--device-samples", session.device_samples, "store the 1 kHz device samples");
     sub->add_option("--liveliness-lease-ms", session.liveliness_lease_ms,
-                    "DDS liveliness lease (must match the device's)");
+                    "DDS liveliness lease, 10..60000 ms (must match the device's)")
+        ->check(CLI::Range(10, 60000));
     sub->add_option("--arm-mass-kg", session.arm_mass_kg,
                     "set-up: the participant's arm + end effector in the admittance model (kg)")
         ->capture_default_str();
@@ -278,7 +280,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message (or the help); a bad command line exits 1 like every other error
+    // (CLI11's own codes, 104, 105 …, are not ours).
+    return app.exit(e) == 0 ? 0 : 1;
   }
 
   try {

@@ -22,6 +22,7 @@
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
 #include "hsc/protocols/schedule.hpp"
+#include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_writer.hpp"
 #include "hsc/storage/utc_time.hpp"
 #include "hsc/ui/window_sink.hpp"
@@ -194,6 +195,18 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
                        std::to_string(number) + " has not started; use `hsc session run`)");
   }
   const Cursor cursor = ResumeCursor(scheduled, earlier_trials);
+  if (cursor.finished) {
+    // Every trial is stored: the program ended between the last trial and the session's end.
+    // The session is closed as complete; nothing runs again, no device is needed.
+    const std::int64_t last = earlier_sessions.back();
+    db.CompleteInterruptedSession(
+        last, "every trial was stored before the interruption; closed by `hsc session resume`",
+        {"operator:" + options.operator_name, "session complete"});
+    out << "session " << number << " of '" << participant.code
+        << "' complete: every trial was stored before the interruption; nothing was run again\n";
+    if (options.summary) PrintSummary(db, earlier_sessions, participant.code, out);
+    return SessionRunOutcome{};
+  }
 
   // The window.
   const protocols::Date today = options.now ? DateOf(*options.now) : Today();
@@ -422,19 +435,46 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   // database, which the next open imports.
   const storage::TrialWriterStats final_stats = writer.Stop();
   locked = db_lock();
-  const bool complete = result && result->final_state == RunnerState::kDone;
+  // Complete only when the runner ran every trial and every trial it ended is in the database
+  // with its end (a trial kept in a recovery file, or lost to a full disk, is not: the session
+  // then stays incomplete and resumable, and the exit status says so).
+  const bool ran_all = result && result->final_state == RunnerState::kDone;
+  int trials_not_stored = 0;
+  if (result && started_row) {
+    int stored = 0;
+    for (const storage::TrialRecord& t : db.ListTrialsOfSession(started_row->id)) {
+      stored +=
+          t.status == storage::TrialStatus::kComplete || t.status == storage::TrialStatus::kAborted
+              ? 1
+              : 0;
+    }
+    trials_not_stored = std::max(0, result->trials_completed + result->trials_aborted - stored);
+  }
+  const bool complete = ran_all && trials_not_stored == 0;
   std::string reason;
   if (!runner_error.empty()) reason = runner_error;
   if (!display_error.empty()) reason = display_error;
+  if (reason.empty() && trials_not_stored > 0) {
+    reason = std::to_string(trials_not_stored) + " trial(s) ran but are not in the database (" +
+             (final_stats.last_error.empty() ? std::string("see the storage messages")
+                                             : final_stats.last_error) +
+             ")";
+  }
   if (reason.empty() && !complete) {
     reason = result && !result->faults.empty() ? "ended early after: " + result->faults.back()
                                                : "ended early by the operator";
   }
+  std::string end_not_written;
   if (started_row) {
-    db.EndSession(
-        started_row->id,
-        complete ? storage::SessionStatus::kComplete : storage::SessionStatus::kIncomplete, reason,
-        {"operator:" + options.operator_name, complete ? "session complete" : reason});
+    try {
+      db.EndSession(
+          started_row->id,
+          complete ? storage::SessionStatus::kComplete : storage::SessionStatus::kIncomplete,
+          reason, {"operator:" + options.operator_name, complete ? "session complete" : reason});
+    } catch (const storage::DiskFullError& e) {
+      // The row stays `running`; the next open marks it incomplete, and resume goes on.
+      end_not_written = e.what();
+    }
   }
   if (spawned) out << "nact3d-device stopped: " << spawned->Stop() << "\n";
   if (!started_row && !runner_error.empty()) {
@@ -466,10 +506,21 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
         << " trial ends could be neither committed nor kept: " << final_stats.last_error << "\n";
   }
   if (started_row) earlier_sessions.push_back(started_row->id);
+  if (!end_not_written.empty()) {
+    out << "ERROR: the session's end could not be written (" << end_not_written
+        << "); the next hsc command that opens the database marks it interrupted, and `hsc "
+           "session resume` goes on from the trials that are stored\n";
+  }
+  if (trials_not_stored > 0) {
+    out << "ERROR: " << trials_not_stored
+        << " trial(s) of this session ran but are not stored in the database; the session stays "
+           "due: free disk space, then `hsc session resume` (it imports what the recovery files "
+           "kept and runs the rest again)\n";
+  }
   out << "session " << number << " of '" << participant.code << "' "
       << (complete ? "complete" : "ended early (it stays due: `hsc session resume`)") << ": "
-      << result->trials_completed << " trials complete, " << result->trials_aborted << " aborted, "
-      << result->missed_ticks << " missed ticks";
+      << result->trials_completed << " trials run to the end, " << result->trials_aborted
+      << " aborted, " << result->missed_ticks << " missed ticks";
   if (display_mode == DisplayMode::kOffscreen) {
     out << ", " << shown.pngs_written << " screen PNGs in " << display.frames_dir.string();
   }
@@ -477,7 +528,9 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   for (const std::string& fault : result->faults) out << "  fault: " << fault << "\n";
   if (options.summary) PrintSummary(db, earlier_sessions, participant.code, out);
   SessionRunOutcome outcome;
-  outcome.exit_code = complete ? 0 : 3;
+  outcome.exit_code = trials_not_stored > 0 || !end_not_written.empty() ? kExitNotStored
+                      : complete                                        ? 0
+                                                                        : kExitEndedEarly;
   outcome.trials_completed = result->trials_completed;
   outcome.trials_aborted = result->trials_aborted;
   return outcome;

@@ -61,14 +61,20 @@ struct SessionRunOptions {
 };
 
 /// What a session did (RunSessionOn).
+/// Exit statuses of a session (0: complete; 1: an error, nothing run).
+inline constexpr int kExitEndedEarly = 3;  ///< ended early; it stays due (`session resume`)
+/// Trials ran that are not in the database (a full disk): it stays due once space is back.
+inline constexpr int kExitNotStored = 4;
+
 struct SessionRunOutcome {
-  int exit_code = 0;  ///< 0 complete, 3 ended early.
+  int exit_code = 0;  ///< 0 complete, kExitEndedEarly, kExitNotStored.
   int trials_completed = 0;
   int trials_aborted = 0;
 };
 
 /// Opens the station database and runs the participant's next due session.
-/// @returns 0 when the session completed, 3 when it ended early (it stays due).
+/// @returns 0 when the session completed (every trial stored), kExitEndedEarly when it ended
+/// early, kExitNotStored when trials ran that could not be stored; in both it stays due.
 int RunSession(const SessionRunOptions& options, std::ostream& out);
 
 /// The same on an open station database (`options.db_path` is not used): the code path of

@@ -209,11 +209,13 @@ class ProgressPrinter {
     was_in_trial_ = in_trial;
     plan_index_ = s.plan_index;
     attempt_ = s.attempt;
-    const std::string message(s.message.data(), strnlen(s.message.data(), s.message.size()));
-    if (message != message_ && !message.empty()) {
-      *out_ << "runner: " << message << std::endl;
+    // By count, not text: the same fault twice is printed twice.
+    if (s.message_count != message_count_ && s.message[0] != '\0') {
+      *out_ << "runner: "
+            << std::string(s.message.data(), strnlen(s.message.data(), s.message.size()))
+            << std::endl;
     }
-    message_ = message;
+    message_count_ = s.message_count;
   }
 
  private:
@@ -221,7 +223,7 @@ class ProgressPrinter {
   bool was_in_trial_ = false;
   int plan_index_ = -1;
   int attempt_ = 0;
-  std::string message_;
+  std::uint32_t message_count_ = 0;
 };
 
 }  // namespace

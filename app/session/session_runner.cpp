@@ -128,6 +128,26 @@ std::uint32_t SessionRunner::TicksForPeriod(std::int64_t period) const {
 
 void SessionRunner::SetMessage(const std::string& text) {
   CopyText(&shown_.message, text);
+  ++shown_.message_count;
+}
+
+void SessionRunner::SetMessage(const std::array<char, 160>& text) {
+  shown_.message = text;
+  shown_.message.back() = '\0';
+  ++shown_.message_count;
+}
+
+void SessionRunner::CheckStorageBeforeTrial() {
+  // A trial whose data could not be kept does not start (app/README.md, "Full disk"): the
+  // operator frees space and starts again; a scripted session ends, resumable.
+  if (machine_.state() != RunnerState::kCountdown) return;
+  std::array<char, 160> why{};
+  if (sink_.ReadyForTrial(&why)) return;
+  const std::string reason(why.data());
+  result_.faults.push_back(reason);
+  SetMessage(reason);
+  HandleEvents(machine_.Handle(options_.scripted ? OperatorCommand::kQuit : OperatorCommand::kPause,
+                               session_time_s_));
 }
 
 std::uint64_t SessionRunner::SendControlOrThrow(const device::DeviceControl& control,
@@ -325,6 +345,7 @@ SessionResult SessionRunner::Run() {
     const bool exchanged = link_.lockstep() ? ExchangeLockstep() : ExchangeRealTime();
     if (exchanged) ProcessBatch();
     CheckDeviceHealth();
+    CheckStorageBeforeTrial();
     if (!device_lost_) {
       HandleEvents(machine_.Advance(
           session_time_s_, batch_.count > 0 && batch_.samples[batch_.count - 1].rehome_done));
@@ -332,7 +353,7 @@ SessionResult SessionRunner::Run() {
     DrainRequests();
     if (options_.scripted && machine_.state() == RunnerState::kFaulted) HandleReset();
     std::array<char, 160> problem{};
-    if (sink_.TakeProblem(&problem)) shown_.message = problem;
+    if (sink_.TakeProblem(&problem)) SetMessage(problem);
     Publish();
     if (device_lost_) {
       // Nothing to exchange with: poll for the device's return without spinning.
@@ -364,9 +385,15 @@ bool SessionRunner::ExchangeLockstep() {
   command.accept = accept_next_;
   // In a trial the periods are counted from its start, so its device ticks fall into the same
   // filter periods whatever ran before it (a replayed trial meets every decision on its tick).
-  command.ticks_to_advance = TicksForPeriod(
+  const std::uint32_t ticks = TicksForPeriod(
       machine_.state() == RunnerState::kTrial ? std::int64_t{trial_->ticks} : period_);
+  // Storage back-pressure: while the writer's queues could not take this period's samples, the
+  // device is stepped by no ticks (which keeps its lockstep lease fed) and nothing advances, so
+  // the simulation waits for the disk instead of dropping samples or starving the device.
+  const bool hold = machine_.state() == RunnerState::kTrial && !sink_.HasRoom(ticks);
+  command.ticks_to_advance = hold ? 0 : ticks;
   command.task_state = displayed_;
+  const Clock::time_point asked = Clock::now();
   const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
   if (result != device::LinkResult::kOk) {
     batch_.count = 0;
@@ -375,16 +402,33 @@ bool SessionRunner::ExchangeLockstep() {
       device_lost_ = true;
       lost_since_ = Clock::now();
       // One fault per loss: a device that answers liveliness but keeps missing steps is the
-      // same loss until a step succeeds again.
+      // same loss until a step succeeds again. The time is how long this step waited.
       if (!step_loss_reported_) {
         step_loss_reported_ = true;
+        const auto waited =
+            std::chrono::duration_cast<std::chrono::milliseconds>(lost_since_ - asked).count();
         Fault(std::string("device lost: lockstep step ") + device::Describe(result) + " after " +
-              std::to_string(options_.step_timeout.count()) + " ms");
+              std::to_string(waited) + " ms");
       }
     }
     return false;
   }
   step_loss_reported_ = false;
+  if (hold) {
+    batch_.count = 0;
+    if (!storage_hold_) {
+      storage_hold_ = true;
+      SetMessage(
+          "storage: the database is behind; the simulated trial waits for it (nothing "
+          "is dropped)");
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return false;
+  }
+  if (storage_hold_) {
+    storage_hold_ = false;
+    SetMessage("storage: caught up; the trial goes on");
+  }
   ++period_;
   device_ticks_total_ += command.ticks_to_advance;
   session_time_s_ = static_cast<double>(device_ticks_total_) * options_.device_tick_s;

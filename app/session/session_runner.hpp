@@ -90,6 +90,8 @@ struct RunnerSnapshot {
   device::DeviceMode device_mode = device::DeviceMode::kDisabled;
   std::uint32_t device_faults = 0;
   std::array<char, 160> message{};  ///< The latest fault or refusal, for the operator.
+  /// Counts the messages set: a message repeated word for word is still a new one.
+  std::uint32_t message_count = 0;
   /// The set-up walk-through: the step now running or awaiting the operator (0 ..
   /// kSetupStepCount − 1; kSetupStepCount once done), whether it waits for a key, and its prompt.
   int setup_step = 0;
@@ -156,6 +158,8 @@ class SessionRunner {
   void Publish();
   std::uint32_t TicksForPeriod(std::int64_t period) const;
   void SetMessage(const std::string& text);
+  void SetMessage(const std::array<char, 160>& text);
+  void CheckStorageBeforeTrial();
   std::shared_ptr<TrialSamples> MakeSampleBuffer() const;
 
   /// Sample buffers made up front: the trial running, the one whose metrics are being computed,
@@ -189,6 +193,7 @@ class SessionRunner {
   std::uint64_t incarnation_ = 0;
   bool device_lost_ = false;
   bool step_loss_reported_ = false;
+  bool storage_hold_ = false;  ///< Lockstep: the device is held until storage has room.
   bool needs_setup_ = false;
   bool faulted_device_ = false;
   std::chrono::steady_clock::time_point lost_since_;

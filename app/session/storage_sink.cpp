@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cstdio>
 #include <cstring>
 #include <optional>
 #include <thread>
@@ -59,6 +60,27 @@ void StorageTrialSink::SetSession(std::int64_t session_id, const DeviceSetup& se
 
 bool StorageTrialSink::TakeProblem(std::array<char, 160>* out) {
   return problems_ != nullptr && problems_->Take(out);
+}
+
+bool StorageTrialSink::ReadyForTrial(std::array<char, 160>* out) {
+  if (writer_.disk_full()) {
+    std::snprintf(out->data(), out->size(),
+                  "storage: the database's disk is full (its last commit failed); free disk "
+                  "space to go on");
+    return false;
+  }
+  const std::int64_t free_bytes = writer_.free_bytes();
+  if (free_bytes < 0 || free_bytes >= kMinFreeBytesForATrial) return true;
+  std::snprintf(out->data(), out->size(),
+                "storage: only %.1f MiB free for the database (a trial needs %lld MiB); free "
+                "disk space to go on",
+                static_cast<double>(free_bytes) / (1 << 20),
+                static_cast<long long>(kMinFreeBytesForATrial >> 20));
+  return false;
+}
+
+bool StorageTrialSink::HasRoom(std::uint32_t device_samples) {
+  return writer_.HasRoom(1, device_samples_ ? device_samples : 0);
 }
 
 namespace {

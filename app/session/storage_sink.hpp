@@ -36,6 +36,12 @@ class StorageProblems {
   std::uint64_t taken_ = 0;      // runner thread
 };
 
+/// A trial does not start while the database's file system has less than this free (64 MiB):
+/// a 30-s trial with its 1 kHz device samples takes about 2 MB in the database and its WAL, and
+/// as much again in a recovery file if the commit fails, so the margin keeps many trials' room
+/// for what is running and for the file system's other users. See app/README.md, "Full disk".
+inline constexpr std::int64_t kMinFreeBytesForATrial = std::int64_t{64} << 20;
+
 class StorageTrialSink final : public TrialSink {
  public:
   StorageTrialSink(storage::TrialWriter& writer, std::int64_t session_id,
@@ -48,6 +54,12 @@ class StorageTrialSink final : public TrialSink {
   bool PushDeviceBatch(const device::DeviceSampleBatch& batch) override;
   void EndTrial(const TrialEnd& end) override;
   bool TakeProblem(std::array<char, 160>* out) override;
+  /// False while the writer's commits find the disk full, and below kMinFreeBytesForATrial free
+  /// on the database's file system (as the writer last measured it), naming the free space and
+  /// the margin.
+  bool ReadyForTrial(std::array<char, 160>* out) override;
+  /// The writer's queues have room for one filter sample and, when stored, the device samples.
+  bool HasRoom(std::uint32_t device_samples) override;
 
   /// The plan's set controls and metric parameters, so that SetSession can build each set's
   /// parameter JSON before the first trial instead of BeginTrial on the filter thread.

@@ -101,6 +101,13 @@ class TrialSink {
   /// A problem of the sink's storage the operator should see (e.g. a trial row that waits for
   /// room), once each: true and the message in `out` when there is a new one. Never blocks.
   virtual bool TakeProblem(std::array<char, 160>* /*out*/) { return false; }
+  /// Whether a trial may start now: false, with why in `out`, when its data could not be kept
+  /// (e.g. too little free space for the database). Checked during each countdown. Never blocks.
+  virtual bool ReadyForTrial(std::array<char, 160>* /*out*/) { return true; }
+  /// Whether the next filter period's sample and `device_samples` 1 kHz samples would be taken
+  /// now without waiting. A lockstep runner holds the device (no ticks) while this is false.
+  /// Never blocks.
+  virtual bool HasRoom(std::uint32_t /*device_samples*/) { return true; }
 };
 
 }  // namespace hsc::app

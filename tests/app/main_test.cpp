@@ -11,7 +11,9 @@
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -22,7 +24,9 @@
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
+#include "hsc/tests/support/small_file_system.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/wait.hpp"
 #include "hsc/tests/support/xwd_image.hpp"
 
 namespace hsc::test {
@@ -197,8 +201,10 @@ int CountEvents(const std::string& db_path, const std::string& what, const std::
 // A station with the demo study and one enrolled participant, made with the hsc commands.
 struct Station {
   TempDir dir{"hsc-main-test"};
-  std::string db = (dir / "hsc.db").string();
-  explicit Station(const std::string& code) {
+  std::string db;
+  /// The database in `db_dir` (default: a private temporary folder).
+  explicit Station(const std::string& code, const std::filesystem::path& db_dir = {})
+      : db(((db_dir.empty() ? dir.path() : db_dir) / "hsc.db").string()) {
     const std::string table = (dir / "table.csv").string();
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
              {"init", "--db", db},
@@ -409,6 +415,278 @@ TEST(HscProgram, HscKilledMidTrialLeavesAnIntactDatabaseAndResumeRunsANewAttempt
   }
   EXPECT_EQ(incomplete, 1);
   EXPECT_EQ(rerun, 1);
+  EXPECT_EQ(complete, 9);
+}
+
+// --- faults: what a clinic can meet (label `faults`) --------------------------------------
+
+TEST(HscProgramFaults, ABadCommandLineExitsOneNamingTheOption) {
+  TempDir dir("hsc-main-bad");
+  const std::string db = (dir / "none.db").string();
+  for (const auto& [option, value] : std::vector<std::pair<std::string, std::string>>{
+           {"--arm-mass-kg", "abc"}, {"--domain", "999"}, {"--liveliness-lease-ms", "-5"}}) {
+    const auto [status, output] =
+        Hsc({"session", "run", "--db", db, "--code", "P1", option, value});
+    EXPECT_EQ(status.code, 1) << option << " " << value << ": " << status.Describe() << "\n"
+                              << output;
+    EXPECT_NE(output.find(option), std::string::npos) << output;
+  }
+  auto device = ChildProcess::Start({kDevice, "--domain", "999"});
+  const auto device_status = device->WaitForExit(seconds(30));
+  ASSERT_TRUE(device_status.has_value());
+  EXPECT_EQ(device_status->code, 2) << device->Output();
+  EXPECT_NE(device->Output().find("--domain"), std::string::npos) << device->Output();
+}
+
+TEST(HscProgramFaults, InitRefusesAnotherProgramsSqliteFileAndLeavesItAsItWas) {
+  TempDir dir("hsc-main-foreign");
+  const std::string path = (dir / "other.sqlite").string();
+  sqlite3* db = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &db), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(db,
+                         "CREATE TABLE invoices (id INTEGER PRIMARY KEY, amount REAL);"
+                         "INSERT INTO invoices (amount) VALUES (12.5);",
+                         nullptr, nullptr, nullptr),
+            SQLITE_OK);
+  sqlite3_close(db);
+  const auto read = [&path] {
+    std::ifstream in(path, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  const std::string before = read();
+  const auto [status, output] = Hsc({"init", "--db", path});
+  EXPECT_EQ(status.code, 1) << output;
+  EXPECT_NE(output.find("not a station's"), std::string::npos) << output;
+  EXPECT_EQ(read(), before);
+}
+
+// hsc killed after the last trial was committed but before the session's end was written: the
+// next `session resume` finds every trial stored and closes the session; nothing runs twice.
+// (Made exactly: the session runs to its end, then its row is put back to what such a kill
+// leaves, `running` with no end.)
+TEST(HscProgramFaults, ResumeAfterAKillBetweenTheLastTrialAndTheSessionEndRunsNothingAgain) {
+  Station station("P01");
+  std::vector<std::string> args = {"session",
+                                   "run",
+                                   "--db",
+                                   station.db,
+                                   "--code",
+                                   "P01",
+                                   "--device",
+                                   "inprocess",
+                                   "--clock",
+                                   "lockstep",
+                                   "--display",
+                                   "none",
+                                   "--auto-start",
+                                   "--participant-model",
+                                   "synthetic:skill=0.5,seed=9"};
+  const auto [ran, ran_output] = Hsc(args, milliseconds(180000));
+  ASSERT_TRUE(ran.Succeeded()) << ran_output;
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(station.db.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db,
+                           "UPDATE sessions SET status = 'running', status_reason = '', "
+                           "ended_at = NULL",
+                           nullptr, nullptr, nullptr),
+              SQLITE_OK);
+    sqlite3_close(db);
+  }
+  args[1] = "resume";
+  const auto [resumed, output] = Hsc(args, milliseconds(180000));
+  EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << output;
+  EXPECT_NE(output.find("every trial was stored before the interruption"), std::string::npos)
+      << output;
+  const std::vector<TrialRow> rows = ReadTrials(station.db);
+  EXPECT_EQ(rows.size(), 9u) << "no trial ran again";
+  for (const TrialRow& row : rows) EXPECT_EQ(row.status, "complete");
+  ReadOnlyDb db(station.db);
+  std::string status;
+  db.Query("SELECT status FROM sessions", {}, [&](sqlite3_stmt* stmt) { status = Text(stmt, 0); });
+  EXPECT_EQ(status, "complete");
+  const auto [again, again_output] = Hsc(args);
+  EXPECT_EQ(again.code, 1) << again_output;
+  EXPECT_NE(again_output.find("has completed every session"), std::string::npos) << again_output;
+}
+
+// The database's disk fills while a trial runs: the operator sees it within seconds, no trial
+// that is not stored counts as complete, no further trial starts, the exit status says so, and
+// once space is back `session resume` finishes the session with every trial stored once.
+TEST(HscProgramFaults, AFullDiskIsShownAtOnceCountsNothingUnstoredAndResumesOnceThereIsRoom) {
+  if (const auto why = SmallFileSystem::Unavailable()) GTEST_SKIP() << *why;
+  SmallFileSystem disk(96u << 20);
+  Station station("P01", disk.path());
+  std::vector<std::string> argv = {kHsc,
+                                   "session",
+                                   "run",
+                                   "--db",
+                                   station.db,
+                                   "--code",
+                                   "P01",
+                                   "--device",
+                                   "inprocess",
+                                   "--clock",
+                                   "lockstep",
+                                   "--display",
+                                   "none",
+                                   "--auto-start",
+                                   "--device-samples",
+                                   "--participant-model",
+                                   "synthetic:skill=0.5,seed=9"};
+  auto hsc = ChildProcess::Start(argv);
+  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
+  disk.Fill("filler");
+  const auto filled_at = std::chrono::steady_clock::now();
+  ASSERT_TRUE(hsc->WaitForLine("runner: storage:", seconds(20))) << hsc->Output();
+  std::printf(
+      "disk full: the console said so after %.0f ms\n",
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - filled_at)
+          .count());
+  const auto status = hsc->WaitForExit(seconds(120));
+  ASSERT_TRUE(status.has_value()) << hsc->Output();
+  const std::string output = hsc->Output();
+  EXPECT_EQ(status->code, 4) << status->Describe() << "\n" << output;
+  EXPECT_NE(output.find("are not stored in the database"), std::string::npos) << output;
+  EXPECT_EQ(output.find("' complete"), std::string::npos) << output;
+  std::filesystem::remove(disk / "filler");
+  argv[2] = "resume";
+  std::vector<std::string> resume_args(argv.begin() + 1, argv.end());
+  const auto [resumed, resumed_output] = Hsc(resume_args, milliseconds(240000));
+  EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << resumed_output;
+  std::map<std::pair<int, int>, int> complete;
+  for (const TrialRow& row : ReadTrials(station.db)) {
+    if (row.status == "complete") {
+      ++complete[{row.set, row.trial}];
+      EXPECT_EQ(row.samples, 1800) << row.set << "/" << row.trial;
+    }
+  }
+  EXPECT_EQ(complete.size(), 9u);
+  for (const auto& [trial, count] : complete) {
+    EXPECT_EQ(count, 1) << "set " << trial.first << " trial " << trial.second << " stored once";
+  }
+  ReadOnlyDb db(station.db);
+  int complete_sessions = 0;
+  db.Query("SELECT COUNT(*) FROM sessions WHERE status = 'complete'", {},
+           [&](sqlite3_stmt* stmt) { complete_sessions = sqlite3_column_int(stmt, 0); });
+  EXPECT_EQ(complete_sessions, 1);
+}
+
+// Too little room for a trial's data: no trial starts, and the session stays due.
+TEST(HscProgramFaults, BelowTheFreeSpaceMarginNoTrialStarts) {
+  if (const auto why = SmallFileSystem::Unavailable()) GTEST_SKIP() << *why;
+  SmallFileSystem disk(96u << 20);
+  Station station("P01", disk.path());
+  disk.Fill("filler", 32u << 20);
+  const std::vector<std::string> args = {"session",
+                                         "run",
+                                         "--db",
+                                         station.db,
+                                         "--code",
+                                         "P01",
+                                         "--device",
+                                         "inprocess",
+                                         "--clock",
+                                         "lockstep",
+                                         "--display",
+                                         "none",
+                                         "--auto-start",
+                                         "--participant-model",
+                                         "synthetic:skill=0.5,seed=9"};
+  const auto [status, output] = Hsc(args, milliseconds(120000));
+  EXPECT_EQ(status.code, 3) << output;
+  EXPECT_NE(output.find("storage: only "), std::string::npos) << output;
+  EXPECT_NE(output.find("MiB free for the database (a trial needs 64 MiB)"), std::string::npos)
+      << output;
+  EXPECT_TRUE(ReadTrials(station.db).empty()) << output;
+}
+
+// A dying peer never takes the station down: the device is killed again and again mid-trial
+// over the shipped default profile (loopback UDP; with Fast DDS's shared-memory transport, hsc
+// died in about one kill in twelve) and hsc reports each loss, once each, and finishes.
+TEST(HscProgramFaults, KillingTheDeviceOverAndOverNeverTakesHscDown) {
+  Station station("P01");
+  const DomainLease domain;
+  const std::string profile = std::string(HSC_SOURCE_DIR) + "/assets/dds/default-loopback.xml";
+  const auto start_device = [&] {
+    return ChildProcess::Start({kDevice, "--domain", std::to_string(domain.id()), "--mode",
+                                "lockstep", "--participant", "none", "--profile", profile,
+                                "--liveliness-lease-ms", "500", "--command-deadline-ms", "500",
+                                "--lockstep-wall-lease-ms", "1000"});
+  };
+  std::vector<std::string> argv = {kHsc};
+  for (std::string a : SessionArgs(station.db, "P01", "run", domain.id())) {
+    argv.push_back(a == TestDdsProfile().xml_file ? profile : a);
+  }
+  auto hsc = ChildProcess::Start(argv);
+  // Fewer kills than trials: each kill ends at most one trial's run, so hsc is still running.
+  constexpr int kKills = 8;
+  int kills = 0;
+  int runs_seen = 0;
+  for (int round = 0; round < kKills; ++round) {
+    auto device = start_device();
+    ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
+    // A trial of this device's life runs: kill the device in it.
+    ASSERT_TRUE(WaitUntil(
+        [&] { return hsc->CountLines(": running") > runs_seen || !hsc->Running(); }, seconds(60)))
+        << hsc->Output();
+    runs_seen = hsc->CountLines(": running");
+    ASSERT_TRUE(hsc->Running()) << hsc->Output();
+    const int lost_before = hsc->CountLines("runner: device lost");
+    kill(device->pid(), SIGKILL);
+    device->WaitForExit(seconds(10));
+    ++kills;
+    ASSERT_TRUE(WaitUntil([&] { return hsc->CountLines("runner: device lost") > lost_before; },
+                          seconds(30)))
+        << hsc->Output();
+    ASSERT_TRUE(hsc->Running()) << "hsc died after kill " << kills << "\n" << hsc->Output();
+  }
+  EXPECT_EQ(hsc->CountLines("runner: device lost"), kills) << "each loss printed once";
+  auto last = start_device();
+  ASSERT_TRUE(last->WaitForLine("ready", seconds(30))) << last->Output();
+  const auto status = hsc->WaitForExit(seconds(300));
+  ASSERT_TRUE(status.has_value()) << hsc->Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
+  last->Stop();
+  EXPECT_EQ(hsc->Output().find("Interprocess"), std::string::npos) << hsc->Output();
+  int complete = 0;
+  for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete";
+  EXPECT_EQ(complete, 9);
+}
+
+// Another program holds the database's write lock for seconds during a lockstep session that
+// stores its 1 kHz samples: the runner holds the device (steps of no ticks) until the writer
+// catches up, so the device's lockstep lease never lapses and no trial is aborted.
+TEST(HscProgramFaults, AStalledDatabaseHoldsALockstepSessionWithoutStarvingTheDevice) {
+  Station station("P01");
+  const DomainLease domain;
+  auto device = StartDevice(domain.id());
+  ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
+  std::vector<std::string> argv = {kHsc};
+  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
+  argv.push_back("--device-samples");
+  auto hsc = ChildProcess::Start(argv);
+  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open(station.db.c_str(), &db), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
+    std::this_thread::sleep_for(seconds(7));
+    sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
+    sqlite3_close(db);
+  }
+  const auto status = hsc->WaitForExit(seconds(240));
+  ASSERT_TRUE(status.has_value()) << hsc->Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
+  EXPECT_NE(hsc->Output().find("runner: storage: the database is behind"), std::string::npos)
+      << hsc->Output();
+  EXPECT_EQ(hsc->Output().find("safe hold"), std::string::npos) << hsc->Output();
+  device->Stop();
+  int complete = 0;
+  for (const TrialRow& row : ReadTrials(station.db)) {
+    EXPECT_EQ(row.status, "complete") << row.reason;
+    complete += row.status == "complete";
+  }
   EXPECT_EQ(complete, 9);
 }
 
