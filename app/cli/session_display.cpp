@@ -194,39 +194,26 @@ void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSn
   }
 }
 
-// Prints a line when a trial starts and when the runner reports a new message (a fault, a
-// refusal), from the snapshots the display reads anyway.
-class ProgressPrinter {
- public:
-  explicit ProgressPrinter(std::ostream* out) : out_(out) {}
-  void Update(const RunnerSnapshot& s) {
-    if (out_ == nullptr) return;
-    const bool in_trial = s.state == RunnerState::kTrial;
-    if (in_trial && (!was_in_trial_ || s.plan_index != plan_index_ || s.attempt != attempt_)) {
-      *out_ << "set " << s.set_index + 1 << " trial " << s.trial_in_set + 1 << " attempt "
-            << s.attempt << ": running" << std::endl;
-    }
-    was_in_trial_ = in_trial;
-    plan_index_ = s.plan_index;
-    attempt_ = s.attempt;
-    // By count, not text: the same fault twice is printed twice.
-    if (s.message_count != message_count_ && s.message[0] != '\0') {
-      *out_ << "runner: "
-            << std::string(s.message.data(), strnlen(s.message.data(), s.message.size()))
-            << std::endl;
-    }
-    message_count_ = s.message_count;
-  }
-
- private:
-  std::ostream* out_;
-  bool was_in_trial_ = false;
-  int plan_index_ = -1;
-  int attempt_ = 0;
-  std::uint32_t message_count_ = 0;
-};
-
 }  // namespace
+
+void ProgressPrinter::Update(const RunnerSnapshot& s) {
+  if (out_ == nullptr) return;
+  const bool in_trial = s.state == RunnerState::kTrial;
+  if (in_trial && (!was_in_trial_ || s.plan_index != plan_index_ || s.attempt != attempt_)) {
+    *out_ << "set " << s.set_index + 1 << " trial " << s.trial_in_set + 1 << " attempt "
+          << s.attempt << ": running" << std::endl;
+  }
+  was_in_trial_ = in_trial;
+  plan_index_ = s.plan_index;
+  attempt_ = s.attempt;
+  // By count, not text: the same fault twice is printed twice.
+  if (s.message_count != message_count_ && s.message[0] != '\0') {
+    *out_ << "runner: "
+          << std::string(s.message.data(), strnlen(s.message.data(), s.message.size()))
+          << std::endl;
+  }
+  message_count_ = s.message_count;
+}
 
 DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions& options,
                                  const std::atomic<bool>& runner_done,

@@ -5,6 +5,7 @@
 // real window (keys work) or offscreen (one PNG of each screen as it first appears).
 
 #include <atomic>
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -27,6 +28,23 @@ ui::ParticipantScreen ParticipantScreenFor(const RunnerSnapshot& snapshot);
 ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& snapshot, const std::string& code,
                                    int session_number, double trial_duration_s);
 ui::RunnerState UiState(RunnerState state);
+
+/// The progress lines of a session on a text output (`hsc session run`'s stdout): a line when a
+/// trial starts and one for each message the runner sets (a fault, a refusal, a storage
+/// problem), from the snapshots the display reads anyway.
+class ProgressPrinter {
+ public:
+  /// `out` null: prints nothing.
+  explicit ProgressPrinter(std::ostream* out) : out_(out) {}
+  void Update(const RunnerSnapshot& snapshot);
+
+ private:
+  std::ostream* out_;
+  bool was_in_trial_ = false;
+  int plan_index_ = -1;
+  int attempt_ = 0;
+  std::uint32_t message_count_ = 0;
+};
 
 struct DisplayLoopOptions {
   DisplayMode mode = DisplayMode::kNone;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <sstream>
 #include <string>
 
 namespace hsc::app {
@@ -15,6 +16,40 @@ RunnerSnapshot InSetUp(SetupStep step, bool waiting, const std::string& prompt) 
   s.setup_waiting = waiting;
   std::memcpy(s.setup_prompt.data(), prompt.data(), prompt.size());
   return s;
+}
+
+RunnerSnapshot WithMessage(const std::string& text, std::uint32_t count) {
+  RunnerSnapshot s;
+  s.state = RunnerState::kFaulted;
+  std::strncpy(s.message.data(), text.c_str(), s.message.size() - 1);
+  s.message_count = count;
+  return s;
+}
+
+TEST(ProgressPrinterFaults, TheSameFaultTwiceIsPrintedTwice) {
+  std::ostringstream out;
+  ProgressPrinter printer(&out);
+  printer.Update(WithMessage("device lost: its liveliness lapsed", 1));
+  printer.Update(WithMessage("device lost: its liveliness lapsed", 1));  // read again
+  printer.Update(WithMessage("device lost: its liveliness lapsed", 2));  // set again
+  EXPECT_EQ(out.str(),
+            "runner: device lost: its liveliness lapsed\n"
+            "runner: device lost: its liveliness lapsed\n");
+}
+
+TEST(ProgressPrinter, ATrialStartIsALineAndNoOutputPrintsNothing) {
+  std::ostringstream out;
+  ProgressPrinter printer(&out);
+  RunnerSnapshot s;
+  s.state = RunnerState::kTrial;
+  s.set_index = 1;
+  s.trial_in_set = 2;
+  s.attempt = 2;
+  printer.Update(s);
+  printer.Update(s);
+  EXPECT_EQ(out.str(), "set 2 trial 3 attempt 2: running\n");
+  ProgressPrinter silent(nullptr);
+  silent.Update(s);
 }
 
 TEST(SessionDisplay, DuringTheSetUpTheParticipantSeesTheInstructions) {

@@ -705,6 +705,32 @@ TEST(SessionRunner, ARunOfMissedLockstepStepsIsOneFaultAndTheTrialRunsAgain) {
   EXPECT_EQ(result.trials_aborted, 1);
 }
 
+// The loss is reported with the time the step really waited (here none: the link answers at
+// once), not with the step timeout.
+TEST(SessionRunnerFaults, ALostStepIsReportedWithTheTimeItWaitedNotTheTimeout) {
+  auto device = LockstepDevice("none");
+  MissingStepsLink link(*device);
+  RecordingSink sink;
+  sink.on_push = [&](const RecordingSink::Trial& trial) {
+    if (trial.begin.plan_index == 0 && trial.begin.attempt == 1 && trial.ticks.size() == 60) {
+      link.MissNext(1);
+    }
+  };
+  RunnerOptions options = Scripted();
+  options.step_timeout = std::chrono::milliseconds(60000);
+  SessionRunner runner(ShortPlan(), link, sink, options);
+  const SessionResult result = runner.Run();
+  std::vector<std::string> lost;
+  for (const std::string& fault : result.faults) {
+    if (fault.find("device lost") != std::string::npos) lost.push_back(fault);
+  }
+  ASSERT_EQ(lost.size(), 1u);
+  EXPECT_EQ(lost[0].find("60000 ms"), std::string::npos) << lost[0];
+  const std::size_t after = lost[0].rfind(" after ");
+  ASSERT_NE(after, std::string::npos) << lost[0];
+  EXPECT_LT(std::stoi(lost[0].substr(after + 7)), 30000) << lost[0];
+}
+
 TEST(SessionRunner, RefusesAPlanWhoseTrialNamesAMissingSetControl) {
   auto link = LockstepDevice("none");
   RecordingSink sink;
