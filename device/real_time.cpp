@@ -44,4 +44,32 @@ RealTimeGrant TryRealTimeSetup(int priority) {
   return grant;
 }
 
+RealTimeGrant TrySchedFifo(int priority) {
+  RealTimeGrant grant;
+  sched_param param{};
+  param.sched_priority = priority;
+  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
+  if (rc == 0) {
+    grant.sched_fifo_granted = true;
+    grant.sched_priority = priority;
+  } else {
+    grant.sched_fifo_error = std::strerror(rc);
+  }
+  return grant;
+}
+
+ScopedSchedFifo::ScopedSchedFifo(int priority) {
+  sched_param old{};
+  if (pthread_getschedparam(pthread_self(), &old_policy_, &old) != 0) return;
+  old_priority_ = old.sched_priority;
+  granted_ = TrySchedFifo(priority).sched_fifo_granted;
+}
+
+ScopedSchedFifo::~ScopedSchedFifo() {
+  if (!granted_) return;
+  sched_param old{};
+  old.sched_priority = old_priority_;
+  pthread_setschedparam(pthread_self(), old_policy_, &old);
+}
+
 }  // namespace hsc::device

@@ -311,6 +311,7 @@ void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
   acknowledged.shoulder_m = status.shoulder_m;
   acknowledged.limits = status.limits;
   report.incarnation_id = link_.Health().incarnation_id;
+  report.filter_thread = setup_report_.filter_thread;
   shown_.setup_step = kSetupStepCount;
   shown_.setup_waiting = false;
   CopyText(&shown_.setup_prompt, "");
@@ -337,6 +338,17 @@ SessionResult SessionRunner::Run() {
                              " ms (is nact3d-device running on this DDS domain?)");
   }
   shown_.lockstep = link_.lockstep();
+  if (link_.lockstep()) {
+    setup_report_.filter_thread = "lockstep";
+  } else if (options_.filter_thread_priority > 0) {
+    // The real-time path: a CPU-heavy program beside the station must not hold this thread
+    // back past the device's 100-ms watchdog (app/README.md, "Faults").
+    const device::RealTimeGrant grant = device::TrySchedFifo(options_.filter_thread_priority);
+    setup_report_.filter_thread =
+        grant.sched_fifo_granted
+            ? "SCHED_FIFO " + std::to_string(grant.sched_priority)
+            : "SCHED_OTHER (SCHED_FIFO refused: " + grant.sched_fifo_error + ")";
+  }
   SetUpDevice(true, true);
   if (options_.scripted) machine_.Handle(OperatorCommand::kStart, session_time_s_);
   start_wall_ = Clock::now();

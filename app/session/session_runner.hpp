@@ -25,6 +25,7 @@
 #include "hsc/app/session/task_integrator.hpp"
 #include "hsc/app/session/trial_sink.hpp"
 #include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/real_time.hpp"
 #include "hsc/device/spsc_ring.hpp"
 
 namespace hsc::app {
@@ -47,6 +48,9 @@ struct RunnerOptions {
   std::chrono::milliseconds connect_timeout{10000};
   std::chrono::milliseconds control_timeout{3000};
   std::chrono::milliseconds step_timeout{2000};
+  /// Real time: the filter thread asks for SCHED_FIFO at this priority (0: it is left as it
+  /// is); granted or not, the session's setup JSON records it (`filter_thread`).
+  int filter_thread_priority = device::kFilterThreadPriority;
   /// Start, continue after set breaks and reset faults without a person (demo, simulate,
   /// tests). A restarted device is still re-enabled only with confirm_enable.
   bool scripted = false;

@@ -129,6 +129,7 @@ std::string SetupJson(const SetupReport& report,
   }
   j["participant_model"] = report.requested.participant_spec;
   j["device_incarnation"] = std::to_string(report.incarnation_id);
+  if (!report.filter_thread.empty()) j["filter_thread"] = report.filter_thread;
   json steps = json::array();
   for (const SetupStepRecord& step : report.steps) steps.push_back(json::parse(StepJson(step)));
   j["setup_steps"] = steps;

@@ -64,6 +64,9 @@ struct SetupReport {
   bool sensor_zeroed = false;
   std::uint64_t incarnation_id = 0;
   std::vector<SetupStepRecord> steps;
+  /// How the filter thread is scheduled: "SCHED_FIFO 60", "SCHED_OTHER (SCHED_FIFO refused:
+  /// …)", or "lockstep" (no real-time path). Empty when not known.
+  std::string filter_thread;
 };
 
 /// The values a DeviceStatus reports for a step (a JSON object): the force offset and zeroing

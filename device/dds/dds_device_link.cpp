@@ -11,6 +11,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <mutex>
+#include <optional>
 #include <semaphore>
 #include <thread>
 
@@ -19,6 +20,7 @@
 #include "hsc/device/dds/idl_conversions.hpp"
 #include "hsc/device/dds/participant_factory.hpp"
 #include "hsc/device/dds/topic_qos.hpp"
+#include "hsc/device/real_time.hpp"
 #include "hsc/device/spsc_ring.hpp"
 #include "hsc/device/triple_buffer.hpp"
 
@@ -76,6 +78,11 @@ struct DdsDeviceLink::Impl {
 
   explicit Impl(const DdsDeviceLinkOptions& o)
       : options(o), samples_listener(*this), status_listener(*this) {
+    // Real time: Fast DDS's receive and event threads, made with the participant, inherit
+    // SCHED_FIFO (below the filter thread) when the system allows it, so that a CPU-heavy
+    // program beside the station cannot hold back the device's samples and status.
+    std::optional<ScopedSchedFifo> real_time;
+    if (!options.lockstep) real_time.emplace(kLinkDdsPriority);
     participant = CreateParticipant(options.profile, options.domain_id);
     auto& p = *participant;
     fdds::Topic* samples_topic =
@@ -184,6 +191,7 @@ struct DdsDeviceLink::Impl {
   // Real time: the sender thread writes what the app thread queued (Fast DDS's write
   // allocates, so it never runs on the app's filter thread).
   void SendQueued() {
+    TrySchedFifo(kLinkSenderPriority);  // the filter thread's commands go out through here
     idl::FilterCommand command_out;
     idl::TaskState task_out;
     FilterCommand command;

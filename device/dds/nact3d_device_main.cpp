@@ -14,11 +14,13 @@
 #include <atomic>
 #include <cstdio>
 #include <exception>
+#include <optional>
 #include <string>
 
 #include "hsc/device/dds/device_host.hpp"
 #include "hsc/device/dds/device_node.hpp"
 #include "hsc/device/fault_text.hpp"
+#include "hsc/device/real_time.hpp"
 
 namespace {
 
@@ -99,7 +101,12 @@ int main(int argc, char** argv) {
     if (!profile.empty()) node_options.profile = {profile, participant_profile};
     node_options.timing.liveliness_lease_s = liveliness_lease_ms * 1e-3;
     node_options.timing.filter_command_deadline_s = command_deadline_ms * 1e-3;
+    // Real time: the DDS threads made with the node's participant (receiving the filter
+    // commands that feed the watchdog) inherit SCHED_FIFO below the loop's when allowed.
+    std::optional<ScopedSchedFifo> real_time;
+    if (mode == "realtime") real_time.emplace(kDeviceDdsPriority);
     DeviceNode node(node_options, host);
+    real_time.reset();
 
     std::printf("ready incarnation=%llu mode=%s domain=%d participant=%s\n",
                 static_cast<unsigned long long>(incarnation), mode.c_str(), domain,

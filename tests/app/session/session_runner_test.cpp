@@ -1,6 +1,8 @@
 #include "hsc/app/session/session_runner.hpp"
 
 #include <gtest/gtest.h>
+#include <pthread.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <array>
@@ -469,6 +471,39 @@ TEST(SessionRunner, AnEStopMidTrialAbortsItHoldsTheDeviceUntilTheOperatorResets)
         }
       },
       "e-stop", device::kFaultEStop);
+}
+
+// The filter thread asks for SCHED_FIFO in real time (granted as root, refused otherwise, and
+// said either way); a lockstep run has no real-time path.
+TEST(SessionRunner, TheFilterThreadsSchedulingIsRecordedWithTheSetUp) {
+  device::DeviceHostOptions options;
+  options.config.clock_mode = device::ClockMode::kRealTime;
+  device::InProcessDeviceLink real_time(options);
+  RecordingSink sink;
+  SessionPlan plan = OneShortSet();
+  plan.trials.resize(1);
+  std::string recorded;
+  std::pair<int, int> policy;
+  std::thread filter([&] {  // its own thread: a granted SCHED_FIFO ends with it
+    SessionRunner runner(plan, real_time, sink, Scripted());
+    runner.Run();
+    recorded = runner.setup_report().filter_thread;
+    sched_param param{};
+    pthread_getschedparam(pthread_self(), &policy.first, &param);
+    policy.second = param.sched_priority;
+  });
+  filter.join();
+  if (recorded.rfind("SCHED_FIFO ", 0) == 0) {
+    EXPECT_EQ(recorded, "SCHED_FIFO " + std::to_string(device::kFilterThreadPriority));
+    EXPECT_EQ(policy, std::make_pair(SCHED_FIFO, device::kFilterThreadPriority));
+  } else {
+    EXPECT_EQ(recorded.rfind("SCHED_OTHER (SCHED_FIFO refused: ", 0), 0u) << recorded;
+    EXPECT_EQ(policy.first, SCHED_OTHER);
+  }
+  auto lockstep = LockstepDevice("none");
+  SessionRunner runner(plan, *lockstep, sink, Scripted());
+  runner.Run();
+  EXPECT_EQ(runner.setup_report().filter_thread, "lockstep");
 }
 
 RunnerOptions ScriptedSetUp() {
