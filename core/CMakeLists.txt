@@ -1,4 +1,4 @@
-# hsc_core: the control science. Pure computation: the standard library, Eigen and Boost.Math
+# hsc_core: the control science. Pure computation: the standard library and Eigen
 # headers only; no I/O, threads, DDS, OpenCV or SQLite (tests/architecture checks the includes).
 # Eigen is PUBLIC by design: the task state, inputs and horizons are Eigen types in the API.
 add_library(hsc_core STATIC

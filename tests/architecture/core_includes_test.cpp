@@ -1,5 +1,5 @@
-// core/ is pure computation (STYLE.md §1): this test fails when any file there includes
-// something beyond the standard library's computational headers, Eigen and Boost.Math.
+// core/ is pure computation: this test fails when any file there includes something beyond the
+// standard library's computational headers and Eigen.
 
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 namespace hsc::test {
 namespace {
 
-TEST(CoreArchitecture, CoreIncludesOnlyStandardLibraryEigenAndBoostMath) {
+TEST(CoreArchitecture, CoreIncludesOnlyTheStandardLibraryAndEigen) {
   const std::filesystem::path core = std::filesystem::path(HSC_SOURCE_DIR) / "core";
   ASSERT_TRUE(std::filesystem::is_directory(core)) << core;
   int files = 0;

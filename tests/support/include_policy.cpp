@@ -2,7 +2,9 @@
 
 #include <array>
 #include <fstream>
+#include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -90,8 +92,7 @@ std::string Judge(char open, const std::string& name) {
     return "quoted includes in core must be rooted \"hsc/core/...\"";
   }
   if (StartsWith(name, "Eigen/") || StartsWith(name, "unsupported/Eigen/")) return {};
-  if (StartsWith(name, "boost/math/")) return {};
-  if (StartsWith(name, "boost/")) return "only Boost.Math (boost/math/...) is allowed in core";
+  if (StartsWith(name, "boost/")) return "core uses only the standard library and Eigen";
   for (const auto& refused : kRefusedStd) {
     if (name == refused.header) return refused.reason;
   }
@@ -103,7 +104,7 @@ std::string Judge(char open, const std::string& name) {
     return "C and POSIX headers are not allowed in core; use the C++ <c...> form of a "
            "computational header";
   }
-  return "not the standard library, Eigen or Boost.Math";
+  return "not the standard library or Eigen";
 }
 
 }  // namespace
@@ -112,10 +113,14 @@ std::string IncludeViolation::Describe() const {
   return file + ":" + std::to_string(line) + ": #include " + header + ": " + reason;
 }
 
-std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::string_view file) {
+namespace {
+
+// Calls `seen(line, written, open, name)` for each #include of `source` outside comments, and
+// `computed(line, rest)` for an include whose header is not a literal.
+template <typename Seen, typename Computed>
+void ForEachInclude(std::string_view source, Seen&& seen, Computed&& computed) {
   static const std::regex include_line(R"(^\s*#\s*include(_next)?\b\s*(.*)$)");
   static const std::regex literal(R"(^([<"])([^>"]+)[>"])");
-  std::vector<IncludeViolation> violations;
   std::istringstream in{std::string(source)};
   std::string text;
   int number = 0;
@@ -144,25 +149,88 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
     const std::string rest = m[2].str();
     std::smatch h;
     if (!std::regex_search(rest, h, literal)) {
-      violations.push_back({std::string(file), number, rest,
-                            "computed includes cannot be checked; name the header"});
+      computed(number, rest);
       continue;
     }
     const char open = h[1].str()[0];
     const std::string name = h[2].str();
-    const std::string written = open == '<' ? "<" + name + ">" : "\"" + name + "\"";
-    if (std::string reason = Judge(open, name); !reason.empty()) {
-      violations.push_back({std::string(file), number, written, std::move(reason)});
-    }
+    seen(number, open == '<' ? "<" + name + ">" : "\"" + name + "\"", open, name);
   }
+}
+
+}  // namespace
+
+std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::string_view file) {
+  std::vector<IncludeViolation> violations;
+  ForEachInclude(
+      source,
+      [&](int line, const std::string& written, char open, const std::string& name) {
+        if (std::string reason = Judge(open, name); !reason.empty()) {
+          violations.push_back({std::string(file), line, written, std::move(reason)});
+        }
+      },
+      [&](int line, const std::string& rest) {
+        violations.push_back({std::string(file), line, rest,
+                              "computed includes cannot be checked; name the header"});
+      });
   return violations;
 }
 
-std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::path& root,
-                                                      int* files_checked) {
+const std::map<std::string, std::set<std::string>>& FolderDependencies() {
+  static const std::map<std::string, std::set<std::string>> kMayInclude = {
+      {"core", {"core"}},
+      {"protocols", {"protocols", "core"}},
+      {"storage", {"storage", "core"}},
+      {"device", {"device", "core"}},
+      {"ui", {"ui", "core"}},
+      {"app", {"app", "core", "protocols", "storage", "device", "ui"}},
+  };
+  return kMayInclude;
+}
+
+std::vector<IncludeViolation> CheckFolderIncludes(std::string_view source, std::string_view file,
+                                                  const std::string& folder) {
+  std::vector<IncludeViolation> violations;
+  const auto rule = FolderDependencies().find(folder);
+  if (rule == FolderDependencies().end()) {
+    violations.push_back({std::string(file), 0, "", "folder '" + folder + "' has no rule"});
+    return violations;
+  }
+  ForEachInclude(
+      source,
+      [&](int line, const std::string& written, char open, const std::string& name) {
+        if (open != '"' || !StartsWith(name, "hsc/")) return;
+        const std::size_t slash = name.find('/', 4);
+        const std::string target = name.substr(4, slash == std::string::npos ? 0 : slash - 4);
+        if (target == "tests") {
+          violations.push_back(
+              {std::string(file), line, written, "product code may not include test helpers"});
+        } else if (rule->second.count(target) == 0) {
+          violations.push_back(
+              {std::string(file), line,
+               written, folder + "/ may not include " + target + "/ (it may include " + [&] {
+                 std::string list;
+                 for (const std::string& f : rule->second) {
+                   list += (list.empty() ? "" : ", ") + f + "/";
+                 }
+                 return list;
+               }() + ")"});
+        }
+      },
+      [](int, const std::string&) {});
+  return violations;
+}
+
+namespace {
+
+// Runs `check(text, name)` over every C/C++ source and header below `root`, `name` relative to
+// root's parent ("core/control/sac.hpp").
+template <typename Check>
+std::vector<IncludeViolation> CheckTree(const std::filesystem::path& root, int* files_checked,
+                                        Check&& check) {
   namespace fs = std::filesystem;
   if (!fs::is_directory(root)) {
-    throw std::runtime_error("CheckCoreIncludesInTree: '" + root.string() + "' is not a directory");
+    throw std::runtime_error("include check: '" + root.string() + "' is not a directory");
   }
   static const std::array kExtensions = {".h",   ".hh",  ".hpp", ".hxx", ".c",  ".cc",
                                          ".cpp", ".cxx", ".inl", ".ipp", ".tpp"};
@@ -178,12 +246,35 @@ std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::pat
     if (!file) throw std::runtime_error("cannot read '" + entry.path().string() + "'");
     std::stringstream text;
     text << file.rdbuf();
-    auto found =
-        CheckCoreIncludes(text.str(), fs::relative(entry.path(), root.parent_path()).string());
+    auto found = check(text.str(), fs::relative(entry.path(), root.parent_path()).string());
     all.insert(all.end(), found.begin(), found.end());
     ++count;
   }
-  if (files_checked != nullptr) *files_checked = count;
+  if (files_checked != nullptr) *files_checked += count;
+  return all;
+}
+
+}  // namespace
+
+std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::path& root,
+                                                      int* files_checked) {
+  if (files_checked != nullptr) *files_checked = 0;
+  return CheckTree(root, files_checked, [](const std::string& text, const std::string& name) {
+    return CheckCoreIncludes(text, name);
+  });
+}
+
+std::vector<IncludeViolation> CheckFolderIncludesInTree(const std::filesystem::path& source_root,
+                                                        int* files_checked) {
+  if (files_checked != nullptr) *files_checked = 0;
+  std::vector<IncludeViolation> all;
+  for (const auto& [folder, allowed] : FolderDependencies()) {
+    auto found = CheckTree(source_root / folder, files_checked,
+                           [&folder](const std::string& text, const std::string& name) {
+                             return CheckFolderIncludes(text, name, folder);
+                           });
+    all.insert(all.end(), found.begin(), found.end());
+  }
   return all;
 }
 

@@ -1,6 +1,8 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -20,7 +22,7 @@ struct IncludeViolation {
 
 /// Checks the `#include` lines of one source text against core's rule (STYLE.md §1,
 /// DESIGN.md §2): the C++ standard library except its I/O, filesystem, threading and
-/// clock-reading headers; Eigen; Boost.Math; and core's own "hsc/core/..." headers.
+/// clock-reading headers; Eigen; and core's own "hsc/core/..." headers.
 /// Anything else — POSIX or C I/O headers, Fast DDS, OpenCV, SQLite, another folder's headers,
 /// a computed `#include MACRO` — is a violation.
 std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::string_view file);
@@ -29,5 +31,22 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
 /// @throws std::runtime_error if `root` is not a readable directory.
 std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::path& root,
                                                       int* files_checked = nullptr);
+
+/// Which source folders each folder's files may include ("hsc/<folder>/..."): core only itself;
+/// protocols, storage, device and ui themselves and core; app every folder. So nothing but app
+/// includes ui or app, and storage, protocols and ui never include device. No product folder
+/// includes the test helpers ("hsc/tests/...").
+const std::map<std::string, std::set<std::string>>& FolderDependencies();
+
+/// Checks the quoted "hsc/..." includes of one source text of `folder` against
+/// FolderDependencies(); other includes are not judged here.
+std::vector<IncludeViolation> CheckFolderIncludes(std::string_view source, std::string_view file,
+                                                  const std::string& folder);
+
+/// Runs CheckFolderIncludes over every source of every folder of FolderDependencies() below
+/// `source_root` (the repository).
+/// @throws std::runtime_error if a folder is not a readable directory.
+std::vector<IncludeViolation> CheckFolderIncludesInTree(const std::filesystem::path& source_root,
+                                                        int* files_checked = nullptr);
 
 }  // namespace hsc::test

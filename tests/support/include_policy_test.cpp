@@ -15,7 +15,7 @@ std::vector<std::string> Headers(const std::vector<IncludeViolation>& v) {
   return out;
 }
 
-TEST(CoreIncludePolicy, AllowsStandardEigenBoostMathAndCoreHeaders) {
+TEST(CoreIncludePolicy, AllowsStandardEigenAndCoreHeaders) {
   const char* source = R"(
 #include <cmath>
 #include <vector>
@@ -25,10 +25,35 @@ TEST(CoreIncludePolicy, AllowsStandardEigenBoostMathAndCoreHeaders) {
 #include <Eigen/Dense>
 #include <Eigen/Core>
 #include <unsupported/Eigen/MatrixFunctions>
-#include <boost/math/distributions/students_t.hpp>
 #include "hsc/core/control/sac.hpp"
 )";
   EXPECT_TRUE(CheckCoreIncludes(source, "ok.hpp").empty());
+}
+
+TEST(CoreIncludePolicy, RefusesBoostEvenItsMath) {
+  const auto v = CheckCoreIncludes("#include <boost/math/distributions/students_t.hpp>\n", "x.cpp");
+  ASSERT_EQ(v.size(), 1u);
+  EXPECT_EQ(v[0].reason, "core uses only the standard library and Eigen");
+}
+
+TEST(FolderIncludePolicy, EachFolderIncludesOnlyTheFoldersBelowIt) {
+  const char* storage = R"(
+#include <sqlite3.h>
+#include "hsc/storage/records.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
+#include "hsc/device/messages.hpp"
+// #include "hsc/app/ignored_in_a_comment.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
+)";
+  const auto v = CheckFolderIncludes(storage, "storage/x.cpp", "storage");
+  ASSERT_EQ(v.size(), 2u);
+  EXPECT_EQ(v[0].Describe(),
+            "storage/x.cpp:5: #include \"hsc/device/messages.hpp\": storage/ may not include "
+            "device/ (it may include core/, storage/)");
+  EXPECT_EQ(v[1].line, 7);
+  EXPECT_TRUE(CheckFolderIncludes("#include \"hsc/ui/figures.hpp\"\n", "a.cpp", "app").empty());
+  EXPECT_EQ(CheckFolderIncludes("#include \"hsc/app/x.hpp\"\n", "u.cpp", "ui").size(), 1u);
+  EXPECT_EQ(CheckFolderIncludes("#include \"hsc/ui/x.hpp\"\n", "d.cpp", "device").size(), 1u);
 }
 
 TEST(CoreIncludePolicy, RefusesThreadsStreamsFilesAndClocks) {
