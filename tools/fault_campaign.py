@@ -120,8 +120,11 @@ def audit(db, trials_per_session=9):
         per_session[(code, number)] = per_session.get((code, number), 0) + 1
     hollow = sum(1 for code, number, status in sessions
                  if status == "complete" and per_session.get((code, number), 0) < trials_per_session)
+    finished = {(code, number) for code, number, status in sessions if status == "complete"}
+    started = {(code, number) for code, number, _status in sessions}
     return {"duplicated_trials": duplicates, "complete_sessions_missing_trials": hollow,
-            "integrity": check, "complete_trials": sum(complete.values())}
+            "integrity": check, "complete_trials": sum(complete.values()),
+            "sessions_not_completed": len(started - finished)}
 
 
 def session_args(hsc, db, code, command, domain, profile=TEST_PROFILE, clock="lockstep"):

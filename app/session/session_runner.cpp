@@ -250,6 +250,29 @@ void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
   // Settings are accepted only while disabled.
   control.kind = device::ControlKind::kDisable;
   SendControlOrThrow(control, "disable");
+  SetupReport report;
+  report.requested = setup;
+  // A fault latched before this session by a station that died or stalled (no command, no step
+  // request: the device's own leases) is cleared here, recorded with the set-up and shown; it
+  // says nothing about this participant. Any other latched fault (an e-stop, a sensor) stays
+  // for the operator to clear at the device.
+  const device::DeviceStatus before = link_.Status();
+  if (before.mode == device::DeviceMode::kSafeHold) {
+    constexpr std::uint32_t kLeftByAStation =
+        device::kFaultWatchdog | device::kFaultLockstepDeadline;
+    const std::string reason = Text(before.fault_reason);
+    if ((before.latched_faults & ~kLeftByAStation) != 0) {
+      throw std::runtime_error(
+          "device setup: the device holds a latched fault from before this "
+          "session (" +
+          reason + "); clear it at the device, then start again");
+    }
+    control = {};
+    control.kind = device::ControlKind::kReset;
+    SendControlOrThrow(control, "reset a fault left before this session");
+    report.fault_cleared = reason;
+    SetMessage("device: cleared a fault left before this session (" + reason + ")");
+  }
   if (!setup.participant_spec.empty()) {
     control = {};
     control.kind = device::ControlKind::kSetParticipantModel;
@@ -262,8 +285,6 @@ void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
                 setup.participant_spec.size());
     SendControlOrThrow(control, "set participant model");
   }
-  SetupReport report;
-  report.requested = setup;
 
   SetupStepRecord step = BeginStep(SetupStep::kZeroSensor, walk_through);
   if (setup.zero_sensor) {

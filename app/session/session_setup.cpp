@@ -130,6 +130,7 @@ std::string SetupJson(const SetupReport& report,
   j["participant_model"] = report.requested.participant_spec;
   j["device_incarnation"] = std::to_string(report.incarnation_id);
   if (!report.filter_thread.empty()) j["filter_thread"] = report.filter_thread;
+  if (!report.fault_cleared.empty()) j["fault_cleared_at_setup"] = report.fault_cleared;
   json steps = json::array();
   for (const SetupStepRecord& step : report.steps) steps.push_back(json::parse(StepJson(step)));
   j["setup_steps"] = steps;

@@ -67,6 +67,9 @@ struct SetupReport {
   /// How the filter thread is scheduled: "SCHED_FIFO 60", "SCHED_OTHER (SCHED_FIFO refused:
   /// …)", or "lockstep" (no real-time path). Empty when not known.
   std::string filter_thread;
+  /// The reason of a fault the device had latched before this session (a station that died or
+  /// stalled) and that the set-up cleared; empty when there was none.
+  std::string fault_cleared;
 };
 
 /// The values a DeviceStatus reports for a step (a JSON object): the force offset and zeroing

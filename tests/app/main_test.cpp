@@ -654,6 +654,40 @@ TEST(HscProgramFaults, KillingTheDeviceOverAndOverNeverTakesHscDown) {
   EXPECT_EQ(complete, 9);
 }
 
+// hsc is killed mid-trial and the device, left running, latches its lockstep lease: the next
+// `session resume` clears that stale fault at its set-up (recorded with the session) and runs,
+// instead of being refused until someone restarts the device process.
+TEST(HscProgramFaults, AfterHscIsKilledTheResumeClearsTheFaultItLeftAtTheDevice) {
+  Station station("P01");
+  const DomainLease domain;
+  auto device = StartDevice(domain.id());
+  ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
+  std::vector<std::string> argv = {kHsc};
+  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
+  auto hsc = ChildProcess::Start(argv);
+  ASSERT_GT(FreezeInATrialOfSet(*hsc, station.db, 1, 3), 0) << hsc->Output();
+  kill(hsc->pid(), SIGKILL);
+  hsc->WaitForExit(seconds(10));
+  std::this_thread::sleep_for(milliseconds(2500));  // past the device's 1-s lockstep lease
+  const auto [resumed, output] =
+      Hsc(SessionArgs(station.db, "P01", "resume", domain.id()), milliseconds(180000));
+  EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << output;
+  device->Stop();
+  EXPECT_EQ(device->CountLines("latched: lockstep"), 0) << "the session ended with no fault";
+  ReadOnlyDb db(station.db);
+  std::vector<std::string> cleared;
+  db.Query(
+      "SELECT json_extract(setup_json, '$.fault_cleared_at_setup') FROM sessions "
+      "ORDER BY session_id",
+      {}, [&](sqlite3_stmt* stmt) { cleared.push_back(Text(stmt, 0)); });
+  ASSERT_EQ(cleared.size(), 2u);
+  EXPECT_EQ(cleared[0], "");
+  EXPECT_NE(cleared[1].find("no step request"), std::string::npos) << cleared[1];
+  int complete = 0;
+  for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete";
+  EXPECT_EQ(complete, 9);
+}
+
 // Another program holds the database's write lock for seconds during a lockstep session that
 // stores its 1 kHz samples: the runner holds the device (steps of no ticks) until the writer
 // catches up, so the device's lockstep lease never lapses and no trial is aborted.
