@@ -1,6 +1,7 @@
 #include "hsc/device/dds/idl_conversions.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cstring>
 
 namespace hsc::device {
@@ -13,8 +14,12 @@ constexpr std::uint8_t kMaxControlKind = static_cast<std::uint8_t>(ControlKind::
 template <std::size_t N, std::size_t M>
 void CopyText(const std::array<char, N>& in, eprosima::fastrtps::fixed_string<M>& out) {
   static_assert(M + 1 >= N, "the IDL string bound must hold the plain array");
-  const std::size_t length = strnlen(in.data(), N);
-  out.assign(in.data(), std::min(length, M));
+  // Through a terminated copy and operator=: Fast DDS 2.9's fixed_string::assign(ptr, n) does
+  // not terminate, so a shorter text after a longer one would leave the longer one's tail on the
+  // wire (its serializer writes up to the terminator).
+  std::array<char, N + 1> terminated{};
+  std::memcpy(terminated.data(), in.data(), std::min(strnlen(in.data(), N), M));
+  out = terminated.data();
 }
 
 template <std::size_t M, std::size_t N>

@@ -224,6 +224,32 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   EXPECT_EQ(out.samples_dropped, 8u);
 }
 
+// The device reuses one wire object: a later, shorter (here empty) reason must replace an
+// earlier one on the wire, not leave its text behind (a successful Enable once carried an earlier
+// refusal's reason).
+TEST(IdlConversionsFaults, AShorterReasonReplacesTheLongerOneBeforeItOnTheWire) {
+  idl::DeviceStatus wire;
+  DeviceStatus refused;
+  const std::string reason = "set shoulder: expected finite values";
+  std::memcpy(refused.last_command_reason.data(), reason.data(), reason.size());
+  ToIdl(refused, wire);
+  DeviceStatus accepted;
+  accepted.last_command_ok = true;
+  ToIdl(accepted, wire);
+  const idl::DeviceStatus received = ThroughCdr<idl::DeviceStatusPubSubType>(wire);
+  DeviceStatus out;
+  ASSERT_EQ(FromIdl(received, out), WireError::kOk);
+  EXPECT_TRUE(out.last_command_ok);
+  EXPECT_STREQ(out.last_command_reason.data(), "");
+  DeviceStatus shorter;
+  std::memcpy(shorter.fault_reason.data(), "e-stop", 6);
+  refused.fault_reason = refused.last_command_reason;
+  ToIdl(refused, wire);
+  ToIdl(shorter, wire);
+  ASSERT_EQ(FromIdl(ThroughCdr<idl::DeviceStatusPubSubType>(wire), out), WireError::kOk);
+  EXPECT_STREQ(out.fault_reason.data(), "e-stop");
+}
+
 TEST(IdlConversions, UnknownModeOctetsAreRefused) {
   idl::FilterCommand command;
   command.mode(3);
