@@ -267,7 +267,8 @@ void DeviceLoop::UpdateModel(const Vec3& force_n) {
   const double dt = config_.period_s;
   const double m = effective_mass_kg_;
   const double d = config_.damping_nspm;
-  const bool accepted = filter_mode_ == FilterMode::kIdle || accept_;
+  // Only trial ticks come here (idle holds, re-home re-homes): the filter's decision alone.
+  const bool accepted = accept_;
   // Cart axis: exact solution of M v̇ = f − D v over the tick with f held; rejected: v held.
   if (accepted) {
     const double f = force_n[0];
@@ -362,8 +363,9 @@ void DeviceLoop::EmitSample(const Vec3& measured_m, const Vec3& force_n, std::ui
   s.cart_vel_mps = config_.k_cart * v_mps_[0];
   s.cart_acc_mps2 = config_.k_cart * a_x_mps2_;
   s.u_user_mps2 = u_user_mps2_;
-  s.accepted = mode_ == DeviceMode::kEnabled && (filter_mode_ == FilterMode::kIdle ||
-                                                 (filter_mode_ == FilterMode::kTrial && accept_));
+  // The force moved the model in this tick: a trial tick the filter accepted. Idle (which holds
+  // the arm), re-home, disabled and safe hold ignore the force, so they say 0.
+  s.accepted = mode_ == DeviceMode::kEnabled && filter_mode_ == FilterMode::kTrial && accept_;
   s.mode = mode_;
   s.filter_mode = filter_mode_;
   s.rehome_done = filter_mode_ == FilterMode::kRehome && rehome_done_;

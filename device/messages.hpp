@@ -50,7 +50,9 @@ struct DeviceSample {
   double cart_vel_mps = 0.0;        ///< ẋ_c = k_cart · v.
   double cart_acc_mps2 = 0.0;       ///< u = k_cart · a (the acceleration the task integrates).
   double u_user_mps2 = 0.0;         ///< k_cart · (f_x − D v) / M, limited to ±u_sat.
-  bool accepted = true;             ///< The acceptance in force at this tick.
+  /// The force moved the model in this tick: a trial tick the filter accepted (false in idle,
+  /// which holds the arm, in re-home, disabled and safe hold).
+  bool accepted = true;
   DeviceMode mode = DeviceMode::kDisabled;
   FilterMode filter_mode = FilterMode::kIdle;
   bool rehome_done = false;           ///< Re-homing reached the start position.

@@ -65,6 +65,23 @@ TEST(DeviceLoop, RejectionHoldsVelocityWhateverTheForce) {
   }
 }
 
+// `accepted` says whether the force moved the model: only in a trial tick the filter accepted.
+// Idle holds the arm (the countdown) and says so, as do re-home and a disabled device.
+TEST(DeviceLoop, AcceptedIsTrueOnlyForTrialTicksWhoseForceMovedTheModel) {
+  Rig rig(test::LockstepConfig());
+  rig.ideal.force_n = {5.0, 0.0, 0.0};
+  for (const auto& s : rig.Run(20, FilterMode::kIdle)) EXPECT_FALSE(s.accepted) << "disabled";
+  rig.Control(ControlKind::kEnable);
+  const auto idle = rig.Run(50, FilterMode::kIdle);
+  for (const auto& s : idle) {
+    EXPECT_FALSE(s.accepted) << "idle holds the arm";
+    EXPECT_EQ(s.p_m, idle.front().p_m) << "and the push does not move it";
+  }
+  for (const auto& s : rig.Run(50, FilterMode::kRehome)) EXPECT_FALSE(s.accepted);
+  for (const auto& s : rig.Run(50, FilterMode::kTrial, true)) EXPECT_TRUE(s.accepted);
+  for (const auto& s : rig.Run(50, FilterMode::kTrial, false)) EXPECT_FALSE(s.accepted);
+}
+
 TEST(DeviceLoop, AdmittanceFollowsTheClosedFormStepResponse) {
   auto config = test::LockstepConfig();
   config.damping_nspm = 4.0;
