@@ -686,7 +686,19 @@ void SessionRunner::HandleReset() {
     if (!options_.confirm_enable) return;  // waits for kConfirmEnable
     // The session's set-up, confirmed before its first trial, applied again to the new
     // incarnation without a second walk-through (the re-enable itself was confirmed).
-    SetUpDevice(true, false);
+    try {
+      SetUpDevice(true, false);
+    } catch (const std::runtime_error& e) {
+      if (link_.Health().connected) throw;  // refused by a live device: the session stops
+      // Lost again while its set-up was re-applied: one more loss, waited out like the first.
+      device_lost_ = true;
+      lost_since_ = Clock::now();
+      const std::string reason =
+          std::string("device lost again while its set-up was re-applied (") + e.what() + ")";
+      result_.faults.push_back(reason);
+      SetMessage(reason);
+      return;
+    }
   } else {
     device::DeviceControl control;
     control.kind = device::ControlKind::kReset;

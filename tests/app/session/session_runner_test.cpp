@@ -766,6 +766,95 @@ TEST(SessionRunnerFaults, ALostStepIsReportedWithTheTimeItWaitedNotTheTimeout) {
   EXPECT_LT(std::stoi(lost[0].substr(after + 7)), 30000) << lost[0];
 }
 
+// A device that dies and comes back as a new process (a new incarnation), over and over: each
+// Lose() makes the link report it gone (liveliness lapsed) for a few health polls, then the next
+// of `devices` answers. LoseDuringSetUp() makes the next restarted device die again as soon as
+// the runner re-applies the session's set-up to it.
+class RestartingLink final : public device::DeviceLink {
+ public:
+  explicit RestartingLink(int devices) {
+    for (int i = 0; i < devices; ++i) devices_.push_back(LockstepDevice("none"));
+  }
+  void Lose() { lost_polls_ = 0, lost_ = true; }
+  void LoseDuringSetUp() { lose_in_setup_ = true; }
+  int restarts() const { return current_; }
+
+  bool lockstep() const override { return true; }
+  device::LinkResult WaitForDevice(std::chrono::milliseconds timeout) override {
+    return Device().WaitForDevice(timeout);
+  }
+  device::ControlAck SendControl(const device::DeviceControl& control,
+                                 std::chrono::milliseconds timeout) override {
+    if (lose_in_setup_ && current_ > 0 && control.kind == device::ControlKind::kSetArmMass) {
+      lose_in_setup_ = false;
+      Lose();
+    }
+    if (lost_) return {};  // as the DDS link: no answer from a lost device
+    return Device().SendControl(control, timeout);
+  }
+  device::LinkResult Step(const device::FilterCommand& command, device::DeviceSampleBatch* reply,
+                          std::chrono::milliseconds timeout) override {
+    if (lost_) return device::LinkResult::kDeviceLost;
+    return Device().Step(command, reply, timeout);
+  }
+  device::LinkResult SendCommand(const device::FilterCommand&) override {
+    return device::LinkResult::kWrongMode;
+  }
+  void SendTaskState(const core::TaskState&) override {}
+  std::uint32_t TakeSamples(device::DeviceSampleBatch* batch) override {
+    batch->count = 0;
+    return 0;
+  }
+  device::DeviceStatus Status() const override { return Device().Status(); }
+  device::LinkHealth Health() const override {
+    if (lost_ && ++lost_polls_ > 20) {
+      lost_ = false;
+      ++current_;
+    }
+    device::LinkHealth health = Device().Health();
+    health.connected = !lost_;
+    return health;
+  }
+
+ private:
+  device::DeviceLink& Device() const {
+    return *devices_[std::min<std::size_t>(static_cast<std::size_t>(current_),
+                                           devices_.size() - 1)];
+  }
+  std::vector<std::unique_ptr<device::InProcessDeviceLink>> devices_;
+  mutable int current_ = 0;
+  mutable bool lost_ = false;
+  mutable int lost_polls_ = 0;
+  bool lose_in_setup_ = false;
+};
+
+// The restarted device dies again while its set-up is being re-applied: one more loss, waited
+// out like the first, and the session goes on with the next device (it used to stop the
+// session: "device setup: disable: device lost").
+TEST(SessionRunnerFaults, ADeviceLostAgainWhileItsSetUpIsReappliedIsAnotherLossNotTheEnd) {
+  RestartingLink link(3);
+  RecordingSink sink;
+  sink.on_push = [&](const RecordingSink::Trial& trial) {
+    if (trial.begin.plan_index == 1 && trial.begin.attempt == 1 && trial.ticks.size() == 30) {
+      link.LoseDuringSetUp();
+      link.Lose();
+    }
+  };
+  RunnerOptions options = Scripted();
+  options.confirm_enable = true;
+  SessionRunner runner(ShortPlan(), link, sink, options);
+  const SessionResult result = runner.Run();
+  EXPECT_EQ(result.final_state, RunnerState::kDone);
+  EXPECT_EQ(link.restarts(), 2) << "the first restarted device died in its set-up";
+  int again = 0;
+  for (const std::string& fault : result.faults) {
+    again += fault.find("device lost again while its set-up was re-applied") != std::string::npos;
+  }
+  EXPECT_EQ(again, 1) << ::testing::PrintToString(result.faults);
+  EXPECT_EQ(result.trials_aborted, 1);
+  EXPECT_EQ(result.trials_completed, static_cast<int>(ShortPlan().trials.size()));
+}
+
 TEST(SessionRunner, RefusesAPlanWhoseTrialNamesAMissingSetControl) {
   auto link = LockstepDevice("none");
   RecordingSink sink;
