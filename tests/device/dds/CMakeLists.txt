@@ -8,6 +8,7 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
     participant_factory_test.cpp
     round_trip_timing_test.cpp
   LIBS hsc_device_dds hsc_device_idl hsc_test_support_dds fastrtps)
+target_compile_definitions(hsc_device_dds_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # Tests that start the real nact3d-device (integration: one device process per case).
 hsc_add_gtest(NAME hsc_device_dds_process_tests LABEL device USES_FAST_DDS TIMEOUT 60

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
+#include <fstream>
 #include <random>
 #include <string>
 
@@ -248,6 +249,24 @@ TEST(IdlConversionsFaults, AShorterReasonReplacesTheLongerOneBeforeItOnTheWire) 
   ToIdl(shorter, wire);
   ASSERT_EQ(FromIdl(ThroughCdr<idl::DeviceStatusPubSubType>(wire), out), WireError::kOk);
   EXPECT_STREQ(out.fault_reason.data(), "e-stop");
+}
+
+// Every struct of the IDL is @final: the wire representation (plain CDR, XCDR1) is pinned for
+// other vendors' IDL compilers, whose default may be appendable.
+TEST(IdlFile, EveryStructIsMarkedFinal) {
+  std::ifstream in(std::string(HSC_SOURCE_DIR) + "/device/dds/device_topics.idl");
+  ASSERT_TRUE(in) << "device_topics.idl not found";
+  std::string line;
+  std::string previous;
+  int structs = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("struct ", 0) == 0) {
+      ++structs;
+      EXPECT_EQ(previous, "@final") << line;
+    }
+    previous = line;
+  }
+  EXPECT_EQ(structs, 7);
 }
 
 TEST(IdlConversions, UnknownModeOctetsAreRefused) {
