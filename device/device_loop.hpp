@@ -90,6 +90,12 @@ class DeviceLoop {
   /// The newest DeviceStatus the loop published (after every tick and every Service()).
   /// Real-time safe.
   DeviceStatus Status();
+  /// The longest interval, in device time, between two valid FilterCommands while enabled since
+  /// the loop started: the margin a session kept to the watchdog's lease (100 ms by default).
+  /// Any thread.
+  double command_gap_max_s() const {
+    return static_cast<double>(command_gap_max_ns_.load(std::memory_order_relaxed)) * 1e-9;
+  }
 
   /// Lockstep: applies `command` (or ignores it: stale, duplicate or out-of-order seq, or
   /// ticks_to_advance > kMaxSamplesPerBatch; counted, and then no tick runs), applies queued
@@ -218,6 +224,7 @@ class DeviceLoop {
   std::atomic<bool> shutdown_requested_{false};
   std::atomic<std::uint64_t> controls_dropped_{0};
   std::atomic<std::uint64_t> last_applied_seq_{0};
+  std::atomic<std::int64_t> command_gap_max_ns_{0};  // written by the loop thread
   std::atomic<DeviceMode> published_mode_{DeviceMode::kDisabled};
 };
 

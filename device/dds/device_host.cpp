@@ -119,6 +119,10 @@ DeviceStatus DeviceHost::Status() {
   return impl_->loop.Status();
 }
 
+double DeviceHost::CommandGapMaxS() const {
+  return impl_->loop.command_gap_max_s();
+}
+
 void DeviceHost::HoldForShutdown(std::chrono::milliseconds max) {
   // Safe hold first: latched, velocity ramped to zero, forces ignored.
   impl_->loop.RequestShutdownHold();

@@ -64,6 +64,8 @@ class DeviceHost {
   bool PostControl(const DeviceControl& control);
   /// The newest status.
   DeviceStatus Status();
+  /// See DeviceLoop::command_gap_max_s.
+  double CommandGapMaxS() const;
 
   /// Brings the device to a safe hold before it stops (latched, with kFaultShutdown unless a
   /// fault already holds it): the loop ramps the velocity to zero and ignores forces; it gets

@@ -101,12 +101,13 @@ int main(int argc, char** argv) {
     if (!profile.empty()) node_options.profile = {profile, participant_profile};
     node_options.timing.liveliness_lease_s = liveliness_lease_ms * 1e-3;
     node_options.timing.filter_command_deadline_s = command_deadline_ms * 1e-3;
-    // Real time: the DDS threads made with the node's participant (receiving the filter
-    // commands that feed the watchdog) inherit SCHED_FIFO below the loop's when allowed.
+    // Real time: this thread serves the filter commands into the loop (DeviceNode::Run), and
+    // the DDS threads made with the node's participant receive them; all run SCHED_FIFO below
+    // the loop's when allowed, so a CPU-heavy program beside the device cannot starve the
+    // watchdog's feed.
     std::optional<ScopedSchedFifo> real_time;
     if (mode == "realtime") real_time.emplace(kDeviceDdsPriority);
     DeviceNode node(node_options, host);
-    real_time.reset();
 
     std::printf("ready incarnation=%llu mode=%s domain=%d participant=%s\n",
                 static_cast<unsigned long long>(incarnation), mode.c_str(), domain,
@@ -117,14 +118,14 @@ int main(int argc, char** argv) {
     const DeviceNodeCounters counters = node.counters();
     std::printf(
         "stopped mode=%d latched_faults=0x%x ticks=%llu overruns=%llu sched_fifo=%d mlockall=%d "
-        "commands=%llu ignored=%llu controls=%llu\n",
+        "commands=%llu ignored=%llu controls=%llu command_gap_max_ms=%.1f\n",
         static_cast<int>(status.mode), status.latched_faults,
         static_cast<unsigned long long>(status.ticks),
         static_cast<unsigned long long>(status.overruns), status.sched_fifo_granted ? 1 : 0,
         status.mlockall_granted ? 1 : 0,
         static_cast<unsigned long long>(counters.commands_received),
         static_cast<unsigned long long>(status.commands_ignored),
-        static_cast<unsigned long long>(counters.controls_received));
+        static_cast<unsigned long long>(counters.controls_received), host.CommandGapMaxS() * 1e3);
     if (status.latched_faults != kFaultNone) {
       std::printf("latched: %s (%s)\n", DescribeFaults(status.latched_faults).c_str(),
                   status.fault_reason.data());

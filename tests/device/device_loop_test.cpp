@@ -226,6 +226,21 @@ TEST(DeviceLoop, WatchdogTripsAtTheLeaseNotBefore) {
   EXPECT_NE(std::string(status.fault_reason.data()).find("watchdog"), std::string::npos);
 }
 
+// The margin a session kept to the watchdog: the longest interval between valid commands while
+// enabled, in device time (here lockstep ticks of 1 ms), not counting the time disabled.
+TEST(DeviceLoop, TheLongestGapBetweenCommandsWhileEnabledIsReported) {
+  Rig rig(test::LockstepConfig());
+  rig.Command(16);
+  rig.Command(70);  // disabled: not counted
+  EXPECT_EQ(rig.loop->command_gap_max_s(), 0.0);
+  rig.Control(ControlKind::kEnable);
+  rig.Command(16);
+  rig.Command(40);
+  rig.Command(17);
+  rig.Command(1);
+  EXPECT_NEAR(rig.loop->command_gap_max_s(), 0.040, 1e-9);
+}
+
 TEST(DeviceLoop, WatchdogStaysLatchedUntilResetThenOnlyEnableEnables) {
   Rig rig(test::LockstepConfig());
   rig.Control(ControlKind::kEnable);
