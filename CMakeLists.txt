@@ -36,7 +36,7 @@ find_package(Threads REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # One library target per folder; each folder's CMakeLists.txt says what it may depend on
-# (DESIGN §2). Order follows the dependency graph.
+# (ARCHITECTURE §2). Order follows the dependency graph.
 add_subdirectory(core)
 add_subdirectory(protocols)
 add_subdirectory(storage)

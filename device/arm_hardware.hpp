@@ -1,6 +1,6 @@
 #pragma once
 
-// The robot as the device loop sees it (DESIGN §4, ros2_control's read/write split): read the
+// The robot as the device loop sees it (ARCHITECTURE §4, ros2_control's read/write split): read the
 // handle force and the arm position, command a velocity. SimulatedArm implements it for tests,
 // lockstep studies and dry runs; a NACT-3D driver implements the same interface (device/README.md).
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// Every parameter of the device loop (DESIGN §4): admittance, cart kinematics, the hardware's
+// Every parameter of the device loop (ARCHITECTURE §4): admittance, cart kinematics, the hardware's
 // own limits, the investigators' limits, watchdog leases, re-homing. Validated once, before
 // the loop is built; the loop itself never refuses a configuration at run time.
 
@@ -50,7 +50,7 @@ struct DeviceConfig {
   HardwareLimits hardware;
   WorkspaceLimits limits;  ///< The investigators' limits (DeviceControl kSetLimits).
 
-  // Watchdog (DESIGN §4): leases on device time and, in lockstep, on the wall clock.
+  // Watchdog (ARCHITECTURE §4): leases on device time and, in lockstep, on the wall clock.
   double watchdog_lease_s = 0.1;
   double lockstep_wall_lease_s = 2.0;
   double hold_decel_mps2 = 2.0;  ///< Velocity ramp to zero in safe hold and when disabled.

@@ -1,6 +1,6 @@
 #pragma once
 
-// The NACT-3D device loop (DESIGN §4): one Step() per 1 kHz tick. It owns the cart
+// The NACT-3D device loop (ARCHITECTURE §4): one Step() per 1 kHz tick. It owns the cart
 // kinematics (x_c = k_cart·p, ẋ_c = k_cart·v, u = k_cart·a of the admittance model), the
 // safety supervisor and watchdog, re-homing and the period statistics.
 //

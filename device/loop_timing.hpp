@@ -1,7 +1,7 @@
 #pragma once
 
 // The device loop's real-time period error next to a bare clock_nanosleep 1 kHz loop measured
-// in the same run (DESIGN §9: device p99 within 1.2× of the bare loop's), for
+// in the same run (ARCHITECTURE §9: device p99 within 1.2× of the bare loop's), for
 // `hsc check-timing` and the hsc_device_loop_timing tool. Both run on one thread with the same
 // real-time setup, in short alternating blocks (bare, device, bare) so that load on the machine
 // falls on both alike; the two bare halves compared with each other show how far the ratio

@@ -1,6 +1,6 @@
 #pragma once
 
-// The plain messages exchanged between the app and the device (DESIGN §4, the DDS table).
+// The plain messages exchanged between the app and the device (ARCHITECTURE §4, the DDS table).
 // These are what the device loop consumes and produces and what the app-side DeviceLink
 // exposes; the DDS layer (device/dds) converts them to and from the IDL-generated types, which
 // never leave device/. Fixed-size and trivially copyable, so they cross thread boundaries

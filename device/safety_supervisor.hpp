@@ -1,6 +1,6 @@
 #pragma once
 
-// The geometric and force limits of the device (DESIGN §4): the hardware workspace (a ball of
+// The geometric and force limits of the device (ARCHITECTURE §4): the hardware workspace (a ball of
 // ≈ 0.6 m about the shoulder, front half plane) intersected with the investigators' cart-axis
 // walls, the velocity limit, the force-sensor validity check and the force clamp. The latched
 // faults (watchdog, e-stop) are the loop's; this class only reports momentary fault bits.

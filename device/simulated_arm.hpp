@@ -1,6 +1,6 @@
 #pragma once
 
-// The simulated NACT-3D (STYLE §11: it implements the real hardware interface): first-order
+// The simulated NACT-3D (it implements the real hardware interface, ARCHITECTURE §4): first-order
 // velocity tracking of the commanded velocity, seeded Gaussian sensor noise, and a participant
 // model pushing on the handle. All state, including the noise generator, lives in the object.
 // A participant that replays recorded sensor readings gets no force noise added (the

@@ -2,7 +2,7 @@
 
 // A bounded single-producer single-consumer ring: how the host's threads hand commands to the
 // loop thread and how the loop hands samples back, without locks or allocation after
-// construction (STYLE §4).
+// construction (ARCHITECTURE §2: real-time paths never allocate or lock).
 
 #include <atomic>
 #include <cstddef>

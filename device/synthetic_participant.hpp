@@ -1,6 +1,6 @@
 #pragma once
 
-// A synthetic participant (DESIGN §4): a person who sees only the displayed task state,
+// A synthetic participant (ARCHITECTURE §4): a person who sees only the displayed task state,
 // through a visual-motor delay, and pushes the handle with an energy-pumping swing-up and a
 // balancing policy of their own. Skill in [0, 1] sets the delay, perception and motor noise,
 // a gain error (drawn once per person) and occasional wrong-direction pushes. It never sees

@@ -1,6 +1,6 @@
 #pragma once
 
-// The command watchdog's lease (DESIGN §4): fed by every valid command, expired when no feed
+// The command watchdog's lease (ARCHITECTURE §4): fed by every valid command, expired when no feed
 // came for a whole lease. It runs on whichever clock it is given: device time for the 100 ms
 // lease, the wall clock for lockstep's longer lease. Real-time safe.
 

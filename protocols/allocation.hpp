@@ -1,6 +1,6 @@
 #pragma once
 
-// Concealed randomisation (REDCap/CONSORT practice, DESIGN §6). A statistician generates a
+// Concealed randomisation (REDCap/CONSORT practice, ARCHITECTURE §6). A statistician generates a
 // stratified permuted-block table from a seed they keep (GenerateAllocationTable, written as CSV
 // by WriteAllocationCsv); the study imports the CSV into an AllocationTable, which reveals
 // exactly one row of a stratum per eligible enrolment and offers nothing about later rows.

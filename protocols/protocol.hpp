@@ -1,6 +1,6 @@
 #pragma once
 
-// A study protocol (DESIGN §6): groups and their allocation ratio, sessions → sets → trials,
+// A study protocol (ARCHITECTURE §6): groups and their allocation ratio, sessions → sets → trials,
 // timing, the assistance of every (group, session, set), stratification factors, eligibility
 // criteria, the consent form version, and the task, controller and metric settings. The file
 // format is documented field by field in protocols/FORMAT.md; load one with

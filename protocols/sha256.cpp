@@ -6,7 +6,7 @@
 #include <stdexcept>
 
 // OpenSSL's SHA-256. storage/ has its own short call of the same function: storage needs
-// no other folder's headers (DESIGN §2), so the two folders do not share this file.
+// no other folder's headers (ARCHITECTURE §2), so the two folders do not share this file.
 
 namespace hsc::protocols {
 

@@ -98,7 +98,7 @@ struct SessionRecord {
 
 enum class TrialStatus { kRunning, kComplete, kAborted, kIncomplete };
 
-/// Metrics of one trial (DESIGN §3); empty when not computed. PRA is empty, not 0, when no
+/// Metrics of one trial (ARCHITECTURE §3); empty when not computed. PRA is empty, not 0, when no
 /// criterion was evaluated.
 struct TrialMetrics {
   std::optional<double> success;            ///< 1 when the success region was reached, else 0

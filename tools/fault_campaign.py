@@ -8,9 +8,10 @@ a watchdog abort without a fault injected.
         [--device-kills 24] [--load-sessions 1] [--load 4] [--parts hsc,device,load]
 
 Everything runs on loopback with the UDP test profile (assets/dds/test-udp-loopback.xml) in DDS
-domains 200-231, except the device-kill part, which uses the shipped default profile (the one a
-station runs with). Only processes this script started are signalled, by pid. Prints one JSON
-object of counts at the end (and writes it to OUT/summary.json).
+domains 60, 70 and 80 (below the 100-232 that tests lease), except the device-kill part, which
+uses the shipped default profile (the one a station runs with). Run it alone: its real-time
+part measures the machine. Only processes this script started are signalled, by pid. Prints
+one JSON object of counts at the end (and writes it to OUT/summary.json).
 """
 
 import argparse
@@ -181,7 +182,7 @@ def hsc_kills(args, out):
     folder = os.path.join(out, "hsc-kills")
     shutil.rmtree(folder, ignore_errors=True)
     station = Station(args.hsc, folder, args.hsc_kills)
-    domain = 200
+    domain = 60
     device_log = os.path.join(folder, "device.log")
     device = start(device_args(args.device, domain), device_log)
     assert wait_line(device_log, "ready", 30)
@@ -237,7 +238,7 @@ def device_kills(args, out):
     shutil.rmtree(folder, ignore_errors=True)
     sessions_needed = max(1, (args.device_kills + 5) // 6)
     station = Station(args.hsc, folder, sessions_needed)
-    domain = 210
+    domain = 70
     kills = 0
     hsc_deaths = 0
     hsc_exits = {}
@@ -306,7 +307,7 @@ def load_sessions(args, out):
     station = Station(args.hsc, folder, args.load_sessions, protocol)
     hogs = [subprocess.Popen([sys.executable, "-c", "while True: pass"])
             for _ in range(args.load)]
-    domain = 220
+    domain = 80
     watchdog = 0
     aborted = 0
     trials_run = 0

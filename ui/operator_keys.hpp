@@ -7,7 +7,7 @@
 
 namespace hsc::ui {
 
-/// The session runner's states as the console shows them (DESIGN §8).
+/// The session runner's states as the console shows them (ARCHITECTURE §8).
 enum class RunnerState {
   kReady,
   kCountdown,

@@ -1,6 +1,6 @@
 #pragma once
 
-// The participant's screen (DESIGN §7): the cart-pendulum scene with its clock, and the
+// The participant's screen (ARCHITECTURE §7): the cart-pendulum scene with its clock, and the
 // countdown, rest, set-break, instructions and completion screens. It draws from a plain
 // description holding only the displayed task state, so nothing on screen can show whether an
 // input was accepted or rejected: for the same description the frame is the same.

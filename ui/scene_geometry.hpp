@@ -13,7 +13,7 @@ struct DisplayConfig {
   int width_px = 1280;
   int height_px = 720;
   core::CartPendulumParams params;   ///< length_m and coupling decide the drawing.
-  double track_half_length_m = 5.0;  ///< The cart track's ends (display units, DESIGN §3).
+  double track_half_length_m = 5.0;  ///< The cart track's ends (display units, ARCHITECTURE §3).
   double trial_duration_s = 30.0;    ///< For the trial clock.
 };
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// `hsc check-timing`: the station's timing self-test. Measures every figure of DESIGN §9 that a
+// `hsc check-timing`: the station's timing self-test. Measures every figure of ARCHITECTURE §9 that a
 // station can measure on its own, prints each with its budget and pass/fail as a table,
 // optionally writes them as JSON, and exits 1 when a budget fails. See app/README.md.
 
@@ -36,7 +36,7 @@ struct TimingBudget {
   double limit = 0.0;
 };
 
-/// Every figure's name with its DESIGN §9 budget, in the order they are reported.
+/// Every figure's name with its ARCHITECTURE §9 budget, in the order they are reported.
 const std::vector<std::pair<std::string, TimingBudget>>& DefaultTimingBudgets();
 
 /// Applies NAME=VALUE overrides to the default budgets. @throws CommandError naming the bad

@@ -941,7 +941,7 @@ std::string FormatMarkdown(const ScienceReport& report) {
   md << report.participants << " participants, " << report.trials
      << " complete trials (the last complete attempt of each). Means (SD); PRA in percent of "
         "actions. Paper values are transcribed from the reference paper's Results section; "
-        "\"–\" where it reports none. The ergodic metric is computed on DESIGN §3's domain "
+        "\"–\" where it reports none. The ergodic metric is computed on ARCHITECTURE §3's domain "
         "(θ in [−π, π], θ̇ in [−10, 10] rad/s); the paper states no domain or normalisation, "
         "and on a unit square the same trajectories score 40π ≈ 126 times higher (core/README.md): "
         "compare its differences and tests with the paper's, not its means.\n\n";

@@ -22,7 +22,7 @@ core::NominalControllerParams ToControllerParams(const protocols::TaskSettings& 
   params.cost.q_cart_pos = sac.q_diag[2];
   params.cost.q_cart_vel = sac.q_diag[3];
   params.cost.r_control = sac.r;
-  // The upright LQR uses the same weights as SAC's running cost (DESIGN §3: no hand-tuned
+  // The upright LQR uses the same weights as SAC's running cost (ARCHITECTURE §3: no hand-tuned
   // gains).
   params.lqr.q_theta = sac.q_diag[0];
   params.lqr.q_theta_dot = sac.q_diag[1];

@@ -1,6 +1,6 @@
 #pragma once
 
-// The session runner (DESIGN §4 per-tick flow, §8): owns the filter loop at t_s on the thread
+// The session runner (ARCHITECTURE §4 per-tick flow, §8): owns the filter loop at t_s on the thread
 // that calls Run(). Every period, whatever the runner state (idle, trial, re-home), it sends a
 // FilterCommand so the device's watchdog stays fed:
 //   device sample batch → integrate θ over it → u_user → criterion (+ shadow) → FilterCommand

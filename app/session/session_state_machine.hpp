@@ -1,6 +1,6 @@
 #pragma once
 
-// The session runner's state machine (DESIGN §8): ready → re-home → countdown → trial →
+// The session runner's state machine (ARCHITECTURE §8): ready → re-home → countdown → trial →
 // rest/re-home →
 // … → set break → … → done, with paused, faulted and aborted trials reachable from every
 // running state. Pure logic on a clock the caller supplies (wall time in real time, simulated

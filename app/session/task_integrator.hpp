@@ -1,7 +1,7 @@
 #pragma once
 
 // The pendulum half of the task state, integrated by the app over each batch of device ticks
-// (DESIGN §4: "integrate θ, θ̇ over them exactly; the cart part comes from the device").
+// (ARCHITECTURE §4: "integrate θ, θ̇ over them exactly; the cart part comes from the device").
 
 #include <span>
 

@@ -1,7 +1,7 @@
 #pragma once
 
 // Latency and heap allocations of one filter decision (SharedControl::Decide) at states where
-// SAC is active (DESIGN §9: median ≤ 50 µs, p99.9 ≤ 250 µs, zero allocations), for
+// SAC is active (ARCHITECTURE §9: median ≤ 50 µs, p99.9 ≤ 250 µs, zero allocations), for
 // `hsc check-timing`. The recorded swing-ups are replayed in order through the filter, reset
 // at the start of each, so that the warm start is the one it had live.
 

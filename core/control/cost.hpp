@@ -1,6 +1,6 @@
 #pragma once
 
-// State cost l(x) = ½ x̃ᵀ Q x̃ with the angle wrapped (DESIGN §3), its gradient, the optional
+// State cost l(x) = ½ x̃ᵀ Q x̃ with the angle wrapped (ARCHITECTURE §3), its gradient, the optional
 // quadratic terminal cost m(x) = ½ x̃ᵀ P x̃, and the control weight R of SAC's objective
 // J_sac = ∫ l(x) + ½ R u² dt + m. The goal x_d is the upright at rest over the track's centre
 // (x_d = 0), so x̃ = [wrap(θ), θ̇, x_c, ẋ_c]. Every function is real-time safe.

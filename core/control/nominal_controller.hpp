@@ -1,6 +1,6 @@
 #pragma once
 
-// The composite nominal controller (DESIGN §3): SAC swings up; LQR on the linearisation at
+// The composite nominal controller (ARCHITECTURE §3): SAC swings up; LQR on the linearisation at
 // upright holds the pendulum inside the success box, with hysteresis on the handover. Its
 // current open-loop schedule (SAC's kept plan, or the closed-loop LQR rollout used as an
 // open-loop schedule) and the predicted states along it are available to the criteria.
@@ -27,7 +27,7 @@ struct NominalControllerParams {
   double period_s = 1.0 / 60.0;  ///< Filter period t_s.
 };
 
-/// Defaults of DESIGN §3 for a coupling (the SAC horizon depends on it).
+/// Defaults of ARCHITECTURE §3 for a coupling (the SAC horizon depends on it).
 NominalControllerParams NominalControllerDefaults(Coupling coupling = Coupling::kPaper);
 
 /// Throws std::invalid_argument naming the field of the first bad value.

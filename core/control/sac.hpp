@@ -1,6 +1,6 @@
 #pragma once
 
-// Sequential Action Control (Ansari & Murphey 2016) exactly as DESIGN §3 steps 1–9. Model +
+// Sequential Action Control (Ansari & Murphey 2016) exactly as ARCHITECTURE §3 steps 1–9. Model +
 // workspace: SacWorkspace is sized once from the parameters; SacStep is real-time safe (no
 // allocation, no exceptions).
 
@@ -25,7 +25,7 @@ struct SacParams {
   int line_search_steps = 7;  ///< k = 0 … line_search_steps − 1.
 };
 
-/// SacParams with the horizon DESIGN §3 gives for the coupling (1.5 s paper, 2 s physical).
+/// SacParams with the horizon ARCHITECTURE §3 gives for the coupling (1.5 s paper, 2 s physical).
 SacParams SacDefaultsFor(Coupling coupling);
 
 /// Throws std::invalid_argument naming the field for a bad value (horizon shorter than one

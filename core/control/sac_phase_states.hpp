@@ -1,7 +1,7 @@
 #pragma once
 
 // The states at which SAC is active, recorded from closed-loop swing-ups of the nominal
-// controller: the workload of the filter decision budget (DESIGN §9), shared by
+// controller: the workload of the filter decision budget (ARCHITECTURE §9), shared by
 // `hsc check-timing` and the core benchmark. Deterministic for a seed.
 
 #include <cstdint>

@@ -1,6 +1,6 @@
 #pragma once
 
-// Acceptance criteria (DESIGN §3, the paper's "Acceptance Criteria") behind one interface:
+// Acceptance criteria (ARCHITECTURE §3, the paper's "Acceptance Criteria") behind one interface:
 // MIG with the `zero` (default) or `controller` nominal, OCIP with cone angle γ and an optional
 // indifference dead-band, and None.
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// Offline re-evaluation of a recorded trial (DESIGN §3): re-runs the nominal controller along
+// Offline re-evaluation of a recorded trial (ARCHITECTURE §3): re-runs the nominal controller along
 // the recorded states and judges the recorded inputs with any criterion. Because the live path
 // is deterministic, re-evaluating with the live parameters reproduces every live decision bit
 // for bit; with another criterion it compares criteria on identical inputs. Not real-time.

@@ -1,6 +1,6 @@
 #pragma once
 
-// One filter tick in one call (DESIGN §3 and §4): the nominal controller at x, the applied
+// One filter tick in one call (ARCHITECTURE §3 and §4): the nominal controller at x, the applied
 // criterion on u_user, the hybrid filter, and optionally a shadow criterion that is evaluated
 // and recorded but never applied. Deterministic and, after construction, free of heap
 // allocation: Decide is real-time safe.

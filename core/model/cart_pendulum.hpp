@@ -1,6 +1,6 @@
 #pragma once
 
-// The cart-pendulum task model (DESIGN §3, the paper's eq. 4): state, parameters, dynamics,
+// The cart-pendulum task model (ARCHITECTURE §3, the paper's eq. 4): state, parameters, dynamics,
 // analytic Jacobians, RK4 and angle wrapping. Pure computation; every function is real-time
 // safe (no allocation, no I/O).
 

@@ -1,6 +1,6 @@
 #pragma once
 
-// DeviceLink to a nact3d-device process over DDS (DESIGN §4). No DDS type in this header.
+// DeviceLink to a nact3d-device process over DDS (ARCHITECTURE §4). No DDS type in this header.
 
 #include <memory>
 

@@ -17,7 +17,7 @@ struct DdsProfile {
 /// shared memory, multicast off, unicast initial peers on 127.0.0.1).
 DdsProfile DefaultDdsProfile();
 
-/// The timing parts of the QoS (DESIGN §4): the liveliness lease of every writer (announced
+/// The timing parts of the QoS (ARCHITECTURE §4): the liveliness lease of every writer (announced
 /// at a third of it) and the FilterCommand deadline. The device and the link must use the
 /// same lease (a reader cannot ask for a shorter one than the writer offers). Tests under load
 /// use longer ones.

@@ -1,6 +1,6 @@
 #pragma once
 
-// The app's view of the device (DESIGN §2, §4): what the session runner uses to connect,
+// The app's view of the device (ARCHITECTURE §2, §4): what the session runner uses to connect,
 // control, step or feed the device, and to learn about its health. Plain structs only: no DDS
 // type appears here. Two implementations drive the same device-loop code: DdsDeviceLink (a
 // nact3d-device process over DDS) and InProcessDeviceLink (the loop in this process).

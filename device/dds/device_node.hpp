@@ -1,6 +1,6 @@
 #pragma once
 
-// The DDS side of nact3d-device (DESIGN §4): the device's participant, its endpoints, and the
+// The DDS side of nact3d-device (ARCHITECTURE §4): the device's participant, its endpoints, and the
 // host thread that moves messages between them and the device loop.
 //  - Lockstep: the host thread waits on the FilterCommand reader, runs the loop for the
 //    command's ticks (DeviceHost::Lockstep) and writes the reply batch with the same seq.

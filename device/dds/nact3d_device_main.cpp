@@ -1,4 +1,4 @@
-// nact3d-device: the NACT-3D robot PC's device process (DESIGN §4). The device loop behind
+// nact3d-device: the NACT-3D robot PC's device process (ARCHITECTURE §4). The device loop behind
 // DDS; a simulated arm with a participant model stands in for the hardware driver.
 //
 //   nact3d-device [--domain N] [--mode realtime|lockstep]

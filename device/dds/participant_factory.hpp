@@ -1,6 +1,6 @@
 #pragma once
 
-// The one place every DDS participant of the product is made (DESIGN §4, the network rule):
+// The one place every DDS participant of the product is made (ARCHITECTURE §4, the network rule):
 // it loads the chosen XML profile and creates the participant from it, so that what the
 // participant does on the network is decided by a reviewed file, and one test can check it.
 // Internal to device/dds (it exposes Fast DDS types).

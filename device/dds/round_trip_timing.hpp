@@ -1,7 +1,7 @@
 #pragma once
 
 // The lockstep step round trip app -> device -> app next to a bare Fast DDS ping-pong of the
-// same message sizes, measured in the same run (DESIGN §9: step p99 within 1.5× of bare), for
+// same message sizes, measured in the same run (ARCHITECTURE §9: step p99 within 1.5× of bare), for
 // `hsc check-timing` and the latency tools in tests/device/dds.
 //
 // The bare ping-pong uses the same generated types, the same QoS and the same participant

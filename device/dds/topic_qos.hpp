@@ -1,6 +1,6 @@
 #pragma once
 
-// Topic names and the QoS of every app <-> device topic (DESIGN §4, the DDS table), in one
+// Topic names and the QoS of every app <-> device topic (ARCHITECTURE §4, the DDS table), in one
 // place so the device, the app's link and the bare ping-pong benchmark agree. Internal to
 // device/dds (Fast DDS types). Writer and reader QoS start from the publisher's/subscriber's
 // defaults, i.e. from the loaded XML profile (the test profile turns data sharing off there).

@@ -1,5 +1,5 @@
 // hsc_device_loop_timing: the device loop's real-time period error next to a bare
-// clock_nanosleep 1 kHz loop, measured in the same run (DESIGN §9: device p99 within 1.2× of
+// clock_nanosleep 1 kHz loop, measured in the same run (ARCHITECTURE §9: device p99 within 1.2× of
 // the bare loop's), by device/loop_timing (which `hsc check-timing` also runs).
 //
 //   hsc_device_loop_timing [--seconds S (30)] [--block-seconds B (0.02)] [--priority P (80)]

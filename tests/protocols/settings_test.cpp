@@ -7,7 +7,7 @@
 namespace hsc::protocols {
 namespace {
 
-// The defaults are DESIGN §3's numbers; these tests restate them from the design text.
+// The defaults are ARCHITECTURE §3's numbers; these tests restate them from the design text.
 TEST(Settings, TaskDefaultsAreTheLabsCartPendulum) {
   const TaskSettings t;
   EXPECT_EQ(t.model.gravity_mps2, 9.81);

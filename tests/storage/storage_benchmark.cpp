@@ -1,4 +1,4 @@
-// Budgets of DESIGN §9 for storage, measured on the real file system:
+// Budgets of ARCHITECTURE §9 for storage, measured on the real file system:
 //   chunk commit of one second of samples (60 filter + 1,000 device samples) ≤ 20 ms,
 //   trial close (last partial chunk + status and metrics) ≤ 50 ms,
 // and the export of a whole simulated study (28 participants × 90 trials × 1,800 samples).

@@ -20,8 +20,7 @@ struct IncludeViolation {
   std::string Describe() const;
 };
 
-/// Checks the `#include` lines of one source text against core's rule (STYLE.md §1,
-/// DESIGN.md §2): the C++ standard library except its I/O, filesystem, threading and
+/// Checks the `#include` lines of one source text against core's rule (ARCHITECTURE §2): the C++ standard library except its I/O, filesystem, threading and
 /// clock-reading headers; Eigen; and core's own "hsc/core/..." headers.
 /// Anything else — POSIX or C I/O headers, Fast DDS, OpenCV, SQLite, another folder's headers,
 /// a computed `#include MACRO` — is a violation.

@@ -76,7 +76,7 @@ TEST(ParticipantDisplay, CartFurtherRightForLargerCartPosition) {
   }
 }
 
-// Accelerating the cart to the right from upright tips the pendulum to the left (DESIGN §3):
+// Accelerating the cart to the right from upright tips the pendulum to the left (ARCHITECTURE §3):
 // integrate the chosen model from rest at θ = 0 with u > 0 and look where the bob is drawn.
 TEST(ParticipantDisplay, RightwardAccelerationTipsTheDrawnBobLeftForEitherCoupling) {
   for (const core::Coupling coupling : {core::Coupling::kPaper, core::Coupling::kPhysical}) {

@@ -278,7 +278,7 @@ INSTANTIATE_TEST_SUITE_P(BothLinks, RealTimeLinkTest,
                          ParamName);
 
 // Same configuration, seeds and commands: the DDS device and the in-process one produce the
-// same samples, bit for bit (DESIGN §2).
+// same samples, bit for bit (ARCHITECTURE §2).
 TEST(DeviceLinks, InProcessAndDdsLockstepRunsAreBitIdentical) {
   const int domain = hsc::test::UniqueDomainId();
   std::string why;

@@ -16,7 +16,7 @@
 
 namespace hsc::device::test_support {
 
-/// Leases of the test devices and links (DESIGN §4: tests under load use generous ones).
+/// Leases of the test devices and links (ARCHITECTURE §4: tests under load use generous ones).
 inline constexpr int kTestLivelinessLeaseMs = 500;
 
 /// Watchdog leases: long ones where a test is not about the watchdog, short ones where it is.

@@ -1,5 +1,5 @@
 // hsc_lockstep_latency: the lockstep step round trip app -> device -> app on loopback against
-// the bare Fast DDS ping-pong of the same message sizes, in the same run (DESIGN §9: p99
+// the bare Fast DDS ping-pong of the same message sizes, in the same run (ARCHITECTURE §9: p99
 // within 1.5x of bare).
 //
 //   hsc_lockstep_latency [--steps 10000] [--block 500] [--profile FILE.xml]

@@ -1,4 +1,4 @@
-// nact3d-device as a process: its command line, its sockets, and the faults of DESIGN §4
+// nact3d-device as a process: its command line, its sockets, and the faults of ARCHITECTURE §4
 // (the app stops sending or dies, the device dies and comes back), each over real DDS on
 // loopback with a device process of its own. Latencies are printed, never asserted beyond
 // generous bounds.
