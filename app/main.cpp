@@ -233,7 +233,8 @@ int main(int argc, char** argv) {
 
   CheckTimingOptions timing;
   auto* check_timing = app.add_subcommand(
-      "check-timing", "the station's timing self-test against the budgets of docs/ARCHITECTURE.md (exit 1: over)");
+      "check-timing",
+      "the station's timing self-test against the budgets of docs/ARCHITECTURE.md (exit 1: over)");
   check_timing->add_option("--json", timing.json_path, "also write the figures to this JSON file");
   check_timing->add_option("--budget", timing.budgets,
                            "NAME=VALUE: another limit for a figure (repeat)");

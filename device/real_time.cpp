@@ -32,15 +32,10 @@ RealTimeGrant TryRealTimeSetup(int priority) {
     grant.mlockall_error = std::strerror(errno);
   }
   PrefaultStack();
-  sched_param param{};
-  param.sched_priority = priority;
-  const int rc = pthread_setschedparam(pthread_self(), SCHED_FIFO, &param);
-  if (rc == 0) {
-    grant.sched_fifo_granted = true;
-    grant.sched_priority = priority;
-  } else {
-    grant.sched_fifo_error = std::strerror(rc);
-  }
+  const RealTimeGrant scheduling = TrySchedFifo(priority);
+  grant.sched_fifo_granted = scheduling.sched_fifo_granted;
+  grant.sched_priority = scheduling.sched_priority;
+  grant.sched_fifo_error = scheduling.sched_fifo_error;
   return grant;
 }
 

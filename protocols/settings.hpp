@@ -1,8 +1,8 @@
 #pragma once
 
 // The parameters a protocol pins down for every trial: the task model, the controller, the
-// acceptance criteria and the metrics (ARCHITECTURE §3). Plain, fully defaulted structs; the app maps
-// them onto core's own parameter structs. protocols/FORMAT.md documents every field.
+// acceptance criteria and the metrics (ARCHITECTURE §3). Plain, fully defaulted structs; the app
+// maps them onto core's own parameter structs. protocols/FORMAT.md documents every field.
 
 #include <array>
 #include <numbers>

@@ -1,7 +1,7 @@
 #pragma once
 
-// `hsc check-timing`: the station's timing self-test. Measures every figure of ARCHITECTURE §9 that a
-// station can measure on its own, prints each with its budget and pass/fail as a table,
+// `hsc check-timing`: the station's timing self-test. Measures every figure of ARCHITECTURE §9 that
+// a station can measure on its own, prints each with its budget and pass/fail as a table,
 // optionally writes them as JSON, and exits 1 when a budget fails. See app/README.md.
 
 #include <atomic>

@@ -2,8 +2,8 @@
 
 // `hsc report --science`: the paper's comparisons computed on a study database (simulated or
 // real), next to the paper's own numbers, and the acceptance criteria compared on identical
-// inputs by offline re-evaluation of the recorded trials (ARCHITECTURE §3). The statistics live here
-// as plain functions over plain data so they can be checked against hand-computed truth.
+// inputs by offline re-evaluation of the recorded trials (ARCHITECTURE §3). The statistics live
+// here as plain functions over plain data so they can be checked against hand-computed truth.
 
 #include <array>
 #include <cstdint>

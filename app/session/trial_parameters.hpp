@@ -1,7 +1,7 @@
 #pragma once
 
-// Every parameter a trial ran with, as one JSON object stored with the trial (ARCHITECTURE §3: "every
-// parameter lives in one struct stored with each trial"), and the inverse for offline
+// Every parameter a trial ran with, as one JSON object stored with the trial (ARCHITECTURE §3:
+// "every parameter lives in one struct stored with each trial"), and the inverse for offline
 // re-evaluation of a stored trial.
 
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 
-// Trial metrics (ARCHITECTURE §3, the paper's "Performance Measures") over a trial's samples taken at
-// the filter period: success, time to success, balance time, RMS error, ergodic metric and the
+// Trial metrics (ARCHITECTURE §3, the paper's "Performance Measures") over a trial's samples taken
+// at the filter period: success, time to success, balance time, RMS error, ergodic metric and the
 // percentage of rejected actions (PRA). Every parameter is explicit so it is stored with the
 // trial.
 

@@ -254,6 +254,43 @@ std::vector<std::string> SessionArgs(
           "500"};
 }
 
+// `hsc session COMMAND` for `code` with the in-process device in lockstep, scripted.
+std::vector<std::string> InProcessSessionArgs(const std::string& db, const std::string& code,
+                                              const std::string& command = "run") {
+  return {"session",
+          command,
+          "--db",
+          db,
+          "--code",
+          code,
+          "--device",
+          "inprocess",
+          "--clock",
+          "lockstep",
+          "--display",
+          "none",
+          "--auto-start",
+          "--participant-model",
+          "synthetic:skill=0.5,seed=9"};
+}
+
+// The complete trials of the station's database.
+int CompleteTrials(const std::string& db_path) {
+  int complete = 0;
+  for (const TrialRow& row : ReadTrials(db_path)) complete += row.status == "complete" ? 1 : 0;
+  return complete;
+}
+
+// `hsc session run` for `code` against the lockstep device on `domain` (SessionArgs), with
+// `extra` options after them.
+std::unique_ptr<ChildProcess> StartSession(const std::string& db, const std::string& code,
+                                           int domain, const std::vector<std::string>& extra = {}) {
+  std::vector<std::string> argv = {kHsc};
+  for (const std::string& a : SessionArgs(db, code, "run", domain)) argv.push_back(a);
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  return ChildProcess::Start(argv);
+}
+
 TEST(HscProgram, EverySubcommandHasHelpAndAnUnknownOneIsAnError) {
   for (const std::vector<std::string>& args :
        std::vector<std::vector<std::string>>{{"--help"},
@@ -466,21 +503,7 @@ TEST(HscProgramFaults, InitRefusesAnotherProgramsSqliteFileAndLeavesItAsItWas) {
 // leaves, `running` with no end.)
 TEST(HscProgramFaults, ResumeAfterAKillBetweenTheLastTrialAndTheSessionEndRunsNothingAgain) {
   Station station("P01");
-  std::vector<std::string> args = {"session",
-                                   "run",
-                                   "--db",
-                                   station.db,
-                                   "--code",
-                                   "P01",
-                                   "--device",
-                                   "inprocess",
-                                   "--clock",
-                                   "lockstep",
-                                   "--display",
-                                   "none",
-                                   "--auto-start",
-                                   "--participant-model",
-                                   "synthetic:skill=0.5,seed=9"};
+  std::vector<std::string> args = InProcessSessionArgs(station.db, "P01");
   const auto [ran, ran_output] = Hsc(args, milliseconds(180000));
   ASSERT_TRUE(ran.Succeeded()) << ran_output;
   {
@@ -517,23 +540,10 @@ TEST(HscProgramFaults, AFullDiskIsShownAtOnceCountsNothingUnstoredAndResumesOnce
   if (const auto why = SmallFileSystem::Unavailable()) GTEST_SKIP() << *why;
   SmallFileSystem disk(96u << 20);
   Station station("P01", disk.path());
-  std::vector<std::string> argv = {kHsc,
-                                   "session",
-                                   "run",
-                                   "--db",
-                                   station.db,
-                                   "--code",
-                                   "P01",
-                                   "--device",
-                                   "inprocess",
-                                   "--clock",
-                                   "lockstep",
-                                   "--display",
-                                   "none",
-                                   "--auto-start",
-                                   "--device-samples",
-                                   "--participant-model",
-                                   "synthetic:skill=0.5,seed=9"};
+  std::vector<std::string> args = InProcessSessionArgs(station.db, "P01");
+  args.push_back("--device-samples");
+  std::vector<std::string> argv = {kHsc};
+  argv.insert(argv.end(), args.begin(), args.end());
   auto hsc = ChildProcess::Start(argv);
   ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
   disk.Fill("filler");
@@ -550,9 +560,8 @@ TEST(HscProgramFaults, AFullDiskIsShownAtOnceCountsNothingUnstoredAndResumesOnce
   EXPECT_NE(output.find("are not stored in the database"), std::string::npos) << output;
   EXPECT_EQ(output.find("' complete"), std::string::npos) << output;
   std::filesystem::remove(disk / "filler");
-  argv[2] = "resume";
-  std::vector<std::string> resume_args(argv.begin() + 1, argv.end());
-  const auto [resumed, resumed_output] = Hsc(resume_args, milliseconds(240000));
+  args[1] = "resume";
+  const auto [resumed, resumed_output] = Hsc(args, milliseconds(240000));
   EXPECT_TRUE(resumed.Succeeded()) << resumed.Describe() << "\n" << resumed_output;
   std::map<std::pair<int, int>, int> complete;
   for (const TrialRow& row : ReadTrials(station.db)) {
@@ -578,21 +587,7 @@ TEST(HscProgramFaults, BelowTheFreeSpaceMarginNoTrialStarts) {
   SmallFileSystem disk(96u << 20);
   Station station("P01", disk.path());
   disk.Fill("filler", 32u << 20);
-  const std::vector<std::string> args = {"session",
-                                         "run",
-                                         "--db",
-                                         station.db,
-                                         "--code",
-                                         "P01",
-                                         "--device",
-                                         "inprocess",
-                                         "--clock",
-                                         "lockstep",
-                                         "--display",
-                                         "none",
-                                         "--auto-start",
-                                         "--participant-model",
-                                         "synthetic:skill=0.5,seed=9"};
+  const std::vector<std::string> args = InProcessSessionArgs(station.db, "P01");
   const auto [status, output] = Hsc(args, milliseconds(120000));
   EXPECT_EQ(status.code, 3) << output;
   EXPECT_NE(output.find("storage: only "), std::string::npos) << output;
@@ -649,9 +644,7 @@ TEST(HscProgramFaults, KillingTheDeviceOverAndOverNeverTakesHscDown) {
   EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
   last->Stop();
   EXPECT_EQ(hsc->Output().find("Interprocess"), std::string::npos) << hsc->Output();
-  int complete = 0;
-  for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete";
-  EXPECT_EQ(complete, 9);
+  EXPECT_EQ(CompleteTrials(station.db), 9);
 }
 
 // hsc is killed mid-trial and the device, left running, latches its lockstep lease: the next
@@ -662,9 +655,7 @@ TEST(HscProgramFaults, AfterHscIsKilledTheResumeClearsTheFaultItLeftAtTheDevice)
   const DomainLease domain;
   auto device = StartDevice(domain.id());
   ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
-  std::vector<std::string> argv = {kHsc};
-  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
-  auto hsc = ChildProcess::Start(argv);
+  auto hsc = StartSession(station.db, "P01", domain.id());
   ASSERT_GT(FreezeInATrialOfSet(*hsc, station.db, 1, 3), 0) << hsc->Output();
   kill(hsc->pid(), SIGKILL);
   hsc->WaitForExit(seconds(10));
@@ -683,9 +674,7 @@ TEST(HscProgramFaults, AfterHscIsKilledTheResumeClearsTheFaultItLeftAtTheDevice)
   ASSERT_EQ(cleared.size(), 2u);
   EXPECT_EQ(cleared[0], "");
   EXPECT_NE(cleared[1].find("no step request"), std::string::npos) << cleared[1];
-  int complete = 0;
-  for (const TrialRow& row : ReadTrials(station.db)) complete += row.status == "complete";
-  EXPECT_EQ(complete, 9);
+  EXPECT_EQ(CompleteTrials(station.db), 9);
 }
 
 // Another program holds the database's write lock for seconds during a lockstep session that
@@ -696,10 +685,7 @@ TEST(HscProgramFaults, AStalledDatabaseHoldsALockstepSessionWithoutStarvingTheDe
   const DomainLease domain;
   auto device = StartDevice(domain.id());
   ASSERT_TRUE(device->WaitForLine("ready", seconds(30))) << device->Output();
-  std::vector<std::string> argv = {kHsc};
-  for (const std::string& a : SessionArgs(station.db, "P01", "run", domain.id())) argv.push_back(a);
-  argv.push_back("--device-samples");
-  auto hsc = ChildProcess::Start(argv);
+  auto hsc = StartSession(station.db, "P01", domain.id(), {"--device-samples"});
   ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
   {
     sqlite3* db = nullptr;

@@ -20,10 +20,10 @@ struct IncludeViolation {
   std::string Describe() const;
 };
 
-/// Checks the `#include` lines of one source text against core's rule (ARCHITECTURE §2): the C++ standard library except its I/O, filesystem, threading and
-/// clock-reading headers; Eigen; and core's own "hsc/core/..." headers.
-/// Anything else — POSIX or C I/O headers, Fast DDS, OpenCV, SQLite, another folder's headers,
-/// a computed `#include MACRO` — is a violation.
+/// Checks the `#include` lines of one source text against core's rule (ARCHITECTURE §2): the C++
+/// standard library except its I/O, filesystem, threading and clock-reading headers; Eigen; and
+/// core's own "hsc/core/..." headers. Anything else — POSIX or C I/O headers, Fast DDS, OpenCV,
+/// SQLite, another folder's headers, a computed `#include MACRO` — is a violation.
 std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::string_view file);
 
 /// Runs CheckCoreIncludes over every C/C++ source and header below `root`.
