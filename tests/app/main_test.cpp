@@ -690,6 +690,8 @@ TEST(HscProgramFaults, AStalledDatabaseHoldsALockstepSessionWithoutStarvingTheDe
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open(station.db.c_str(), &db), SQLITE_OK);
+    // The writer may hold the lock for a commit at this instant: wait for it, then take it.
+    sqlite3_busy_timeout(db, 10000);
     ASSERT_EQ(sqlite3_exec(db, "BEGIN IMMEDIATE", nullptr, nullptr, nullptr), SQLITE_OK);
     std::this_thread::sleep_for(seconds(7));
     sqlite3_exec(db, "ROLLBACK", nullptr, nullptr, nullptr);
