@@ -546,7 +546,11 @@ TEST(HscProgramFaults, AFullDiskIsShownAtOnceCountsNothingUnstoredAndResumesOnce
   argv.insert(argv.end(), args.begin(), args.end());
   auto hsc = ChildProcess::Start(argv);
   ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
+  // Frozen while the disk fills, so the fill lands in trial 2 however fast lockstep runs.
+  kill(hsc->pid(), SIGSTOP);
+  ASSERT_TRUE(WaitUntilStopped(hsc->pid()));
   disk.Fill("filler");
+  kill(hsc->pid(), SIGCONT);
   const auto filled_at = std::chrono::steady_clock::now();
   ASSERT_TRUE(hsc->WaitForLine("runner: storage:", seconds(20))) << hsc->Output();
   std::printf(
