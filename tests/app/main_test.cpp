@@ -545,10 +545,9 @@ TEST(HscProgramFaults, AFullDiskIsShownAtOnceCountsNothingUnstoredAndResumesOnce
   std::vector<std::string> argv = {kHsc};
   argv.insert(argv.end(), args.begin(), args.end());
   auto hsc = ChildProcess::Start(argv);
-  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 2 attempt 1: running", seconds(120))) << hsc->Output();
-  // Frozen while the disk fills, so the fill lands in trial 2 however fast lockstep runs.
-  kill(hsc->pid(), SIGSTOP);
-  ASSERT_TRUE(WaitUntilStopped(hsc->pid()));
+  // Frozen in a running trial with stored samples while the disk fills, so the fill lands in
+  // that trial however fast lockstep runs and however loaded the machine is.
+  ASSERT_GT(FreezeInATrialOfSet(*hsc, station.db, 1, 3), 0) << hsc->Output();
   disk.Fill("filler");
   kill(hsc->pid(), SIGCONT);
   const auto filled_at = std::chrono::steady_clock::now();
