@@ -297,6 +297,10 @@ void TrialWriter::DrainQueues() {
   std::uint64_t cached_id = 0;
   auto find = [&](std::uint64_t id) -> OpenTrial* {
     if (cached != nullptr && cached_id == id) return cached;
+    // A trial begun after the registration above: its handle is issued (and its begin queued)
+    // before BeginTrial returns, so before its first sample is pushed. Register it now; its
+    // samples are not orphans.
+    if (id > handles_registered_) RegisterBegins();
     const auto it = open_trials_.find(id);
     cached = it == open_trials_.end() ? nullptr : it->second.get();
     cached_id = id;

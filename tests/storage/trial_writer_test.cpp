@@ -258,6 +258,40 @@ TEST(TrialWriter, SamplesForATrialThatIsNotOpenAreCountedNotStored) {
   EXPECT_EQ(setup.db.connection().QueryInt("SELECT count(*) FROM samples"), 0);
 }
 
+// The runner pushes a trial's first sample right after BeginTrial returns, while the writer may
+// be between registering the begun trials and draining the queues: those samples belong to the
+// new trial all the same (they were once counted as orphans and lost, the trial still complete).
+TEST(TrialWriterFaults, SamplesPushedRightAfterBeginTrialAreNeverOrphaned) {
+  TempDir dir("hsc-storage");
+  WriterSetup setup(dir / "hsc.db");
+  TrialWriter writer(setup.db, {.filter_queue_capacity = 1 << 18});
+  // A long trial whose samples keep the writer draining the queue while the short trials begin
+  // (each short trial's end wakes the writer, which then pops the long one's samples).
+  const TrialHandle background = writer.BeginTrial(MakeTrial(setup.session.id, 2, 1));
+  constexpr int kTrials = 100;
+  constexpr int kSamples = 3;
+  std::vector<TrialHandle> trials;
+  std::uint64_t background_samples = 0;
+  for (int t = 0; t < kTrials; ++t) {
+    const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, t + 1));
+    for (int i = 0; i < kSamples; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(t, i)));
+    writer.EndTrial(trial, MakeOutcome(t));
+    trials.push_back(trial);
+    for (int i = 0; i < 400; ++i) {
+      if (writer.PushSample(background, MakeSample(0, i))) ++background_samples;
+    }
+  }
+  writer.EndTrial(background, MakeOutcome(0));
+  ASSERT_TRUE(writer.Flush(std::chrono::seconds(60))) << writer.stats().last_error;
+  EXPECT_EQ(writer.stats().orphan_samples, 0u);
+  EXPECT_EQ(writer.stats().samples_committed, kTrials * kSamples + background_samples);
+  for (const TrialHandle trial : trials) {
+    const TrialRow row = writer.row(trial);
+    ASSERT_EQ(row.state, TrialRow::State::kWritten) << row.error;
+    ASSERT_EQ(setup.db.LoadSamples(row.id).size(), std::size_t{kSamples}) << "trial " << row.id;
+  }
+}
+
 // Messages the writer reports to the operator, collected from its thread.
 struct Problems {
   std::function<void(const std::string&)> Sink() {
