@@ -27,7 +27,6 @@ add_library(hsc_app STATIC
   session/session_setup.cpp
   session/session_state_machine.cpp
   session/storage_sink.cpp
-  session/task_integrator.cpp
   session/trial_parameters.cpp
   timing/decision_timing.cpp)
 hsc_include_root(hsc_app app PUBLIC)

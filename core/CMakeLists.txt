@@ -9,11 +9,13 @@ add_library(hsc_core STATIC
   control/sac_phase_states.cpp
   control/sac.cpp
   filter/criterion.cpp
+  filter/filter_tick.cpp
   filter/hybrid_filter.cpp
   filter/offline_reevaluation.cpp
   filter/shared_control.cpp
   metrics/ergodic_metric.cpp
   metrics/trial_metrics.cpp
+  metrics/trial_metrics_accumulator.cpp
   model/cart_pendulum.cpp)
 hsc_include_root(hsc_core core PUBLIC)
 hsc_target_warnings(hsc_core)

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "hsc/core/filter/filter_tick.hpp"
 #include "hsc/device/clock.hpp"
 #include "hsc/device/device_loop.hpp"
 #include "hsc/device/simulated_arm.hpp"
@@ -27,6 +28,15 @@ SimulatedArmParams ArmParams(const DeviceConfig& config, std::uint64_t seed) {
   return params;
 }
 
+void CheckTimes(const UnassistedTrialsOptions& options) {
+  if (!(options.filter_period_s > 0.0) || !(options.trial_s > 0.0) ||
+      !(options.countdown_s >= 0.0) || !(options.rest_s >= 0.0)) {
+    throw std::invalid_argument(
+        "unassisted trials: the filter period and trial must be > 0 s, countdown and rest "
+        ">= 0 s");
+  }
+}
+
 }  // namespace
 
 struct UnassistedTrials::Impl {
@@ -34,13 +44,15 @@ struct UnassistedTrials::Impl {
       : options(opts),
         config(LockstepConfig(opts)),
         arm(ArmParams(config, opts.arm_seed), std::move(participant)),
-        loop(config, 1, arm, device_clock, wall_clock, &arm) {
-    if (!(options.filter_period_s > 0.0) || !(options.trial_s > 0.0) ||
-        !(options.countdown_s >= 0.0) || !(options.rest_s >= 0.0)) {
-      throw std::invalid_argument(
-          "unassisted trials: the filter period and trial must be > 0 s, countdown and rest "
-          ">= 0 s");
-    }
+        loop(config, 1, arm, device_clock, wall_clock, &arm),
+        tick([&] {
+          CheckTimes(opts);
+          core::FilterTickParams params;
+          params.model = config.task;
+          params.device_tick_s = config.period_s;
+          params.metrics.sample_period_s = opts.filter_period_s;
+          return params;
+        }()) {
     samples.reserve(static_cast<std::size_t>(options.trial_s / options.filter_period_s) + 4);
     Control(ControlKind::kDisable);
     DeviceControl control;
@@ -72,15 +84,6 @@ struct UnassistedTrials::Impl {
     }
   }
 
-  // Device ticks in filter period k, as the session runner counts them (16 or 17 at 60 Hz).
-  std::uint32_t TicksForPeriod(std::int64_t k) const {
-    const double ratio = options.filter_period_s / config.period_s;
-    const auto before = [ratio](std::int64_t n) {
-      return static_cast<std::int64_t>(std::floor(static_cast<double>(n) * ratio + 1e-9));
-    };
-    return static_cast<std::uint32_t>(before(k + 1) - before(k));
-  }
-
   // One filter period: the command (with the state on display), then the device's batch. In a
   // trial the periods count from its start (`trial_period`), as the session runner counts them.
   void Exchange(FilterMode mode, std::int64_t trial_period = -1) {
@@ -89,7 +92,8 @@ struct UnassistedTrials::Impl {
     command.mode = mode;
     command.trial_id = mode == FilterMode::kTrial ? trial_id : 0;
     command.accept = true;
-    command.ticks_to_advance = TicksForPeriod(trial_period >= 0 ? trial_period : period);
+    command.ticks_to_advance = core::DeviceTicksInPeriod(trial_period >= 0 ? trial_period : period,
+                                                         options.filter_period_s, config.period_s);
     ++period;
     command.task_state = displayed;
     loop.Lockstep(command, &batch);
@@ -101,12 +105,13 @@ struct UnassistedTrials::Impl {
     }
   }
 
+  std::span<const DeviceSample> Batch() const { return {batch.samples.data(), batch.count}; }
+
   // Between trials the pendulum rests hanging down over the (re-homing) cart.
   void ShowResting() {
     if (batch.count == 0) return;
-    const DeviceSample& newest = batch.samples[batch.count - 1];
     displayed.x =
-        core::State(options.initial_theta_rad, 0.0, newest.cart_pos_m, newest.cart_vel_mps);
+        core::FilterTick::Rest(core::State(options.initial_theta_rad, 0.0, 0.0, 0.0), Batch());
     displayed.trial_time_s = 0.0;
   }
 
@@ -130,27 +135,22 @@ struct UnassistedTrials::Impl {
       Exchange(FilterMode::kIdle);
       ShowResting();
     }
-    // The trial, from rest hanging down over the cart where it is.
+    // The trial, from rest hanging down over the cart where it is, through the same filter
+    // tick as a session's, without a controller or criterion.
     ++trial_id;
-    x = displayed.x;
-    x[core::kTheta] = core::WrapAngle(x[core::kTheta]);
-    displayed.x = x;
+    tick.BeginTrial(nullptr, displayed.x);
+    displayed.x = tick.state();
     samples.clear();
     const std::int64_t trial_periods = periods(options.trial_s);
     for (std::int64_t k = 0; k < trial_periods; ++k) {
       Exchange(FilterMode::kTrial, k);
-      for (std::uint32_t i = 0; i < batch.count; ++i) {
-        const DeviceSample& s = batch.samples[i];
-        x = core::Rk4Step(config.task, x, s.cart_acc_mps2, config.period_s);
-        x[core::kCartPos] = s.cart_pos_m;
-        x[core::kCartVel] = s.cart_vel_mps;
+      const core::PeriodResult* result = tick.Step(Batch());
+      if (result == nullptr) {
+        throw std::runtime_error("unassisted trials: the device ran no tick in a trial period");
       }
-      core::MetricSample sample;
-      sample.x = x;
-      sample.u_user = batch.count > 0 ? batch.samples[batch.count - 1].u_user_mps2 : 0.0;
-      samples.push_back(sample);
-      displayed.x = x;
-      displayed.trial_time_s = static_cast<double>(k + 1) * options.filter_period_s;
+      samples.push_back(core::ToMetricSample(*result));
+      displayed.x = result->x;
+      displayed.trial_time_s = result->t_s;
     }
     return samples;
   }
@@ -167,7 +167,7 @@ struct UnassistedTrials::Impl {
   std::int64_t period = 0;
   DeviceSampleBatch batch;
   core::TaskState displayed;
-  core::State x = core::State::Zero();
+  core::FilterTick tick;
   std::vector<core::MetricSample> samples;
 };
 

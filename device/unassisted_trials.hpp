@@ -3,10 +3,11 @@
 // A fast, storage-free harness for calibrating participant models: one simulated device (the
 // same DeviceLoop, SimulatedArm and participant model nact3d-device runs) driven in lockstep
 // through unassisted trials, the way the session runner drives it: re-home and rest, a
-// countdown, then the trial with every input accepted. The pendulum is integrated over each
-// batch of device ticks exactly as the app does (one RK4 step per tick with that tick's cart
-// acceleration) and the participant sees only the displayed task state, one filter period
-// late. No criterion, no nominal controller and no disk, so a trial costs only its device ticks.
+// countdown, then the trial with every input accepted. Each trial period runs through
+// core::FilterTick, the filter period the session runner runs (the same device ticks per period,
+// the same pendulum integration), without a controller or criterion; the participant sees only
+// the displayed task state, one filter period late. No nominal controller and no disk, so a
+// trial costs only its device ticks.
 
 #include <cstdint>
 #include <memory>

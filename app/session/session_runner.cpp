@@ -33,13 +33,8 @@ struct SessionRunner::ActiveTrial {
   TrialBegin begin;
   core::SharedControl* control = nullptr;
   double start_time_s = 0.0;
-  int ticks = 0;
   std::shared_ptr<TrialSamples> samples;  // one of sample_buffers_, handed to the sink at the end
   TrialTiming timing;
-  int actions = 0;
-  int rejected = 0;
-  double balance_s = 0.0;
-  bool success = false;
   std::int64_t missed_at_start = 0;
 };
 
@@ -62,9 +57,13 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
             return timings;
           }(),
           plan_.first_index, plan_.first_attempt),
-      integrator_(plan_.set_controls.empty() ? core::CartPendulumParams{}
-                                             : plan_.set_controls.front().controller.model,
-                  options_.device_tick_s) {
+      tick_([this] {
+        core::FilterTickParams params;
+        if (!plan_.set_controls.empty()) params.model = plan_.set_controls.front().controller.model;
+        params.device_tick_s = options_.device_tick_s;
+        params.metrics = plan_.metrics;
+        return params;
+      }()) {
   if (plan_.set_controls.empty()) {
     throw std::invalid_argument("session plan: no shared-control parameters for its sets");
   }
@@ -114,16 +113,6 @@ std::shared_ptr<TrialSamples> SessionRunner::MakeSampleBuffer() const {
 
 bool SessionRunner::Post(OperatorRequest request) {
   return requests_.TryPush(request);
-}
-
-std::uint32_t SessionRunner::TicksForPeriod(std::int64_t period) const {
-  // Device ticks in filter period k: floor((k+1)·t_s/dt) − floor(k·t_s/dt), exact in integers
-  // for a period that is a rational number of ticks (1/60 s at 1 kHz: 16 or 17).
-  const double ratio = plan_.metrics.sample_period_s / options_.device_tick_s;
-  const auto ticks_before = [ratio](std::int64_t k) {
-    return static_cast<std::int64_t>(std::floor(static_cast<double>(k) * ratio + 1e-9));
-  };
-  return static_cast<std::uint32_t>(ticks_before(period + 1) - ticks_before(period));
 }
 
 void SessionRunner::SetMessage(const std::string& text) {
@@ -418,8 +407,9 @@ bool SessionRunner::ExchangeLockstep() {
   command.accept = accept_next_;
   // In a trial the periods are counted from its start, so its device ticks fall into the same
   // filter periods whatever ran before it (a replayed trial meets every decision on its tick).
-  const std::uint32_t ticks = TicksForPeriod(
-      machine_.state() == RunnerState::kTrial ? std::int64_t{trial_->ticks} : period_);
+  const std::uint32_t ticks = core::DeviceTicksInPeriod(
+      machine_.state() == RunnerState::kTrial ? tick_.metrics().samples() : period_,
+      plan_.metrics.sample_period_s, options_.device_tick_s);
   // Storage back-pressure: while the writer's queues could not take this period's samples, the
   // device is stepped by no ticks (which keeps its lockstep lease fed) and nothing advances, so
   // the simulation waits for the disk instead of dropping samples or starving the device.
@@ -500,69 +490,27 @@ void SessionRunner::ProcessBatch() {
   const std::span<const device::DeviceSample> samples(batch_.samples.data(), batch_.count);
   const bool in_trial = machine_.state() == RunnerState::kTrial;
   if (!samples.empty()) {
-    const device::DeviceSample& newest = samples.back();
-    shown_.device_mode = newest.mode;
-    shown_.device_faults = newest.faults;
-    if (in_trial) {
-      x_ = integrator_.Advance(samples);
-    } else {
-      // Between trials the pendulum rests hanging down over the (re-homing) cart.
-      x_ = plan_.initial_state;
-      x_[core::kCartPos] = newest.cart_pos_m;
-      x_[core::kCartVel] = newest.cart_vel_mps;
-    }
+    shown_.device_mode = samples.back().mode;
+    shown_.device_faults = samples.back().faults;
   }
   accept_next_ = true;
-  if (in_trial && !samples.empty()) {
+  if (!in_trial) {
+    // Between trials the pendulum rests hanging down over the (re-homing) cart.
+    if (!samples.empty()) x_ = core::FilterTick::Rest(plan_.initial_state, samples);
+  } else if (const core::PeriodResult* period = tick_.Step(samples)) {
     ActiveTrial& trial = *trial_;
-    const device::DeviceSample& newest = samples.back();
-    const core::Decision decision = trial.control->Decide(x_, newest.u_user_mps2);
-    accept_next_ = decision.accepted;
-    TickRecord record;
-    record.tick = trial.ticks;
-    record.t_s = static_cast<double>(trial.ticks + 1) * plan_.metrics.sample_period_s;
-    record.x = x_;
-    record.u_user = newest.u_user_mps2;
-    record.u_c = decision.u_c;
-    record.u_applied = decision.u_applied;
-    record.accepted = decision.accepted;
-    record.criterion_evaluated =
-        trial.control->params().criterion.kind != core::CriterionKind::kNone;
-    record.criterion_value = decision.criterion_value;
-    record.shadow_evaluated = decision.shadow_evaluated;
-    record.shadow_accepted = decision.shadow_accepted;
-    record.shadow_value = decision.shadow_value;
-    record.controller_mode = decision.controller_mode;
-    record.force_x_n = newest.force_n[0];
-    record.device_ticks = batch_.count;
-    if (!sink_.Push(record)) ++trial.timing.samples_dropped;
+    x_ = period->x;
+    accept_next_ = period->decision.accepted;
+    if (!sink_.Push(*period)) ++trial.timing.samples_dropped;
     if (!sink_.PushDeviceBatch(batch_)) ++trial.timing.samples_dropped;
     std::vector<core::MetricSample>& metric_samples = trial.samples->samples;
     if (metric_samples.size() < metric_samples.capacity()) {
-      core::MetricSample sample;
-      sample.x = x_;
-      sample.u_user = newest.u_user_mps2;
-      sample.criterion_evaluated = record.criterion_evaluated;
-      sample.accepted = decision.accepted;
-      sample.shadow_evaluated = decision.shadow_evaluated;
-      sample.shadow_accepted = decision.shadow_accepted;
-      metric_samples.push_back(sample);
+      metric_samples.push_back(core::ToMetricSample(*period));
     }
-    ++trial.ticks;
     ++trial.timing.filter_ticks;
     trial.timing.device_ticks += batch_.count;
-    const bool action = std::abs(newest.u_user_mps2) > plan_.metrics.pra_deadband_mps2;
-    if (action && record.criterion_evaluated) {
-      ++trial.actions;
-      if (!decision.accepted) ++trial.rejected;
-    }
-    const bool in_region = core::InSuccessRegion(plan_.metrics, x_);
-    if (in_region) {
-      trial.balance_s += plan_.metrics.sample_period_s;
-      trial.success = true;
-    }
-    shown_.in_region = in_region;
-    displayed_.trial_time_s = record.t_s;
+    shown_.in_region = period->metrics.in_region;
+    displayed_.trial_time_s = period->t_s;
   }
   displayed_.x = x_;
   ++result_.filter_ticks;
@@ -617,7 +565,6 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   const TrialPlan& planned = plan_.trials[static_cast<std::size_t>(events.plan_index)];
   ActiveTrial& trial = *trial_;
   trial.control = controls_[static_cast<std::size_t>(planned.control_index)].get();
-  trial.control->Reset();
   trial.begin = {};
   trial.begin.plan_index = events.plan_index;
   trial.begin.set_index = planned.position.set_index;
@@ -629,7 +576,6 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   trial.begin.metrics = &plan_.metrics;
   trial.begin.trial_id = next_trial_id_++;
   trial.start_time_s = session_time_s_;
-  trial.ticks = 0;
   // A buffer the sink is done with. All still in use means a sink whose metrics have waited
   // for whole trials (a writer stalled on its disk): then, and only then, one more is made.
   trial.samples = nullptr;
@@ -646,14 +592,10 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   trial.samples->samples.clear();
   trial.samples->in_use.store(true, std::memory_order_relaxed);
   trial.timing = {};
-  trial.actions = 0;
-  trial.rejected = 0;
-  trial.balance_s = 0.0;
-  trial.success = false;
   core::State x0 = plan_.initial_state;
   x0[core::kCartPos] = x_[core::kCartPos];
   x0[core::kCartVel] = x_[core::kCartVel];
-  integrator_.Reset(x0);
+  tick_.BeginTrial(trial.control, x0);
   x_ = x0;
   displayed_.x = x0;
   displayed_.trial_time_s = 0.0;
@@ -769,12 +711,12 @@ void SessionRunner::Publish() {
   shown_.session_time_s = session_time_s_;
   shown_.trial_time_s = displayed_.trial_time_s;
   for (int i = 0; i < 4; ++i) shown_.x[static_cast<std::size_t>(i)] = displayed_.x[i];
-  shown_.live_actions = trial_->actions;
-  shown_.live_rejected = trial_->rejected;
+  shown_.live_actions = tick_.metrics().actions();
+  shown_.live_rejected = tick_.metrics().rejected_actions();
   shown_.criterion_active = trial_->control != nullptr &&
                             trial_->control->params().criterion.kind != core::CriterionKind::kNone;
-  shown_.success = trial_->success;
-  shown_.balance_time_s = trial_->balance_s;
+  shown_.success = tick_.metrics().success();
+  shown_.balance_time_s = tick_.metrics().balance_time_s();
   shown_.loop_period_error_p99_s = loop_error_max_s_;
   shown_.missed_ticks = missed_total_;
   snapshot_.Publish(shown_);

@@ -3,8 +3,9 @@
 // The session runner (ARCHITECTURE §4 per-tick flow, §8): owns the filter loop at t_s on the thread
 // that calls Run(). Every period, whatever the runner state (idle, trial, re-home), it sends a
 // FilterCommand so the device's watchdog stays fed:
-//   device sample batch → integrate θ over it → u_user → criterion (+ shadow) → FilterCommand
-//   → TaskState to the displays and the participant model → samples to the sink.
+//   device sample batch → core::FilterTick (θ integrated over it, u_user, criterion + shadow,
+//   metric counts) → FilterCommand → TaskState to the displays and the participant model →
+//   samples to the sink.
 // It never waits on a display or a disk: the console and display threads read the newest
 // RunnerSnapshot, and no call of the sink waits for the disk (the storage writer's thread writes
 // the trial rows and computes the metrics from the samples handed over at a trial's end).
@@ -22,7 +23,6 @@
 #include "hsc/app/session/session_plan.hpp"
 #include "hsc/app/session/session_setup.hpp"
 #include "hsc/app/session/session_state_machine.hpp"
-#include "hsc/app/session/task_integrator.hpp"
 #include "hsc/app/session/trial_sink.hpp"
 #include "hsc/device/dds/device_link.hpp"
 #include "hsc/device/real_time.hpp"
@@ -160,7 +160,6 @@ class SessionRunner {
   void HandleReset();
   void Fault(const std::string& reason);
   void Publish();
-  std::uint32_t TicksForPeriod(std::int64_t period) const;
   void SetMessage(const std::string& text);
   void SetMessage(const std::array<char, 160>& text);
   void CheckStorageBeforeTrial();
@@ -177,7 +176,7 @@ class SessionRunner {
   std::vector<std::unique_ptr<core::SharedControl>> controls_;
   std::vector<int> trials_in_set_;  ///< Planned trials per set index (from the plan, once).
   SessionStateMachine machine_;
-  TaskIntegrator integrator_;
+  core::FilterTick tick_;
   device::SpscRing<OperatorRequest> requests_{64};
   LatestValue<RunnerSnapshot> snapshot_;
   RunnerSnapshot shown_;

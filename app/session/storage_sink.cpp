@@ -142,15 +142,15 @@ bool StorageTrialSink::Push(const TickRecord& r) {
   s.x_c_m = r.x[core::kCartPos];
   s.x_c_dot_m_s = r.x[core::kCartVel];
   s.u_user_m_s2 = r.u_user;
-  s.u_c_m_s2 = r.u_c;
-  s.u_applied_m_s2 = r.u_applied;
-  s.accepted = r.accepted;
-  if (criterion_) s.criterion_value = r.criterion_value;
+  s.u_c_m_s2 = r.decision.u_c;
+  s.u_applied_m_s2 = r.decision.u_applied;
+  s.accepted = r.decision.accepted;
+  if (criterion_) s.criterion_value = r.decision.criterion_value;
   if (shadow_) {
-    s.shadow_accepted = r.shadow_accepted;
-    s.shadow_value = r.shadow_value;
+    s.shadow_accepted = r.decision.shadow_accepted;
+    s.shadow_value = r.decision.shadow_value;
   }
-  s.handle_force_n = r.force_x_n;
+  s.handle_force_n = r.handle_force_n;
   return HandOver(wait_when_full_, [&] { return writer_.PushSample(trial_, s); });
 }
 

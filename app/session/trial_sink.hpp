@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/core/filter/filter_tick.hpp"
 #include "hsc/core/filter/shared_control.hpp"
 #include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/device/messages.hpp"
@@ -20,23 +21,8 @@
 namespace hsc::app {
 
 /// One filter tick of a trial, as stored.
-struct TickRecord {
-  int tick = 0;      ///< Filter tick index within the trial.
-  double t_s = 0.0;  ///< Trial time.
-  core::State x = core::State::Zero();
-  double u_user = 0.0;
-  double u_c = 0.0;
-  double u_applied = 0.0;
-  bool accepted = true;
-  bool criterion_evaluated = false;
-  double criterion_value = 0.0;
-  bool shadow_evaluated = false;
-  bool shadow_accepted = true;
-  double shadow_value = 0.0;
-  core::ControllerMode controller_mode = core::ControllerMode::kSac;
-  double force_x_n = 0.0;          ///< Handle force on the cart axis (newest device sample).
-  std::uint32_t device_ticks = 0;  ///< Device ticks covered by this filter tick.
-};
+/// One filter tick of a trial, as the filter tick produced it (ARCHITECTURE §4).
+using TickRecord = core::PeriodResult;
 
 struct TrialBegin {
   int plan_index = 0;

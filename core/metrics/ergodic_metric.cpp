@@ -50,49 +50,73 @@ double ErgodicBasisFunction(const MetricParams& params, int k_theta, int k_theta
          ErgodicBasisNorm(params, k_theta, k_theta_dot);
 }
 
-void ErgodicCoefficients(const MetricParams& params, std::span<const State> states,
-                         std::span<double> coefficients) {
-  const int count = params.ergodic_basis_per_dim;
-  assert(coefficients.size() == static_cast<std::size_t>(count * count));
-  std::fill(coefficients.begin(), coefficients.end(), 0.0);
+ErgodicAccumulator::ErgodicAccumulator(const MetricParams& params) : params_(params) {
+  Validate(params_);
+  const int count = params_.ergodic_basis_per_dim;
+  sums_.assign(static_cast<std::size_t>(count * count), 0.0);
+}
+
+void ErgodicAccumulator::Reset() {
+  std::fill(sums_.begin(), sums_.end(), 0.0);
+  samples_ = 0;
+}
+
+void ErgodicAccumulator::Add(const State& x) {
+  const int count = params_.ergodic_basis_per_dim;
   double row_theta[kMaxBasis];
   double row_theta_dot[kMaxBasis];
-  for (const State& x : states) {
-    CosineRow(ClampedTheta(params, x[kTheta]), params.ergodic_theta_half_range_rad, count,
-              row_theta);
-    CosineRow(ClampedThetaDot(params, x[kThetaDot]), params.ergodic_theta_dot_half_range_radps,
-              count, row_theta_dot);
-    for (int i = 0; i < count; ++i) {
-      for (int j = 0; j < count; ++j)
-        coefficients[i * count + j] += row_theta[i] * row_theta_dot[j];
-    }
+  CosineRow(ClampedTheta(params_, x[kTheta]), params_.ergodic_theta_half_range_rad, count,
+            row_theta);
+  CosineRow(ClampedThetaDot(params_, x[kThetaDot]), params_.ergodic_theta_dot_half_range_radps,
+            count, row_theta_dot);
+  for (int i = 0; i < count; ++i) {
+    for (int j = 0; j < count; ++j) sums_[i * count + j] += row_theta[i] * row_theta_dot[j];
   }
-  const double samples = static_cast<double>(states.size());
+  ++samples_;
+}
+
+void ErgodicAccumulator::Coefficients(std::span<double> coefficients) const {
+  const int count = params_.ergodic_basis_per_dim;
+  assert(coefficients.size() == static_cast<std::size_t>(count * count));
+  const double samples = static_cast<double>(samples_);
   for (int i = 0; i < count; ++i) {
     for (int j = 0; j < count; ++j) {
-      coefficients[i * count + j] /= samples * ErgodicBasisNorm(params, i, j);
+      coefficients[i * count + j] =
+          sums_[i * count + j] / (samples * ErgodicBasisNorm(params_, i, j));
     }
   }
 }
 
-double ErgodicMetric(const MetricParams& params, std::span<const State> states) {
-  Validate(params);
-  if (states.empty()) {
+double ErgodicAccumulator::Metric() const {
+  if (samples_ == 0) {
     throw std::invalid_argument("ergodic metric: the trajectory is empty; expected samples");
   }
-  const int count = params.ergodic_basis_per_dim;
-  std::vector<double> c(static_cast<std::size_t>(count * count));
-  ErgodicCoefficients(params, states, c);
+  const int count = params_.ergodic_basis_per_dim;
+  const double samples = static_cast<double>(samples_);
   double metric = 0.0;
   for (int i = 0; i < count; ++i) {
     for (int j = 0; j < count; ++j) {
+      const double c = sums_[i * count + j] / (samples * ErgodicBasisNorm(params_, i, j));
       const double lambda = std::pow(1.0 + i * i + j * j, -1.5);
-      const double phi = ErgodicBasisFunction(params, i, j, 0.0, 0.0);
-      const double difference = c[i * count + j] - phi;
+      const double phi = ErgodicBasisFunction(params_, i, j, 0.0, 0.0);
+      const double difference = c - phi;
       metric += lambda * difference * difference;
     }
   }
   return metric;
+}
+
+void ErgodicCoefficients(const MetricParams& params, std::span<const State> states,
+                         std::span<double> coefficients) {
+  ErgodicAccumulator accumulator(params);
+  for (const State& x : states) accumulator.Add(x);
+  accumulator.Coefficients(coefficients);
+}
+
+double ErgodicMetric(const MetricParams& params, std::span<const State> states) {
+  ErgodicAccumulator accumulator(params);
+  for (const State& x : states) accumulator.Add(x);
+  return accumulator.Metric();
 }
 
 }  // namespace hsc::core

@@ -10,6 +10,7 @@
 // times larger (see core/README.md, "Scale of the ergodic metric").
 
 #include <span>
+#include <vector>
 
 #include "hsc/core/metrics/trial_metrics.hpp"
 
@@ -28,5 +29,27 @@ void ErgodicCoefficients(const MetricParams& params, std::span<const State> stat
 
 /// ε. Throws std::invalid_argument for an empty trajectory or bad parameters.
 double ErgodicMetric(const MetricParams& params, std::span<const State> states);
+
+/// c_k and ε accumulated one state at a time (the same sums, in the same order, as the
+/// functions above). After construction Add, Coefficients and Metric do not allocate.
+class ErgodicAccumulator {
+ public:
+  /// Validates the parameters and sizes the K² sums. Throws std::invalid_argument.
+  explicit ErgodicAccumulator(const MetricParams& params);
+
+  void Reset();
+  void Add(const State& x);
+  int samples() const { return samples_; }
+
+  /// c_k of the states added so far, row-major; coefficients.size() == K².
+  void Coefficients(std::span<double> coefficients) const;
+  /// ε of the states added so far. Throws std::invalid_argument when there are none.
+  double Metric() const;
+
+ private:
+  MetricParams params_;
+  std::vector<double> sums_;  ///< Σ over states of cos rows, before normalisation.
+  int samples_ = 0;
+};
 
 }  // namespace hsc::core

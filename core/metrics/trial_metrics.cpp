@@ -1,12 +1,10 @@
 #include "hsc/core/metrics/trial_metrics.hpp"
 
 #include <cmath>
-#include <numbers>
 #include <stdexcept>
 #include <string>
-#include <vector>
 
-#include "hsc/core/metrics/ergodic_metric.hpp"
+#include "hsc/core/metrics/trial_metrics_accumulator.hpp"
 
 namespace hsc::core {
 namespace {
@@ -60,67 +58,9 @@ TrialMetrics ComputeTrialMetrics(std::span<const MetricSample> samples,
   if (samples.empty()) {
     throw std::invalid_argument("trial metrics: the trial has no samples; expected at least one");
   }
-  const double period = params.sample_period_s;
-  const double n = static_cast<double>(samples.size());
-  TrialMetrics metrics;
-  metrics.duration_s = n * period;
-  metrics.time_to_success_s = metrics.duration_s;
-
-  double squares = 0.0;
-  int in_region = 0;
-  bool criterion = false;
-  bool shadow = false;
-  std::vector<State> states;
-  states.reserve(samples.size());
-  for (std::size_t i = 0; i < samples.size(); ++i) {
-    const MetricSample& sample = samples[i];
-    const State error = [&] {
-      State e = sample.x;
-      e[kTheta] = WrapAngle(e[kTheta]);
-      return e;
-    }();
-    if (InSuccessRegion(params, sample.x)) {
-      if (!metrics.success) metrics.time_to_success_s = static_cast<double>(i) * period;
-      metrics.success = true;
-      ++in_region;
-    }
-    squares += params.rms_variant == RmsVariant::kAngleOnly ? error[kTheta] * error[kTheta]
-                                                            : error.squaredNorm();
-    states.push_back(sample.x);
-    const bool action = std::abs(sample.u_user) > params.pra_deadband_mps2;
-    if (sample.criterion_evaluated) {
-      criterion = true;
-      if (action) {
-        ++metrics.actions;
-        if (!sample.accepted) ++metrics.rejected_actions;
-      }
-    }
-    if (sample.shadow_evaluated) {
-      shadow = true;
-      if (action && !sample.shadow_accepted) ++metrics.shadow_rejected_actions;
-    }
-  }
-  metrics.balance_time_s = in_region * period;
-  metrics.rms_error = std::sqrt(squares / n) / std::numbers::pi;
-  metrics.ergodic_metric = ErgodicMetric(params, states);
-
-  // Actions are counted over the samples a criterion judged; the shadow's share the same inputs.
-  int shadow_actions = 0;
-  for (const MetricSample& sample : samples) {
-    if (sample.shadow_evaluated && std::abs(sample.u_user) > params.pra_deadband_mps2) {
-      ++shadow_actions;
-    }
-  }
-  if (criterion) {
-    metrics.pra =
-        metrics.actions > 0 ? static_cast<double>(metrics.rejected_actions) / metrics.actions : 0.0;
-  }
-  if (shadow) {
-    metrics.shadow_pra = shadow_actions > 0
-                             ? static_cast<double>(metrics.shadow_rejected_actions) / shadow_actions
-                             : 0.0;
-  }
-  return metrics;
+  TrialMetricsAccumulator accumulator(params);
+  for (const MetricSample& sample : samples) accumulator.Add(sample);
+  return accumulator.Result();
 }
 
 }  // namespace hsc::core

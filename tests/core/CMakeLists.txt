@@ -10,11 +10,13 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core TIMEOUT 300
     control/sac_phase_states_test.cpp
     control/sac_test.cpp
     filter/criterion_test.cpp
+    filter/filter_tick_test.cpp
     filter/hybrid_filter_test.cpp
     filter/offline_reevaluation_test.cpp
     filter/shared_control_test.cpp
     metrics/ergodic_metric_test.cpp
     metrics/trial_metrics_test.cpp
+    metrics/trial_metrics_accumulator_test.cpp
     model/cart_pendulum_test.cpp
   LIBS hsc_core hsc_test_support)
 target_include_directories(hsc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

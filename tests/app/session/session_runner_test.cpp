@@ -124,7 +124,7 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
   }
   // Set 1: unassisted, shadow MIG evaluated; set 2: MIG applied, no shadow.
   EXPECT_FALSE(sink.trials[0].ticks[10].criterion_evaluated);
-  EXPECT_TRUE(sink.trials[0].ticks[10].shadow_evaluated);
+  EXPECT_TRUE(sink.trials[0].ticks[10].decision.shadow_evaluated);
   EXPECT_FALSE(sink.trials[0].metrics->pra.has_value());
   EXPECT_TRUE(sink.trials[0].metrics->shadow_pra.has_value());
   EXPECT_TRUE(sink.trials[2].ticks[10].criterion_evaluated);
@@ -153,9 +153,9 @@ TEST(SessionRunner, HandsEachTrialsSamplesToTheSinkAndReusesABufferOnlyOnceRelea
         m.x = tick.x;
         m.u_user = tick.u_user;
         m.criterion_evaluated = tick.criterion_evaluated;
-        m.accepted = tick.accepted;
-        m.shadow_evaluated = tick.shadow_evaluated;
-        m.shadow_accepted = tick.shadow_accepted;
+        m.accepted = tick.decision.accepted;
+        m.shadow_evaluated = tick.decision.shadow_evaluated;
+        m.shadow_accepted = tick.decision.shadow_accepted;
         samples.push_back(m);
       }
       const core::TrialMetrics expected = core::ComputeTrialMetrics(samples, plan.metrics);
@@ -220,8 +220,8 @@ TEST(SessionRunner, UnassistedTrialsAcceptEveryInputAndAppliedEqualsSaturatedUse
   runner.Run();
   int moving = 0;
   for (const TickRecord& tick : sink.trials[0].ticks) {
-    EXPECT_TRUE(tick.accepted);
-    EXPECT_DOUBLE_EQ(tick.u_applied, std::clamp(tick.u_user, -20.0, 20.0));
+    EXPECT_TRUE(tick.decision.accepted);
+    EXPECT_DOUBLE_EQ(tick.decision.u_applied, std::clamp(tick.u_user, -20.0, 20.0));
     moving += std::abs(tick.u_user) > 0.5 ? 1 : 0;
   }
   EXPECT_GT(moving, 10) << "the synthetic participant pushes";
@@ -243,7 +243,7 @@ TEST(SessionRunner, TheSameSeedsGiveBitIdenticalTrials) {
   for (std::size_t i = 0; i < runs[0].size(); ++i) {
     ASSERT_EQ(runs[0][i].x, runs[1][i].x) << "tick " << i;
     ASSERT_EQ(runs[0][i].u_user, runs[1][i].u_user) << "tick " << i;
-    ASSERT_EQ(runs[0][i].accepted, runs[1][i].accepted) << "tick " << i;
+    ASSERT_EQ(runs[0][i].decision.accepted, runs[1][i].decision.accepted) << "tick " << i;
   }
 }
 

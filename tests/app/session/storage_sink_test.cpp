@@ -66,7 +66,7 @@ std::shared_ptr<TrialSamples> Samples(const core::MetricParams& params, int n) {
 
 TickRecord Tick(int i) {
   TickRecord r;
-  r.tick = i;
+  r.period = i;
   r.t_s = (i + 1) / 60.0;
   r.u_user = 0.1 * i;
   return r;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 namespace hsc::core {
@@ -120,6 +121,37 @@ TEST(ErgodicCoefficients, MatchBruteForceEvaluationOfTheDefinition) {
       EXPECT_NEAR(c[i * 7 + j], brute, 1e-12) << i << "," << j;
     }
   }
+}
+
+// The accumulator is what ErgodicMetric runs; here it is checked against brute-force evaluation
+// of the definition over a trajectory added one state at a time, and across a Reset.
+TEST(ErgodicAccumulator, OneStateAtATimeMatchesTheDefinitionAndResets) {
+  MetricParams params;
+  params.ergodic_basis_per_dim = 5;
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> theta(-4.0, 4.0);
+  std::uniform_real_distribution<double> theta_dot(-12.0, 12.0);
+  std::vector<State> states;
+  for (int i = 0; i < 200; ++i) states.emplace_back(theta(rng), theta_dot(rng), 0, 0);
+  ErgodicAccumulator accumulator(params);
+  for (int i = 0; i < 50; ++i) accumulator.Add(State(1.0, 1.0, 0, 0));
+  accumulator.Reset();
+  EXPECT_EQ(accumulator.samples(), 0);
+  EXPECT_THROW(accumulator.Metric(), std::invalid_argument);
+  for (const State& x : states) accumulator.Add(x);
+  double expected = 0.0;
+  for (int i = 0; i < 5; ++i) {
+    for (int j = 0; j < 5; ++j) {
+      double c = 0.0;
+      for (const State& x : states)
+        c += ErgodicBasisFunction(params, i, j, x[kTheta], x[kThetaDot]);
+      c /= static_cast<double>(states.size());
+      const double phi = ErgodicBasisFunction(params, i, j, 0.0, 0.0);
+      expected += std::pow(1.0 + i * i + j * j, -1.5) * (c - phi) * (c - phi);
+    }
+  }
+  EXPECT_NEAR(accumulator.Metric(), expected, 1e-12);
+  EXPECT_EQ(accumulator.Metric(), ErgodicMetric(params, states));
 }
 
 }  // namespace
