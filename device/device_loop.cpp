@@ -268,21 +268,39 @@ void DeviceLoop::UpdateModel(const Vec3& force_n) {
   const double m = effective_mass_kg_;
   const double d = config_.damping_nspm;
   // Only trial ticks come here (idle holds, re-home re-homes): the filter's decision alone.
-  const bool accepted = accept_;
-  // Cart axis: exact solution of M v̇ = f − D v over the tick with f held; rejected: v held.
+  const bool accepted = core::Accepted(action_);
+  const double v0 = v_mps_[0];
   if (accepted) {
+    // Cart axis: exact solution of M v̇ = f − D v over the tick with f held, ...
     const double f = force_n[0];
-    const double v0 = v_mps_[0];
+    double p1 = 0.0;
+    double v1 = 0.0;
     if (d > 0.0) {
       const double v_inf = f / d;
-      p_m_[0] += v_inf * dt + (v0 - v_inf) * (m / d) * (1.0 - decay_);
-      v_mps_[0] = v_inf + (v0 - v_inf) * decay_;
+      p1 = p_m_[0] + v_inf * dt + (v0 - v_inf) * (m / d) * (1.0 - decay_);
+      v1 = v_inf + (v0 - v_inf) * decay_;
     } else {
-      p_m_[0] += v0 * dt + 0.5 * (f / m) * dt * dt;
-      v_mps_[0] = v0 + (f / m) * dt;
+      p1 = p_m_[0] + v0 * dt + 0.5 * (f / m) * dt * dt;
+      v1 = v0 + (f / m) * dt;
     }
+    // ... unless the cart would accelerate beyond ±u_sat: then it accelerates at ±u_sat, the
+    // input the filter applies (the hybrid filter saturates an accepted input).
+    const double limit = config_.task.u_sat_mps2 / config_.k_cart;
+    const double a = (v1 - v0) / dt;
+    if (std::abs(a) > limit) {
+      const double held = std::copysign(limit, a);
+      p1 = p_m_[0] + v0 * dt + 0.5 * held * dt * dt;
+      v1 = v0 + held * dt;
+    }
+    p_m_[0] = p1;
+    v_mps_[0] = v1;
   } else {
-    p_m_[0] += v_mps_[0] * dt;
+    // Rejected: the force is ignored; the cart accelerates at the applied input (0: velocity
+    // held; the controller's u_c when the filter replaces the input).
+    const double a =
+        action_ == core::FilterAction::kReplace ? u_applied_mps2_ / config_.k_cart : 0.0;
+    p_m_[0] += v0 * dt + 0.5 * a * dt * dt;
+    v_mps_[0] = v0 + a * dt;
   }
   // y and z: stiff virtual springs about the start position (semi-implicit Euler).
   for (int i = 1; i < 3; ++i) {
@@ -365,7 +383,8 @@ void DeviceLoop::EmitSample(const Vec3& measured_m, const Vec3& force_n, std::ui
   s.u_user_mps2 = u_user_mps2_;
   // The force moved the model in this tick: a trial tick the filter accepted. Idle (which holds
   // the arm), re-home, disabled and safe hold ignore the force, so they say 0.
-  s.accepted = mode_ == DeviceMode::kEnabled && filter_mode_ == FilterMode::kTrial && accept_;
+  s.accepted = mode_ == DeviceMode::kEnabled && filter_mode_ == FilterMode::kTrial &&
+               core::Accepted(action_);
   s.mode = mode_;
   s.filter_mode = filter_mode_;
   s.rehome_done = filter_mode_ == FilterMode::kRehome && rehome_done_;
@@ -389,7 +408,15 @@ void DeviceLoop::DrainInputs(bool real_time) {
 
 bool DeviceLoop::ApplyFilterCommand(const FilterCommand& command) {
   const auto mode = static_cast<std::uint8_t>(command.mode);
-  if (command.seq <= last_seq_ || mode > static_cast<std::uint8_t>(FilterMode::kRehome)) {
+  // A decision the device cannot carry out (an unknown one, an input that is not finite or
+  // beyond ±u_sat) makes the whole command invalid: ignored, so it does not feed the watchdog.
+  const bool decision_valid =
+      static_cast<std::uint8_t>(command.action) <=
+          static_cast<std::uint8_t>(core::FilterAction::kReplace) &&
+      std::isfinite(command.u_applied_mps2) &&
+      std::abs(command.u_applied_mps2) <= config_.task.u_sat_mps2 * (1.0 + 1e-12);
+  if (command.seq <= last_seq_ || mode > static_cast<std::uint8_t>(FilterMode::kRehome) ||
+      !decision_valid) {
     ++counters_.commands_ignored;
     return false;
   }
@@ -414,7 +441,8 @@ bool DeviceLoop::ApplyFilterCommand(const FilterCommand& command) {
     participants_->ObserveTrialStart();
   }
   filter_mode_ = command.mode;
-  accept_ = command.accept;
+  action_ = command.action;
+  u_applied_mps2_ = command.u_applied_mps2;
   if (config_.clock_mode == ClockMode::kLockstep && participants_ != nullptr) {
     participants_->ObserveTaskState(command.task_state);
   }

@@ -183,7 +183,8 @@ class DeviceLoop {
   // Latest applied FilterCommand.
   std::uint64_t last_seq_ = 0;
   FilterMode filter_mode_ = FilterMode::kIdle;
-  bool accept_ = true;
+  core::FilterAction action_ = core::FilterAction::kAccept;
+  double u_applied_mps2_ = 0.0;
   bool rehome_done_ = false;
 
   // Acknowledgement of the last DeviceControl.

@@ -98,7 +98,8 @@ LoopTimingResult MeasureLoopTiming(const LoopTimingOptions& options) {
     next += SecondsToNs(1.0 / 60.0);
     clock.SleepUntilNs(next);
     ++command.seq;
-    command.accept = command.seq % 3 != 0;
+    command.action =
+        (command.seq % 3 != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
     loop.PostFilterCommand(command);
     shown.trial_time_s += 1.0 / 60.0;
     shown.x << 3.0 * std::cos(shown.trial_time_s), 1.0, 0.0, 0.0;

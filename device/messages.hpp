@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 
+#include "hsc/core/filter/hybrid_filter.hpp"
 #include "hsc/core/model/task_state.hpp"
 
 namespace hsc::device {
@@ -76,7 +77,11 @@ struct FilterCommand {
   std::uint64_t seq = 0;  ///< Strictly increasing; stale or repeated ones are ignored.
   FilterMode mode = FilterMode::kIdle;
   std::uint64_t trial_id = 0;
-  bool accept = true;                  ///< The hybrid filter's decision for this period.
+  /// The hybrid filter's decision for this period and the input it applies (m/s², cart axis):
+  /// accept and saturate let the force drive the admittance model within ±u_sat, reject holds
+  /// the velocity, replace accelerates the cart at u_applied. Ignored outside trials.
+  core::FilterAction action = core::FilterAction::kAccept;
+  double u_applied_mps2 = 0.0;
   std::uint32_t ticks_to_advance = 0;  ///< Lockstep only: device ticks to run (0 in real time).
   core::TaskState task_state;          ///< Lockstep: the state the participant sees.
 };

@@ -91,7 +91,7 @@ struct UnassistedTrials::Impl {
     command.seq = ++seq;
     command.mode = mode;
     command.trial_id = mode == FilterMode::kTrial ? trial_id : 0;
-    command.accept = true;
+    command.action = core::FilterAction::kAccept;
     command.ticks_to_advance = core::DeviceTicksInPeriod(trial_period >= 0 ? trial_period : period,
                                                          options.filter_period_s, config.period_s);
     ++period;

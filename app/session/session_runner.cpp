@@ -404,7 +404,8 @@ bool SessionRunner::ExchangeLockstep() {
   command.seq = ++seq_;
   command.mode = machine_.filter_mode();
   command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
-  command.accept = accept_next_;
+  command.action = next_action_;
+  command.u_applied_mps2 = next_u_applied_;
   // In a trial the periods are counted from its start, so its device ticks fall into the same
   // filter periods whatever ran before it (a replayed trial meets every decision on its tick).
   const std::uint32_t ticks = core::DeviceTicksInPeriod(
@@ -481,7 +482,8 @@ bool SessionRunner::ExchangeRealTime() {
   command.seq = ++seq_;
   command.mode = machine_.filter_mode();
   command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
-  command.accept = accept_next_;
+  command.action = next_action_;
+  command.u_applied_mps2 = next_u_applied_;
   link_.SendCommand(command);
   return true;
 }
@@ -493,14 +495,16 @@ void SessionRunner::ProcessBatch() {
     shown_.device_mode = samples.back().mode;
     shown_.device_faults = samples.back().faults;
   }
-  accept_next_ = true;
+  next_action_ = core::FilterAction::kAccept;
+  next_u_applied_ = 0.0;
   if (!in_trial) {
     // Between trials the pendulum rests hanging down over the (re-homing) cart.
     if (!samples.empty()) x_ = core::FilterTick::Rest(plan_.initial_state, samples);
   } else if (const core::PeriodResult* period = tick_.Step(samples)) {
     ActiveTrial& trial = *trial_;
     x_ = period->x;
-    accept_next_ = period->decision.accepted;
+    next_action_ = period->decision.action;
+    next_u_applied_ = period->decision.u_applied;
     if (!sink_.Push(*period)) ++trial.timing.samples_dropped;
     if (!sink_.PushDeviceBatch(batch_)) ++trial.timing.samples_dropped;
     std::vector<core::MetricSample>& metric_samples = trial.samples->samples;
@@ -599,7 +603,8 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   x_ = x0;
   displayed_.x = x0;
   displayed_.trial_time_s = 0.0;
-  accept_next_ = true;
+  next_action_ = core::FilterAction::kAccept;
+  next_u_applied_ = 0.0;
   sink_.BeginTrial(trial.begin);
 }
 

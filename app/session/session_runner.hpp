@@ -189,7 +189,9 @@ class SessionRunner {
   double session_time_s_ = 0.0;
   std::uint64_t seq_ = 0;
   std::uint64_t next_trial_id_ = 1;
-  bool accept_next_ = true;
+  /// The latest decision, for the next FilterCommand.
+  core::FilterAction next_action_ = core::FilterAction::kAccept;
+  double next_u_applied_ = 0.0;
   device::DeviceSampleBatch batch_;
   core::State x_ = core::State::Zero();
   core::TaskState displayed_;

@@ -31,6 +31,15 @@ void ApplyHybridFilter(const HybridFilterParams& params, double u_sat_mps2, bool
   }
 }
 
+FilterAction HybridFilterAction(const HybridFilterParams& params, double u_sat_mps2, bool accepted,
+                                double u_user) {
+  if (accepted) {
+    return u_user > u_sat_mps2 || u_user < -u_sat_mps2 ? FilterAction::kSaturate
+                                                       : FilterAction::kAccept;
+  }
+  return params.on_reject == RejectAction::kZero ? FilterAction::kReject : FilterAction::kReplace;
+}
+
 double ApplyHybridFilter(const HybridFilterParams& params, double u_sat_mps2, bool accepted,
                          double u_user, double u_c) {
   double applied = 0.0;

@@ -21,6 +21,8 @@ Decision SharedControl::Decide(const State& x, double u_user) {
   decision.criterion_value = applied.value;
   decision.u_applied = ApplyHybridFilter(params_.filter, params_.controller.model.u_sat_mps2,
                                          applied.accepted, u_user, decision.u_c);
+  decision.action = HybridFilterAction(params_.filter, params_.controller.model.u_sat_mps2,
+                                       applied.accepted, u_user);
   if (params_.shadow.kind != CriterionKind::kNone) {
     const CriterionResult shadow = shadow_.Evaluate(controller_, x, decision.u_c, u_user);
     decision.shadow_evaluated = true;

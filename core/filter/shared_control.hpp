@@ -21,10 +21,11 @@ struct SharedControlParams {
 
 /// One tick's outcome, flat so it maps one-to-one onto a stored sample.
 struct Decision {
-  bool accepted = true;          ///< The applied criterion's verdict.
-  double criterion_value = 0.0;  ///< MIG integral, OCIP inner product, 0 for None.
-  double u_c = 0.0;              ///< Nominal controller output (m/s²).
-  double u_applied = 0.0;        ///< What the filter lets through (m/s²).
+  bool accepted = true;                         ///< The applied criterion's verdict.
+  double criterion_value = 0.0;                 ///< MIG integral, OCIP inner product, 0 for None.
+  double u_c = 0.0;                             ///< Nominal controller output (m/s²).
+  double u_applied = 0.0;                       ///< What the filter lets through (m/s²).
+  FilterAction action = FilterAction::kAccept;  ///< How: accepted, saturated, rejected, replaced.
   ControllerMode controller_mode = ControllerMode::kSac;
   bool shadow_evaluated = false;
   bool shadow_accepted = true;

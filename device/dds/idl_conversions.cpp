@@ -9,6 +9,7 @@ namespace {
 
 constexpr std::uint8_t kMaxDeviceMode = static_cast<std::uint8_t>(DeviceMode::kSafeHold);
 constexpr std::uint8_t kMaxFilterMode = static_cast<std::uint8_t>(FilterMode::kRehome);
+constexpr std::uint8_t kMaxFilterAction = static_cast<std::uint8_t>(core::FilterAction::kReplace);
 constexpr std::uint8_t kMaxControlKind = static_cast<std::uint8_t>(ControlKind::kSetShoulder);
 
 template <std::size_t N, std::size_t M>
@@ -83,7 +84,8 @@ void ToIdl(const FilterCommand& in, idl::FilterCommand& out) {
   out.seq(in.seq);
   out.mode(static_cast<std::uint8_t>(in.mode));
   out.trial_id(in.trial_id);
-  out.accept(in.accept);
+  out.action(static_cast<std::uint8_t>(in.action));
+  out.u_applied_mps2(in.u_applied_mps2);
   out.ticks_to_advance(in.ticks_to_advance);
   ToIdl(in.task_state, out.task_state());
 }
@@ -172,11 +174,12 @@ WireError FromIdl(const idl::DeviceSamples& in, DeviceSampleBatch& out) {
 }
 
 WireError FromIdl(const idl::FilterCommand& in, FilterCommand& out) {
-  if (in.mode() > kMaxFilterMode) return WireError::kBadEnum;
+  if (in.mode() > kMaxFilterMode || in.action() > kMaxFilterAction) return WireError::kBadEnum;
   out.seq = in.seq();
   out.mode = static_cast<FilterMode>(in.mode());
   out.trial_id = in.trial_id();
-  out.accept = in.accept();
+  out.action = static_cast<core::FilterAction>(in.action());
+  out.u_applied_mps2 = in.u_applied_mps2();
   out.ticks_to_advance = in.ticks_to_advance();
   FromIdl(in.task_state(), out.task_state);
   return WireError::kOk;

@@ -46,7 +46,8 @@ void BM_DeviceLoopStep(benchmark::State& state) {
     // As in a real-time run: a command and a displayed frame every 16 ticks.
     if (tick % 16 == 0) {
       command.seq = tick / 16 + 1;
-      command.accept = (tick / 16) % 4 != 0;
+      command.action =
+          ((tick / 16) % 4 != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
       bench.loop->PostFilterCommand(command);
       bench.loop->PostTaskState(shown);
       bench.loop->CollectSamples(&batch);
@@ -68,7 +69,8 @@ void BM_DeviceLoopLockstepCommandOf17Ticks(benchmark::State& state) {
   DeviceSampleBatch reply;
   for (auto _ : state) {
     ++command.seq;
-    command.accept = command.seq % 4 != 0;
+    command.action =
+        (command.seq % 4 != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
     bench.loop->Lockstep(command, &reply);
     benchmark::DoNotOptimize(reply.samples[0].p_m);
   }

@@ -65,6 +65,45 @@ TEST(DeviceLoop, RejectionHoldsVelocityWhateverTheForce) {
   }
 }
 
+// The hybrid filter saturates an accepted input at ±u_sat; the device does the same to the cart's
+// acceleration, whatever the push (ARCHITECTURE §4).
+TEST(DeviceLoop, AnAcceptedPushBeyondUSatAcceleratesTheCartAtUSat) {
+  const auto config = test::LockstepConfig();
+  Rig rig(config);
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {40.0, 0.0, 0.0};
+  const auto pushed = rig.Run(30);
+  for (std::size_t i = 1; i < pushed.size(); ++i) {
+    EXPECT_NEAR(pushed[i].cart_acc_mps2, config.task.u_sat_mps2, 1e-6) << i;
+    EXPECT_TRUE(pushed[i].accepted);
+  }
+  rig.ideal.force_n = {0.2, 0.0, 0.0};  // a gentle push is obeyed as it is
+  const auto gentle = rig.Run(400);
+  EXPECT_LT(std::abs(gentle.back().cart_acc_mps2), config.task.u_sat_mps2);
+  EXPECT_GT(std::abs(gentle.back().cart_acc_mps2), 0.0);
+}
+
+// Replace (the paper's MIG variant): the force is ignored and the cart accelerates at u_applied.
+TEST(DeviceLoop, ReplaceAcceleratesTheCartAtTheAppliedInput) {
+  Rig rig(test::LockstepConfig());
+  rig.Control(ControlKind::kEnable);
+  rig.ideal.force_n = {-30.0, 0.0, 0.0};
+  FilterCommand command;
+  command.seq = ++rig.seq;
+  command.mode = FilterMode::kTrial;
+  command.action = core::FilterAction::kReplace;
+  command.u_applied_mps2 = 6.0;
+  command.ticks_to_advance = 17;
+  DeviceSampleBatch reply;
+  rig.loop->Lockstep(command, &reply);
+  ASSERT_EQ(reply.count, 17u);
+  for (std::uint32_t i = 0; i < reply.count; ++i) {
+    EXPECT_NEAR(reply.samples[i].cart_acc_mps2, 6.0, 1e-9) << i;
+    EXPECT_FALSE(reply.samples[i].accepted);
+  }
+  EXPECT_NEAR(reply.samples[16].cart_vel_mps, 6.0 * 17 * 1e-3, 1e-9);
+}
+
 // `accepted` says whether the force moved the model: only in a trial tick the filter accepted.
 // Idle holds the arm (the countdown) and says so, as do re-home and a disabled device.
 TEST(DeviceLoop, AcceptedIsTrueOnlyForTrialTicksWhoseForceMovedTheModel) {
@@ -173,7 +212,7 @@ TEST(DeviceLoop, ZeroHeapAllocationsPerTickAfterWarmUp) {
   hsc::test::ScopedAllocationCounter counter;
   for (int i = 0; i < 200; ++i) {
     command.seq = ++rig.seq;
-    command.accept = (i % 3) != 0;
+    command.action = ((i % 3) != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
     command.mode = i < 150 ? FilterMode::kTrial : FilterMode::kRehome;
     command.task_state.x(0) = 3.0 - 0.01 * i;
     rig.loop->Lockstep(command, &reply);
@@ -402,10 +441,10 @@ TEST(DeviceLoop, RealTimeStaleCommandsDoNotChangeTheAcceptance) {
   FilterCommand command;
   command.mode = FilterMode::kTrial;
   command.seq = 5;
-  command.accept = false;
+  command.action = core::FilterAction::kReject;
   rig.loop->PostFilterCommand(command);
   command.seq = 4;  // late duplicate of an older decision
-  command.accept = true;
+  command.action = core::FilterAction::kAccept;
   rig.loop->PostFilterCommand(command);
   rig.loop->RunTicks(3);
   DeviceSampleBatch batch;
@@ -714,6 +753,9 @@ TEST(DeviceLoop, WallsAndLimitsHoldAgainstMaximalPushesInEveryDirection) {
   auto config = test::LockstepConfig();
   config.limits.max_force_n = config.hardware.max_force_n;  // let the whole 4.7 kN through
   config.limits.max_speed_mps = 1.0;
+  // No saturation of the accepted input: the whole push accelerates the model, the hardest case
+  // for the walls (with u_sat the cart axis accelerates at most at u_sat / k_cart).
+  config.task.u_sat_mps2 = 1e9;
   for (int ix = -1; ix <= 1; ++ix) {
     for (int iy = -1; iy <= 1; ++iy) {
       for (int iz = -1; iz <= 1; ++iz) {
@@ -823,7 +865,7 @@ TEST(DeviceLoop, SameSeedsGiveBitIdenticalSamples) {
     for (int i = 0; i < 300; ++i) {
       command.seq = static_cast<std::uint64_t>(i + 1);
       command.ticks_to_advance = (i % 3 == 2) ? 16 : 17;
-      command.accept = (i % 5) != 0;
+      command.action = ((i % 5) != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
       command.task_state.x << 3.1 - 0.01 * i, std::sin(0.1 * i), 0.0, 0.0;
       rig.loop->Lockstep(command, &reply);
       all.insert(all.end(), reply.samples.begin(), reply.samples.begin() + reply.count);

@@ -74,7 +74,7 @@ struct Rig {
     FilterCommand command;
     command.seq = ++seq;
     command.mode = mode;
-    command.accept = accept;
+    command.action = (accept) ? core::FilterAction::kAccept : core::FilterAction::kReject;
     command.ticks_to_advance = ticks;
     DeviceSampleBatch reply;
     loop->Lockstep(command, &reply);

@@ -6,14 +6,19 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <memory>
 #include <ostream>
 #include <string>
 
 #include "device_process.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/device_config.hpp"
 #include "hsc/tests/support/allocation_counter.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
 #include "hsc/tests/support/wait.hpp"
 
 namespace hsc::device {
@@ -57,7 +62,7 @@ FilterCommand Command(std::uint64_t seq, std::uint32_t ticks) {
   command.seq = seq;
   command.mode = FilterMode::kTrial;
   command.trial_id = 1;
-  command.accept = seq % 3 != 0;
+  command.action = (seq % 3 != 0) ? core::FilterAction::kAccept : core::FilterAction::kReject;
   command.ticks_to_advance = ticks;
   command.task_state.trial_time_s = static_cast<double>(seq) / 60.0;
   command.task_state.x << 3.0 - 0.01 * static_cast<double>(seq), 0.1, 0.0, 0.0;
@@ -169,6 +174,87 @@ TEST_P(LockstepLinkTest, ReplyHasExactlyTheTicksAskedAndTheSameSeq) {
     }
     next_tick = reply.samples[reply.count - 1].tick + 1;
   }
+}
+
+// The filter's decision, carried out by the device (ARCHITECTURE §4): an accepted force drives the
+// cart within ±u_sat (saturated beyond), a rejected one leaves the velocity held, a replaced one
+// accelerates the cart at the applied input. Checked on the samples the device sends back.
+TEST_P(LockstepLinkTest, EveryFilterActionIsCarriedOutByTheDevice) {
+  // A participant who pushes hard (beyond u_sat) and then gently, over and over.
+  hsc::test::TempDir dir("hsc-actions");
+  const std::filesystem::path trace = dir / "force.csv";
+  {
+    std::ofstream csv(trace);
+    csv << "force_x_n\n";
+    for (int tick = 0; tick < 4000; ++tick) csv << ((tick / 100) % 2 == 0 ? 15.0 : -1.5) << "\n";
+  }
+  DeviceControl participant = Control(ControlKind::kSetParticipantModel);
+  const std::string spec = "replay:" + trace.string();
+  ASSERT_LT(spec.size(), participant.participant_spec.size());
+  std::memcpy(participant.participant_spec.data(), spec.data(), spec.size());
+  ASSERT_EQ(link_->SendControl(participant, kAckTimeout).result, LinkResult::kOk);
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  const DeviceConfig defaults;
+  const double u_sat = defaults.task.u_sat_mps2;
+  // Ticks the safety supervisor constrained (a workspace or speed limit) do not move as asked.
+  const auto constrained = [](const DeviceSample& s) {
+    return (s.faults & (kFaultWorkspace | kFaultVelocity)) != 0;
+  };
+  DeviceSampleBatch reply;
+  std::uint64_t seq = 0;
+  int replaced = 0, rejected = 0, accepted_moving = 0, saturated = 0;
+  for (int round = 0; round < 40; ++round) {
+    for (const core::FilterAction action :
+         {core::FilterAction::kAccept, core::FilterAction::kSaturate, core::FilterAction::kReject,
+          core::FilterAction::kReplace}) {
+      FilterCommand command = Command(++seq, 17);
+      command.action = action;
+      // Re-centre the cart now and then so that it stays clear of the workspace limits.
+      command.u_applied_mps2 =
+          action == core::FilterAction::kReplace
+              ? (reply.count > 0 && reply.samples[0].cart_pos_m > 0 ? -7.5 : 7.5)
+              : 0.0;
+      ASSERT_EQ(link_->Step(command, &reply, kStepTimeout), LinkResult::kOk) << "step " << seq;
+      ASSERT_EQ(reply.count, 17u);
+      for (std::uint32_t i = 0; i < reply.count; ++i) {
+        const DeviceSample& s = reply.samples[i];
+        if (constrained(s)) continue;
+        EXPECT_EQ(s.accepted, core::Accepted(action)) << "step " << seq << " tick " << i;
+        switch (action) {
+          case core::FilterAction::kReplace:
+            ASSERT_NEAR(s.cart_acc_mps2, command.u_applied_mps2, 1e-6) << "step " << seq;
+            ++replaced;
+            break;
+          case core::FilterAction::kReject:
+            ASSERT_NEAR(s.cart_acc_mps2, 0.0, 1e-6) << "step " << seq;
+            ++rejected;
+            break;
+          default:
+            ASSERT_LE(std::abs(s.cart_acc_mps2), u_sat + 1e-6) << "step " << seq;
+            if (std::abs(s.cart_acc_mps2) > 0.1) ++accepted_moving;
+            if (std::abs(s.cart_acc_mps2) > u_sat - 1e-6) ++saturated;
+        }
+      }
+    }
+  }
+  EXPECT_GT(replaced, 300);
+  EXPECT_GT(rejected, 300);
+  EXPECT_GT(accepted_moving, 100);  // the participant's force moved the cart
+  EXPECT_GT(saturated, 0);          // and sometimes beyond u_sat: held at ±u_sat
+}
+
+TEST_P(LockstepLinkTest, AnAppliedInputBeyondUSatMakesTheCommandInvalid) {
+  ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result, LinkResult::kOk);
+  DeviceSampleBatch reply;
+  ASSERT_EQ(link_->Step(Command(1, 17), &reply, kStepTimeout), LinkResult::kOk);
+  const std::uint64_t ignored_before = link_->Status().commands_ignored;
+  FilterCommand command = Command(2, 17);
+  command.action = core::FilterAction::kReplace;
+  command.u_applied_mps2 = 2.0 * DeviceConfig{}.task.u_sat_mps2;
+  const LinkResult r = link_->Step(command, &reply, milliseconds(300));
+  EXPECT_TRUE(r == LinkResult::kIgnored || r == LinkResult::kTimeout) << Describe(r);
+  EXPECT_TRUE(hsc::test::WaitUntil(
+      [&] { return link_->Status().commands_ignored == ignored_before + 1; }, milliseconds(3000)));
 }
 
 TEST_P(LockstepLinkTest, StaleDuplicateAndOutOfOrderCommandsAreIgnoredAndCounted) {

@@ -107,7 +107,8 @@ TEST(IdlConversions, FilterCommandSurvivesTheWire) {
   in.seq = 42;
   in.mode = FilterMode::kRehome;
   in.trial_id = 9;
-  in.accept = false;
+  in.action = core::FilterAction::kReplace;
+  in.u_applied_mps2 = -7.25;
   in.ticks_to_advance = 17;
   in.task_state.trial_time_s = 12.5;
   in.task_state.x << 3.0, -0.25, 4.5, 1.0 / 3.0;
@@ -119,10 +120,23 @@ TEST(IdlConversions, FilterCommandSurvivesTheWire) {
   EXPECT_EQ(out.seq, 42u);
   EXPECT_EQ(out.mode, FilterMode::kRehome);
   EXPECT_EQ(out.trial_id, 9u);
-  EXPECT_FALSE(out.accept);
+  EXPECT_EQ(out.action, core::FilterAction::kReplace);
+  EXPECT_EQ(out.u_applied_mps2, -7.25);
   EXPECT_EQ(out.ticks_to_advance, 17u);
   EXPECT_EQ(out.task_state.trial_time_s, 12.5);
   for (int i = 0; i < 4; ++i) EXPECT_TRUE(SameBits(out.task_state.x(i), in.task_state.x(i)));
+}
+
+TEST(IdlConversions, FilterCommandWithAnUnknownDecisionIsRefused) {
+  FilterCommand in;
+  idl::FilterCommand wire;
+  ToIdl(in, wire);
+  wire.action(4);
+  FilterCommand out;
+  EXPECT_EQ(FromIdl(wire, out), WireError::kBadEnum);
+  wire.action(3);
+  EXPECT_EQ(FromIdl(wire, out), WireError::kOk);
+  EXPECT_EQ(out.action, core::FilterAction::kReplace);
 }
 
 TEST(IdlConversions, DeviceControlKeepsItsParticipantSpecAndLimits) {
