@@ -14,6 +14,7 @@ add_library(hsc_storage STATIC
   device_chunk_codec.cpp
   exporter.cpp
   records.cpp
+  record_sql.cpp
   recovery_file.cpp
   schema.cpp
   sha256.cpp

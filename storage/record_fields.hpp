@@ -1,0 +1,384 @@
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <type_traits>
+#include <utility>
+#include <variant>
+
+#include "hsc/storage/records.hpp"
+
+/// Each stored record described once (ARCHITECTURE §5): one table of field descriptors per record,
+/// from which the SQL (CREATE, INSERT, UPDATE, SELECT, binding, reading), the recovery file's
+/// sample layouts, the CSV export and the data dictionary are derived. Add a field here (with the
+/// schema version that adds its column) and every path carries it.
+namespace hsc::storage {
+
+/// A field of a part of a record: `(record.*part).*member`, e.g. TrialRecord::metrics.success.
+template <typename Record, typename Part>
+struct PartMember {
+  Part Record::*part;
+  std::optional<double> Part::*member;
+};
+
+/// Where a field of `Record` is: a pointer to member of one of the value types stored.
+template <typename Record>
+using FieldMember =
+    std::variant<double Record::*, float Record::*, bool Record::*, int Record::*,
+                 std::int64_t Record::*, std::uint32_t Record::*, std::string Record::*,
+                 UtcTime Record::*, std::optional<UtcTime> Record::*, TrialStatus Record::*,
+                 std::optional<double> Record::*, std::optional<bool> Record::*,
+                 PartMember<Record, TrialMetrics>, PartMember<Record, TimingQc>>;
+
+/// When the database writes a field's column: none (the database assigns it, e.g. the row id), at
+/// the row's insert, at a trial's end (TrialStore::Finish), or both.
+enum FieldWrite : unsigned {
+  kWrittenByDatabase = 0,
+  kWrittenAtStart = 1U << 0,
+  kWrittenAtEnd = 1U << 1,
+};
+
+/// One stored field: its column in the database, the CSV export and the data dictionary.
+template <typename Record>
+struct Field {
+  std::string_view name;         ///< column name in the database and (unless renamed) the CSV
+  std::string_view unit;         ///< SI unit, "1" for dimensionless, "" for text and identifiers
+  std::string_view type;         ///< dictionary type: integer, number, text, datetime, boolean
+  std::string_view description;  ///< the data dictionary's meaning
+  FieldMember<Record> member;
+  int since = 1;                         ///< schema version that added the column
+  std::string_view sql_default = {};     ///< the column's DEFAULT, e.g. "''"; none when empty
+  std::string_view sql_constraint = {};  ///< e.g. "REFERENCES sessions(session_id)"
+  unsigned written = kWrittenAtStart;    ///< FieldWrite bits
+  std::string_view export_name = {};     ///< CSV header when it is not `name`
+
+  constexpr std::string_view csv_name() const { return export_name.empty() ? name : export_name; }
+};
+
+/// Every TrialStatus, as the schema's check lists them.
+inline constexpr std::array<TrialStatus, 4> kTrialStatuses = {
+    TrialStatus::kRunning, TrialStatus::kComplete, TrialStatus::kAborted, TrialStatus::kIncomplete};
+
+// --- the tables ----------------------------------------------------------------------------------
+
+/// SampleRecord, one filter tick: table `samples` (after trial_id, seq), `*_samples.csv`, and the
+/// recovery file's filter samples (f64 values in this order, then the flag bits in this order).
+inline constexpr std::array<Field<SampleRecord>, 13> kSampleFields{{
+    {"t_s", "s", "number", "time since trial start", &SampleRecord::t_s},
+    {"theta_rad", "rad", "number", "pendulum angle, 0 upright, wrapped to (-pi, pi]",
+     &SampleRecord::theta_rad},
+    {"theta_dot_rad_s", "rad/s", "number", "pendulum angular velocity",
+     &SampleRecord::theta_dot_rad_s},
+    {"x_c_m", "m", "number", "cart position", &SampleRecord::x_c_m},
+    {"x_c_dot_m_s", "m/s", "number", "cart velocity", &SampleRecord::x_c_dot_m_s},
+    {"u_user_m_s2", "m/s^2", "number", "participant's input (cart acceleration)",
+     &SampleRecord::u_user_m_s2},
+    {"u_c_m_s2", "m/s^2", "number", "controller's suggested input", &SampleRecord::u_c_m_s2},
+    {"u_applied_m_s2", "m/s^2", "number", "input that drove the cart",
+     &SampleRecord::u_applied_m_s2},
+    {"accepted", "1", "boolean", "1 when the applied criterion accepted u_user",
+     &SampleRecord::accepted},
+    {"criterion_value", "1", "number", "applied criterion's value; empty when none applied",
+     &SampleRecord::criterion_value},
+    {"shadow_accepted", "1", "boolean", "shadow criterion's decision; empty when none ran",
+     &SampleRecord::shadow_accepted},
+    {"shadow_value", "1", "number", "shadow criterion's value; empty when none ran",
+     &SampleRecord::shadow_value},
+    {"handle_force_n", "N", "number", "force on the handle along the task axis",
+     &SampleRecord::handle_force_n},
+}};
+
+/// DeviceSample, one 1 kHz tick: the BLOB columns of `device_samples` (the double, the time, as
+/// a float32 offset from the chunk's t0_s), `*_device.csv`, and the recovery file's device
+/// samples (f64, f32 and u32 values in this order).
+inline constexpr std::array<Field<DeviceSample>, 7> kDeviceSampleFields{{
+    {"t_s", "s", "number", "time since trial start", &DeviceSample::t_s},
+    {"position_m", "m", "number", "handle position along the task axis", &DeviceSample::position_m},
+    {"velocity_m_s", "m/s", "number", "handle velocity", &DeviceSample::velocity_m_s},
+    {"acceleration_m_s2", "m/s^2", "number", "handle acceleration",
+     &DeviceSample::acceleration_m_s2},
+    {"force_n", "N", "number", "measured handle force", &DeviceSample::force_n},
+    {"u_user_m_s2", "m/s^2", "number", "participant's input as the device derived it",
+     &DeviceSample::u_user_m_s2},
+    {"flags", "", "integer",
+     "bits 24-31: device mode (0 disabled, 1 enabled, 2 safe hold); bits 0-23: fault bits "
+     "active at the tick: 0x1 watchdog (latched), 0x2 e-stop (latched), 0x4 workspace limit, "
+     "0x8 velocity limit, 0x10 force clamped, 0x20 invalid force sample ignored, 0x40 loop "
+     "overrun, 0x80 lockstep wall-clock lease (latched), 0x100 device stopping (latched)",
+     &DeviceSample::flags},
+}};
+
+/// TrialMetrics, a trial's metrics: columns of `trials`, `trials.csv`, the recovery file's
+/// `outcome.metrics`.
+inline constexpr std::array<Field<TrialMetrics>, 9> kTrialMetricsFields{{
+    {"success", "1", "boolean", "1 when the success region was reached at least once",
+     &TrialMetrics::success},
+    {"time_to_success_s", "s", "number",
+     "first time in the success region; the trial duration if never",
+     &TrialMetrics::time_to_success_s},
+    {"balance_time_s", "s", "number", "total time in the success region",
+     &TrialMetrics::balance_time_s},
+    {"rms_error", "1", "number", "sqrt(mean theta^2) / pi (theta wrapped)",
+     &TrialMetrics::rms_error},
+    {"ergodic_metric", "1", "number",
+     "ergodic metric of the (theta, theta_dot) trajectory against the upright goal",
+     &TrialMetrics::ergodic_metric},
+    {"pra", "1", "number",
+     "rejected actions / actions of the applied criterion; empty when none ran",
+     &TrialMetrics::pra},
+    {"shadow_pra", "1", "number", "the same for the shadow criterion (never applied)",
+     &TrialMetrics::shadow_pra},
+    {"actions", "1", "number", "samples with |u_user| above the dead-band", &TrialMetrics::actions},
+    {"rejected_actions", "1", "number", "actions the applied criterion rejected",
+     &TrialMetrics::rejected_actions},
+}};
+
+/// TimingQc, a trial's timing quality: columns of `trials`, `trials.csv`, the recovery file's
+/// `outcome.timing`.
+inline constexpr std::array<Field<TimingQc>, 6> kTimingQcFields{{
+    {"ticks", "1", "number", "filter ticks run", &TimingQc::ticks},
+    {"tick_period_mean_s", "s", "number", "mean filter tick period", &TimingQc::tick_period_mean_s},
+    {"tick_jitter_p99_s", "s", "number", "99th percentile of |period - t_s|",
+     &TimingQc::tick_jitter_p99_s},
+    {"tick_jitter_max_s", "s", "number", "largest |period - t_s|", &TimingQc::tick_jitter_max_s},
+    {"overruns", "1", "number", "ticks that missed their deadline", &TimingQc::overruns},
+    {"device_round_trip_p99_s", "s", "number", "99th percentile app-device round trip",
+     &TimingQc::device_round_trip_p99_s},
+}};
+
+namespace detail {
+
+template <typename Record, typename Part, std::size_t N>
+constexpr std::array<Field<Record>, N> OfPart(Part Record::*part,
+                                              const std::array<Field<Part>, N>& fields,
+                                              unsigned written) {
+  std::array<Field<Record>, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const Field<Part>& f = fields[i];
+    out[i] = Field<Record>{
+        f.name,
+        f.unit,
+        f.type,
+        f.description,
+        PartMember<Record, Part>{part, std::get<std::optional<double> Part::*>(f.member)},
+        f.since,
+        f.sql_default,
+        f.sql_constraint,
+        written,
+        f.export_name};
+  }
+  return out;
+}
+
+template <typename T, std::size_t... N>
+constexpr std::array<T, (N + ...)> Concat(const std::array<T, N>&... parts) {
+  std::array<T, (N + ...)> out{};
+  std::size_t at = 0;
+  ((std::copy(parts.begin(), parts.end(), out.begin() + static_cast<std::ptrdiff_t>(at)), at += N),
+   ...);
+  return out;
+}
+
+inline constexpr std::array<Field<TrialRecord>, 12> kTrialHead{{
+    {"trial_id",
+     "",
+     "integer",
+     "database id of the trial",
+     &TrialRecord::id,
+     1,
+     {},
+     "PRIMARY KEY",
+     kWrittenByDatabase},
+    {"session_id",
+     "",
+     "integer",
+     "database id of the session (sessions.csv)",
+     &TrialRecord::session_id,
+     1,
+     {},
+     "REFERENCES sessions(session_id)"},
+    {"set_number",
+     "",
+     "integer",
+     "set number within the session (1-based)",
+     &TrialRecord::set_number,
+     1,
+     {},
+     {},
+     kWrittenAtStart,
+     "set"},
+    {"trial_number",
+     "",
+     "integer",
+     "trial number within the set (1-based)",
+     &TrialRecord::trial_number,
+     1,
+     {},
+     {},
+     kWrittenAtStart,
+     "trial"},
+    {"attempt", "", "integer",
+     "1 for the first try of this trial, 2 after an abort and repeat, ...", &TrialRecord::attempt},
+    {"assistance", "", "text", "assistance mode applied: none, mig, ocip, ...",
+     &TrialRecord::assistance},
+    {"shadow_criterion", "", "text", "criterion evaluated but never applied; empty when none",
+     &TrialRecord::shadow_criterion, 1, "''"},
+    {"parameters_json", "", "text",
+     "every task, controller and metric parameter of the trial, as JSON",
+     &TrialRecord::parameters_json},
+    {"started_at", "", "datetime", "trial start, ISO 8601 UTC", &TrialRecord::started_at},
+    {"ended_at",
+     "",
+     "datetime",
+     "trial end, ISO 8601 UTC; empty when it never ended",
+     &TrialRecord::ended_at,
+     1,
+     {},
+     {},
+     kWrittenAtEnd},
+    {"status",
+     "",
+     "text",
+     "running, complete, aborted or incomplete",
+     &TrialRecord::status,
+     1,
+     {},
+     {},
+     kWrittenAtStart | kWrittenAtEnd},
+    {"status_reason",
+     "",
+     "text",
+     "why an aborted or incomplete trial ended",
+     &TrialRecord::status_reason,
+     1,
+     "''",
+     {},
+     kWrittenAtEnd},
+}};
+
+inline constexpr std::array<Field<TrialRecord>, 2> kTrialTail{{
+    {"samples_dropped",
+     "1",
+     "integer",
+     "filter samples lost to a full hand-off queue (should be 0)",
+     &TrialRecord::samples_dropped,
+     2,
+     "0",
+     {},
+     kWrittenAtEnd},
+    {"device_samples_dropped",
+     "1",
+     "integer",
+     "device samples lost to a full hand-off queue (should be 0)",
+     &TrialRecord::device_samples_dropped,
+     2,
+     "0",
+     {},
+     kWrittenAtEnd},
+}};
+
+}  // namespace detail
+
+/// TrialRecord with its TrialMetrics and TimingQc, in the column order of table `trials`. The row
+/// is inserted with the kWrittenAtStart fields and ended with the kWrittenAtEnd ones.
+inline constexpr auto kTrialFields = detail::Concat(
+    detail::kTrialHead, detail::OfPart(&TrialRecord::metrics, kTrialMetricsFields, kWrittenAtEnd),
+    detail::OfPart(&TrialRecord::timing, kTimingQcFields, kWrittenAtEnd), detail::kTrialTail);
+
+/// SessionSetup, a session's set-up at the robot: the last columns of `sessions` and
+/// `sessions.csv`.
+inline constexpr std::array<Field<SessionSetup>, 8> kSessionSetupFields{{
+    {"arm_mass_kg", "kg", "number", "arm mass used for the admittance model",
+     &SessionSetup::arm_mass_kg},
+    {"shoulder_x_m", "m", "number", "shoulder position in the robot frame, x",
+     &SessionSetup::shoulder_x_m},
+    {"shoulder_y_m", "m", "number", "shoulder position in the robot frame, y",
+     &SessionSetup::shoulder_y_m},
+    {"shoulder_z_m", "m", "number", "shoulder position in the robot frame, z",
+     &SessionSetup::shoulder_z_m},
+    {"limit_left_m", "m", "number", "handle workspace limit, left", &SessionSetup::limit_left_m},
+    {"limit_right_m", "m", "number", "handle workspace limit, right", &SessionSetup::limit_right_m},
+    {"k_cart", "1", "number", "cart metres per handle metre", &SessionSetup::k_cart},
+    {"setup_json", "", "text", "further setup values, as JSON", &SessionSetup::extra_json, 1,
+     "'{}'"},
+}};
+
+// --- access --------------------------------------------------------------------------------------
+
+namespace detail {
+
+template <typename Member>
+struct IsPartMember : std::false_type {};
+template <typename Record, typename Part>
+struct IsPartMember<PartMember<Record, Part>> : std::true_type {};
+
+template <typename Record, typename Member>
+constexpr decltype(auto) At(Record& record, Member member) {
+  if constexpr (IsPartMember<Member>::value) {
+    return ((record.*member.part).*member.member);
+  } else {
+    return (record.*member);
+  }
+}
+
+template <typename Member>
+struct ValueOf;
+template <typename Record, typename T>
+struct ValueOf<T Record::*> {
+  using type = T;
+};
+template <typename Record, typename Part>
+struct ValueOf<PartMember<Record, Part>> {
+  using type = std::optional<double>;
+};
+
+}  // namespace detail
+
+/// Calls `fn` with `std::type_identity<T>{}`, T the field's value type, and returns what it
+/// returns.
+template <typename Record, typename Fn>
+constexpr decltype(auto) VisitFieldType(const Field<Record>& field, Fn&& fn) {
+  return std::visit(
+      [&](auto member) -> decltype(auto) {
+        return fn(std::type_identity<typename detail::ValueOf<decltype(member)>::type>{});
+      },
+      field.member);
+}
+
+/// Calls `fn` with a reference to the field's value in `record` (a const one for a const record)
+/// and returns what it returns (the same type for every value type).
+template <typename Record, typename Fn>
+constexpr decltype(auto) VisitField(const Field<std::remove_const_t<Record>>& field, Record& record,
+                                    Fn&& fn) {
+  return std::visit([&](auto member) -> decltype(auto) { return fn(detail::At(record, member)); },
+                    field.member);
+}
+
+/// True when the field's value is of type T.
+template <typename T, typename Record>
+constexpr bool Holds(const Field<Record>& field) {
+  if constexpr (std::is_same_v<T, std::optional<double>>) {
+    if (std::holds_alternative<PartMember<Record, TrialMetrics>>(field.member) ||
+        std::holds_alternative<PartMember<Record, TimingQc>>(field.member)) {
+      return true;
+    }
+  }
+  return std::holds_alternative<T Record::*>(field.member);
+}
+
+/// The field called `name`, or nullptr.
+template <typename Record, std::size_t N>
+constexpr const Field<Record>* FindField(const std::array<Field<Record>, N>& fields,
+                                         std::string_view name) {
+  for (const Field<Record>& f : fields) {
+    if (f.name == name) return &f;
+  }
+  return nullptr;
+}
+
+}  // namespace hsc::storage

@@ -1,0 +1,321 @@
+#include "hsc/storage/record_fields.hpp"
+
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <vector>
+
+#include "hsc/storage/database.hpp"
+#include "hsc/storage/device_chunk_codec.hpp"
+#include "hsc/storage/recovery_file.hpp"
+#include "hsc/storage/sqlite_connection.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
+#include "storage_fixture.hpp"
+
+namespace hsc::storage {
+namespace {
+
+using namespace hsc::storage::testing;
+using hsc::test::TempDir;
+
+// The dictionary types a value type may be described as.
+template <typename T>
+std::set<std::string> TypesFor() {
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, float>) return {"number"};
+  if constexpr (std::is_same_v<T, std::optional<double>>) return {"number", "boolean"};
+  if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, std::optional<bool>>) {
+    return {"boolean"};
+  }
+  if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t> ||
+                std::is_same_v<T, std::uint32_t>) {
+    return {"integer"};
+  }
+  if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, TrialStatus>) return {"text"};
+  if constexpr (std::is_same_v<T, UtcTime> || std::is_same_v<T, std::optional<UtcTime>>) {
+    return {"datetime"};
+  }
+  return {};
+}
+
+template <typename Record, std::size_t N>
+void ExpectWellDescribed(const std::array<Field<Record>, N>& fields) {
+  std::set<std::string_view> names;
+  for (const Field<Record>& f : fields) {
+    EXPECT_TRUE(names.insert(f.name).second) << f.name;
+    EXPECT_FALSE(f.description.empty()) << f.name;
+    EXPECT_GE(f.since, 1) << f.name;
+    VisitFieldType(f, [&](auto type) {
+      using T = typename decltype(type)::type;
+      EXPECT_EQ(TypesFor<T>().count(std::string(f.type)), 1u) << f.name << " is " << f.type;
+      if (f.type == "number") {
+        EXPECT_FALSE(f.unit.empty()) << f.name;
+      }
+    });
+  }
+}
+
+TEST(RecordFields, EveryTableNamesEachFieldOnceWithATypeItsValueHas) {
+  ExpectWellDescribed(kSampleFields);
+  ExpectWellDescribed(kDeviceSampleFields);
+  ExpectWellDescribed(kTrialMetricsFields);
+  ExpectWellDescribed(kTimingQcFields);
+  ExpectWellDescribed(kTrialFields);
+  ExpectWellDescribed(kSessionSetupFields);
+}
+
+struct Column {
+  std::string name;
+  std::string type;
+  bool not_null = false;
+};
+
+std::vector<Column> TableInfo(Connection& c, const std::string& table) {
+  Statement s(
+      c, "SELECT name, type, \"notnull\" FROM pragma_table_info('" + table + "') ORDER BY cid");
+  std::vector<Column> columns;
+  while (s.Step()) columns.push_back({s.Text(0), s.Text(1), s.Int(2) != 0});
+  return columns;
+}
+
+// The columns sqlite reports, from `first` on, are the fields in order, each of the SQL type its
+// value type is stored as and NOT NULL exactly when it has no empty value.
+template <typename Record, std::size_t N>
+void ExpectColumnsAre(const std::vector<Column>& columns, std::size_t first,
+                      const std::array<Field<Record>, N>& fields) {
+  ASSERT_EQ(columns.size(), first + N);
+  for (std::size_t i = 0; i < N; ++i) {
+    const Column& c = columns[first + i];
+    const Field<Record>& f = fields[i];
+    EXPECT_EQ(c.name, f.name);
+    VisitFieldType(f, [&](auto type) {
+      using T = typename decltype(type)::type;
+      const bool optional = std::is_same_v<T, std::optional<double>> ||
+                            std::is_same_v<T, std::optional<bool>> ||
+                            std::is_same_v<T, std::optional<UtcTime>>;
+      const bool real = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
+      const bool text = std::is_same_v<T, std::string> || std::is_same_v<T, TrialStatus> ||
+                        std::is_same_v<T, UtcTime> || std::is_same_v<T, std::optional<UtcTime>>;
+      EXPECT_EQ(c.type, real ? "REAL" : text ? "TEXT" : "INTEGER") << f.name;
+      // The row id is the one non-optional column sqlite does not mark NOT NULL.
+      EXPECT_EQ(c.not_null, !optional && f.name != "trial_id") << f.name;
+    });
+  }
+}
+
+TEST(RecordFields, StoredColumnsAreTheTablesFieldsInOrder) {
+  TempDir dir("hsc-storage");
+  Database db = Database::Open(dir / "hsc.db");
+  Connection& c = db.connection();
+  const std::vector<Column> samples = TableInfo(c, "samples");
+  ASSERT_GE(samples.size(), 2u);
+  EXPECT_EQ(samples[0].name, "trial_id");
+  EXPECT_EQ(samples[1].name, "seq");
+  ExpectColumnsAre(samples, 2, kSampleFields);
+  ExpectColumnsAre(TableInfo(c, "trials"), 0, kTrialFields);
+  const std::vector<Column> sessions = TableInfo(c, "sessions");
+  ASSERT_EQ(sessions.size(), 12 + kSessionSetupFields.size());
+  EXPECT_EQ(sessions[11].name, "software_version");
+  ExpectColumnsAre(sessions, 12, kSessionSetupFields);
+}
+
+TEST(RecordFields, TrialTableHoldsTheMetricsAndTimingTablesAndReachesTheirMembers) {
+  std::vector<std::string_view> names;
+  for (const auto& f : kTrialFields) names.push_back(f.name);
+  const auto at = std::find(names.begin(), names.end(), "success") - names.begin();
+  for (std::size_t i = 0; i < kTrialMetricsFields.size(); ++i) {
+    EXPECT_EQ(names.at(static_cast<std::size_t>(at) + i), kTrialMetricsFields[i].name);
+  }
+  for (std::size_t i = 0; i < kTimingQcFields.size(); ++i) {
+    EXPECT_EQ(names.at(static_cast<std::size_t>(at) + kTrialMetricsFields.size() + i),
+              kTimingQcFields[i].name);
+  }
+  TrialRecord t;
+  VisitField(*FindField(kTrialFields, "shadow_pra"), t, [](auto& v) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
+      v = 0.375;
+    }
+  });
+  VisitField(*FindField(kTrialFields, "overruns"), t, [](auto& v) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
+      v = 4.0;
+    }
+  });
+  EXPECT_EQ(t.metrics.shadow_pra, 0.375);
+  EXPECT_EQ(t.timing.overruns, 4.0);
+  EXPECT_FALSE(t.metrics.pra);
+}
+
+// A record with a distinct value in every member, written by hand (not from the tables).
+SampleRecord FullSample(bool present) {
+  SampleRecord s;
+  s.t_s = 1.25;
+  s.theta_rad = -0.5;
+  s.theta_dot_rad_s = 0.1 + 1e-12;
+  s.x_c_m = 0.0625;
+  s.x_c_dot_m_s = -3.5;
+  s.u_user_m_s2 = 7.0 / 3.0;
+  s.u_c_m_s2 = -1e-300;
+  s.u_applied_m_s2 = 2.0 / 3.0;
+  s.accepted = !present;
+  if (present) {
+    s.criterion_value = -0.75;
+    s.shadow_accepted = false;
+    s.shadow_value = 1e10;
+  }
+  s.handle_force_n = 12.5;
+  return s;
+}
+
+void ExpectSameSample(const SampleRecord& got, const SampleRecord& want) {
+  EXPECT_EQ(got.t_s, want.t_s);
+  EXPECT_EQ(got.theta_rad, want.theta_rad);
+  EXPECT_EQ(got.theta_dot_rad_s, want.theta_dot_rad_s);
+  EXPECT_EQ(got.x_c_m, want.x_c_m);
+  EXPECT_EQ(got.x_c_dot_m_s, want.x_c_dot_m_s);
+  EXPECT_EQ(got.u_user_m_s2, want.u_user_m_s2);
+  EXPECT_EQ(got.u_c_m_s2, want.u_c_m_s2);
+  EXPECT_EQ(got.u_applied_m_s2, want.u_applied_m_s2);
+  EXPECT_EQ(got.accepted, want.accepted);
+  EXPECT_EQ(got.criterion_value, want.criterion_value);
+  EXPECT_EQ(got.shadow_accepted, want.shadow_accepted);
+  EXPECT_EQ(got.shadow_value, want.shadow_value);
+  EXPECT_EQ(got.handle_force_n, want.handle_force_n);
+}
+
+DeviceSample FullDeviceSample(int i) {
+  DeviceSample d;
+  d.t_s = 0.5 + 0.001 * i;
+  d.position_m = 0.125F + static_cast<float>(i);
+  d.velocity_m_s = -0.25F;
+  d.acceleration_m_s2 = 3.0F;
+  d.force_n = -7.5F;
+  d.u_user_m_s2 = 0.0625F;
+  d.flags = 0x02000101U + static_cast<std::uint32_t>(i);
+  return d;
+}
+
+void ExpectSameDeviceSample(const DeviceSample& got, const DeviceSample& want, double t_tol) {
+  EXPECT_NEAR(got.t_s, want.t_s, t_tol);
+  EXPECT_EQ(got.position_m, want.position_m);
+  EXPECT_EQ(got.velocity_m_s, want.velocity_m_s);
+  EXPECT_EQ(got.acceleration_m_s2, want.acceleration_m_s2);
+  EXPECT_EQ(got.force_n, want.force_n);
+  EXPECT_EQ(got.u_user_m_s2, want.u_user_m_s2);
+  EXPECT_EQ(got.flags, want.flags);
+}
+
+void ExpectSameOutcome(const TrialMetrics& m, const TimingQc& q, const TrialOutcome& want) {
+  EXPECT_EQ(m.success, want.metrics.success);
+  EXPECT_EQ(m.time_to_success_s, want.metrics.time_to_success_s);
+  EXPECT_EQ(m.balance_time_s, want.metrics.balance_time_s);
+  EXPECT_EQ(m.rms_error, want.metrics.rms_error);
+  EXPECT_EQ(m.ergodic_metric, want.metrics.ergodic_metric);
+  EXPECT_EQ(m.pra, want.metrics.pra);
+  EXPECT_EQ(m.shadow_pra, want.metrics.shadow_pra);
+  EXPECT_EQ(m.actions, want.metrics.actions);
+  EXPECT_EQ(m.rejected_actions, want.metrics.rejected_actions);
+  EXPECT_EQ(q.ticks, want.timing.ticks);
+  EXPECT_EQ(q.tick_period_mean_s, want.timing.tick_period_mean_s);
+  EXPECT_EQ(q.tick_jitter_p99_s, want.timing.tick_jitter_p99_s);
+  EXPECT_EQ(q.tick_jitter_max_s, want.timing.tick_jitter_max_s);
+  EXPECT_EQ(q.overruns, want.timing.overruns);
+  EXPECT_EQ(q.device_round_trip_p99_s, want.timing.device_round_trip_p99_s);
+}
+
+TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndTheChunks) {
+  TempDir dir("hsc-storage");
+  Database db = Database::Open(dir / "hsc.db");
+  const StudyRecord study = MakeStudy(db);
+  const SessionRecord session = MakeSession(db, MakeParticipant(db, study.id, "P1").id);
+  // The session's setup.
+  const SessionRecord stored = db.GetSession(session.id);
+  EXPECT_EQ(stored.setup.arm_mass_kg, 2.5);
+  EXPECT_EQ(stored.setup.shoulder_x_m, -0.1);
+  EXPECT_EQ(stored.setup.shoulder_y_m, 0.35);
+  EXPECT_EQ(stored.setup.shoulder_z_m, 0.0);
+  EXPECT_EQ(stored.setup.limit_left_m, -0.25);
+  EXPECT_EQ(stored.setup.limit_right_m, 0.25);
+  EXPECT_EQ(stored.setup.k_cart, 4.0);
+  EXPECT_EQ(stored.setup.extra_json, R"({"chair_height_cm": 48})");
+
+  // The trial row at its start and its end.
+  TrialRecord trial = MakeTrial(session.id, 2, 3, 4);
+  trial.started_at = UtcTime(std::chrono::milliseconds(1'780'000'000'125));
+  const std::int64_t id = db.BeginTrial(trial);
+  const TrialRecord begun = db.GetTrial(id);
+  EXPECT_EQ(begun.id, id);
+  EXPECT_EQ(begun.session_id, session.id);
+  EXPECT_EQ(begun.set_number, 2);
+  EXPECT_EQ(begun.trial_number, 3);
+  EXPECT_EQ(begun.attempt, 4);
+  EXPECT_EQ(begun.assistance, "mig");
+  EXPECT_EQ(begun.shadow_criterion, "mig");
+  EXPECT_EQ(begun.parameters_json, trial.parameters_json);
+  EXPECT_EQ(begun.started_at, trial.started_at);
+  EXPECT_FALSE(begun.ended_at);
+  EXPECT_EQ(begun.status, TrialStatus::kRunning);
+  EXPECT_EQ(begun.status_reason, "");
+  EXPECT_FALSE(begun.metrics.success);
+  EXPECT_FALSE(begun.timing.ticks);
+  EXPECT_EQ(begun.samples_dropped, 0);
+
+  const std::vector<SampleRecord> samples = {FullSample(true), FullSample(false)};
+  std::vector<DeviceSample> device;
+  for (int i = 0; i < 3; ++i) device.push_back(FullDeviceSample(i));
+  const DeviceSampleChunk chunk = EncodeDeviceChunk(device, DeviceEncoding::kRawFloat32);
+  db.AppendSamples(id, 0, samples, &chunk, 0);
+  const std::vector<SampleRecord> loaded = db.LoadSamples(id);
+  ASSERT_EQ(loaded.size(), 2u);
+  ExpectSameSample(loaded[0], samples[0]);
+  ExpectSameSample(loaded[1], samples[1]);
+  const std::vector<DeviceSample> loaded_device = db.LoadDeviceSamples(id);
+  ASSERT_EQ(loaded_device.size(), 3u);
+  // Times go through a float32 offset from the chunk's first time.
+  for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(loaded_device[i], device[i], 1e-7);
+
+  TrialOutcome outcome = MakeOutcome(4);
+  outcome.status = TrialStatus::kAborted;
+  outcome.reason = "e-stop";
+  outcome.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'030'500));
+  db.EndTrial(id, outcome);
+  const TrialRecord ended = db.GetTrial(id);
+  EXPECT_EQ(ended.ended_at, outcome.ended_at);
+  EXPECT_EQ(ended.status, TrialStatus::kAborted);
+  EXPECT_EQ(ended.status_reason, "e-stop");
+  ExpectSameOutcome(ended.metrics, ended.timing, outcome);
+  EXPECT_EQ(ended.started_at, trial.started_at);
+
+  // The recovery file: exact samples, the end, the row.
+  RecoveryData data;
+  data.trial_id = 0;
+  data.row = trial;
+  data.session_id = session.id;
+  data.set_number = 2;
+  data.trial_number = 3;
+  data.attempt = 4;
+  data.samples = samples;
+  data.device_samples = device;
+  data.outcome = outcome;
+  data.samples_dropped = 5;
+  data.device_samples_dropped = 6;
+  const RecoveryData back = DecodeRecoveryFile(EncodeRecoveryFile(data), "test");
+  ASSERT_EQ(back.samples.size(), 2u);
+  ExpectSameSample(back.samples[0], samples[0]);
+  ExpectSameSample(back.samples[1], samples[1]);
+  ASSERT_EQ(back.device_samples.size(), 3u);
+  for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(back.device_samples[i], device[i], 0.0);
+  ASSERT_TRUE(back.outcome);
+  ExpectSameOutcome(back.outcome->metrics, back.outcome->timing, outcome);
+  EXPECT_EQ(back.samples_dropped, 5);
+  EXPECT_EQ(back.device_samples_dropped, 6);
+
+  // The deflated chunk gives the raw chunk's samples.
+  const std::vector<DeviceSample> inflated =
+      DecodeDeviceChunk(EncodeDeviceChunk(device, DeviceEncoding::kZlibFloat32));
+  ASSERT_EQ(inflated.size(), 3u);
+  for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(inflated[i], loaded_device[i], 0.0);
+}
+
+}  // namespace
+}  // namespace hsc::storage
