@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "hsc/storage/database_lock.hpp"
+#include "hsc/storage/record_sql.hpp"
 #include "hsc/storage/schema.hpp"
 #include "hsc/storage/sha256.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
@@ -27,10 +28,13 @@ constexpr const char* kParticipantColumns =
     "participant_id, study_id, code, sex, age_band, handedness, stratum, group_code, "
     "consent_version, consent_at, withdrawn_at, withdrawal_reason, synthetic_skill, enrolled_at";
 
-constexpr const char* kSessionColumns =
-    "session_id, participant_id, session_number, window_start, window_end, started_at, ended_at, "
-    "status, status_reason, operator_name, station, software_version, arm_mass_kg, shoulder_x_m, "
-    "shoulder_y_m, shoulder_z_m, limit_left_m, limit_right_m, k_cart, setup_json";
+// The setup's columns come from its field table (ARCHITECTURE §5, record_fields.hpp).
+std::string SessionColumns() {
+  return "session_id, participant_id, session_number, window_start, window_end, started_at, "
+         "ended_at, "
+         "status, status_reason, operator_name, station, software_version, " +
+         ColumnList<SessionSetup>(kSessionSetupFields);
+}
 
 std::optional<UtcTime> OptionalTime(const Statement& s, int column) {
   if (s.IsNull(column)) return std::nullopt;
@@ -83,14 +87,7 @@ SessionRecord ReadSession(const Statement& s) {
   r.operator_name = s.Text(9);
   r.station = s.Text(10);
   r.software_version = s.Text(11);
-  r.setup.arm_mass_kg = s.OptionalReal(12);
-  r.setup.shoulder_x_m = s.OptionalReal(13);
-  r.setup.shoulder_y_m = s.OptionalReal(14);
-  r.setup.shoulder_z_m = s.OptionalReal(15);
-  r.setup.limit_left_m = s.OptionalReal(16);
-  r.setup.limit_right_m = s.OptionalReal(17);
-  r.setup.k_cart = s.OptionalReal(18);
-  r.setup.extra_json = s.Text(19);
+  ReadFields<SessionSetup>(s, 12, kSessionSetupFields, r.setup);
   return r;
 }
 
@@ -649,26 +646,18 @@ SessionRecord Database::StartSession(const SessionRecord& session, const Actor& 
   if (stored.started_at == UtcTime{}) stored.started_at = NowUtc();
   Statement insert(c,
                    "INSERT INTO sessions (participant_id, session_number, window_start, "
-                   "window_end, started_at, status, operator_name, station, software_version, "
-                   "arm_mass_kg, shoulder_x_m, shoulder_y_m, shoulder_z_m, limit_left_m, "
-                   "limit_right_m, k_cart, setup_json) "
-                   "VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                   "window_end, started_at, status, operator_name, station, software_version, " +
+                       ColumnList<SessionSetup>(kSessionSetupFields) +
+                       ") VALUES (?, ?, ?, ?, ?, 'running', ?, ?, ?, " +
+                       Placeholders<SessionSetup>(kSessionSetupFields) + ")");
   insert.Bind(1, stored.participant_id).Bind(2, stored.session_number);
   BindOptionalText(insert, 3, OptionalTimeText(stored.window_start));
   BindOptionalText(insert, 4, OptionalTimeText(stored.window_end));
-  const SessionSetup& setup = stored.setup;
   insert.Bind(5, FormatUtc(stored.started_at))
       .Bind(6, stored.operator_name)
       .Bind(7, stored.station)
-      .Bind(8, stored.software_version)
-      .Bind(9, setup.arm_mass_kg)
-      .Bind(10, setup.shoulder_x_m)
-      .Bind(11, setup.shoulder_y_m)
-      .Bind(12, setup.shoulder_z_m)
-      .Bind(13, setup.limit_left_m)
-      .Bind(14, setup.limit_right_m)
-      .Bind(15, setup.k_cart)
-      .Bind(16, setup.extra_json);
+      .Bind(8, stored.software_version);
+  BindFields<SessionSetup>(insert, 9, kSessionSetupFields, stored.setup);
   insert.Run();
   stored.id = c.LastInsertId();
   AuditEvent e = Event(actor, "session start");
@@ -737,15 +726,14 @@ void Database::CompleteInterruptedSession(std::int64_t session_id, const std::st
 }
 
 SessionRecord Database::GetSession(std::int64_t session_id) {
-  Statement s(*connection_,
-              std::string("SELECT ") + kSessionColumns + " FROM sessions WHERE session_id = ?");
+  Statement s(*connection_, "SELECT " + SessionColumns() + " FROM sessions WHERE session_id = ?");
   s.Bind(1, session_id);
   if (!s.Step()) throw StorageError("session " + std::to_string(session_id) + " does not exist");
   return ReadSession(s);
 }
 
 std::vector<SessionRecord> Database::ListSessions(std::int64_t participant_id) {
-  Statement s(*connection_, std::string("SELECT ") + kSessionColumns +
+  Statement s(*connection_, "SELECT " + SessionColumns() +
                                 " FROM sessions WHERE participant_id = ? "
                                 "ORDER BY session_number, started_at, session_id");
   s.Bind(1, participant_id);

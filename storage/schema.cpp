@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <string>
 
+#include "hsc/storage/record_sql.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 
@@ -11,7 +12,13 @@ namespace hsc::storage {
 
 namespace {
 
-constexpr std::string_view kVersion1 = R"sql(
+// The tables whose columns are records (sessions' setup, trials, samples) take their column
+// definitions from the field tables (ARCHITECTURE §5, storage/record_fields.hpp): a field's
+// column is created by the migration to its `since` version, with CREATE TABLE when the table
+// is new then and ALTER TABLE ADD COLUMN after. What the migrations write is frozen: a database
+// made by these steps has the very schema text and columns of every earlier program (tested).
+
+constexpr std::string_view kVersion1Head = R"sql(
 CREATE TABLE studies (
   study_id          INTEGER PRIMARY KEY,
   code              TEXT NOT NULL UNIQUE,
@@ -66,66 +73,14 @@ CREATE TABLE sessions (
   operator_name    TEXT NOT NULL,
   station          TEXT NOT NULL,
   software_version TEXT NOT NULL,
-  arm_mass_kg      REAL,
-  shoulder_x_m     REAL,
-  shoulder_y_m     REAL,
-  shoulder_z_m     REAL,
-  limit_left_m     REAL,
-  limit_right_m    REAL,
-  k_cart           REAL,
-  setup_json       TEXT NOT NULL DEFAULT '{}'
-);
-CREATE INDEX sessions_by_participant ON sessions(participant_id, session_number);
-CREATE TABLE trials (
-  trial_id           INTEGER PRIMARY KEY,
-  session_id         INTEGER NOT NULL REFERENCES sessions(session_id),
-  set_number         INTEGER NOT NULL,
-  trial_number       INTEGER NOT NULL,
-  attempt            INTEGER NOT NULL,
-  assistance         TEXT NOT NULL,
-  shadow_criterion   TEXT NOT NULL DEFAULT '',
-  parameters_json    TEXT NOT NULL,
-  started_at         TEXT NOT NULL,
-  ended_at           TEXT,
-  status             TEXT NOT NULL
-                     CHECK (status IN ('running', 'complete', 'aborted', 'incomplete')),
-  status_reason      TEXT NOT NULL DEFAULT '',
-  success            REAL,
-  time_to_success_s  REAL,
-  balance_time_s     REAL,
-  rms_error          REAL,
-  ergodic_metric     REAL,
-  pra                REAL,
-  shadow_pra         REAL,
-  actions            REAL,
-  rejected_actions   REAL,
-  ticks              REAL,
-  tick_period_mean_s REAL,
-  tick_jitter_p99_s  REAL,
-  tick_jitter_max_s  REAL,
-  overruns           REAL,
-  device_round_trip_p99_s REAL,
-  UNIQUE (session_id, set_number, trial_number, attempt)
-);
-CREATE INDEX trials_by_status ON trials(status);
-CREATE TABLE samples (
-  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),
-  seq             INTEGER NOT NULL,
-  t_s             REAL NOT NULL,
-  theta_rad       REAL NOT NULL,
-  theta_dot_rad_s REAL NOT NULL,
-  x_c_m           REAL NOT NULL,
-  x_c_dot_m_s     REAL NOT NULL,
-  u_user_m_s2     REAL NOT NULL,
-  u_c_m_s2        REAL NOT NULL,
-  u_applied_m_s2  REAL NOT NULL,
-  accepted        INTEGER NOT NULL,
-  criterion_value REAL,
-  shadow_accepted INTEGER,
-  shadow_value    REAL,
-  handle_force_n  REAL NOT NULL,
-  PRIMARY KEY (trial_id, seq)
-) WITHOUT ROWID;
+)sql";
+
+// Column widths of the CREATE TABLE texts, as the first version wrote them.
+constexpr std::size_t kSessionsWidth = 16;
+constexpr std::size_t kTrialsWidth = 18;
+constexpr std::size_t kSamplesWidth = 15;
+
+constexpr std::string_view kVersion1Tail = R"sql(
 CREATE TABLE events (
   event_id       INTEGER PRIMARY KEY,
   at             TEXT NOT NULL,
@@ -144,11 +99,25 @@ CREATE TRIGGER events_no_delete BEFORE DELETE ON events
 BEGIN SELECT RAISE(ABORT, 'events is an append-only audit log: DELETE refused'); END;
 )sql";
 
-constexpr std::string_view kVersion2 = R"sql(
-ALTER TABLE participants ADD COLUMN synthetic_skill REAL;
-ALTER TABLE trials ADD COLUMN samples_dropped INTEGER NOT NULL DEFAULT 0;
-ALTER TABLE trials ADD COLUMN device_samples_dropped INTEGER NOT NULL DEFAULT 0;
-CREATE TABLE device_samples (
+std::string Version1() {
+  std::string sql(kVersion1Head);
+  sql += ColumnDefinitions<SessionSetup>(kSessionSetupFields, 1, kSessionsWidth);
+  sql +=
+      "\n);\nCREATE INDEX sessions_by_participant ON sessions(participant_id, session_number);\n";
+  sql += "CREATE TABLE trials (\n";
+  sql += ColumnDefinitions<TrialRecord>(kTrialFields, 1, kTrialsWidth);
+  sql += ",\n  UNIQUE (session_id, set_number, trial_number, attempt)\n);\n";
+  sql += "CREATE INDEX trials_by_status ON trials(status);\n";
+  sql += "CREATE TABLE samples (\n";
+  sql += "  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),\n";
+  sql += "  seq             INTEGER NOT NULL,\n";
+  sql += ColumnDefinitions<SampleRecord>(kSampleFields, 1, kSamplesWidth);
+  sql += ",\n  PRIMARY KEY (trial_id, seq)\n) WITHOUT ROWID;";
+  sql += kVersion1Tail;
+  return sql;
+}
+
+constexpr std::string_view kVersion2Device = R"sql(CREATE TABLE device_samples (
   trial_id INTEGER NOT NULL REFERENCES trials(trial_id),
   chunk    INTEGER NOT NULL,
   t0_s     REAL NOT NULL,
@@ -159,14 +128,23 @@ CREATE TABLE device_samples (
 ) WITHOUT ROWID;
 )sql";
 
+std::string Version2() {
+  std::string sql = "\nALTER TABLE participants ADD COLUMN synthetic_skill REAL;\n";
+  sql += AddedColumns<SessionSetup>("sessions", kSessionSetupFields, 2);
+  sql += AddedColumns<TrialRecord>("trials", kTrialFields, 2);
+  sql += AddedColumns<SampleRecord>("samples", kSampleFields, 2);
+  sql += kVersion2Device;
+  return sql;
+}
+
 }  // namespace
 
-std::string_view MigrationSql(int to) {
+std::string MigrationSql(int to) {
   switch (to) {
     case 1:
-      return kVersion1;
+      return Version1();
     case 2:
-      return kVersion2;
+      return Version2();
     default:
       std::fprintf(stderr, "MigrationSql: no migration to schema version %d\n", to);
       std::abort();

@@ -1,6 +1,6 @@
 #pragma once
 
-#include <string_view>
+#include <string>
 
 namespace hsc::storage {
 
@@ -13,7 +13,9 @@ class Connection;
 inline constexpr int kSchemaVersion = 2;
 
 /// The SQL that takes a database from version `to - 1` to version `to` (1 ≤ to ≤ kSchemaVersion).
-std::string_view MigrationSql(int to);
+/// The columns of sessions' setup, trials and samples come from the field tables
+/// (record_fields.hpp), each created by the migration to its `since` version.
+std::string MigrationSql(int to);
 
 /// Applies the forward migrations from the file's `user_version` up to `target`, each step in
 /// its own transaction with its version bump. Never goes backwards.

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "hsc/storage/audit_log.hpp"
+#include "hsc/storage/record_sql.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/utc_time.hpp"
 
@@ -12,20 +13,10 @@ namespace hsc::storage {
 
 namespace {
 
-constexpr const char* kTrialColumns =
-    "trial_id, session_id, set_number, trial_number, attempt, assistance, shadow_criterion, "
-    "parameters_json, started_at, ended_at, status, status_reason, success, time_to_success_s, "
-    "balance_time_s, rms_error, ergodic_metric, pra, shadow_pra, actions, rejected_actions, "
-    "ticks, tick_period_mean_s, tick_jitter_p99_s, tick_jitter_max_s, overruns, "
-    "device_round_trip_p99_s, samples_dropped, device_samples_dropped";
-
-constexpr const char* kFinishSet =
-    "UPDATE trials SET status = ?2, status_reason = ?3, ended_at = ?4, "
-    "success = ?5, time_to_success_s = ?6, balance_time_s = ?7, rms_error = ?8, "
-    "ergodic_metric = ?9, pra = ?10, shadow_pra = ?11, actions = ?12, "
-    "rejected_actions = ?13, ticks = ?14, tick_period_mean_s = ?15, "
-    "tick_jitter_p99_s = ?16, tick_jitter_max_s = ?17, overruns = ?18, "
-    "device_round_trip_p99_s = ?19, samples_dropped = ?20, device_samples_dropped = ?21";
+// The statements come from the field tables (ARCHITECTURE §5, record_fields.hpp).
+std::string FinishSet() {
+  return "UPDATE trials SET " + Assignments<TrialRecord>(kTrialFields, FieldSet::kAtEnd, 2);
+}
 
 void RequirePositive(int value, const char* field) {
   if (value < 1) {
@@ -39,20 +30,17 @@ void RequirePositive(int value, const char* field) {
 TrialStore::TrialStore(Connection& connection)
     : connection_(connection),
       insert_trial_(connection,
-                    "INSERT INTO trials (session_id, set_number, trial_number, attempt, "
-                    "assistance, shadow_criterion, parameters_json, started_at, status) "
-                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, 'running')"),
-      insert_sample_(connection,
-                     "INSERT INTO samples (trial_id, seq, t_s, theta_rad, theta_dot_rad_s, x_c_m, "
-                     "x_c_dot_m_s, u_user_m_s2, u_c_m_s2, u_applied_m_s2, accepted, "
-                     "criterion_value, shadow_accepted, shadow_value, handle_force_n) "
-                     "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"),
+                    "INSERT INTO trials (" +
+                        ColumnList<TrialRecord>(kTrialFields, FieldSet::kAtStart) + ") VALUES (" +
+                        Placeholders<TrialRecord>(kTrialFields, FieldSet::kAtStart) + ")"),
+      insert_sample_(connection, "INSERT INTO samples (trial_id, seq, " +
+                                     ColumnList<SampleRecord>(kSampleFields) + ") VALUES (?, ?, " +
+                                     Placeholders<SampleRecord>(kSampleFields) + ")"),
       insert_device_(connection,
                      "INSERT INTO device_samples (trial_id, chunk, t0_s, count, encoding, data) "
                      "VALUES (?, ?, ?, ?, ?, ?)"),
-      finish_trial_(connection,
-                    std::string(kFinishSet) + " WHERE trial_id = ?1 AND status = 'running'"),
-      finish_recovered_(connection, std::string(kFinishSet) +
+      finish_trial_(connection, FinishSet() + " WHERE trial_id = ?1 AND status = 'running'"),
+      finish_recovered_(connection, FinishSet() +
                                         " WHERE trial_id = ?1 AND (status = 'running' OR "
                                         "(status = 'incomplete' AND ended_at IS NULL))") {}
 
@@ -68,15 +56,10 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
     throw std::invalid_argument("trial parameters_json \"" + trial.parameters_json.substr(0, 80) +
                                 "\" is not a JSON object");
   }
-  const UtcTime started = trial.started_at == UtcTime{} ? NowUtc() : trial.started_at;
-  insert_trial_.Bind(1, trial.session_id)
-      .Bind(2, trial.set_number)
-      .Bind(3, trial.trial_number)
-      .Bind(4, trial.attempt)
-      .Bind(5, trial.assistance)
-      .Bind(6, trial.shadow_criterion)
-      .Bind(7, trial.parameters_json)
-      .Bind(8, FormatUtc(started));
+  TrialRecord row = trial;
+  row.status = TrialStatus::kRunning;
+  if (row.started_at == UtcTime{}) row.started_at = NowUtc();
+  BindFields<TrialRecord>(insert_trial_, 1, kTrialFields, row, FieldSet::kAtStart);
   insert_trial_.Run();
   return connection_.LastInsertId();
 }
@@ -94,22 +77,8 @@ void TrialStore::AppendChunk(std::int64_t trial_id, std::int64_t first_seq,
 }
 
 void TrialStore::InsertSample(std::int64_t trial_id, std::int64_t seq, const SampleRecord& s) {
-  insert_sample_.Bind(1, trial_id)
-      .Bind(2, seq)
-      .Bind(3, s.t_s)
-      .Bind(4, s.theta_rad)
-      .Bind(5, s.theta_dot_rad_s)
-      .Bind(6, s.x_c_m)
-      .Bind(7, s.x_c_dot_m_s)
-      .Bind(8, s.u_user_m_s2)
-      .Bind(9, s.u_c_m_s2)
-      .Bind(10, s.u_applied_m_s2)
-      .Bind(11, static_cast<std::int64_t>(s.accepted ? 1 : 0))
-      .Bind(12, s.criterion_value)
-      .Bind(13, s.shadow_accepted ? std::optional<std::int64_t>(*s.shadow_accepted ? 1 : 0)
-                                  : std::nullopt)
-      .Bind(14, s.shadow_value)
-      .Bind(15, s.handle_force_n);
+  insert_sample_.Bind(1, trial_id).Bind(2, seq);
+  BindFields<SampleRecord>(insert_sample_, 3, kSampleFields, s);
   insert_sample_.Run();
 }
 
@@ -151,35 +120,21 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
     throw std::invalid_argument("trial " + std::to_string(trial_id) + " ended " +
                                 ToString(outcome.status) + " without a reason; expected one");
   }
-  const UtcTime ended = outcome.ended_at == UtcTime{} ? NowUtc() : outcome.ended_at;
-  const TrialMetrics& m = outcome.metrics;
-  const TimingQc& q = outcome.timing;
-  update.Bind(1, trial_id)
-      .Bind(2, ToString(outcome.status))
-      .Bind(3, outcome.reason)
-      .Bind(4, FormatUtc(ended))
-      .Bind(5, m.success)
-      .Bind(6, m.time_to_success_s)
-      .Bind(7, m.balance_time_s)
-      .Bind(8, m.rms_error)
-      .Bind(9, m.ergodic_metric)
-      .Bind(10, m.pra)
-      .Bind(11, m.shadow_pra)
-      .Bind(12, m.actions)
-      .Bind(13, m.rejected_actions)
-      .Bind(14, q.ticks)
-      .Bind(15, q.tick_period_mean_s)
-      .Bind(16, q.tick_jitter_p99_s)
-      .Bind(17, q.tick_jitter_max_s)
-      .Bind(18, q.overruns)
-      .Bind(19, q.device_round_trip_p99_s)
-      .Bind(20, samples_dropped)
-      .Bind(21, device_samples_dropped);
+  TrialRecord end;
+  end.ended_at = outcome.ended_at == UtcTime{} ? NowUtc() : outcome.ended_at;
+  end.status = outcome.status;
+  end.status_reason = outcome.reason;
+  end.metrics = outcome.metrics;
+  end.timing = outcome.timing;
+  end.samples_dropped = samples_dropped;
+  end.device_samples_dropped = device_samples_dropped;
+  update.Bind(1, trial_id);
+  BindFields<TrialRecord>(update, 2, kTrialFields, end, FieldSet::kAtEnd);
   update.Run();
   if (connection_.Changes() != 1) return false;
   if (outcome.status != TrialStatus::kComplete) {
     AuditEvent event;
-    event.at = ended;
+    event.at = *end.ended_at;
     event.who = outcome.actor.who.empty() ? "hsc" : outcome.actor.who;
     event.what = outcome.status == TrialStatus::kAborted ? "trial abort" : "trial incomplete";
     event.why = outcome.reason;
@@ -190,72 +145,22 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
 }
 
 std::vector<TrialRecord> ReadTrials(Connection& connection, const char* where, std::int64_t key) {
-  Statement select(connection, std::string("SELECT ") + kTrialColumns + " FROM trials WHERE " +
-                                   where +
+  Statement select(connection, "SELECT " + ColumnList<TrialRecord>(kTrialFields) +
+                                   " FROM trials WHERE " + where +
                                    " ORDER BY started_at, set_number, trial_number, attempt, "
                                    "trial_id");
   select.Bind(1, key);
   std::vector<TrialRecord> trials;
-  while (select.Step()) {
-    TrialRecord& t = trials.emplace_back();
-    t.id = select.Int(0);
-    t.session_id = select.Int(1);
-    t.set_number = static_cast<int>(select.Int(2));
-    t.trial_number = static_cast<int>(select.Int(3));
-    t.attempt = static_cast<int>(select.Int(4));
-    t.assistance = select.Text(5);
-    t.shadow_criterion = select.Text(6);
-    t.parameters_json = select.Text(7);
-    t.started_at = ParseUtc(select.Text(8));
-    if (!select.IsNull(9)) t.ended_at = ParseUtc(select.Text(9));
-    t.status = ParseTrialStatus(select.Text(10));
-    t.status_reason = select.Text(11);
-    TrialMetrics& m = t.metrics;
-    m.success = select.OptionalReal(12);
-    m.time_to_success_s = select.OptionalReal(13);
-    m.balance_time_s = select.OptionalReal(14);
-    m.rms_error = select.OptionalReal(15);
-    m.ergodic_metric = select.OptionalReal(16);
-    m.pra = select.OptionalReal(17);
-    m.shadow_pra = select.OptionalReal(18);
-    m.actions = select.OptionalReal(19);
-    m.rejected_actions = select.OptionalReal(20);
-    TimingQc& q = t.timing;
-    q.ticks = select.OptionalReal(21);
-    q.tick_period_mean_s = select.OptionalReal(22);
-    q.tick_jitter_p99_s = select.OptionalReal(23);
-    q.tick_jitter_max_s = select.OptionalReal(24);
-    q.overruns = select.OptionalReal(25);
-    q.device_round_trip_p99_s = select.OptionalReal(26);
-    t.samples_dropped = select.Int(27);
-    t.device_samples_dropped = select.Int(28);
-  }
+  while (select.Step()) ReadFields<TrialRecord>(select, 0, kTrialFields, trials.emplace_back());
   return trials;
 }
 
 std::vector<SampleRecord> ReadSamples(Connection& connection, std::int64_t trial_id) {
-  Statement select(connection,
-                   "SELECT t_s, theta_rad, theta_dot_rad_s, x_c_m, x_c_dot_m_s, u_user_m_s2, "
-                   "u_c_m_s2, u_applied_m_s2, accepted, criterion_value, shadow_accepted, "
-                   "shadow_value, handle_force_n FROM samples WHERE trial_id = ? ORDER BY seq");
+  Statement select(connection, "SELECT " + ColumnList<SampleRecord>(kSampleFields) +
+                                   " FROM samples WHERE trial_id = ? ORDER BY seq");
   select.Bind(1, trial_id);
   std::vector<SampleRecord> samples;
-  while (select.Step()) {
-    SampleRecord& s = samples.emplace_back();
-    s.t_s = select.Real(0);
-    s.theta_rad = select.Real(1);
-    s.theta_dot_rad_s = select.Real(2);
-    s.x_c_m = select.Real(3);
-    s.x_c_dot_m_s = select.Real(4);
-    s.u_user_m_s2 = select.Real(5);
-    s.u_c_m_s2 = select.Real(6);
-    s.u_applied_m_s2 = select.Real(7);
-    s.accepted = select.Int(8) != 0;
-    s.criterion_value = select.OptionalReal(9);
-    if (!select.IsNull(10)) s.shadow_accepted = select.Int(10) != 0;
-    s.shadow_value = select.OptionalReal(11);
-    s.handle_force_n = select.Real(12);
-  }
+  while (select.Step()) ReadFields<SampleRecord>(select, 0, kSampleFields, samples.emplace_back());
   return samples;
 }
 
