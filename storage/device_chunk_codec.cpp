@@ -4,14 +4,19 @@
 
 #include <bit>
 #include <cstring>
+#include <type_traits>
 
+#include "hsc/storage/record_fields.hpp"
 #include "hsc/storage/storage_error.hpp"
 
 namespace hsc::storage {
 
 namespace {
 
-constexpr std::size_t kColumns = 7;
+// One float32 column per field of the device sample's table (ARCHITECTURE §5,
+// record_fields.hpp), in table order: the double (the time) as its offset from the chunk's t0_s,
+// a float as it is, an integer's bits as they are (never through a float register).
+constexpr std::size_t kColumns = kDeviceSampleFields.size();
 static_assert(std::endian::native == std::endian::little, "the BLOB layout is little-endian");
 
 void PutFloat(std::uint8_t* at, float value) {
@@ -46,18 +51,19 @@ DeviceSampleChunk EncodeDeviceChunk(std::span<const DeviceSample> samples,
   const std::size_t n = samples.size();
   std::vector<std::uint8_t> raw(n * kColumns * sizeof(float));
   for (std::size_t i = 0; i < n; ++i) {
-    const DeviceSample& s = samples[i];
-    const float columns[kColumns - 1] = {static_cast<float>(s.t_s - chunk.t0_s),
-                                         s.position_m,
-                                         s.velocity_m_s,
-                                         s.acceleration_m_s2,
-                                         s.force_n,
-                                         s.u_user_m_s2};
-    for (std::size_t c = 0; c + 1 < kColumns; ++c) {
-      PutFloat(raw.data() + (c * n + i) * sizeof(float), columns[c]);
+    for (std::size_t c = 0; c < kColumns; ++c) {
+      std::uint8_t* at = raw.data() + (c * n + i) * sizeof(float);
+      VisitField(kDeviceSampleFields[c], samples[i], [&](const auto& v) {
+        using T = std::remove_cvref_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, double>) {
+          PutFloat(at, static_cast<float>(v - chunk.t0_s));
+        } else if constexpr (std::is_same_v<T, float>) {
+          PutFloat(at, v);
+        } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+          std::memcpy(at, &v, sizeof v);
+        }
+      });
     }
-    // The flag bits are copied as bits, never through a float register.
-    std::memcpy(raw.data() + ((kColumns - 1) * n + i) * sizeof(float), &s.flags, sizeof s.flags);
   }
   if (encoding == DeviceEncoding::kRawFloat32) {
     chunk.data = std::move(raw);
@@ -102,16 +108,20 @@ std::vector<DeviceSample> DecodeDeviceChunk(const DeviceSampleChunk& chunk) {
   }
   std::vector<DeviceSample> samples(n);
   const std::uint8_t* data = raw->data();
-  auto column = [&](std::size_t c, std::size_t i) { return GetFloat(data + (c * n + i) * 4); };
   for (std::size_t i = 0; i < n; ++i) {
-    DeviceSample& s = samples[i];
-    s.t_s = chunk.t0_s + static_cast<double>(column(0, i));
-    s.position_m = column(1, i);
-    s.velocity_m_s = column(2, i);
-    s.acceleration_m_s2 = column(3, i);
-    s.force_n = column(4, i);
-    s.u_user_m_s2 = column(5, i);
-    std::memcpy(&s.flags, data + ((kColumns - 1) * n + i) * 4, sizeof s.flags);
+    for (std::size_t c = 0; c < kColumns; ++c) {
+      const std::uint8_t* at = data + (c * n + i) * sizeof(float);
+      VisitField(kDeviceSampleFields[c], samples[i], [&](auto& v) {
+        using T = std::remove_cvref_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, double>) {
+          v = chunk.t0_s + static_cast<double>(GetFloat(at));
+        } else if constexpr (std::is_same_v<T, float>) {
+          v = GetFloat(at);
+        } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+          std::memcpy(&v, at, sizeof v);
+        }
+      });
+    }
   }
   return samples;
 }

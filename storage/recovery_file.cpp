@@ -5,6 +5,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cerrno>
 #include <charconv>
@@ -15,10 +16,12 @@
 #include <nlohmann/json.hpp>
 #include <set>
 #include <tuple>
+#include <type_traits>
 #include <utility>
 
 #include "hsc/storage/audit_log.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
+#include "hsc/storage/record_fields.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/trial_store.hpp"
 #include "hsc/storage/utc_time.hpp"
@@ -33,8 +36,37 @@ namespace {
 constexpr char kMagic[8] = {'H', 'S', 'C', 'R', 'E', 'C', '\r', '\n'};
 constexpr std::uint32_t kVersion = 1;
 constexpr std::size_t kHeaderBytes = 64;
-constexpr std::size_t kSampleBytes = 11 * 8 + 1;
-constexpr std::size_t kDeviceBytes = 8 + 5 * 4 + 4;
+// The sample layouts come from the field tables (ARCHITECTURE §5, record_fields.hpp): a filter
+// sample is its f64 values (an absent optional as 0) in table order, then one byte of flag bits
+// in table order (a bool: its value; an optional double: present; an optional bool: present,
+// then its value); a device sample is its f64, f32 and u32 values in table order.
+constexpr std::size_t SampleFlagBits() {
+  std::size_t bits = 0;
+  for (const auto& f : kSampleFields) {
+    if (Holds<bool>(f) || Holds<std::optional<double>>(f)) bits += 1;
+    if (Holds<std::optional<bool>>(f)) bits += 2;
+  }
+  return bits;
+}
+constexpr std::size_t SampleBytes() {
+  std::size_t bytes = 0;
+  for (const auto& f : kSampleFields) {
+    if (Holds<double>(f) || Holds<std::optional<double>>(f)) bytes += 8;
+  }
+  return bytes + (SampleFlagBits() + 7) / 8;
+}
+constexpr std::size_t DeviceBytes() {
+  std::size_t bytes = 0;
+  for (const auto& f : kDeviceSampleFields) {
+    bytes += Holds<double>(f) ? 8 : Holds<float>(f) || Holds<std::uint32_t>(f) ? 4 : 0;
+  }
+  return bytes;
+}
+constexpr std::size_t kSampleBytes = SampleBytes();
+constexpr std::size_t kDeviceBytes = DeviceBytes();
+static_assert(SampleFlagBits() <= 8, "the filter sample's flag bits are one byte");
+static_assert(kSampleBytes == 11 * 8 + 1 && kDeviceBytes == 8 + 5 * 4 + 4,
+              "recovery file format version 1 (storage/README.md); a new layout is a new version");
 constexpr std::size_t kCrcBytes = 4;
 constexpr std::uint32_t kHasOutcome = 1U << 0;
 constexpr std::uint32_t kZlibDevice = 1U << 8;
@@ -105,6 +137,117 @@ std::uint32_t Crc32(std::span<const std::uint8_t> bytes) {
   return static_cast<std::uint32_t>(crc);
 }
 
+void PutSample(Writer& w, const SampleRecord& s) {
+  for (const auto& f : kSampleFields) {
+    VisitField(f, s, [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double>) {
+        w.F64(v);
+      } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        w.F64(v.value_or(0.0));
+      }
+    });
+  }
+  std::uint8_t bits = 0;
+  unsigned bit = 0;
+  auto put = [&](bool value) {
+    if (value) bits |= static_cast<std::uint8_t>(1U << bit);
+    ++bit;
+  };
+  for (const auto& f : kSampleFields) {
+    VisitField(f, s, [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, bool>) {
+        put(v);
+      } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        put(v.has_value());
+      } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
+        put(v.has_value());
+        put(v.value_or(false));
+      }
+    });
+  }
+  w.U8(bits);
+}
+
+SampleRecord GetSample(Reader& r) {
+  SampleRecord s;
+  std::array<double, kSampleFields.size()> optional_values{};
+  for (std::size_t i = 0; i < kSampleFields.size(); ++i) {
+    VisitField(kSampleFields[i], s, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double>) {
+        v = r.F64();
+      } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        optional_values[i] = r.F64();
+      }
+    });
+  }
+  const std::uint8_t bits = r.U8();
+  unsigned bit = 0;
+  auto get = [&] { return (bits & (1U << bit++)) != 0; };
+  for (std::size_t i = 0; i < kSampleFields.size(); ++i) {
+    VisitField(kSampleFields[i], s, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, bool>) {
+        v = get();
+      } else if constexpr (std::is_same_v<T, std::optional<double>>) {
+        if (get()) v = optional_values[i];
+      } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
+        const bool present = get();
+        const bool value = get();
+        if (present) v = value;
+      }
+    });
+  }
+  return s;
+}
+
+void PutDeviceSample(Writer& w, const DeviceSample& d) {
+  for (const auto& f : kDeviceSampleFields) {
+    VisitField(f, d, [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double>) {
+        w.F64(v);
+      } else if constexpr (std::is_same_v<T, float>) {
+        w.F32(v);
+      } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+        w.U32(v);
+      }
+    });
+  }
+}
+
+DeviceSample GetDeviceSample(Reader& r) {
+  DeviceSample d;
+  for (const auto& f : kDeviceSampleFields) {
+    VisitField(f, d, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double>) {
+        v = r.F64();
+      } else if constexpr (std::is_same_v<T, float>) {
+        v = r.F32();
+      } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+        v = r.U32();
+      }
+    });
+  }
+  return d;
+}
+
+// The sample tables hold only the value types the layouts above write.
+template <typename Record, std::size_t N, typename... Allowed>
+constexpr bool OnlyTypes(const std::array<Field<Record>, N>& fields) {
+  for (const auto& f : fields) {
+    if (!(Holds<Allowed>(f) || ...)) return false;
+  }
+  return true;
+}
+static_assert(OnlyTypes<SampleRecord, kSampleFields.size(), double, bool, std::optional<double>,
+                        std::optional<bool>>(kSampleFields));
+static_assert(OnlyTypes<DeviceSample, kDeviceSampleFields.size(), double, float, std::uint32_t>(
+    kDeviceSampleFields));
+
 nlohmann::json OptionalJson(const std::optional<double>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
@@ -115,29 +258,36 @@ std::optional<double> OptionalFrom(const nlohmann::json& object, const char* key
   return it->get<double>();
 }
 
+template <typename Part, std::size_t N>
+nlohmann::json PartJson(const std::array<Field<Part>, N>& fields, const Part& part) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& f : fields) {
+    VisitField(f, part, [&](const auto& v) {
+      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
+        j[std::string(f.name)] = OptionalJson(v);
+      }
+    });
+  }
+  return j;
+}
+
+template <typename Part, std::size_t N>
+void PartFromJson(const std::array<Field<Part>, N>& fields, const nlohmann::json& j, Part& part) {
+  for (const auto& f : fields) {
+    VisitField(f, part, [&](auto& v) {
+      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
+        v = OptionalFrom(j, std::string(f.name).c_str());
+      }
+    });
+  }
+}
+
 nlohmann::json OutcomeJson(const TrialOutcome& o) {
-  const TrialMetrics& m = o.metrics;
-  const TimingQc& q = o.timing;
   return {{"status", ToString(o.status)},
           {"reason", o.reason},
           {"ended_at", FormatUtc(o.ended_at == UtcTime{} ? NowUtc() : o.ended_at)},
-          {"metrics",
-           {{"success", OptionalJson(m.success)},
-            {"time_to_success_s", OptionalJson(m.time_to_success_s)},
-            {"balance_time_s", OptionalJson(m.balance_time_s)},
-            {"rms_error", OptionalJson(m.rms_error)},
-            {"ergodic_metric", OptionalJson(m.ergodic_metric)},
-            {"pra", OptionalJson(m.pra)},
-            {"shadow_pra", OptionalJson(m.shadow_pra)},
-            {"actions", OptionalJson(m.actions)},
-            {"rejected_actions", OptionalJson(m.rejected_actions)}}},
-          {"timing",
-           {{"ticks", OptionalJson(q.ticks)},
-            {"tick_period_mean_s", OptionalJson(q.tick_period_mean_s)},
-            {"tick_jitter_p99_s", OptionalJson(q.tick_jitter_p99_s)},
-            {"tick_jitter_max_s", OptionalJson(q.tick_jitter_max_s)},
-            {"overruns", OptionalJson(q.overruns)},
-            {"device_round_trip_p99_s", OptionalJson(q.device_round_trip_p99_s)}}},
+          {"metrics", PartJson(kTrialMetricsFields, o.metrics)},
+          {"timing", PartJson(kTimingQcFields, o.timing)},
           {"actor", {{"who", o.actor.who}, {"why", o.actor.why}}}};
 }
 
@@ -146,23 +296,8 @@ TrialOutcome OutcomeFromJson(const nlohmann::json& j) {
   o.status = ParseTrialStatus(j.at("status").get<std::string>());
   o.reason = j.at("reason").get<std::string>();
   o.ended_at = ParseUtc(j.at("ended_at").get<std::string>());
-  const auto& m = j.at("metrics");
-  o.metrics.success = OptionalFrom(m, "success");
-  o.metrics.time_to_success_s = OptionalFrom(m, "time_to_success_s");
-  o.metrics.balance_time_s = OptionalFrom(m, "balance_time_s");
-  o.metrics.rms_error = OptionalFrom(m, "rms_error");
-  o.metrics.ergodic_metric = OptionalFrom(m, "ergodic_metric");
-  o.metrics.pra = OptionalFrom(m, "pra");
-  o.metrics.shadow_pra = OptionalFrom(m, "shadow_pra");
-  o.metrics.actions = OptionalFrom(m, "actions");
-  o.metrics.rejected_actions = OptionalFrom(m, "rejected_actions");
-  const auto& q = j.at("timing");
-  o.timing.ticks = OptionalFrom(q, "ticks");
-  o.timing.tick_period_mean_s = OptionalFrom(q, "tick_period_mean_s");
-  o.timing.tick_jitter_p99_s = OptionalFrom(q, "tick_jitter_p99_s");
-  o.timing.tick_jitter_max_s = OptionalFrom(q, "tick_jitter_max_s");
-  o.timing.overruns = OptionalFrom(q, "overruns");
-  o.timing.device_round_trip_p99_s = OptionalFrom(q, "device_round_trip_p99_s");
+  PartFromJson(kTrialMetricsFields, j.at("metrics"), o.metrics);
+  PartFromJson(kTimingQcFields, j.at("timing"), o.timing);
   o.actor.who = j.at("actor").at("who").get<std::string>();
   o.actor.why = j.at("actor").at("why").get<std::string>();
   return o;
@@ -439,27 +574,8 @@ std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
   w.U64(data.device_samples.size());
   w.U64(meta_text.size());
   w.Bytes(meta_text);
-  for (const SampleRecord& s : data.samples) {
-    for (double v : {s.t_s, s.theta_rad, s.theta_dot_rad_s, s.x_c_m, s.x_c_dot_m_s, s.u_user_m_s2,
-                     s.u_c_m_s2, s.u_applied_m_s2, s.criterion_value.value_or(0.0),
-                     s.shadow_value.value_or(0.0), s.handle_force_n}) {
-      w.F64(v);
-    }
-    std::uint8_t bits = 0;
-    if (s.accepted) bits |= 1U << 0;
-    if (s.criterion_value) bits |= 1U << 1;
-    if (s.shadow_accepted) bits |= 1U << 2;
-    if (s.shadow_accepted.value_or(false)) bits |= 1U << 3;
-    if (s.shadow_value) bits |= 1U << 4;
-    w.U8(bits);
-  }
-  for (const DeviceSample& d : data.device_samples) {
-    w.F64(d.t_s);
-    for (float v : {d.position_m, d.velocity_m_s, d.acceleration_m_s2, d.force_n, d.u_user_m_s2}) {
-      w.F32(v);
-    }
-    w.U32(d.flags);
-  }
+  for (const SampleRecord& s : data.samples) PutSample(w, s);
+  for (const DeviceSample& d : data.device_samples) PutDeviceSample(w, d);
   w.U32(Crc32(out));
   return out;
 }
@@ -549,34 +665,9 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
     fail(std::string("has metadata that is not as expected: ") + e.what());
   }
   data.samples.resize(static_cast<std::size_t>(samples));
-  for (SampleRecord& s : data.samples) {
-    s.t_s = r.F64();
-    s.theta_rad = r.F64();
-    s.theta_dot_rad_s = r.F64();
-    s.x_c_m = r.F64();
-    s.x_c_dot_m_s = r.F64();
-    s.u_user_m_s2 = r.F64();
-    s.u_c_m_s2 = r.F64();
-    s.u_applied_m_s2 = r.F64();
-    const double criterion = r.F64();
-    const double shadow = r.F64();
-    s.handle_force_n = r.F64();
-    const std::uint8_t bits = r.U8();
-    s.accepted = (bits & (1U << 0)) != 0;
-    if ((bits & (1U << 1)) != 0) s.criterion_value = criterion;
-    if ((bits & (1U << 2)) != 0) s.shadow_accepted = (bits & (1U << 3)) != 0;
-    if ((bits & (1U << 4)) != 0) s.shadow_value = shadow;
-  }
+  for (SampleRecord& s : data.samples) s = GetSample(r);
   data.device_samples.resize(static_cast<std::size_t>(device));
-  for (DeviceSample& d : data.device_samples) {
-    d.t_s = r.F64();
-    d.position_m = r.F32();
-    d.velocity_m_s = r.F32();
-    d.acceleration_m_s2 = r.F32();
-    d.force_n = r.F32();
-    d.u_user_m_s2 = r.F32();
-    d.flags = r.U32();
-  }
+  for (DeviceSample& d : data.device_samples) d = GetDeviceSample(r);
   return data;
 }
 
