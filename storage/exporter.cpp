@@ -1,12 +1,15 @@
 #include "hsc/storage/exporter.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <type_traits>
 
 #include "hsc/storage/csv_writer.hpp"
 #include "hsc/storage/database.hpp"
+#include "hsc/storage/record_fields.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/utc_time.hpp"
 
@@ -32,6 +35,130 @@ std::optional<std::int64_t> OptionalBool(const std::optional<bool>& value) {
   return *value ? 1 : 0;
 }
 
+// The columns and values of the records come from their field tables (ARCHITECTURE §5,
+// record_fields.hpp); a table's csv_name heads its column.
+template <typename Record>
+ColumnSpec Spec(const Field<Record>& f) {
+  return {std::string(f.csv_name()), std::string(f.unit), std::string(f.type),
+          std::string(f.description)};
+}
+
+template <typename Record, std::size_t N>
+std::vector<ColumnSpec> Specs(const std::array<Field<Record>, N>& fields) {
+  std::vector<ColumnSpec> specs;
+  specs.reserve(N);
+  for (const Field<Record>& f : fields) specs.push_back(Spec(f));
+  return specs;
+}
+
+// Writes one field's value as the export writes that type.
+template <typename Record>
+void WriteField(CsvWriter& csv, const Field<Record>& f, const Record& record) {
+  VisitField(f, record, [&](const auto& v) {
+    using T = std::remove_cvref_t<decltype(v)>;
+    if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>) {
+      csv.Number(v);
+    } else if constexpr (std::is_same_v<T, float>) {
+      csv.Number(static_cast<double>(v));
+    } else if constexpr (std::is_same_v<T, bool>) {
+      csv.Integer(std::int64_t{v ? 1 : 0});
+    } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
+      csv.Integer(OptionalBool(v));
+    } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t> ||
+                         std::is_same_v<T, std::uint32_t>) {
+      csv.Integer(static_cast<std::int64_t>(v));
+    } else if constexpr (std::is_same_v<T, std::string>) {
+      csv.Text(v);
+    } else if constexpr (std::is_same_v<T, UtcTime>) {
+      csv.Text(FormatUtc(v));
+    } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
+      csv.Text(OptionalTime(v));
+    } else if constexpr (std::is_same_v<T, TrialStatus>) {
+      csv.Text(ToString(v));
+    } else {
+      static_assert(std::is_same_v<T, void>, "a field type the export cannot write");
+    }
+  });
+}
+
+template <typename Record, std::size_t N>
+void WriteFields(CsvWriter& csv, const std::array<Field<Record>, N>& fields, const Record& record) {
+  for (const Field<Record>& f : fields) WriteField(csv, f, record);
+}
+
+// trials.csv: the trial's fields, and the columns the export adds (who, which files).
+enum class TrialsExtra {
+  kField,
+  kParticipant,
+  kGroup,
+  kSession,
+  kSamples,
+  kSamplesFile,
+  kDeviceFile
+};
+
+struct TrialsColumn {
+  TrialsExtra extra = TrialsExtra::kField;
+  const Field<TrialRecord>* field = nullptr;  // for kField
+  ColumnSpec spec;
+};
+
+const std::vector<TrialsColumn>& TrialsLayout() {
+  static const std::vector<TrialsColumn> layout = [] {
+    auto field = [](std::string_view name) {
+      const Field<TrialRecord>* f = FindField(kTrialFields, name);
+      return TrialsColumn{TrialsExtra::kField, f, Spec(*f)};
+    };
+    std::vector<TrialsColumn> columns = {
+        field("trial_id"),
+        {TrialsExtra::kParticipant, nullptr, {"participant", "", "text", "participant pseudonym"}},
+        {TrialsExtra::kGroup, nullptr, {"group", "", "text", "allocated group"}},
+        {TrialsExtra::kSession,
+         nullptr,
+         {"session", "", "integer", "session number in the protocol's schedule (1-based)"}},
+        field("session_id"),
+        field("set_number"),
+        field("trial_number"),
+        field("attempt"),
+        field("assistance"),
+        field("shadow_criterion"),
+        field("status"),
+        field("status_reason"),
+        field("started_at"),
+        field("ended_at")};
+    // The metrics, timing QC and dropped counts: the fields not placed yet, in table order. A
+    // field added later (since > 2) goes last, since the export only ever appends columns.
+    auto placed = [&](const Field<TrialRecord>& f) {
+      if (f.name == "parameters_json") return true;
+      return std::any_of(columns.begin(), columns.end(),
+                         [&](const TrialsColumn& c) { return c.field == &f; });
+    };
+    std::vector<const Field<TrialRecord>*> later;
+    for (const Field<TrialRecord>& f : kTrialFields) {
+      if (placed(f)) continue;
+      if (f.since <= 2) {
+        columns.push_back({TrialsExtra::kField, &f, Spec(f)});
+      } else {
+        later.push_back(&f);
+      }
+    }
+    columns.push_back(
+        {TrialsExtra::kSamples, nullptr, {"n_samples", "1", "integer", "filter samples stored"}});
+    columns.push_back(
+        {TrialsExtra::kSamplesFile,
+         nullptr,
+         {"samples_file", "", "text", "per-tick samples of this trial, relative to this file"}});
+    columns.push_back({TrialsExtra::kDeviceFile,
+                       nullptr,
+                       {"device_file", "", "text",
+                        "1 kHz device samples, relative to this file; empty when not exported"}});
+    columns.push_back(field("parameters_json"));
+    for (const Field<TrialRecord>* f : later) columns.push_back({TrialsExtra::kField, f, Spec(*f)});
+    return columns;
+  }();
+  return layout;
+}
+
 nlohmann::json Dictionary(const std::vector<ColumnSpec>& columns, const std::string& description) {
   nlohmann::json list = nlohmann::json::array();
   for (const ColumnSpec& c : columns) {
@@ -44,51 +171,11 @@ nlohmann::json Dictionary(const std::vector<ColumnSpec>& columns, const std::str
 }  // namespace
 
 const std::vector<ColumnSpec>& TrialsColumns() {
-  static const std::vector<ColumnSpec> columns = {
-      {"trial_id", "", "integer", "database id of the trial"},
-      {"participant", "", "text", "participant pseudonym"},
-      {"group", "", "text", "allocated group"},
-      {"session", "", "integer", "session number in the protocol's schedule (1-based)"},
-      {"session_id", "", "integer", "database id of the session (sessions.csv)"},
-      {"set", "", "integer", "set number within the session (1-based)"},
-      {"trial", "", "integer", "trial number within the set (1-based)"},
-      {"attempt", "", "integer",
-       "1 for the first try of this trial, 2 after an abort and repeat, ..."},
-      {"assistance", "", "text", "assistance mode applied: none, mig, ocip, ..."},
-      {"shadow_criterion", "", "text", "criterion evaluated but never applied; empty when none"},
-      {"status", "", "text", "running, complete, aborted or incomplete"},
-      {"status_reason", "", "text", "why an aborted or incomplete trial ended"},
-      {"started_at", "", "datetime", "trial start, ISO 8601 UTC"},
-      {"ended_at", "", "datetime", "trial end, ISO 8601 UTC; empty when it never ended"},
-      {"success", "1", "boolean", "1 when the success region was reached at least once"},
-      {"time_to_success_s", "s", "number",
-       "first time in the success region; the trial duration if never"},
-      {"balance_time_s", "s", "number", "total time in the success region"},
-      {"rms_error", "1", "number", "sqrt(mean theta^2) / pi (theta wrapped)"},
-      {"ergodic_metric", "1", "number",
-       "ergodic metric of the (theta, theta_dot) trajectory against the upright goal"},
-      {"pra", "1", "number",
-       "rejected actions / actions of the applied criterion; empty when none ran"},
-      {"shadow_pra", "1", "number", "the same for the shadow criterion (never applied)"},
-      {"actions", "1", "number", "samples with |u_user| above the dead-band"},
-      {"rejected_actions", "1", "number", "actions the applied criterion rejected"},
-      {"ticks", "1", "number", "filter ticks run"},
-      {"tick_period_mean_s", "s", "number", "mean filter tick period"},
-      {"tick_jitter_p99_s", "s", "number", "99th percentile of |period - t_s|"},
-      {"tick_jitter_max_s", "s", "number", "largest |period - t_s|"},
-      {"overruns", "1", "number", "ticks that missed their deadline"},
-      {"device_round_trip_p99_s", "s", "number", "99th percentile app-device round trip"},
-      {"samples_dropped", "1", "integer",
-       "filter samples lost to a full hand-off queue (should be 0)"},
-      {"device_samples_dropped", "1", "integer",
-       "device samples lost to a full hand-off queue (should be 0)"},
-      {"n_samples", "1", "integer", "filter samples stored"},
-      {"samples_file", "", "text", "per-tick samples of this trial, relative to this file"},
-      {"device_file", "", "text",
-       "1 kHz device samples, relative to this file; empty when not exported"},
-      {"parameters_json", "", "text",
-       "every task, controller and metric parameter of the trial, as JSON"},
-  };
+  static const std::vector<ColumnSpec> columns = [] {
+    std::vector<ColumnSpec> specs;
+    for (const TrialsColumn& c : TrialsLayout()) specs.push_back(c.spec);
+    return specs;
+  }();
   return columns;
 }
 
@@ -114,64 +201,34 @@ const std::vector<ColumnSpec>& ParticipantsColumns() {
 }
 
 const std::vector<ColumnSpec>& SessionsColumns() {
-  static const std::vector<ColumnSpec> columns = {
-      {"session_id", "", "integer", "database id"},
-      {"participant", "", "text", "participant pseudonym"},
-      {"session", "", "integer", "session number in the protocol's schedule (1-based)"},
-      {"window_start", "", "datetime", "scheduled window opens, ISO 8601 UTC"},
-      {"window_end", "", "datetime", "scheduled window closes, ISO 8601 UTC"},
-      {"started_at", "", "datetime", "session start, ISO 8601 UTC"},
-      {"ended_at", "", "datetime", "session end, ISO 8601 UTC"},
-      {"status", "", "text", "running, complete, aborted or incomplete"},
-      {"status_reason", "", "text", "why it ended that way"},
-      {"operator", "", "text", "operator who ran the session"},
-      {"station", "", "text", "station (robot and PC)"},
-      {"software_version", "", "text", "HSC Trainer version"},
-      {"arm_mass_kg", "kg", "number", "arm mass used for the admittance model"},
-      {"shoulder_x_m", "m", "number", "shoulder position in the robot frame, x"},
-      {"shoulder_y_m", "m", "number", "shoulder position in the robot frame, y"},
-      {"shoulder_z_m", "m", "number", "shoulder position in the robot frame, z"},
-      {"limit_left_m", "m", "number", "handle workspace limit, left"},
-      {"limit_right_m", "m", "number", "handle workspace limit, right"},
-      {"k_cart", "1", "number", "cart metres per handle metre"},
-      {"setup_json", "", "text", "further setup values, as JSON"},
-  };
+  static const std::vector<ColumnSpec> columns = [] {
+    std::vector<ColumnSpec> specs = {
+        {"session_id", "", "integer", "database id"},
+        {"participant", "", "text", "participant pseudonym"},
+        {"session", "", "integer", "session number in the protocol's schedule (1-based)"},
+        {"window_start", "", "datetime", "scheduled window opens, ISO 8601 UTC"},
+        {"window_end", "", "datetime", "scheduled window closes, ISO 8601 UTC"},
+        {"started_at", "", "datetime", "session start, ISO 8601 UTC"},
+        {"ended_at", "", "datetime", "session end, ISO 8601 UTC"},
+        {"status", "", "text", "running, complete, aborted or incomplete"},
+        {"status_reason", "", "text", "why it ended that way"},
+        {"operator", "", "text", "operator who ran the session"},
+        {"station", "", "text", "station (robot and PC)"},
+        {"software_version", "", "text", "HSC Trainer version"},
+    };
+    for (const ColumnSpec& c : Specs(kSessionSetupFields)) specs.push_back(c);
+    return specs;
+  }();
   return columns;
 }
 
 const std::vector<ColumnSpec>& SampleColumns() {
-  static const std::vector<ColumnSpec> columns = {
-      {"t_s", "s", "number", "time since trial start"},
-      {"theta_rad", "rad", "number", "pendulum angle, 0 upright, wrapped to (-pi, pi]"},
-      {"theta_dot_rad_s", "rad/s", "number", "pendulum angular velocity"},
-      {"x_c_m", "m", "number", "cart position"},
-      {"x_c_dot_m_s", "m/s", "number", "cart velocity"},
-      {"u_user_m_s2", "m/s^2", "number", "participant's input (cart acceleration)"},
-      {"u_c_m_s2", "m/s^2", "number", "controller's suggested input"},
-      {"u_applied_m_s2", "m/s^2", "number", "input that drove the cart"},
-      {"accepted", "1", "boolean", "1 when the applied criterion accepted u_user"},
-      {"criterion_value", "1", "number", "applied criterion's value; empty when none applied"},
-      {"shadow_accepted", "1", "boolean", "shadow criterion's decision; empty when none ran"},
-      {"shadow_value", "1", "number", "shadow criterion's value; empty when none ran"},
-      {"handle_force_n", "N", "number", "force on the handle along the task axis"},
-  };
+  static const std::vector<ColumnSpec> columns = Specs(kSampleFields);
   return columns;
 }
 
 const std::vector<ColumnSpec>& DeviceSampleColumns() {
-  static const std::vector<ColumnSpec> columns = {
-      {"t_s", "s", "number", "time since trial start"},
-      {"position_m", "m", "number", "handle position along the task axis"},
-      {"velocity_m_s", "m/s", "number", "handle velocity"},
-      {"acceleration_m_s2", "m/s^2", "number", "handle acceleration"},
-      {"force_n", "N", "number", "measured handle force"},
-      {"u_user_m_s2", "m/s^2", "number", "participant's input as the device derived it"},
-      {"flags", "", "integer",
-       "bits 24-31: device mode (0 disabled, 1 enabled, 2 safe hold); bits 0-23: fault bits "
-       "active at the tick: 0x1 watchdog (latched), 0x2 e-stop (latched), 0x4 workspace limit, "
-       "0x8 velocity limit, 0x10 force clamped, 0x20 invalid force sample ignored, 0x40 loop "
-       "overrun, 0x80 lockstep wall-clock lease (latched), 0x100 device stopping (latched)"},
-  };
+  static const std::vector<ColumnSpec> columns = Specs(kDeviceSampleFields);
   return columns;
 }
 
@@ -224,7 +281,6 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
     std::map<int, int> runs;  // session number -> sessions seen with it
     for (const SessionRecord& s : database.ListSessions(p.id)) {
       const int run = ++runs[s.session_number];
-      const SessionSetup& setup = s.setup;
       sessions_csv.Integer(s.id)
           .Text(p.code)
           .Integer(s.session_number)
@@ -236,15 +292,8 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
           .Text(s.status_reason)
           .Text(s.operator_name)
           .Text(s.station)
-          .Text(s.software_version)
-          .Number(setup.arm_mass_kg)
-          .Number(setup.shoulder_x_m)
-          .Number(setup.shoulder_y_m)
-          .Number(setup.shoulder_z_m)
-          .Number(setup.limit_left_m)
-          .Number(setup.limit_right_m)
-          .Number(setup.k_cart)
-          .Text(setup.extra_json);
+          .Text(s.software_version);
+      WriteFields(sessions_csv, kSessionSetupFields, s.setup);
       sessions_csv.EndRow();
       ++summary.sessions;
 
@@ -265,19 +314,7 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
         {
           CsvWriter csv(directory / samples_file, Names(SampleColumns()));
           for (const SampleRecord& x : samples) {
-            csv.Number(x.t_s)
-                .Number(x.theta_rad)
-                .Number(x.theta_dot_rad_s)
-                .Number(x.x_c_m)
-                .Number(x.x_c_dot_m_s)
-                .Number(x.u_user_m_s2)
-                .Number(x.u_c_m_s2)
-                .Number(x.u_applied_m_s2)
-                .Integer(std::int64_t{x.accepted ? 1 : 0})
-                .Number(x.criterion_value)
-                .Integer(OptionalBool(x.shadow_accepted))
-                .Number(x.shadow_value)
-                .Number(x.handle_force_n);
+            WriteFields(csv, kSampleFields, x);
             csv.EndRow();
           }
           close(csv);
@@ -289,55 +326,37 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
           const std::vector<DeviceSample> device = database.LoadDeviceSamples(t.id);
           CsvWriter csv(directory / device_file, Names(DeviceSampleColumns()));
           for (const DeviceSample& d : device) {
-            csv.Number(d.t_s)
-                .Number(static_cast<double>(d.position_m))
-                .Number(static_cast<double>(d.velocity_m_s))
-                .Number(static_cast<double>(d.acceleration_m_s2))
-                .Number(static_cast<double>(d.force_n))
-                .Number(static_cast<double>(d.u_user_m_s2))
-                .Integer(std::int64_t{d.flags});
+            WriteFields(csv, kDeviceSampleFields, d);
             csv.EndRow();
           }
           close(csv);
           summary.device_samples += static_cast<std::int64_t>(device.size());
         }
-        const TrialMetrics& m = t.metrics;
-        const TimingQc& q = t.timing;
-        trials_csv.Integer(t.id)
-            .Text(p.code)
-            .Text(p.group_code)
-            .Integer(s.session_number)
-            .Integer(s.id)
-            .Integer(t.set_number)
-            .Integer(t.trial_number)
-            .Integer(t.attempt)
-            .Text(t.assistance)
-            .Text(t.shadow_criterion)
-            .Text(ToString(t.status))
-            .Text(t.status_reason)
-            .Text(FormatUtc(t.started_at))
-            .Text(OptionalTime(t.ended_at))
-            .Number(m.success)
-            .Number(m.time_to_success_s)
-            .Number(m.balance_time_s)
-            .Number(m.rms_error)
-            .Number(m.ergodic_metric)
-            .Number(m.pra)
-            .Number(m.shadow_pra)
-            .Number(m.actions)
-            .Number(m.rejected_actions)
-            .Number(q.ticks)
-            .Number(q.tick_period_mean_s)
-            .Number(q.tick_jitter_p99_s)
-            .Number(q.tick_jitter_max_s)
-            .Number(q.overruns)
-            .Number(q.device_round_trip_p99_s)
-            .Integer(t.samples_dropped)
-            .Integer(t.device_samples_dropped)
-            .Integer(static_cast<std::int64_t>(samples.size()))
-            .Text(samples_file)
-            .Text(device_file)
-            .Text(t.parameters_json);
+        for (const TrialsColumn& c : TrialsLayout()) {
+          switch (c.extra) {
+            case TrialsExtra::kField:
+              WriteField(trials_csv, *c.field, t);
+              break;
+            case TrialsExtra::kParticipant:
+              trials_csv.Text(p.code);
+              break;
+            case TrialsExtra::kGroup:
+              trials_csv.Text(p.group_code);
+              break;
+            case TrialsExtra::kSession:
+              trials_csv.Integer(s.session_number);
+              break;
+            case TrialsExtra::kSamples:
+              trials_csv.Integer(static_cast<std::int64_t>(samples.size()));
+              break;
+            case TrialsExtra::kSamplesFile:
+              trials_csv.Text(samples_file);
+              break;
+            case TrialsExtra::kDeviceFile:
+              trials_csv.Text(device_file);
+              break;
+          }
+        }
         trials_csv.EndRow();
         ++summary.trials;
       }
