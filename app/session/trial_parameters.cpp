@@ -37,7 +37,7 @@ std::string TrialParametersJson(const core::SharedControlParams& control,
                 {"length_m", n.model.length_m},
                 {"mass_kg", n.model.mass_kg},
                 {"damping", n.model.damping},
-                {"coupling", n.model.coupling == core::Coupling::kPaper ? "paper" : "physical"},
+                {"coupling", std::string(core::ToString(n.model.coupling))},
                 {"u_sat_mps2", n.model.u_sat_mps2}};
   j["cost"] = {{"q_theta", n.cost.q_theta},         {"q_theta_dot", n.cost.q_theta_dot},
                {"q_cart_pos", n.cost.q_cart_pos},   {"q_cart_vel", n.cost.q_cart_vel},
@@ -98,8 +98,7 @@ core::SharedControlParams SharedControlFromJson(const std::string& json_text) {
     n.model.length_m = m.at("length_m");
     n.model.mass_kg = m.at("mass_kg");
     n.model.damping = m.at("damping");
-    n.model.coupling = m.at("coupling").get<std::string>() == "paper" ? core::Coupling::kPaper
-                                                                      : core::Coupling::kPhysical;
+    n.model.coupling = core::ParseCoupling(m.at("coupling").get<std::string>());
     n.model.u_sat_mps2 = m.at("u_sat_mps2");
     const json& c = j.at("cost");
     n.cost.q_theta = c.at("q_theta");

@@ -15,6 +15,7 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     session/session_state_machine_test.cpp
     session/storage_sink_test.cpp
     session/task_integrator_test.cpp
+    session/trial_parameters_test.cpp
   LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
   TIMEOUT 300)
 target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
