@@ -260,6 +260,23 @@ Enum ReadChoice(const Context& c, const Json& value, const std::string& pointer,
   c.Fail(pointer, "expected one of " + JoinQuoted(names) + ", got " + Describe(value));
 }
 
+// A core enumeration read by core's own parser (one parser per enumeration); `values` are the
+// accepted ones, named by core's ToString in the error.
+template <typename Enum>
+Enum ReadCoreEnum(const Context& c, const Json& value, const std::string& pointer,
+                  std::initializer_list<Enum> values, Enum (*parse)(std::string_view)) {
+  if (value.is_string()) {
+    try {
+      return parse(value.get_ref<const std::string&>());
+    } catch (const std::invalid_argument&) {
+      // Named below, with the JSON pointer.
+    }
+  }
+  std::vector<std::string> names;
+  for (Enum e : values) names.emplace_back(core::ToString(e));
+  c.Fail(pointer, "expected one of " + JoinQuoted(names) + ", got " + Describe(value));
+}
+
 const Json& ReadArray(const Context& c, const Json& value, const std::string& pointer,
                       std::size_t min_size, const std::string& what) {
   if (!value.is_array())
@@ -577,8 +594,8 @@ TaskSettings ReadTask(const Context& c, const Json& value, const std::string& po
                         "initial_theta_rad", "track_half_length_m", "cart_per_arm"});
   TaskSettings t;
   Optionally(o, "coupling", &t.model.coupling, [&](const Json& v, const std::string& p) {
-    return ReadChoice<core::Coupling>(
-        c, v, p, {{"paper", core::Coupling::kPaper}, {"physical", core::Coupling::kPhysical}});
+    return ReadCoreEnum(c, v, p, {core::Coupling::kPaper, core::Coupling::kPhysical},
+                        &core::ParseCoupling);
   });
   const auto number = [&](const std::string& what, Range range) {
     return [&c, what, range](const Json& v, const std::string& p) {
