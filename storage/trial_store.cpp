@@ -18,6 +18,17 @@ std::string FinishSet() {
   return "UPDATE trials SET " + Assignments<TrialRecord>(kTrialFields, FieldSet::kAtEnd, 2);
 }
 
+// Every row of "SELECT <the fields> <rest>", ?1 bound to `key`.
+template <typename Record, std::size_t N>
+std::vector<Record> SelectAll(Connection& connection, const std::array<Field<Record>, N>& fields,
+                              const std::string& rest, std::int64_t key) {
+  Statement select(connection, "SELECT " + ColumnList<Record>(fields) + rest);
+  select.Bind(1, key);
+  std::vector<Record> rows;
+  while (select.Step()) ReadFields<Record>(select, 0, fields, rows.emplace_back());
+  return rows;
+}
+
 void RequirePositive(int value, const char* field) {
   if (value < 1) {
     throw std::invalid_argument("trial " + std::string(field) + " " + std::to_string(value) +
@@ -145,23 +156,15 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
 }
 
 std::vector<TrialRecord> ReadTrials(Connection& connection, const char* where, std::int64_t key) {
-  Statement select(connection, "SELECT " + ColumnList<TrialRecord>(kTrialFields) +
-                                   " FROM trials WHERE " + where +
-                                   " ORDER BY started_at, set_number, trial_number, attempt, "
-                                   "trial_id");
-  select.Bind(1, key);
-  std::vector<TrialRecord> trials;
-  while (select.Step()) ReadFields<TrialRecord>(select, 0, kTrialFields, trials.emplace_back());
-  return trials;
+  return SelectAll(connection, kTrialFields,
+                   std::string(" FROM trials WHERE ") + where +
+                       " ORDER BY started_at, set_number, trial_number, attempt, trial_id",
+                   key);
 }
 
 std::vector<SampleRecord> ReadSamples(Connection& connection, std::int64_t trial_id) {
-  Statement select(connection, "SELECT " + ColumnList<SampleRecord>(kSampleFields) +
-                                   " FROM samples WHERE trial_id = ? ORDER BY seq");
-  select.Bind(1, trial_id);
-  std::vector<SampleRecord> samples;
-  while (select.Step()) ReadFields<SampleRecord>(select, 0, kSampleFields, samples.emplace_back());
-  return samples;
+  return SelectAll(connection, kSampleFields, " FROM samples WHERE trial_id = ?1 ORDER BY seq",
+                   trial_id);
 }
 
 std::vector<DeviceSampleChunk> ReadDeviceChunks(Connection& connection, std::int64_t trial_id) {
