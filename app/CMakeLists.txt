@@ -15,7 +15,12 @@ add_library(hsc_app STATIC
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
+  cli/science_comparisons.cpp
+  cli/science_criteria.cpp
+  cli/science_data.cpp
+  cli/science_format.cpp
   cli/science_report.cpp
+  cli/science_statistics.cpp
   cli/session_command.cpp
   cli/session_display.cpp
   cli/set_outcomes.cpp

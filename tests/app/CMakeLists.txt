@@ -2,7 +2,12 @@
 find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
+    cli/science_comparisons_test.cpp
+    cli/science_criteria_test.cpp
+    cli/science_data_test.cpp
+    cli/science_format_test.cpp
     cli/science_report_test.cpp
+    cli/science_statistics_test.cpp
     cli/session_command_test.cpp
     cli/simulate_command_test.cpp
     cli/session_display_test.cpp

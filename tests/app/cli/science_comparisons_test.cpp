@@ -1,0 +1,114 @@
+#include "hsc/app/cli/science_comparisons.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "science_fixture.hpp"
+
+namespace hsc::app::science {
+namespace {
+
+using test::MakeTrial;
+using test::MigStudy;
+using test::OcipStudy;
+
+TEST(ScienceReport, MigSetTwoComparesTheTrainingGroupWithTheControlGroupTrialByTrial) {
+  const ComparisonTable t = MigGroups(MigStudy(), 2);
+  ASSERT_TRUE(t.no_data.empty()) << t.no_data;
+  const ComparisonRow& success = t.rows.at(0);
+  EXPECT_EQ(success.measure, "Success rate");
+  EXPECT_NEAR(success.b.mean, 0.75, 1e-12);  // training rates {1, 0.5}
+  EXPECT_NEAR(success.a.mean, 0.25, 1e-12);  // control rates {0, 0.5}
+  EXPECT_NEAR(success.b.sd, std::sqrt(0.125), 1e-12);
+  const ComparisonRow& balance = t.rows.at(1);
+  EXPECT_EQ(balance.measure, "Balance time (s)");
+  // training {2, 4, 6, 8}: mean 5, variance 20/3; control {1, 1, 3, 3}: mean 2, variance 4/3.
+  EXPECT_EQ(balance.b.n, 4u);
+  EXPECT_DOUBLE_EQ(balance.b.mean, 5.0);
+  EXPECT_NEAR(balance.b.sd, std::sqrt(20.0 / 3.0), 1e-12);
+  EXPECT_DOUBLE_EQ(balance.a.mean, 2.0);
+  EXPECT_NEAR(balance.a.sd, std::sqrt(4.0 / 3.0), 1e-12);
+  ASSERT_TRUE(balance.test.valid);
+  EXPECT_NEAR(balance.test.t, 3.0 / std::sqrt(2.0), 1e-12);  // se² = 5/3 + 1/3
+  EXPECT_NEAR(balance.test.df, 4.0 / (26.0 / 27.0), 1e-9);   // Welch–Satterthwaite
+  EXPECT_DOUBLE_EQ(*balance.paper.mean_b, 2.36);             // the paper's training group
+  EXPECT_DOUBLE_EQ(*balance.paper.mean_a, 1.37);
+}
+
+TEST(ScienceReport, MigBlocksOfFiveAverageEachGroupsTrialsOfTheBlock) {
+  const std::vector<BlockTable> tables = MigBlocks(MigStudy());
+  ASSERT_EQ(tables.size(), 4u);
+  const BlockTable& balance = tables[0];
+  ASSERT_TRUE(balance.no_data.empty());
+  ASSERT_EQ(balance.rows.size(), 4u) << "sets 1 and 3, two blocks each";
+  const BlockRow& first = balance.rows[0];
+  EXPECT_EQ(first.set_number, 1);
+  EXPECT_EQ(first.block, 1);
+  EXPECT_EQ(first.training.n, 10u);
+  EXPECT_DOUBLE_EQ(first.training.mean, 2.0);  // five 1s and five 3s
+  EXPECT_NEAR(first.training.sd, std::sqrt(10.0 / 9.0), 1e-12);
+  EXPECT_DOUBLE_EQ(first.control.mean, 0.0);
+  const BlockRow& second = balance.rows[1];
+  EXPECT_EQ(second.block, 2);
+  EXPECT_DOUBLE_EQ(second.training.mean, 3.0);  // five 2s and five 4s
+  EXPECT_EQ(balance.rows[2].set_number, 3);
+}
+
+TEST(ScienceReport, OcipAssistancePairsEachParticipantsAssistedAndUnassistedSessions) {
+  const ComparisonTable t = OcipAssistance(OcipStudy());
+  ASSERT_TRUE(t.no_data.empty()) << t.no_data;
+  const ComparisonRow& success = t.rows.at(0);
+  EXPECT_NEAR(success.a.mean, 1.0 / 6.0, 1e-12);  // unassisted rates {0, 1/3}
+  EXPECT_NEAR(success.b.mean, 5.0 / 6.0, 1e-12);  // assisted rates {2/3, 1}
+  EXPECT_FALSE(success.test.valid) << "both differences are 2/3: no variance";
+  EXPECT_DOUBLE_EQ(*success.paper.mean_b, 0.792);
+  const ComparisonRow& balance = t.rows.at(1);
+  EXPECT_EQ(balance.a.n, 6u);
+  EXPECT_DOUBLE_EQ(balance.a.mean, 1.0);
+  EXPECT_NEAR(balance.a.sd, std::sqrt(0.4), 1e-12);
+  EXPECT_DOUBLE_EQ(balance.b.mean, 2.5);
+  EXPECT_NEAR(balance.b.sd, std::sqrt(1.1), 1e-12);
+  // d = {1, 2, 3, 1, 1, 1}: mean 1.5, SD √0.7, t = 1.5 / (√0.7/√6), df 5.
+  ASSERT_TRUE(balance.test.valid);
+  EXPECT_NEAR(balance.test.t, 1.5 / (std::sqrt(0.7) / std::sqrt(6.0)), 1e-12);
+  EXPECT_DOUBLE_EQ(balance.test.df, 5.0);
+}
+
+TEST(ScienceReport, CorrelationsUseFirstSetPerformanceSyntheticSkillAndTheTrialsOwnMeasures) {
+  // Four participants: first set one unassisted trial with balance {1, 2, 3, 4}; one OCIP trial
+  // in session 2 with PRA {1, 3, 2, 4} % and balance {4, 3, 2, 1}; skill {0.1 … 0.4}.
+  StudyData data;
+  const double initial[] = {1, 2, 3, 4}, pra[] = {1, 3, 2, 4}, own[] = {4, 3, 2, 1};
+  for (int i = 0; i < 4; ++i) {
+    Participant p;
+    p.code = "P" + std::to_string(i);
+    p.synthetic_skill = 0.1 * (i + 1);
+    p.trials.push_back(MakeTrial(1, 1, 1, "none", initial[i], 0.0));
+    p.trials.push_back(MakeTrial(2, 1, 1, "ocip", own[i], 1.0, pra[i] / 100.0));
+    data.participants.push_back(std::move(p));
+  }
+  const std::vector<CorrelationTable> initial_tables = InitialSkillCorrelations(data);
+  ASSERT_EQ(initial_tables.size(), 1u);
+  const CorrelationTable& t = initial_tables[0];
+  EXPECT_EQ(t.criterion, "ocip");
+  const CorrelationRow& balance = t.rows.at(1);
+  EXPECT_EQ(balance.measure, "Balance time (s)");
+  ASSERT_TRUE(balance.result.valid);
+  EXPECT_NEAR(balance.result.r, 0.8, 1e-12);
+  EXPECT_NEAR(balance.result.p, 0.2, 1e-9);
+  EXPECT_DOUBLE_EQ(*balance.paper_r, -0.427);
+  EXPECT_FALSE(t.rows.at(0).result.valid) << "every first-set success rate is 0";
+  const CorrelationRow& skill = t.rows.back();
+  EXPECT_EQ(skill.measure, "Synthetic skill");
+  EXPECT_NEAR(skill.result.r, 0.8, 1e-12);
+  const std::vector<CorrelationTable> current = CurrentPerformanceCorrelations(data);
+  ASSERT_EQ(current.size(), 1u);
+  EXPECT_NEAR(current[0].rows.at(0).result.r, -0.8, 1e-12);
+  EXPECT_DOUBLE_EQ(*current[0].rows.at(0).paper_r, -0.616);
+}
+
+}  // namespace
+}  // namespace hsc::app::science
