@@ -12,6 +12,12 @@ hsc_target_warnings(hsc_allocation_counter)
 
 add_library(hsc_app STATIC
   cli/check_timing_command.cpp
+  cli/check_timing_dds.cpp
+  cli/check_timing_decisions.cpp
+  cli/check_timing_figure.cpp
+  cli/check_timing_frame.cpp
+  cli/check_timing_loop.cpp
+  cli/check_timing_storage.cpp
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp

@@ -42,6 +42,12 @@ find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_check_timing_tests LABEL app USES_FAST_DDS
   SOURCES
     cli/check_timing_command_test.cpp
+    cli/check_timing_dds_test.cpp
+    cli/check_timing_decisions_test.cpp
+    cli/check_timing_figure_test.cpp
+    cli/check_timing_frame_test.cpp
+    cli/check_timing_loop_test.cpp
+    cli/check_timing_storage_test.cpp
     timing/decision_timing_test.cpp
   LIBS hsc_app hsc_test_support
   TIMEOUT 120)

@@ -13,14 +13,15 @@
 #include <set>
 #include <sstream>
 
+#include "check_timing_fixture.hpp"
 #include "hsc/app/cli/station.hpp"
-#include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
 
 namespace hsc::app {
 namespace {
 
+using check_timing::DomainPair;
 using nlohmann::json;
 
 std::string ErrorOf(const std::vector<std::string>& overrides) {
@@ -76,25 +77,6 @@ TEST(TimingBudgets, MalformedItemsAreRefusedSayingWhatWasExpected) {
   EXPECT_NE(ErrorOf({"chunk_commit=inf"}).find(">= 0"), std::string::npos);
   EXPECT_EQ(ErrorOf({"chunk_commit=0"}), "");
 }
-
-/// Two consecutive DDS domains held by this process (the device's and the bare echo's).
-struct DomainPair {
-  DomainPair() {
-    for (int id = test::DomainLease::kFirstTestDomain; id < test::DomainLease::kLastTestDomain;
-         ++id) {
-      std::optional<test::DomainLease> a = test::DomainLease::TryTake(id);
-      if (!a) continue;
-      std::optional<test::DomainLease> b = test::DomainLease::TryTake(id + 1);
-      if (!b) continue;
-      first.emplace(std::move(*a));
-      second.emplace(std::move(*b));
-      return;
-    }
-    throw std::runtime_error("no two consecutive free test DDS domains");
-  }
-  std::optional<test::DomainLease> first;
-  std::optional<test::DomainLease> second;
-};
 
 /// The shortest run that still measures every figure.
 CheckTimingOptions ShortRun(const DomainPair& domains, const test::TempDir& dir) {
