@@ -5,6 +5,11 @@ find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 add_library(hsc_protocols STATIC
   allocation.cpp
   date.cpp
+  detail/json_fields.cpp
+  detail/schedule_sections.cpp
+  detail/settings_sections.cpp
+  detail/strict_json.cpp
+  detail/study_sections.cpp
   eligibility.cpp
   enrolment.cpp
   protocol.cpp

@@ -5,6 +5,11 @@ hsc_add_gtest(NAME hsc_protocols_tests LABEL protocols
   SOURCES
     allocation_test.cpp
     date_test.cpp
+    detail/json_fields_test.cpp
+    detail/schedule_sections_test.cpp
+    detail/settings_sections_test.cpp
+    detail/strict_json_test.cpp
+    detail/study_sections_test.cpp
     eligibility_test.cpp
     enrolment_test.cpp
     protocol_loader_fuzz_test.cpp

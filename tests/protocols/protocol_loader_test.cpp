@@ -8,10 +8,13 @@
 #include <numbers>
 #include <sstream>
 
+#include "protocol_text.hpp"
 #include "protocols_test_util.hpp"
 
 namespace hsc::protocols {
 namespace {
+
+using test::kMinimal;
 
 std::string ReadText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
@@ -19,16 +22,6 @@ std::string ReadText(const std::string& path) {
   text << in.rdbuf();
   return text.str();
 }
-
-constexpr const char* kMinimal = R"({
-  "format": "hsc-protocol/1", "id": "minimal", "name": "Minimal", "version": "0.1",
-  "consent_form_version": "form-7",
-  "groups": [{"id": "a", "name": "A", "ratio": 1, "target": 2},
-             {"id": "b", "name": "B", "ratio": 3, "target": 6}],
-  "sessions": [{"id": "s1", "day_offset": 0, "sets": [{"id": "only", "trials": 4}]}],
-  "timing": {"trial_duration_s": 20, "countdown_s": 2, "rest_between_trials_s": 4,
-             "rest_between_sets_s": 40}
-})";
 
 TEST(ProtocolLoader, MigStudyHasTheGroupsAndSetsOfThePaper) {
   const Protocol p = test::LoadShipped("mig-study");
@@ -242,55 +235,6 @@ TEST(ProtocolLoader, EachBrokenFileDiffersFromAValidOneInOnePlace) {
   EXPECT_NO_THROW(ParseProtocol(base, "valid-base"));
 }
 
-std::string WithTiming(const std::string& key, const std::string& value) {
-  std::string text = kMinimal;
-  const std::string from = "\"" + key + "\": ";
-  const std::size_t at = text.find(from);
-  const std::size_t end = text.find_first_of(",}", at + from.size());
-  text.replace(at + from.size(), end - at - from.size(), value);
-  return text;
-}
-
-std::string LoadError(const std::string& text) {
-  try {
-    ParseProtocol(text, "p.json");
-  } catch (const ProtocolError& e) {
-    return e.what();
-  }
-  return "(loaded)";
-}
-
-TEST(ProtocolLoaderFaults, ADurationBeyondWhatAStudyCanMeanIsRefusedNamingTheRange) {
-  EXPECT_EQ(
-      LoadError(WithTiming("trial_duration_s", "1e300")),
-      "p.json: /timing/trial_duration_s: expected a number of seconds in (0, 600], got 1e+300");
-  EXPECT_EQ(LoadError(WithTiming("countdown_s", "61")),
-            "p.json: /timing/countdown_s: expected a number of seconds in (0, 60], got 61");
-  EXPECT_EQ(LoadError(WithTiming("rest_between_trials_s", "3600.5")),
-            "p.json: /timing/rest_between_trials_s: expected a number of seconds in (0, 3600], got "
-            "3600.5");
-  EXPECT_EQ(LoadError(WithTiming("rest_between_sets_s", "1e9")),
-            "p.json: /timing/rest_between_sets_s: expected a number of seconds in (0, 3600], got "
-            "1000000000.0");
-  EXPECT_EQ(LoadError(WithTiming("trial_duration_s", "600")), "(loaded)");
-}
-
-TEST(ProtocolLoaderFaults, ASessionLongerThanEightHoursIsRefused) {
-  // 1000 trials of 30 s with a 2-s countdown and 4-s rests: 10.0 h.
-  std::string text = WithTiming("trial_duration_s", "30");
-  const std::string four = "\"trials\": 4";
-  text.replace(text.find(four), four.size(), "\"trials\": 1000");
-  const std::string error = LoadError(text);
-  EXPECT_EQ(error.rfind("p.json: /sessions/0: expected a session of at most 8 h", 0), 0u) << error;
-  EXPECT_NE(error.find("got 10.0 h"), std::string::npos) << error;
-}
-
-TEST(ProtocolLoaderFaults, AByteOrderMarkIsRefusedAsInAnAllocationTable) {
-  EXPECT_EQ(LoadError(std::string("\xEF\xBB\xBF") + kMinimal)
-                .rfind("p.json: (document): expected UTF-8 without a byte-order mark", 0),
-            0u);
-}
-
 TEST(ProtocolLoader, AnUnreadableFileNamesItsPath) {
   try {
     LoadProtocolFile("/nonexistent/protocol.json");
@@ -305,30 +249,6 @@ TEST(ProtocolLoader, ErrorTextIsSourcePointerAndMessage) {
   const ProtocolError e("f.json", "/a/b", "expected x, got y");
   EXPECT_EQ(std::string(e.what()), "f.json: /a/b: expected x, got y");
   EXPECT_EQ(e.message(), "expected x, got y");
-}
-
-TEST(ProtocolLoader, DeepNestingIsRefusedNotRecursedInto) {
-  std::string text = R"({"format": "hsc-protocol/1", "name": )";
-  for (int i = 0; i < 5000; ++i) text += "[";
-  for (int i = 0; i < 5000; ++i) text += "]";
-  text += "}";
-  try {
-    ParseProtocol(text, "deep.json");
-    FAIL() << "loaded";
-  } catch (const ProtocolError& e) {
-    EXPECT_NE(e.message().find("nesting at most 32 deep"), std::string::npos) << e.what();
-  }
-}
-
-TEST(ProtocolLoader, PointerTokensAreEscaped) {
-  std::string text = kMinimal;
-  text.insert(1, R"("a/b~c": 1, )");
-  try {
-    ParseProtocol(text, "escaped.json");
-    FAIL() << "loaded";
-  } catch (const ProtocolError& e) {
-    EXPECT_EQ(e.pointer(), "/a~1b~0c");
-  }
 }
 
 }  // namespace
