@@ -18,6 +18,7 @@ add_library(hsc_app STATIC
   cli/check_timing_frame.cpp
   cli/check_timing_loop.cpp
   cli/check_timing_storage.cpp
+  cli/command_line.cpp
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
@@ -51,6 +52,7 @@ target_link_libraries(hsc_app PUBLIC hsc_allocation_counter)  # check-timing's d
 
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(hsc_app PRIVATE Boost::headers)
+target_link_libraries(hsc_app PRIVATE CLI11::CLI11)  # cli/command_line
 
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)

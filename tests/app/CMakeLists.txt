@@ -1,7 +1,9 @@
 # Tests of app/ (label app): one test file per source file, mirroring its path.
 find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
+    cli/command_line_test.cpp
     cli/science_comparisons_test.cpp
     cli/science_criteria_test.cpp
     cli/science_data_test.cpp
@@ -20,7 +22,7 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     session/session_state_machine_test.cpp
     session/storage_sink_test.cpp
     session/task_integrator_test.cpp
-  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json CLI11::CLI11
   TIMEOUT 300)
 target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
