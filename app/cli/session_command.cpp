@@ -11,6 +11,8 @@
 #include <optional>
 #include <sstream>
 #include <thread>
+#include <tuple>
+#include <utility>
 
 #include "hsc/app/cli/device_process.hpp"
 #include "hsc/app/cli/session_display.hpp"
@@ -140,78 +142,88 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
   return display_mode;
 }
 
-}  // namespace
+// The participant's next session: which one, the attempts at it already stored, where it
+// resumes.
+struct DueSession {
+  StudyContext context;
+  storage::ParticipantRecord participant;
+  protocols::ParticipantSchedule schedule;
+  int number = 1;
+  std::vector<std::int64_t> earlier_sessions;  ///< interrupted attempts at this session
+  std::optional<protocols::Date> first_date;   ///< of the first session
+  Cursor cursor;
+};
 
-int RunSession(const SessionRunOptions& options, std::ostream& out) {
-  CheckRunOptions(options);
-  storage::Database db = OpenStation(options.db_path, "hsc session run");
-  return RunSessionOn(db, options, out).exit_code;
-}
-
-SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
-                               std::ostream& out) {
-  // The database is used by this thread, the runner's (the session row after the set-up) and
-  // the console's (notes), and by simulate's parallel sessions (options.db_mutex): one lock.
-  std::mutex own_db_mutex;
-  std::mutex& db_mutex = options.db_mutex != nullptr ? *options.db_mutex : own_db_mutex;
-  const auto db_lock = [&db_mutex] { return std::unique_lock<std::mutex>(db_mutex); };
-  const DisplayMode display_mode = CheckRunOptions(options);
-  std::unique_lock<std::mutex> locked = db_lock();
-  auto [context, participant] = LoadParticipant(db, options.code, options.study);
+// @throws CommandError when the participant has withdrawn, has no session left, or the session
+// needs `run` rather than `resume` (or the reverse).
+DueSession FindDueSession(storage::Database& db, const SessionRunOptions& options) {
+  DueSession due;
+  std::tie(due.context, due.participant) = LoadParticipant(db, options.code, options.study);
+  const storage::ParticipantRecord& participant = due.participant;
   if (participant.withdrawn_at) {
     throw CommandError("'" + participant.code + "' has withdrawn (" +
                        participant.withdrawal_reason + "): no further sessions run");
   }
-  const protocols::Protocol& protocol = context.protocol;
-  const protocols::ParticipantSchedule schedule =
-      protocols::BuildSchedule(protocol, participant.group_code);
+  due.schedule = protocols::BuildSchedule(due.context.protocol, participant.group_code);
   const std::vector<int> done = db.CompletedSessionNumbers(participant.id);
-  int number = 1;
+  int& number = due.number;
   while (std::find(done.begin(), done.end(), number) != done.end()) ++number;
-  if (number > static_cast<int>(schedule.sessions.size())) {
+  if (number > static_cast<int>(due.schedule.sessions.size())) {
     throw CommandError("'" + participant.code + "' has completed every session of the protocol");
   }
   const protocols::ScheduledSession& scheduled =
-      schedule.sessions[static_cast<std::size_t>(number - 1)];
+      due.schedule.sessions[static_cast<std::size_t>(number - 1)];
 
   // Earlier attempts at this session (interrupted ones) and the first session's date.
   std::vector<storage::TrialRecord> earlier_trials;
-  std::vector<std::int64_t> earlier_sessions;
-  std::optional<protocols::Date> first_date;
+  std::optional<protocols::Date>& first_date = due.first_date;
   for (const storage::SessionRecord& s : db.ListSessions(participant.id)) {
     if (s.session_number == 1 && (!first_date || DateOf(s.started_at) < *first_date)) {
       first_date = DateOf(s.started_at);
     }
     if (s.session_number != number) continue;
-    earlier_sessions.push_back(s.id);
+    due.earlier_sessions.push_back(s.id);
     for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) earlier_trials.push_back(t);
   }
-  if (!earlier_sessions.empty() && !options.resume) {
+  if (!due.earlier_sessions.empty() && !options.resume) {
     throw CommandError("session " + std::to_string(number) + " of '" + participant.code +
                        "' was interrupted; continue it with `hsc session resume`");
   }
-  if (earlier_sessions.empty() && options.resume) {
+  if (due.earlier_sessions.empty() && options.resume) {
     throw CommandError("'" + participant.code + "' has no interrupted session to resume (session " +
                        std::to_string(number) + " has not started; use `hsc session run`)");
   }
-  const Cursor cursor = ResumeCursor(scheduled, earlier_trials);
-  if (cursor.finished) {
-    // Every trial is stored: the program ended between the last trial and the session's end.
-    // The session is closed as complete; nothing runs again, no device is needed.
-    const std::int64_t last = earlier_sessions.back();
-    db.CompleteInterruptedSession(
-        last, "every trial was stored before the interruption; closed by `hsc session resume`",
-        {"operator:" + options.operator_name, "session complete"});
-    out << "session " << number << " of '" << participant.code
-        << "' complete: every trial was stored before the interruption; nothing was run again\n";
-    if (options.summary) PrintSummary(db, earlier_sessions, participant.code, out);
-    return SessionRunOutcome{};
-  }
+  due.cursor = ResumeCursor(scheduled, earlier_trials);
+  return due;
+}
 
-  // The window.
+// Every trial is stored: the program ended between the last trial and the session's end. The
+// session is closed as complete; nothing runs again, no device is needed.
+SessionRunOutcome CloseStoredSession(storage::Database& db, const SessionRunOptions& options,
+                                     const DueSession& due, std::ostream& out) {
+  const std::int64_t last = due.earlier_sessions.back();
+  db.CompleteInterruptedSession(
+      last, "every trial was stored before the interruption; closed by `hsc session resume`",
+      {"operator:" + options.operator_name, "session complete"});
+  out << "session " << due.number << " of '" << due.participant.code
+      << "' complete: every trial was stored before the interruption; nothing was run again\n";
+  if (options.summary) PrintSummary(db, due.earlier_sessions, due.participant.code, out);
+  return SessionRunOutcome{};
+}
+
+// The session's window and whether today is in it.
+struct WindowCheck {
+  std::optional<protocols::DueWindow> window;
+  bool in_window = false;
+};
+
+// @throws CommandError when today is outside the window and the run is not forced.
+WindowCheck CheckWindow(const SessionRunOptions& options, const DueSession& due) {
+  const int number = due.number;
+  const storage::ParticipantRecord& participant = due.participant;
   const protocols::Date today = options.now ? DateOf(*options.now) : Today();
-  const auto window =
-      protocols::SessionWindow(schedule, number, DateOf(participant.enrolled_at), first_date);
+  const auto window = protocols::SessionWindow(due.schedule, number,
+                                               DateOf(participant.enrolled_at), due.first_date);
   const bool in_window =
       window && today >= window->earliest && (!window->latest || today <= *window->latest);
   if (!in_window && !options.force) {
@@ -224,19 +236,52 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
                        "' is not due today (" + protocols::FormatDate(today) + "): " + when +
                        "; run it anyway with --force --reason TEXT");
   }
+  return {window, in_window};
+}
 
-  // The plan and the device setup.
-  SessionPlan plan =
-      BuildSessionPlan(protocol, schedule, number, cursor.set_number, cursor.trial, cursor.attempt);
-  plan.participant_code = participant.code;
+RunnerOptions RunnerOptionsFrom(const SessionRunOptions& options) {
   RunnerOptions runner_options;
   runner_options.setup = DeviceSetupFrom(options);
   runner_options.scripted = options.auto_start;
   runner_options.confirm_enable = options.confirm_enable;
   if (options.auto_start) runner_options.lost_device_give_up = std::chrono::milliseconds(20000);
+  return runner_options;
+}
 
+// The device link, and the local nact3d-device when the session starts one (--spawn-device).
+struct DeviceConnection {
   std::unique_ptr<DeviceProcess> spawned;
   std::unique_ptr<device::DeviceLink> link;
+};
+
+// nact3d-device's arguments for a session's own device (--spawn-device).
+std::vector<std::string> SpawnedDeviceArgs(const SessionRunOptions& options) {
+  std::vector<std::string> args = {"--domain",
+                                   std::to_string(options.domain),
+                                   "--mode",
+                                   options.clock,
+                                   "--participant",
+                                   "none",
+                                   "--liveliness-lease-ms",
+                                   std::to_string(options.liveliness_lease_ms),
+                                   "--command-deadline-ms",
+                                   std::to_string(options.liveliness_lease_ms)};
+  if (!options.profile.empty()) {
+    args.push_back("--profile");
+    args.push_back(options.profile);
+  }
+  if (!options.participant_profile.empty()) {
+    args.push_back("--participant-profile");
+    args.push_back(options.participant_profile);
+  }
+  return args;
+}
+
+DeviceConnection ConnectDevice(const SessionRunOptions& options,
+                               const protocols::Protocol& protocol, std::ostream& out) {
+  DeviceConnection device;
+  std::unique_ptr<DeviceProcess>& spawned = device.spawned;
+  std::unique_ptr<device::DeviceLink>& link = device.link;
   if (options.device == "inprocess") {
     device::DeviceHostOptions host;
     host.config.clock_mode =
@@ -253,37 +298,22 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     dds.timing.filter_command_deadline_s = options.liveliness_lease_ms / 1000.0;
     dds.lockstep = options.clock == "lockstep";
     if (options.spawn_device) {
-      std::vector<std::string> args = {"--domain",
-                                       std::to_string(options.domain),
-                                       "--mode",
-                                       options.clock,
-                                       "--participant",
-                                       "none",
-                                       "--liveliness-lease-ms",
-                                       std::to_string(options.liveliness_lease_ms),
-                                       "--command-deadline-ms",
-                                       std::to_string(options.liveliness_lease_ms)};
-      if (!options.profile.empty()) {
-        args.push_back("--profile");
-        args.push_back(options.profile);
-      }
-      if (!options.participant_profile.empty()) {
-        args.push_back("--participant-profile");
-        args.push_back(options.participant_profile);
-      }
-      spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), args);
+      spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), SpawnedDeviceArgs(options));
       out << "started nact3d-device (pid " << spawned->pid() << ", DDS domain " << options.domain
           << ", " << options.clock << ")\n";
     }
     link = std::make_unique<device::DdsDeviceLink>(dds);
   }
+  return device;
+}
 
-  // The writer and the runner; the session row once the device acknowledged the set-up
-  // walk-through (on the runner's thread, before the first trial): a refused or abandoned
-  // set-up leaves the database as it was.
+// The session's row as it is started once the device acknowledged the set-up.
+storage::SessionRecord SessionRow(const SessionRunOptions& options, const DueSession& due,
+                                  const WindowCheck& check, const protocols::Protocol& protocol) {
+  const std::optional<protocols::DueWindow>& window = check.window;
   storage::SessionRecord session;
-  session.participant_id = participant.id;
-  session.session_number = number;
+  session.participant_id = due.participant.id;
+  session.session_number = due.number;
   if (window) {
     session.window_start = std::chrono::time_point_cast<std::chrono::milliseconds>(
         std::chrono::sys_time<std::chrono::milliseconds>(window->earliest));
@@ -296,8 +326,13 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   session.station = options.station.empty() ? HostName() : options.station;
   session.software_version = kSoftwareVersion;
   session.setup.k_cart = protocol.task.cart_per_arm;
-  std::optional<storage::SessionRecord> started_row;
-  const bool lockstep = options.clock == "lockstep";
+  return session;
+}
+
+// What the writer's thread reports (a trial row waiting for room, a refused row, lost data)
+// reaches the operator through the runner's snapshot, by `problems`.
+storage::TrialWriterOptions WriterOptionsFor(const SessionRunOptions& options, bool lockstep,
+                                             StorageProblems& problems) {
   storage::TrialWriterOptions writer_options;
   if (lockstep) writer_options.filter_queue_capacity = 8192;
   if (options.chunk_filter_samples > 0) {
@@ -305,31 +340,44 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     writer_options.filter_queue_capacity =
         std::max(writer_options.filter_queue_capacity, 2 * options.chunk_filter_samples);
   }
-  // What the writer's thread reports (a trial row waiting for room, a refused row, lost data)
-  // reaches the operator through the runner's snapshot.
-  StorageProblems storage_problems;
-  writer_options.on_problem = [&storage_problems](const std::string& message) {
-    storage_problems.Publish(message);
+  writer_options.on_problem = [&problems](const std::string& message) {
+    problems.Publish(message);
   };
-  storage::TrialWriter writer(db, writer_options);
-  // From here the runner's thread (the session row) and the console thread (notes) take the
-  // lock in turn; simulate's parallel sessions share it (options.db_mutex).
-  locked.unlock();
-  StorageTrialSink sink(writer, 0, plan.timings, runner_options.setup,
-                        "operator:" + options.operator_name, options.device_samples, lockstep,
-                        &storage_problems);
-  sink.PrepareParameters(plan.set_controls, plan.metrics);
-  runner_options.on_setup = [&](const SetupReport& report) {
-    const std::unique_lock<std::mutex> setup_lock = db_lock();
+  return writer_options;
+}
+
+// The session's row and its audit events, written from the runner's thread (the set-up) and
+// the console's (notes), each under the database lock.
+class SessionRecords {
+ public:
+  SessionRecords(storage::Database& db, std::mutex& db_mutex, const SessionRunOptions& options,
+                 const DueSession& due, bool in_window, storage::SessionRecord session,
+                 StorageTrialSink& sink)
+      : db_(db),
+        db_mutex_(db_mutex),
+        options_(options),
+        study_id_(due.context.study.id),
+        participant_id_(due.participant.id),
+        in_window_(in_window),
+        session_(std::move(session)),
+        sink_(sink) {}
+
+  // The walk-through acknowledged: the session row, one event per step, and a forced
+  // schedule override.
+  void OnSetup(const SetupReport& report) {
+    const std::unique_lock<std::mutex> setup_lock(db_mutex_);
+    const SessionRunOptions& options = options_;
+    storage::SessionRecord& session = session_;
+    std::optional<storage::SessionRecord>& started_row = started_row_;
     const std::string who = "operator:" + options.operator_name;
-    if (options.force && !in_window) {
+    if (options.force && !in_window_) {
       storage::AuditEvent event;
       event.who = who;
       event.what = "forced schedule override";
       event.why = options.force_reason;
-      event.study_id = context.study.id;
-      event.participant_id = participant.id;
-      db.AppendEvent(event);
+      event.study_id = study_id_;
+      event.participant_id = participant_id_;
+      db_.AppendEvent(event);
     }
     session.started_at = options.now ? *options.now : storage::NowUtc();
     const DeviceSetup& acked = report.acknowledged;
@@ -342,7 +390,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     session.setup.extra_json =
         SetupJson(report, {{"display", options.display}, {"device", options.device}});
     started_row =
-        db.StartSession(session, {who, options.resume ? "session resumed" : "session start"});
+        db_.StartSession(session, {who, options.resume ? "session resumed" : "session start"});
     for (const SetupStepRecord& step : report.steps) {
       storage::AuditEvent event;
       event.who = step.scripted ? who + " (scripted: --auto-start)" : who;
@@ -350,17 +398,18 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
       event.why = (step.scripted ? "run from options: " : "confirmed on the console: ") +
                   SetupStepPrompt(step.step, report.requested) + "; device reported " +
                   step.values_json;
-      event.study_id = context.study.id;
-      event.participant_id = participant.id;
+      event.study_id = study_id_;
+      event.participant_id = participant_id_;
       event.session_id = started_row->id;
       event.details_json = StepJson(step);
-      db.AppendEvent(event);
+      db_.AppendEvent(event);
     }
-    sink.SetSession(started_row->id, acked);
-  };
-  runner_options.on_setup_reapplied = [&](const SetupReport& report,
-                                          std::uint64_t previous_incarnation) {
-    const std::unique_lock<std::mutex> setup_lock = db_lock();
+    sink_.SetSession(started_row->id, acked);
+  }
+
+  void OnSetupReapplied(const SetupReport& report, std::uint64_t previous_incarnation) {
+    const std::unique_lock<std::mutex> setup_lock(db_mutex_);
+    const SessionRunOptions& options = options_;
     storage::AuditEvent event;
     event.who = "operator:" + options.operator_name +
                 (options.confirm_enable ? " (scripted: --confirm-enable)" : "");
@@ -370,34 +419,45 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
                 " was disabled until re-enabling was confirmed; the session's setup was sent " +
                 "again without a walk-through" +
                 (report.sensor_zeroed ? " (force sensor zeroed again)" : "");
-    event.study_id = context.study.id;
-    event.participant_id = participant.id;
-    if (started_row) event.session_id = started_row->id;
+    event.study_id = study_id_;
+    event.participant_id = participant_id_;
+    if (started_row_) event.session_id = started_row_->id;
     event.details_json =
         SetupJson(report, {{"display", options.display}, {"device", options.device}});
-    db.AppendEvent(event);
+    db_.AppendEvent(event);
     // The trials from here on record what the new incarnation acknowledged.
-    if (started_row) sink.SetSession(started_row->id, report.acknowledged);
-  };
-  out << "session " << number << " of '" << participant.code << "' ("
-      << (protocol.unblind_operator ? "group " + participant.group_code : std::string("blinded"))
-      << "): " << plan.trials.size() - static_cast<std::size_t>(plan.first_index)
-      << " trials to run, from set " << cursor.set_number << " trial " << cursor.trial
-      << " attempt " << cursor.attempt << "\n";
+    if (started_row_) sink_.SetSession(started_row_->id, report.acknowledged);
+  }
 
-  SessionRunner runner(plan, *link, sink, runner_options);
-  std::atomic<bool> runner_done{false};
-  std::optional<SessionResult> result;
-  std::string runner_error;
-  std::thread loop([&] {
-    try {
-      result = runner.Run();
-    } catch (const std::exception& e) {
-      runner_error = e.what();
-    }
-    runner_done = true;
-  });
-  static const std::atomic<bool> never{false};
+  void OnNote(const std::string& text) {
+    const std::unique_lock<std::mutex> note_lock(db_mutex_);
+    storage::AuditEvent event;
+    event.who = "operator:" + options_.operator_name;
+    event.what = "note";
+    event.why = text;
+    event.participant_id = participant_id_;
+    if (started_row_) event.session_id = started_row_->id;
+    db_.AppendEvent(event);
+  }
+
+  /// Empty until the set-up was acknowledged.
+  const std::optional<storage::SessionRecord>& started_row() const { return started_row_; }
+
+ private:
+  storage::Database& db_;
+  std::mutex& db_mutex_;
+  const SessionRunOptions& options_;
+  std::int64_t study_id_;
+  std::int64_t participant_id_;
+  bool in_window_;
+  storage::SessionRecord session_;
+  std::optional<storage::SessionRecord> started_row_;
+  StorageTrialSink& sink_;
+};
+
+DisplayLoopOptions DisplayOptionsFor(const SessionRunOptions& options,
+                                     const protocols::Protocol& protocol, const DueSession& due,
+                                     DisplayMode display_mode, std::ostream& out) {
   DisplayLoopOptions display;
   display.mode = display_mode;
   display.frames_dir = options.frames_dir.empty() ? std::filesystem::path("frames")
@@ -406,39 +466,50 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   display.display.params = protocol.task.model;
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;
-  display.participant_code = participant.code;
+  display.participant_code = due.participant.code;
   display.progress = options.progress ? &out : nullptr;
-  display.session_number = number;
+  display.session_number = due.number;
   display.plan_index = options.plan_index;
-  display.on_note = [&](const std::string& text) {
-    const std::unique_lock<std::mutex> note_lock = db_lock();
-    storage::AuditEvent event;
-    event.who = "operator:" + options.operator_name;
-    event.what = "note";
-    event.why = text;
-    event.participant_id = participant.id;
-    if (started_row) event.session_id = started_row->id;
-    db.AppendEvent(event);
-  };
-  DisplayLoopResult shown;
+  return display;
+}
+
+// What the runner's thread and the display loop on this one ended with.
+struct RunResult {
+  std::optional<SessionResult> result;
+  std::string runner_error;
   std::string display_error;
+  DisplayLoopResult shown;
+};
+
+// The runner on its own thread, the display loop on this one, until both are done.
+RunResult RunWithDisplay(SessionRunner& runner, const DisplayLoopOptions& display,
+                         const SessionRunOptions& options) {
+  RunResult run;
+  std::atomic<bool> runner_done{false};
+  std::thread loop([&] {
+    try {
+      run.result = runner.Run();
+    } catch (const std::exception& e) {
+      run.runner_error = e.what();
+    }
+    runner_done = true;
+  });
+  static const std::atomic<bool> never{false};
   try {
-    shown = RunDisplayLoop(runner, display, runner_done,
-                           options.interrupted ? *options.interrupted : never);
+    run.shown = RunDisplayLoop(runner, display, runner_done,
+                               options.interrupted ? *options.interrupted : never);
   } catch (const std::exception& e) {
-    display_error = e.what();
+    run.display_error = e.what();
     runner.Post(OperatorRequest::kQuit);
   }
   loop.join();
-  const bool flushed = writer.Flush(std::chrono::milliseconds(30000));
-  // What could still not be committed (a full disk) goes to recovery files beside the
-  // database, which the next open imports.
-  const storage::TrialWriterStats final_stats = writer.Stop();
-  locked = db_lock();
-  // Complete only when the runner ran every trial and every trial it ended is in the database
-  // with its end (a trial kept in a recovery file, or lost to a full disk, is not: the session
-  // then stays incomplete and resumable, and the exit status says so).
-  const bool ran_all = result && result->final_state == RunnerState::kDone;
+  return run;
+}
+
+// Trials the runner ended (complete or aborted) whose end is not in the database.
+int TrialsNotStored(storage::Database& db, const RunResult& run,
+                    const std::optional<storage::SessionRecord>& started_row) {
+  const std::optional<SessionResult>& result = run.result;
   int trials_not_stored = 0;
   if (result && started_row) {
     int stored = 0;
@@ -450,10 +521,16 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     }
     trials_not_stored = std::max(0, result->trials_completed + result->trials_aborted - stored);
   }
-  const bool complete = ran_all && trials_not_stored == 0;
+  return trials_not_stored;
+}
+
+// Why the session ended as it did (empty when complete).
+std::string EndReason(const RunResult& run, bool complete, int trials_not_stored,
+                      const storage::TrialWriterStats& final_stats) {
+  const std::optional<SessionResult>& result = run.result;
   std::string reason;
-  if (!runner_error.empty()) reason = runner_error;
-  if (!display_error.empty()) reason = display_error;
+  if (!run.runner_error.empty()) reason = run.runner_error;
+  if (!run.display_error.empty()) reason = run.display_error;
   if (reason.empty() && trials_not_stored > 0) {
     reason = std::to_string(trials_not_stored) + " trial(s) ran but are not in the database (" +
              (final_stats.last_error.empty() ? std::string("see the storage messages")
@@ -464,6 +541,13 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     reason = result && !result->faults.empty() ? "ended early after: " + result->faults.back()
                                                : "ended early by the operator";
   }
+  return reason;
+}
+
+// Ends the session's row; returns why it could not be written (a full disk), or "".
+std::string EndSessionRow(storage::Database& db, const SessionRunOptions& options,
+                          const std::optional<storage::SessionRecord>& started_row, bool complete,
+                          const std::string& reason) {
   std::string end_not_written;
   if (started_row) {
     try {
@@ -476,12 +560,11 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
       end_not_written = e.what();
     }
   }
-  if (spawned) out << "nact3d-device stopped: " << spawned->Stop() << "\n";
-  if (!started_row && !runner_error.empty()) {
-    throw CommandError("session not started (nothing stored): " + runner_error);
-  }
-  if (!runner_error.empty()) throw CommandError("session stopped: " + runner_error);
-  if (!display_error.empty()) throw CommandError(display_error);
+  return end_not_written;
+}
+
+void PrintStorageWarnings(bool flushed, const storage::TrialWriterStats& final_stats,
+                          std::ostream& out) {
   if (!flushed) {
     out << "warning: the writer could not commit every sample within 30 s: "
         << final_stats.last_error << "\n";
@@ -505,7 +588,13 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
         << final_stats.device_samples_lost << " device samples, " << final_stats.outcomes_lost
         << " trial ends could be neither committed nor kept: " << final_stats.last_error << "\n";
   }
-  if (started_row) earlier_sessions.push_back(started_row->id);
+}
+
+void PrintSessionEnd(const DueSession& due, const RunResult& run, bool complete,
+                     int trials_not_stored, const std::string& end_not_written,
+                     DisplayMode display_mode, const DisplayLoopOptions& display,
+                     std::ostream& out) {
+  const std::optional<SessionResult>& result = run.result;
   if (!end_not_written.empty()) {
     out << "ERROR: the session's end could not be written (" << end_not_written
         << "); the next hsc command that opens the database marks it interrupted, and `hsc "
@@ -517,23 +606,121 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
            "due: free disk space, then `hsc session resume` (it imports what the recovery files "
            "kept and runs the rest again)\n";
   }
-  out << "session " << number << " of '" << participant.code << "' "
+  out << "session " << due.number << " of '" << due.participant.code << "' "
       << (complete ? "complete" : "ended early (it stays due: `hsc session resume`)") << ": "
       << result->trials_completed << " trials run to the end, " << result->trials_aborted
       << " aborted, " << result->missed_ticks << " missed ticks";
   if (display_mode == DisplayMode::kOffscreen) {
-    out << ", " << shown.pngs_written << " screen PNGs in " << display.frames_dir.string();
+    out << ", " << run.shown.pngs_written << " screen PNGs in " << display.frames_dir.string();
   }
   out << "\n";
   for (const std::string& fault : result->faults) out << "  fault: " << fault << "\n";
-  if (options.summary) PrintSummary(db, earlier_sessions, participant.code, out);
+}
+
+void PrintSessionStart(const protocols::Protocol& protocol, const DueSession& due,
+                       const SessionPlan& plan, std::ostream& out) {
+  const Cursor& cursor = due.cursor;
+  out << "session " << due.number << " of '" << due.participant.code << "' ("
+      << (protocol.unblind_operator ? "group " + due.participant.group_code
+                                    : std::string("blinded"))
+      << "): " << plan.trials.size() - static_cast<std::size_t>(plan.first_index)
+      << " trials to run, from set " << cursor.set_number << " trial " << cursor.trial
+      << " attempt " << cursor.attempt << "\n";
+}
+
+SessionRunOutcome OutcomeOf(const RunResult& run, bool complete, int trials_not_stored,
+                            const std::string& end_not_written) {
   SessionRunOutcome outcome;
   outcome.exit_code = trials_not_stored > 0 || !end_not_written.empty() ? kExitNotStored
                       : complete                                        ? 0
                                                                         : kExitEndedEarly;
-  outcome.trials_completed = result->trials_completed;
-  outcome.trials_aborted = result->trials_aborted;
+  outcome.trials_completed = run.result->trials_completed;
+  outcome.trials_aborted = run.result->trials_aborted;
   return outcome;
+}
+
+}  // namespace
+
+int RunSession(const SessionRunOptions& options, std::ostream& out) {
+  CheckRunOptions(options);
+  storage::Database db = OpenStation(options.db_path, "hsc session run");
+  return RunSessionOn(db, options, out).exit_code;
+}
+
+SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& options,
+                               std::ostream& out) {
+  // The database is used by this thread, the runner's (the session row after the set-up) and
+  // the console's (notes), and by simulate's parallel sessions (options.db_mutex): one lock.
+  std::mutex own_db_mutex;
+  std::mutex& db_mutex = options.db_mutex != nullptr ? *options.db_mutex : own_db_mutex;
+  const auto db_lock = [&db_mutex] { return std::unique_lock<std::mutex>(db_mutex); };
+  const DisplayMode display_mode = CheckRunOptions(options);
+  std::unique_lock<std::mutex> locked = db_lock();
+  DueSession due = FindDueSession(db, options);
+  if (due.cursor.finished) return CloseStoredSession(db, options, due, out);
+  const WindowCheck window = CheckWindow(options, due);
+  const protocols::Protocol& protocol = due.context.protocol;
+  const Cursor& cursor = due.cursor;
+
+  // The plan and the device setup.
+  SessionPlan plan = BuildSessionPlan(protocol, due.schedule, due.number, cursor.set_number,
+                                      cursor.trial, cursor.attempt);
+  plan.participant_code = due.participant.code;
+  RunnerOptions runner_options = RunnerOptionsFrom(options);
+  DeviceConnection device = ConnectDevice(options, protocol, out);
+
+  // The writer and the runner; the session row once the device acknowledged the set-up
+  // walk-through (on the runner's thread, before the first trial): a refused or abandoned
+  // set-up leaves the database as it was.
+  const bool lockstep = options.clock == "lockstep";
+  StorageProblems storage_problems;
+  storage::TrialWriter writer(db, WriterOptionsFor(options, lockstep, storage_problems));
+  // From here the runner's thread (the session row) and the console thread (notes) take the
+  // lock in turn; simulate's parallel sessions share it (options.db_mutex).
+  locked.unlock();
+  StorageTrialSink sink(writer, 0, plan.timings, runner_options.setup,
+                        "operator:" + options.operator_name, options.device_samples, lockstep,
+                        &storage_problems);
+  sink.PrepareParameters(plan.set_controls, plan.metrics);
+  SessionRecords records(db, db_mutex, options, due, window.in_window,
+                         SessionRow(options, due, window, protocol), sink);
+  runner_options.on_setup = [&records](const SetupReport& report) { records.OnSetup(report); };
+  runner_options.on_setup_reapplied = [&records](const SetupReport& report,
+                                                 std::uint64_t previous_incarnation) {
+    records.OnSetupReapplied(report, previous_incarnation);
+  };
+  PrintSessionStart(protocol, due, plan, out);
+
+  SessionRunner runner(plan, *device.link, sink, runner_options);
+  DisplayLoopOptions display = DisplayOptionsFor(options, protocol, due, display_mode, out);
+  display.on_note = [&records](const std::string& text) { records.OnNote(text); };
+  const RunResult run = RunWithDisplay(runner, display, options);
+  const bool flushed = writer.Flush(std::chrono::milliseconds(30000));
+  // What could still not be committed (a full disk) goes to recovery files beside the
+  // database, which the next open imports.
+  const storage::TrialWriterStats final_stats = writer.Stop();
+  locked = db_lock();
+  // Complete only when the runner ran every trial and every trial it ended is in the database
+  // with its end (a trial kept in a recovery file, or lost to a full disk, is not: the session
+  // then stays incomplete and resumable, and the exit status says so).
+  const std::optional<storage::SessionRecord>& started_row = records.started_row();
+  const bool ran_all = run.result && run.result->final_state == RunnerState::kDone;
+  const int trials_not_stored = TrialsNotStored(db, run, started_row);
+  const bool complete = ran_all && trials_not_stored == 0;
+  const std::string reason = EndReason(run, complete, trials_not_stored, final_stats);
+  const std::string end_not_written = EndSessionRow(db, options, started_row, complete, reason);
+  if (device.spawned) out << "nact3d-device stopped: " << device.spawned->Stop() << "\n";
+  if (!started_row && !run.runner_error.empty()) {
+    throw CommandError("session not started (nothing stored): " + run.runner_error);
+  }
+  if (!run.runner_error.empty()) throw CommandError("session stopped: " + run.runner_error);
+  if (!run.display_error.empty()) throw CommandError(run.display_error);
+  PrintStorageWarnings(flushed, final_stats, out);
+  if (started_row) due.earlier_sessions.push_back(started_row->id);
+  PrintSessionEnd(due, run, complete, trials_not_stored, end_not_written, display_mode, display,
+                  out);
+  if (options.summary) PrintSummary(db, due.earlier_sessions, due.participant.code, out);
+  return OutcomeOf(run, complete, trials_not_stored, end_not_written);
 }
 
 }  // namespace hsc::app
