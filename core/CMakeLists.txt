@@ -9,7 +9,10 @@ add_library(hsc_core STATIC
   control/sac_phase_states.cpp
   control/sac.cpp
   filter/criterion.cpp
+  filter/criterion_params.cpp
   filter/hybrid_filter.cpp
+  filter/mig_criterion.cpp
+  filter/ocip_criterion.cpp
   filter/offline_reevaluation.cpp
   filter/shared_control.cpp
   metrics/ergodic_metric.cpp

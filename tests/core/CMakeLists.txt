@@ -9,8 +9,11 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core TIMEOUT 300
     control/nominal_controller_test.cpp
     control/sac_phase_states_test.cpp
     control/sac_test.cpp
+    filter/criterion_params_test.cpp
     filter/criterion_test.cpp
     filter/hybrid_filter_test.cpp
+    filter/mig_criterion_test.cpp
+    filter/ocip_criterion_test.cpp
     filter/offline_reevaluation_test.cpp
     filter/shared_control_test.cpp
     metrics/ergodic_metric_test.cpp
