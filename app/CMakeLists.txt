@@ -12,10 +12,22 @@ hsc_target_warnings(hsc_allocation_counter)
 
 add_library(hsc_app STATIC
   cli/check_timing_command.cpp
+  cli/check_timing_dds.cpp
+  cli/check_timing_decisions.cpp
+  cli/check_timing_figure.cpp
+  cli/check_timing_frame.cpp
+  cli/check_timing_loop.cpp
+  cli/check_timing_storage.cpp
+  cli/command_line.cpp
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
+  cli/science_comparisons.cpp
+  cli/science_criteria.cpp
+  cli/science_data.cpp
+  cli/science_format.cpp
   cli/science_report.cpp
+  cli/science_statistics.cpp
   cli/session_command.cpp
   cli/session_display.cpp
   cli/set_outcomes.cpp
@@ -39,6 +51,7 @@ target_link_libraries(hsc_app PUBLIC hsc_allocation_counter)  # check-timing's d
 
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(hsc_app PRIVATE Boost::headers)
+target_link_libraries(hsc_app PRIVATE CLI11::CLI11)  # cli/command_line
 
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)

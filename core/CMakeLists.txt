@@ -9,8 +9,11 @@ add_library(hsc_core STATIC
   control/sac_phase_states.cpp
   control/sac.cpp
   filter/criterion.cpp
+  filter/criterion_params.cpp
   filter/filter_tick.cpp
   filter/hybrid_filter.cpp
+  filter/mig_criterion.cpp
+  filter/ocip_criterion.cpp
   filter/offline_reevaluation.cpp
   filter/shared_control.cpp
   metrics/ergodic_metric.cpp

@@ -1,8 +1,15 @@
 # Tests of app/ (label app): one test file per source file, mirroring its path.
 find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
+    cli/command_line_test.cpp
+    cli/science_comparisons_test.cpp
+    cli/science_criteria_test.cpp
+    cli/science_data_test.cpp
+    cli/science_format_test.cpp
     cli/science_report_test.cpp
+    cli/science_statistics_test.cpp
     cli/session_command_test.cpp
     cli/simulate_command_test.cpp
     cli/session_display_test.cpp
@@ -15,7 +22,7 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     session/session_state_machine_test.cpp
     session/storage_sink_test.cpp
     session/trial_parameters_test.cpp
-  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json CLI11::CLI11
   TIMEOUT 300)
 target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
@@ -37,6 +44,12 @@ find_package(nlohmann_json REQUIRED)
 hsc_add_gtest(NAME hsc_check_timing_tests LABEL app USES_FAST_DDS
   SOURCES
     cli/check_timing_command_test.cpp
+    cli/check_timing_dds_test.cpp
+    cli/check_timing_decisions_test.cpp
+    cli/check_timing_figure_test.cpp
+    cli/check_timing_frame_test.cpp
+    cli/check_timing_loop_test.cpp
+    cli/check_timing_storage_test.cpp
     timing/decision_timing_test.cpp
   LIBS hsc_app hsc_test_support
   TIMEOUT 120)
