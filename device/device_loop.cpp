@@ -389,6 +389,7 @@ void DeviceLoop::EmitSample(const Vec3& measured_m, const Vec3& force_n, std::ui
   s.filter_mode = filter_mode_;
   s.rehome_done = filter_mode_ == FilterMode::kRehome && rehome_done_;
   s.faults = faults | latched_faults_;
+  s.command_seq = last_seq_;
   if (!samples_.TryPush(s)) ++counters_.samples_dropped;
 }
 

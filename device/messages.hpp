@@ -58,6 +58,9 @@ struct DeviceSample {
   FilterMode filter_mode = FilterMode::kIdle;
   bool rehome_done = false;           ///< Re-homing reached the start position.
   std::uint32_t faults = kFaultNone;  ///< Fault bits active at this tick.
+  /// The FilterCommand in force at this tick (its seq; 0 before the first): when a decision
+  /// reached the handle.
+  std::uint64_t command_seq = 0;
 };
 
 /// Enough for one filter period at 60 Hz (16 or 17 ticks) with a wide margin.

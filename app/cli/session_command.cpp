@@ -610,6 +610,13 @@ void PrintSessionEnd(const DueSession& due, const RunResult& run, bool complete,
       << (complete ? "complete" : "ended early (it stays due: `hsc session resume`)") << ": "
       << result->trials_completed << " trials run to the end, " << result->trials_aborted
       << " aborted, " << result->missed_ticks << " missed ticks";
+  if (result->decisions_timed > 0) {
+    char figures[96];
+    std::snprintf(figures, sizeof figures, "%.0f ms median, %.0f ms p99, %.0f ms max",
+                  1e3 * result->decision_latency_p50_s, 1e3 * result->decision_latency_p99_s,
+                  1e3 * result->decision_latency_max_s);
+    out << ", decisions at the handle " << figures << " after the samples they judged";
+  }
   if (display_mode == DisplayMode::kOffscreen) {
     out << ", " << run.shown.pngs_written << " screen PNGs in " << display.frames_dir.string();
   }

@@ -88,6 +88,7 @@ SessionRunner::SessionRunner(SessionPlan plan, device::DeviceLink& link, TrialSi
   }
   trial_ = std::make_unique<ActiveTrial>();
   for (int i = 0; i < kSampleBuffers; ++i) sample_buffers_.push_back(MakeSampleBuffer());
+  decision_latencies_s_.assign(kDecisionLatencyWindow, 0.0);
   trial_->samples = sample_buffers_.front();
   displayed_.x = plan_.initial_state;
   x_ = plan_.initial_state;
@@ -394,6 +395,19 @@ SessionResult SessionRunner::Run() {
   }
   result_.final_state = machine_.state();
   result_.missed_ticks = missed_total_;
+  if (result_.decisions_timed > 0) {
+    std::vector<double> latencies(
+        decision_latencies_s_.begin(),
+        decision_latencies_s_.begin() +
+            static_cast<std::ptrdiff_t>(std::min<std::size_t>(
+                static_cast<std::size_t>(result_.decisions_timed), decision_latencies_s_.size())));
+    std::sort(latencies.begin(), latencies.end());
+    const auto nearest_rank = [&](std::size_t percent) {
+      return latencies[(latencies.size() * percent + 99) / 100 - 1];
+    };
+    result_.decision_latency_p50_s = nearest_rank(50);
+    result_.decision_latency_p99_s = nearest_rank(99);
+  }
   Publish();
   return result_;
 }
@@ -418,6 +432,7 @@ bool SessionRunner::ExchangeLockstep() {
   command.ticks_to_advance = hold ? 0 : ticks;
   command.task_state = displayed_;
   const Clock::time_point asked = Clock::now();
+  NoteCommandSent(command.seq);
   const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
   if (result != device::LinkResult::kOk) {
     batch_.count = 0;
@@ -485,11 +500,34 @@ bool SessionRunner::ExchangeRealTime() {
   command.action = next_action_;
   command.u_applied_mps2 = next_u_applied_;
   link_.SendCommand(command);
+  NoteCommandSent(command.seq);
   return true;
+}
+
+void SessionRunner::NoteCommandSent(std::uint64_t seq) {
+  if (!decided_) return;
+  decided_ = false;
+  timed_seq_ = seq;
+  timed_judged_at_s_ = decided_at_s_;
+}
+
+void SessionRunner::TimeDecisions(std::span<const device::DeviceSample> samples) {
+  if (timed_seq_ == 0) return;
+  for (const device::DeviceSample& sample : samples) {
+    if (sample.command_seq < timed_seq_) continue;
+    const double latency = sample.time_s - timed_judged_at_s_;
+    decision_latencies_s_[static_cast<std::size_t>(result_.decisions_timed) %
+                          decision_latencies_s_.size()] = latency;
+    ++result_.decisions_timed;
+    result_.decision_latency_max_s = std::max(result_.decision_latency_max_s, latency);
+    timed_seq_ = 0;
+    return;
+  }
 }
 
 void SessionRunner::ProcessBatch() {
   const std::span<const device::DeviceSample> samples(batch_.samples.data(), batch_.count);
+  TimeDecisions(samples);
   const bool in_trial = machine_.state() == RunnerState::kTrial;
   if (!samples.empty()) {
     shown_.device_mode = samples.back().mode;
@@ -502,6 +540,8 @@ void SessionRunner::ProcessBatch() {
     if (!samples.empty()) x_ = core::FilterTick::Rest(plan_.initial_state, samples);
   } else if (const core::PeriodResult* period = tick_.Step(samples)) {
     ActiveTrial& trial = *trial_;
+    decided_ = true;
+    decided_at_s_ = samples.back().time_s;
     x_ = period->x;
     next_action_ = period->decision.action;
     next_u_applied_ = period->decision.u_applied;

@@ -115,6 +115,14 @@ struct SessionResult {
   std::int64_t missed_ticks = 0;
   std::int64_t samples_dropped = 0;
   std::vector<std::string> faults;  ///< Every fault the session met, in order.
+  /// When a trial period's decision reached the handle: device time from the newest sample the
+  /// filter judged to the first device tick under the command that carried the decision
+  /// (DeviceSample::command_seq). Over the session's trial periods (the last
+  /// kDecisionLatencyWindow of them for the 99th percentile); 0 when none was seen.
+  std::int64_t decisions_timed = 0;
+  double decision_latency_p50_s = 0.0;
+  double decision_latency_p99_s = 0.0;
+  double decision_latency_max_s = 0.0;
 };
 
 class SessionRunner {
@@ -192,6 +200,16 @@ class SessionRunner {
   /// The latest decision, for the next FilterCommand.
   core::FilterAction next_action_ = core::FilterAction::kAccept;
   double next_u_applied_ = 0.0;
+  /// Timing of the decisions (SessionResult::decision_latency_*): the device time of the
+  /// newest sample the latest trial decision judged, and the command that carries it.
+  bool decided_ = false;
+  double decided_at_s_ = 0.0;
+  std::uint64_t timed_seq_ = 0;
+  double timed_judged_at_s_ = 0.0;
+  static constexpr std::size_t kDecisionLatencyWindow = 1 << 16;
+  std::vector<double> decision_latencies_s_;  ///< A ring, sized at construction.
+  void NoteCommandSent(std::uint64_t seq);
+  void TimeDecisions(std::span<const device::DeviceSample> samples);
   device::DeviceSampleBatch batch_;
   core::State x_ = core::State::Zero();
   core::TaskState displayed_;

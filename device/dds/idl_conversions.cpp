@@ -70,6 +70,7 @@ void ToIdl(const DeviceSample& in, idl::DeviceSample& out) {
   out.filter_mode(static_cast<std::uint8_t>(in.filter_mode));
   out.rehome_done(in.rehome_done);
   out.faults(in.faults);
+  out.command_seq(in.command_seq);
 }
 
 void ToIdl(const DeviceSampleBatch& in, idl::DeviceSamples& out) {
@@ -156,6 +157,7 @@ WireError FromIdl(const idl::DeviceSample& in, DeviceSample& out) {
   out.filter_mode = static_cast<FilterMode>(in.filter_mode());
   out.rehome_done = in.rehome_done();
   out.faults = in.faults();
+  out.command_seq = in.command_seq();
   return WireError::kOk;
 }
 

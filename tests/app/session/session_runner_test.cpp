@@ -133,6 +133,22 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
 
 // The samples handed over at a trial's end are the trial's, one per tick, with the plan's metric
 // parameters; a buffer is filled again only once the sink has released it.
+// In lockstep a decision travels in the next step's command and governs that step's first tick:
+// it reaches the handle one device tick after the newest sample it judged, every time. Each
+// trial period's decision is timed but the last (no command follows it in the trial).
+TEST(SessionRunner, EveryTrialDecisionIsTimedToTheTickItReachesTheHandle) {
+  auto link = LockstepDevice("none");
+  RecordingSink sink;
+  SessionRunner runner(ShortPlan(), *link, sink, Scripted());
+  const SessionResult result = runner.Run();
+  ASSERT_EQ(result.trials_completed, 4);
+  EXPECT_GE(result.decisions_timed, 4 * 119);
+  EXPECT_LE(result.decisions_timed, 4 * 120);
+  EXPECT_NEAR(result.decision_latency_p50_s, 1e-3, 1e-9);
+  EXPECT_NEAR(result.decision_latency_p99_s, 1e-3, 1e-9);
+  EXPECT_NEAR(result.decision_latency_max_s, 1e-3, 1e-9);
+}
+
 TEST(SessionRunner, HandsEachTrialsSamplesToTheSinkAndReusesABufferOnlyOnceReleased) {
   for (const bool release : {true, false}) {
     auto link = LockstepDevice("none");

@@ -172,6 +172,8 @@ TEST_P(LockstepLinkTest, ReplyHasExactlyTheTicksAskedAndTheSameSeq) {
     for (std::uint32_t i = 1; i < reply.count; ++i) {
       EXPECT_EQ(reply.samples[i].tick, reply.samples[i - 1].tick + 1);
     }
+    // Every tick of the step ran under its command.
+    for (std::uint32_t i = 0; i < reply.count; ++i) EXPECT_EQ(reply.samples[i].command_seq, seq);
     next_tick = reply.samples[reply.count - 1].tick + 1;
   }
 }

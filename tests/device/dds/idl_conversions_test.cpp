@@ -46,6 +46,7 @@ DeviceSample RandomSample(std::mt19937_64& rng, std::int64_t tick) {
   s.filter_mode = static_cast<FilterMode>(rng() % 3);
   s.rehome_done = (rng() & 1u) != 0;
   s.faults = static_cast<std::uint32_t>(rng());
+  s.command_seq = (static_cast<std::uint64_t>(rng()) << 32) | rng();
   return s;
 }
 
@@ -69,6 +70,7 @@ void ExpectSameSample(const DeviceSample& a, const DeviceSample& b) {
   EXPECT_EQ(a.mode, b.mode);
   EXPECT_EQ(a.filter_mode, b.filter_mode);
   EXPECT_EQ(a.rehome_done, b.rehome_done);
+  EXPECT_EQ(a.command_seq, b.command_seq);
   EXPECT_EQ(a.faults, b.faults);
 }
 
