@@ -37,6 +37,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 
 # One library target per folder; each folder's CMakeLists.txt says what it may depend on
 # (ARCHITECTURE §2). Order follows the dependency graph.
+add_subdirectory(base)
 add_subdirectory(core)
 add_subdirectory(protocols)
 add_subdirectory(storage)

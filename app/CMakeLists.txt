@@ -34,7 +34,7 @@ hsc_include_root(hsc_app app PUBLIC)
 hsc_target_warnings(hsc_app)
 target_compile_definitions(hsc_app PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 target_link_libraries(hsc_app
-  PUBLIC hsc_core hsc_protocols hsc_storage hsc_device hsc_device_dds hsc_ui Threads::Threads
+  PUBLIC hsc_base hsc_core hsc_protocols hsc_storage hsc_device hsc_device_dds hsc_ui Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)
 target_link_libraries(hsc_app PUBLIC hsc_allocation_counter)  # check-timing's decision figures
 

@@ -19,5 +19,5 @@ add_library(hsc_device STATIC
 hsc_include_root(hsc_device device PUBLIC)
 hsc_target_warnings(hsc_device)
 find_package(Threads REQUIRED)
-target_link_libraries(hsc_device PUBLIC hsc_core PRIVATE Threads::Threads)
+target_link_libraries(hsc_device PUBLIC hsc_base hsc_core PRIVATE Threads::Threads)
 add_subdirectory(dds)

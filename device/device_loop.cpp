@@ -110,7 +110,7 @@ std::uint32_t DeviceLoop::CollectSamples(DeviceSampleBatch* batch) {
 }
 
 DeviceStatus DeviceLoop::Status() {
-  status_out_.Read(&status_cache_);
+  status_out_.TryReadNew(&status_cache_);
   return status_cache_;
 }
 
@@ -382,7 +382,7 @@ void DeviceLoop::DrainInputs(bool real_time) {
   FilterCommand command;
   while (commands_.TryPop(&command)) ApplyFilterCommand(command);
   core::TaskState state;
-  if (participants_ != nullptr && task_states_.Read(&state)) {
+  if (participants_ != nullptr && task_states_.TryReadNew(&state)) {
     participants_->ObserveTaskState(state);
   }
 }

@@ -26,6 +26,8 @@
 #include <cstdint>
 #include <memory>
 
+#include "hsc/base/spsc_ring.hpp"
+#include "hsc/base/triple_buffer.hpp"
 #include "hsc/device/arm_hardware.hpp"
 #include "hsc/device/clock.hpp"
 #include "hsc/device/device_config.hpp"
@@ -34,8 +36,6 @@
 #include "hsc/device/period_stats.hpp"
 #include "hsc/device/real_time.hpp"
 #include "hsc/device/safety_supervisor.hpp"
-#include "hsc/device/spsc_ring.hpp"
-#include "hsc/device/triple_buffer.hpp"
 #include "hsc/device/watchdog.hpp"
 
 namespace hsc::device {
@@ -214,11 +214,11 @@ class DeviceLoop {
   DeviceCounters counters_;
 
   // Hand-offs.
-  SpscRing<FilterCommand> commands_;
-  SpscRing<QueuedControl> controls_;
-  TripleBuffer<core::TaskState> task_states_;
-  SpscRing<DeviceSample> samples_;
-  TripleBuffer<DeviceStatus> status_out_;
+  base::SpscRing<FilterCommand> commands_;
+  base::SpscRing<QueuedControl> controls_;
+  base::TripleBuffer<core::TaskState> task_states_;
+  base::SpscRing<DeviceSample> samples_;
+  base::TripleBuffer<DeviceStatus> status_out_;
   DeviceStatus status_cache_;
   std::atomic<std::uint64_t> commands_dropped_{0};
   std::atomic<bool> shutdown_requested_{false};

@@ -10,10 +10,10 @@
 #include <cstdint>
 #include <memory>
 
+#include "hsc/base/spsc_ring.hpp"
 #include "hsc/device/arm_hardware.hpp"
 #include "hsc/device/participant.hpp"
 #include "hsc/device/rng.hpp"
-#include "hsc/device/spsc_ring.hpp"
 
 namespace hsc::device {
 
@@ -61,7 +61,7 @@ class SimulatedArm final : public ArmHardware, public ParticipantPort {
   double time_s_ = 0.0;
   Participant* active_ = nullptr;               // owned; loop thread
   std::atomic<Participant*> pending_{nullptr};  // owned; host → loop
-  SpscRing<Participant*> retired_{16};          // owned; loop → host, freed there
+  base::SpscRing<Participant*> retired_{16};    // owned; loop → host, freed there
 };
 
 }  // namespace hsc::device

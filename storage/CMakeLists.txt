@@ -1,6 +1,7 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
 # Self-contained: its records are plain types the app maps core and protocol types into, so it
-# needs no other folder's headers. SQLite, zlib, OpenSSL (SHA-256) and nlohmann-json are PRIVATE.
+# needs no other folder's headers but base's (the shared pieces). SQLite, zlib, OpenSSL (SHA-256)
+# and nlohmann-json are PRIVATE.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
@@ -24,5 +25,5 @@ add_library(hsc_storage STATIC
 hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)
 target_link_libraries(hsc_storage
-  PUBLIC Threads::Threads
+  PUBLIC hsc_base Threads::Threads
   PRIVATE SQLite::SQLite3 ZLIB::ZLIB OpenSSL::Crypto nlohmann_json::nlohmann_json)

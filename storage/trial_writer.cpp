@@ -303,7 +303,7 @@ void TrialWriter::DrainQueues() {
     return cached;
   };
   QueuedSample sample{};
-  while (samples_.TryPop(sample)) {
+  while (samples_.TryPop(&sample)) {
     OpenTrial* trial = find(sample.trial);
     if (trial == nullptr) {
       orphan_samples_.fetch_add(1);
@@ -313,7 +313,7 @@ void TrialWriter::DrainQueues() {
     trial->pending.push_back(sample.sample);
   }
   QueuedDeviceSample device{};
-  while (device_samples_.TryPop(device)) {
+  while (device_samples_.TryPop(&device)) {
     OpenTrial* trial = find(device.trial);
     if (trial == nullptr) {
       orphan_samples_.fetch_add(1);

@@ -15,8 +15,8 @@
 #include <thread>
 #include <vector>
 
+#include "hsc/base/spsc_ring.hpp"
 #include "hsc/storage/records.hpp"
-#include "hsc/storage/spsc_queue.hpp"
 
 namespace hsc::storage {
 
@@ -218,8 +218,8 @@ class TrialWriter {
   std::filesystem::path path_;
   std::unique_ptr<Connection> connection_;  // used by the writer thread only
   std::unique_ptr<TrialStore> store_;       // used by the writer thread only
-  SpscQueue<QueuedSample> samples_;
-  SpscQueue<QueuedDeviceSample> device_samples_;
+  base::SpscRing<QueuedSample> samples_;
+  base::SpscRing<QueuedDeviceSample> device_samples_;
 
   std::atomic<std::uint64_t> samples_handed_over_{0};
   std::atomic<std::uint64_t> device_samples_handed_over_{0};

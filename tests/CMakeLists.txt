@@ -55,11 +55,15 @@ add_dependencies(hsc_support_dds_tests hsc_dds_probe)
 
 # --- tests/architecture: rules about the code base itself ------------------------------------
 hsc_add_gtest(NAME hsc_architecture_tests LABEL architecture
-  SOURCES architecture/core_includes_test.cpp architecture/folder_dependencies_test.cpp
+  SOURCES
+    architecture/base_includes_test.cpp
+    architecture/core_includes_test.cpp
+    architecture/folder_dependencies_test.cpp
   LIBS hsc_test_support)
 target_compile_definitions(hsc_architecture_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # --- one folder of tests per source folder ----------------------------------------------------
+add_subdirectory(base)
 add_subdirectory(core)
 add_subdirectory(protocols)
 add_subdirectory(storage)

@@ -18,15 +18,15 @@
 #include <string>
 #include <vector>
 
-#include "hsc/app/session/latest_value.hpp"
 #include "hsc/app/session/session_plan.hpp"
 #include "hsc/app/session/session_setup.hpp"
 #include "hsc/app/session/session_state_machine.hpp"
 #include "hsc/app/session/task_integrator.hpp"
 #include "hsc/app/session/trial_sink.hpp"
+#include "hsc/base/spsc_ring.hpp"
+#include "hsc/base/triple_buffer.hpp"
 #include "hsc/device/dds/device_link.hpp"
 #include "hsc/device/real_time.hpp"
-#include "hsc/device/spsc_ring.hpp"
 
 namespace hsc::app {
 
@@ -139,8 +139,8 @@ class SessionRunner {
   /// Any one thread (the console). False when the queue is full.
   bool Post(OperatorRequest request);
 
-  /// The newest snapshot (any thread).
-  bool ReadSnapshot(RunnerSnapshot* out) const { return snapshot_.Read(out); }
+  /// The newest snapshot; false before the first. One reader thread (the display loop).
+  bool ReadSnapshot(RunnerSnapshot* out) const { return snapshot_.ReadNewest(out); }
 
  private:
   struct ActiveTrial;
@@ -178,8 +178,9 @@ class SessionRunner {
   std::vector<int> trials_in_set_;  ///< Planned trials per set index (from the plan, once).
   SessionStateMachine machine_;
   TaskIntegrator integrator_;
-  device::SpscRing<OperatorRequest> requests_{64};
-  LatestValue<RunnerSnapshot> snapshot_;
+  base::SpscRing<OperatorRequest> requests_{64};
+  // Mutable: ReadSnapshot takes the newest value (the display loop is its one reader).
+  mutable base::TripleBuffer<RunnerSnapshot> snapshot_;
   RunnerSnapshot shown_;
   SessionResult result_;
   SetupReport setup_report_;

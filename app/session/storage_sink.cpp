@@ -36,7 +36,7 @@ void StorageProblems::Publish(const std::string& message) {
 
 bool StorageProblems::Take(std::array<char, 160>* out) {
   Problem problem;
-  if (!latest_.Read(&problem) || problem.count == taken_) return false;
+  if (!latest_.ReadNewest(&problem) || problem.count == taken_) return false;
   taken_ = problem.count;
   *out = problem.text;
   return true;

@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
-#include "hsc/app/session/latest_value.hpp"
 #include "hsc/app/session/session_runner.hpp"
 #include "hsc/app/session/trial_sink.hpp"
+#include "hsc/base/triple_buffer.hpp"
 #include "hsc/storage/trial_writer.hpp"
 
 namespace hsc::app {
@@ -31,7 +31,7 @@ class StorageProblems {
     std::uint64_t count = 0;
     std::array<char, 160> text{};
   };
-  LatestValue<Problem> latest_;
+  base::TripleBuffer<Problem> latest_;
   std::uint64_t published_ = 0;  // writer thread
   std::uint64_t taken_ = 0;      // runner thread
 };

@@ -16,13 +16,13 @@
 #include <thread>
 
 #include "device_topicsPubSubTypes.h"
+#include "hsc/base/spsc_ring.hpp"
+#include "hsc/base/triple_buffer.hpp"
 #include "hsc/device/dds/dds_entities.hpp"
 #include "hsc/device/dds/idl_conversions.hpp"
 #include "hsc/device/dds/participant_factory.hpp"
 #include "hsc/device/dds/topic_qos.hpp"
 #include "hsc/device/real_time.hpp"
-#include "hsc/device/spsc_ring.hpp"
-#include "hsc/device/triple_buffer.hpp"
 
 namespace hsc::device {
 
@@ -202,7 +202,7 @@ struct DdsDeviceLink::Impl {
         ToIdl(command, command_out);
         command_writer->write(&command_out);
       }
-      if (task_outbox.Read(&task)) {
+      if (task_outbox.TryReadNew(&task)) {
         ToIdl(task, task_out);
         task_writer->write(&task_out);
       }
@@ -243,18 +243,18 @@ struct DdsDeviceLink::Impl {
   mutable std::mutex mutex;
   std::condition_variable changed;
   Shared shared;
-  DeviceSampleBatch scratch;              // guarded by mutex
-  TripleBuffer<DeviceStatus> status_out;  // written under mutex, read by Status()
-  TripleBuffer<LinkHealth> health_out;    // written under mutex, read by Health()
-  DeviceStatus status_read;               // Status()'s thread only
-  LinkHealth health_read;                 // Health()'s thread only
+  DeviceSampleBatch scratch;                    // guarded by mutex
+  base::TripleBuffer<DeviceStatus> status_out;  // written under mutex, read by Status()
+  base::TripleBuffer<LinkHealth> health_out;    // written under mutex, read by Health()
+  DeviceStatus status_read;                     // Status()'s thread only
+  LinkHealth health_read;                       // Health()'s thread only
 
   // Real time: app thread -> sender thread (single writer each, never blocking).
   std::atomic<LinkResult> reachable{LinkResult::kNotConnected};
   std::atomic<std::uint64_t> commands_sent{0};
   std::atomic<std::uint64_t> commands_dropped{0};
-  SpscRing<FilterCommand> outbox{64};
-  TripleBuffer<core::TaskState> task_outbox;
+  base::SpscRing<FilterCommand> outbox{64};
+  base::TripleBuffer<core::TaskState> task_outbox;
   std::counting_semaphore<> wake{0};
   std::atomic<bool> stopping{false};
   std::thread sender;
@@ -383,12 +383,12 @@ std::uint32_t DdsDeviceLink::TakeSamples(DeviceSampleBatch* batch) {
 }
 
 DeviceStatus DdsDeviceLink::Status() const {
-  impl_->status_out.Read(&impl_->status_read);
+  impl_->status_out.TryReadNew(&impl_->status_read);
   return impl_->status_read;
 }
 
 LinkHealth DdsDeviceLink::Health() const {
-  impl_->health_out.Read(&impl_->health_read);
+  impl_->health_out.TryReadNew(&impl_->health_read);
   LinkHealth health = impl_->health_read;
   health.commands_sent += impl_->commands_sent.load();
   health.commands_dropped = impl_->commands_dropped.load();

@@ -13,10 +13,8 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     rng_test.cpp
     safety_supervisor_test.cpp
     simulated_arm_test.cpp
-    spsc_ring_test.cpp
     synthetic_participant_test.cpp
     synthetic_population_test.cpp
-    triple_buffer_test.cpp
     unassisted_trials_test.cpp
     watchdog_test.cpp
   LIBS hsc_device hsc_protocols hsc_test_support)

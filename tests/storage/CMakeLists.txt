@@ -19,7 +19,6 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     recovery_file_test.cpp
     schema_test.cpp
     sha256_test.cpp
-    spsc_queue_test.cpp
     sqlite_connection_test.cpp
     trial_store_test.cpp
     trial_writer_test.cpp

@@ -176,14 +176,42 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
   return violations;
 }
 
+std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::string_view file) {
+  std::vector<IncludeViolation> violations;
+  ForEachInclude(
+      source,
+      [&](int line, const std::string& written, char open, const std::string& name) {
+        std::string reason;
+        if (open == '"') {
+          if (!StartsWith(name, "hsc/base/")) {
+            reason = StartsWith(name, "hsc/")
+                         ? "base may not include another folder's headers"
+                         : "quoted includes in base must be rooted \"hsc/base/...\"";
+          }
+        } else if (name.find('/') != std::string::npos || name.find('.') != std::string::npos) {
+          // A C++ standard header has neither a directory nor an extension.
+          reason = "base uses only the C++ standard library";
+        }
+        if (!reason.empty()) {
+          violations.push_back({std::string(file), line, written, std::move(reason)});
+        }
+      },
+      [&](int line, const std::string& rest) {
+        violations.push_back({std::string(file), line, rest,
+                              "computed includes cannot be checked; name the header"});
+      });
+  return violations;
+}
+
 const std::map<std::string, std::set<std::string>>& FolderDependencies() {
   static const std::map<std::string, std::set<std::string>> kMayInclude = {
+      {"base", {"base"}},
       {"core", {"core"}},
-      {"protocols", {"protocols", "core"}},
-      {"storage", {"storage", "core"}},
-      {"device", {"device", "core"}},
+      {"protocols", {"protocols", "base", "core"}},
+      {"storage", {"storage", "base", "core"}},
+      {"device", {"device", "base", "core"}},
       {"ui", {"ui", "core"}},
-      {"app", {"app", "core", "protocols", "storage", "device", "ui"}},
+      {"app", {"app", "base", "core", "protocols", "storage", "device", "ui"}},
   };
   return kMayInclude;
 }
@@ -261,6 +289,14 @@ std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::pat
   if (files_checked != nullptr) *files_checked = 0;
   return CheckTree(root, files_checked, [](const std::string& text, const std::string& name) {
     return CheckCoreIncludes(text, name);
+  });
+}
+
+std::vector<IncludeViolation> CheckBaseIncludesInTree(const std::filesystem::path& root,
+                                                      int* files_checked) {
+  if (files_checked != nullptr) *files_checked = 0;
+  return CheckTree(root, files_checked, [](const std::string& text, const std::string& name) {
+    return CheckBaseIncludes(text, name);
   });
 }
 

@@ -31,10 +31,22 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
 std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::path& root,
                                                       int* files_checked = nullptr);
 
-/// Which source folders each folder's files may include ("hsc/<folder>/..."): core only itself;
-/// protocols, storage, device and ui themselves and core; app every folder. So nothing but app
-/// includes ui or app, and storage, protocols and ui never include device. No product folder
-/// includes the test helpers ("hsc/tests/...").
+/// Checks the `#include` lines of one source text against base's rule (ARCHITECTURE §2): the C++
+/// standard library's headers (no directory, no extension) and base's own "hsc/base/..."
+/// headers. Anything else — C or POSIX headers, a third-party library, another folder's
+/// headers, a computed `#include MACRO` — is a violation.
+std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::string_view file);
+
+/// Runs CheckBaseIncludes over every C/C++ source and header below `root`.
+/// @throws std::runtime_error if `root` is not a readable directory.
+std::vector<IncludeViolation> CheckBaseIncludesInTree(const std::filesystem::path& root,
+                                                      int* files_checked = nullptr);
+
+/// Which source folders each folder's files may include ("hsc/<folder>/..."): base and core only
+/// themselves; protocols, storage and device themselves, base and core; ui itself and core; app
+/// every folder. So nothing but app includes ui or app, and storage,
+/// protocols and ui never include device. No product folder includes the test helpers
+/// ("hsc/tests/...").
 const std::map<std::string, std::set<std::string>>& FolderDependencies();
 
 /// Checks the quoted "hsc/..." includes of one source text of `folder` against

@@ -49,11 +49,46 @@ TEST(FolderIncludePolicy, EachFolderIncludesOnlyTheFoldersBelowIt) {
   ASSERT_EQ(v.size(), 2u);
   EXPECT_EQ(v[0].Describe(),
             "storage/x.cpp:5: #include \"hsc/device/messages.hpp\": storage/ may not include "
-            "device/ (it may include core/, storage/)");
+            "device/ (it may include base/, core/, storage/)");
   EXPECT_EQ(v[1].line, 7);
   EXPECT_TRUE(CheckFolderIncludes("#include \"hsc/ui/figures.hpp\"\n", "a.cpp", "app").empty());
   EXPECT_EQ(CheckFolderIncludes("#include \"hsc/app/x.hpp\"\n", "u.cpp", "ui").size(), 1u);
   EXPECT_EQ(CheckFolderIncludes("#include \"hsc/ui/x.hpp\"\n", "d.cpp", "device").size(), 1u);
+  EXPECT_TRUE(
+      CheckFolderIncludes("#include \"hsc/base/spsc_ring.hpp\"\n", "d.cpp", "device").empty());
+  EXPECT_EQ(CheckFolderIncludes("#include \"hsc/core/x.hpp\"\n", "b.hpp", "base").size(), 1u);
+  EXPECT_EQ(CheckFolderIncludes("#include \"hsc/base/x.hpp\"\n", "c.hpp", "core").size(), 1u);
+}
+
+TEST(BaseIncludePolicy, AllowsTheStandardLibraryAndBaseHeaders) {
+  const char* source = R"(
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <string>
+#include <thread>
+#include "hsc/base/spsc_ring.hpp"
+)";
+  EXPECT_TRUE(CheckBaseIncludes(source, "ok.hpp").empty());
+}
+
+TEST(BaseIncludePolicy, RefusesOtherFoldersThirdPartyAndSystemHeaders) {
+  const char* source = R"(
+#include "hsc/core/model/task_state.hpp"
+#include "ring.hpp"
+#include <Eigen/Dense>
+#include <sqlite3.h>
+#include <unistd.h>
+#include <sys/wait.h>
+#include HSC_HEADER
+)";
+  const auto v = CheckBaseIncludes(source, "bad.cpp");
+  ASSERT_EQ(v.size(), 7u);
+  EXPECT_NE(v[0].reason.find("another folder"), std::string::npos);
+  EXPECT_NE(v[1].reason.find("rooted"), std::string::npos);
+  EXPECT_EQ(v[2].Describe(),
+            "bad.cpp:4: #include <Eigen/Dense>: base uses only the C++ standard library");
+  EXPECT_NE(v[6].reason.find("computed"), std::string::npos);
 }
 
 TEST(CoreIncludePolicy, RefusesThreadsStreamsFilesAndClocks) {
