@@ -1,5 +1,10 @@
-# hsc_base: the small pieces several folders share (lock-free hand-offs between threads).
-# May depend on: the standard library only (tests/architecture checks the includes). Every other
+# hsc_base: the small pieces several folders share (lock-free hand-offs between threads, SHA-256).
+# May depend on: the standard library only in its headers; its .cpp files may use the libraries
+# linked PRIVATE here, OpenSSL's libcrypto (tests/architecture checks the includes). Every other
 # folder may depend on it; it depends on none of them.
-add_library(hsc_base INTERFACE)
-hsc_include_root(hsc_base base INTERFACE)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+add_library(hsc_base STATIC
+  sha256.cpp)
+hsc_include_root(hsc_base base PUBLIC)
+hsc_target_warnings(hsc_base)
+target_link_libraries(hsc_base PRIVATE OpenSSL::Crypto)

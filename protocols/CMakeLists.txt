@@ -1,7 +1,6 @@
 # hsc_protocols: protocol files, validation, allocation tables, schedules, eligibility, consent.
-# May depend on: hsc_core, nlohmann-json and OpenSSL's libcrypto (PRIVATE).
+# May depend on: hsc_base, hsc_core, nlohmann-json (PRIVATE).
 find_package(nlohmann_json 3.10 REQUIRED)
-find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 add_library(hsc_protocols STATIC
   allocation.cpp
   date.cpp
@@ -11,9 +10,8 @@ add_library(hsc_protocols STATIC
   protocol_loader.cpp
   schedule.cpp
   settings.cpp
-  sha256.cpp
   text_file.cpp)
 hsc_include_root(hsc_protocols protocols PUBLIC)
 hsc_target_warnings(hsc_protocols)
-target_link_libraries(hsc_protocols PUBLIC hsc_core
-  PRIVATE nlohmann_json::nlohmann_json OpenSSL::Crypto)
+target_link_libraries(hsc_protocols PUBLIC hsc_base hsc_core
+  PRIVATE nlohmann_json::nlohmann_json)

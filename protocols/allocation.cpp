@@ -5,7 +5,7 @@
 #include <random>
 #include <utility>
 
-#include "hsc/protocols/sha256.hpp"
+#include "hsc/base/sha256.hpp"
 #include "hsc/protocols/text_file.hpp"
 
 namespace hsc::protocols {
@@ -283,7 +283,7 @@ AllocationTableData ReadAllocationCsv(const Protocol& protocol, std::string_view
 }
 
 std::string AllocationTableSha256(const AllocationTableData& table) {
-  return Sha256Hex(WriteAllocationCsv(table));
+  return base::Sha256Hex(WriteAllocationCsv(table));
 }
 
 AllocationTable AllocationTable::Import(const Protocol& protocol, std::string_view csv_text,

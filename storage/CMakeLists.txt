@@ -1,10 +1,9 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
 # Self-contained: its records are plain types the app maps core and protocol types into, so it
-# needs no other folder's headers but base's (the shared pieces). SQLite, zlib, OpenSSL (SHA-256)
-# and nlohmann-json are PRIVATE.
+# needs no other folder's headers but base's (the shared pieces). SQLite, zlib and nlohmann-json
+# are PRIVATE.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
-find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 find_package(nlohmann_json 3 REQUIRED)
 
 add_library(hsc_storage STATIC
@@ -17,7 +16,6 @@ add_library(hsc_storage STATIC
   records.cpp
   recovery_file.cpp
   schema.cpp
-  sha256.cpp
   sqlite_connection.cpp
   trial_store.cpp
   trial_writer.cpp
@@ -26,4 +24,4 @@ hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)
 target_link_libraries(hsc_storage
   PUBLIC hsc_base Threads::Threads
-  PRIVATE SQLite::SQLite3 ZLIB::ZLIB OpenSSL::Crypto nlohmann_json::nlohmann_json)
+  PRIVATE SQLite::SQLite3 ZLIB::ZLIB nlohmann_json::nlohmann_json)

@@ -9,9 +9,9 @@
 #include <stdexcept>
 #include <utility>
 
+#include "hsc/base/sha256.hpp"
 #include "hsc/storage/database_lock.hpp"
 #include "hsc/storage/schema.hpp"
-#include "hsc/storage/sha256.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_store.hpp"
@@ -368,7 +368,7 @@ StudyRecord Database::CreateStudy(const StudyRecord& study, const Actor& actor) 
   RequireCode(study.code, "study code");
   RequireJsonObject(study.protocol_json, "study " + study.code + " protocol");
   StudyRecord stored = study;
-  stored.protocol_sha256 = Sha256Hex(study.protocol_json);
+  stored.protocol_sha256 = base::Sha256Hex(study.protocol_json);
   stored.allocation_sha256.clear();
   stored.created_at = study.created_at == UtcTime{} ? NowUtc() : study.created_at;
   Connection& c = *connection_;

@@ -19,6 +19,7 @@
 #include "hsc/app/cli/device_process.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/timing/decision_timing.hpp"
+#include "hsc/base/sha256.hpp"
 #include "hsc/core/control/nominal_controller.hpp"
 #include "hsc/core/control/sac_phase_states.hpp"
 #include "hsc/device/dds/dds_device_link.hpp"
@@ -27,7 +28,6 @@
 #include "hsc/device/loop_timing.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
-#include "hsc/storage/sha256.hpp"
 #include "hsc/storage/trial_store.hpp"
 #include "hsc/ui/participant_display.hpp"
 
@@ -233,7 +233,7 @@ std::int64_t MakeTimingSession(storage::Database& db) {
   study.protocol_json = R"({"name": "check-timing", "groups": ["control"]})";
   const storage::StudyRecord stored = db.CreateStudy(study, actor);
   const std::vector<storage::AllocationRow> rows = {{"all", 1, "control"}};
-  db.ImportAllocationTable(stored.id, rows, storage::Sha256Hex("all,1,control\n"), actor);
+  db.ImportAllocationTable(stored.id, rows, base::Sha256Hex("all,1,control\n"), actor);
   storage::ParticipantRecord p;
   p.study_id = stored.id;
   p.code = "T-001";

@@ -12,7 +12,6 @@ hsc_add_gtest(NAME hsc_protocols_tests LABEL protocols
     protocol_test.cpp
     schedule_test.cpp
     settings_test.cpp
-    sha256_test.cpp
     text_file_test.cpp
   LIBS hsc_protocols hsc_test_support nlohmann_json::nlohmann_json Boost::headers)
 target_compile_definitions(hsc_protocols_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

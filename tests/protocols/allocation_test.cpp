@@ -10,7 +10,6 @@
 #include <set>
 #include <type_traits>
 
-#include "hsc/protocols/sha256.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
 #include "protocols_test_util.hpp"
 

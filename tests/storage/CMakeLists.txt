@@ -18,7 +18,6 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     records_test.cpp
     recovery_file_test.cpp
     schema_test.cpp
-    sha256_test.cpp
     sqlite_connection_test.cpp
     trial_store_test.cpp
     trial_writer_test.cpp

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <iterator>
 
+#include "hsc/base/sha256.hpp"
 #include "hsc/storage/recovery_file.hpp"
 #include "hsc/storage/schema.hpp"
-#include "hsc/storage/sha256.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
@@ -216,7 +216,7 @@ TEST(Database, EnrolmentRevealsExactlyTheNextRowOfTheStratumAndAuditsIt) {
   study.title = "t";
   study.protocol_json = R"({"a": 1})";
   study = db.CreateStudy(study, {"test", ""});
-  EXPECT_EQ(study.protocol_sha256, Sha256Hex(R"({"a": 1})"));
+  EXPECT_EQ(study.protocol_sha256, base::Sha256Hex(R"({"a": 1})"));
   const std::vector<AllocationRow> rows = {{"F", 2, "control"},
                                            {"F", 1, "training"},
                                            {"M", 1, "control"},

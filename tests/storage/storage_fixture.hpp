@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "hsc/base/sha256.hpp"
 #include "hsc/storage/database.hpp"
-#include "hsc/storage/sha256.hpp"
 
 namespace hsc::storage::testing {
 
@@ -30,7 +30,7 @@ inline StudyRecord MakeStudy(Database& db, const std::string& code = "mig-test",
   std::string table;
   for (const auto& r : rows)
     table += r.stratum + "," + std::to_string(r.sequence) + "," + r.group_code + "\n";
-  db.ImportAllocationTable(stored.id, rows, Sha256Hex(table), {"statistician", "import"});
+  db.ImportAllocationTable(stored.id, rows, base::Sha256Hex(table), {"statistician", "import"});
   return *db.FindStudy(code);
 }
 

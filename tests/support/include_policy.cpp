@@ -176,6 +176,9 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
   return violations;
 }
 
+// The libraries hsc_base links PRIVATE, whose headers only its .cpp files may include.
+constexpr std::array kBasePrivateLibraries = {"openssl/"};
+
 std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::string_view file) {
   std::vector<IncludeViolation> violations;
   ForEachInclude(
@@ -189,8 +192,14 @@ std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::st
                          : "quoted includes in base must be rooted \"hsc/base/...\"";
           }
         } else if (name.find('/') != std::string::npos || name.find('.') != std::string::npos) {
-          // A C++ standard header has neither a directory nor an extension.
-          reason = "base uses only the C++ standard library";
+          // A C++ standard header has neither a directory nor an extension; a source file (not
+          // a header) may use the libraries hsc_base links PRIVATE.
+          const bool header = file.size() >= 4 && file.substr(file.size() - 4) == ".hpp";
+          bool linked_private = false;
+          for (const char* prefix : kBasePrivateLibraries) {
+            linked_private = linked_private || StartsWith(name, prefix);
+          }
+          if (header || !linked_private) reason = "base uses only the C++ standard library";
         }
         if (!reason.empty()) {
           violations.push_back({std::string(file), line, written, std::move(reason)});

@@ -91,6 +91,13 @@ TEST(BaseIncludePolicy, RefusesOtherFoldersThirdPartyAndSystemHeaders) {
   EXPECT_NE(v[6].reason.find("computed"), std::string::npos);
 }
 
+TEST(BaseIncludePolicy, OnlyASourceFileMayIncludeALibraryBaseLinksPrivate) {
+  const char* source = "#include <openssl/evp.h>\n";
+  EXPECT_TRUE(CheckBaseIncludes(source, "base/sha256.cpp").empty());
+  EXPECT_EQ(CheckBaseIncludes(source, "base/sha256.hpp").size(), 1u);
+  EXPECT_EQ(CheckBaseIncludes("#include <sqlite3.h>\n", "base/x.cpp").size(), 1u);
+}
+
 TEST(CoreIncludePolicy, RefusesThreadsStreamsFilesAndClocks) {
   const char* source = R"(#include <thread>
 #include <mutex>

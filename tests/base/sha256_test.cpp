@@ -1,4 +1,4 @@
-#include "hsc/protocols/sha256.hpp"
+#include "hsc/base/sha256.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 
 #include "hsc/tests/support/temp_dir.hpp"
 
-namespace hsc::protocols {
+namespace hsc::base {
 namespace {
 
 // FIPS 180-4 / NIST CSRC example vectors.
@@ -24,6 +24,10 @@ TEST(Sha256, MatchesTheNistExamples) {
       "cf5b16a778af8380036ce59e7b0492370b249b11e8f07a51afac45037afee9d1");
   EXPECT_EQ(Sha256Hex(std::string(1000000, 'a')),
             "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
+}
+
+TEST(Sha256, OneChangedByteChangesTheDigest) {
+  EXPECT_NE(Sha256Hex(R"({"groups": 2})"), Sha256Hex(R"({"groups": 3})"));
 }
 
 std::string Sha256sumOf(const std::string& path) {
@@ -51,4 +55,4 @@ TEST(Sha256, AgreesWithSha256sumAcrossPaddingBoundaries) {
 }
 
 }  // namespace
-}  // namespace hsc::protocols
+}  // namespace hsc::base

@@ -1,11 +1,13 @@
-#include "hsc/storage/sha256.hpp"
+#include "hsc/base/sha256.hpp"
 
 #include <openssl/evp.h>
 
 #include <array>
 #include <stdexcept>
 
-namespace hsc::storage {
+// OpenSSL's SHA-256 (libcrypto, linked PRIVATE: its headers stay in this file).
+
+namespace hsc::base {
 
 std::string Sha256Hex(std::string_view bytes) {
   std::array<unsigned char, EVP_MAX_MD_SIZE> digest{};
@@ -22,4 +24,4 @@ std::string Sha256Hex(std::string_view bytes) {
   return hex;
 }
 
-}  // namespace hsc::storage
+}  // namespace hsc::base
