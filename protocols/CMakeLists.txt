@@ -3,7 +3,6 @@
 find_package(nlohmann_json 3.10 REQUIRED)
 add_library(hsc_protocols STATIC
   allocation.cpp
-  date.cpp
   eligibility.cpp
   enrolment.cpp
   protocol.cpp

@@ -44,7 +44,7 @@ std::vector<FailedCriterion> CheckEligibility(const EligibilityCriteria& criteri
 
 std::vector<FailedCriterion> CheckConsent(const Protocol& protocol,
                                           const std::optional<Consent>& consent,
-                                          Date enrolment_date) {
+                                          base::Date enrolment_date) {
   std::vector<FailedCriterion> failed;
   if (!consent) {
     failed.push_back({"consent", "not recorded; expected consent on form " +
@@ -59,8 +59,8 @@ std::vector<FailedCriterion> CheckConsent(const Protocol& protocol,
     failed.push_back({"consent", "expected the date consent was given, got none"});
   } else if (*consent->date > enrolment_date) {
     failed.push_back({"consent", "expected consent on or before the enrolment date " +
-                                     FormatDate(enrolment_date) + ", got " +
-                                     FormatDate(*consent->date)});
+                                     base::FormatDate(enrolment_date) + ", got " +
+                                     base::FormatDate(*consent->date)});
   }
   return failed;
 }

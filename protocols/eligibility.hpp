@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "hsc/protocols/date.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/protocols/protocol.hpp"
 
 namespace hsc::protocols {
@@ -34,8 +34,8 @@ std::vector<FailedCriterion> CheckEligibility(const EligibilityCriteria& criteri
 
 /// Informed consent as recorded.
 struct Consent {
-  std::string form_version;  ///< Must equal Protocol::consent_form_version.
-  std::optional<Date> date;  ///< Must be recorded, and not after the enrolment date.
+  std::string form_version;        ///< Must equal Protocol::consent_form_version.
+  std::optional<base::Date> date;  ///< Must be recorded, and not after the enrolment date.
   bool operator==(const Consent&) const = default;
 };
 
@@ -43,6 +43,6 @@ struct Consent {
 /// `enrolment_date`.
 std::vector<FailedCriterion> CheckConsent(const Protocol& protocol,
                                           const std::optional<Consent>& consent,
-                                          Date enrolment_date);
+                                          base::Date enrolment_date);
 
 }  // namespace hsc::protocols

@@ -27,15 +27,15 @@ EnrolmentOutcome Enrol(const Protocol& protocol, AllocationTable& table,
   return outcome;
 }
 
-void Withdraw(Participant& participant, Date date, std::string reason) {
+void Withdraw(Participant& participant, base::Date date, std::string reason) {
   if (participant.withdrawal) {
     throw EnrolmentError("participant " + participant.id + ": already withdrawn on " +
-                         FormatDate(participant.withdrawal->date));
+                         base::FormatDate(participant.withdrawal->date));
   }
   if (date < participant.enrolled_on) {
-    throw EnrolmentError("participant " + participant.id + ": withdrawal date " + FormatDate(date) +
-                         " expected on or after enrolment (" + FormatDate(participant.enrolled_on) +
-                         ")");
+    throw EnrolmentError("participant " + participant.id + ": withdrawal date " +
+                         base::FormatDate(date) + " expected on or after enrolment (" +
+                         base::FormatDate(participant.enrolled_on) + ")");
   }
   participant.withdrawal = Withdrawal{date, std::move(reason)};
 }

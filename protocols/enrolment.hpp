@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/protocols/allocation.hpp"
-#include "hsc/protocols/date.hpp"
 #include "hsc/protocols/eligibility.hpp"
 #include "hsc/protocols/protocol.hpp"
 
@@ -22,7 +22,7 @@ class EnrolmentError : public std::runtime_error {
 };
 
 struct Withdrawal {
-  Date date;
+  base::Date date;
   std::string reason;
   bool operator==(const Withdrawal&) const = default;
 };
@@ -33,7 +33,7 @@ struct Participant {
   std::string group_id;
   std::string stratum;
   int allocation_position = 0;  ///< The revealed row's position within its stratum.
-  Date enrolled_on;
+  base::Date enrolled_on;
   Consent consent;
   std::optional<Withdrawal> withdrawal;  ///< Set once withdrawn: no further sessions.
   bool operator==(const Participant&) const = default;
@@ -44,7 +44,7 @@ struct EnrolmentRequest {
   Screening screening;
   std::optional<Consent> consent;
   std::map<std::string, std::string> strata_levels;  ///< Factor id → level.
-  Date date;
+  base::Date date;
 };
 
 /// The result of an enrolment: refused (every failed criterion named, nothing revealed) or
@@ -64,6 +64,6 @@ EnrolmentOutcome Enrol(const Protocol& protocol, AllocationTable& table,
 
 /// Records a withdrawal; from then on the participant has nothing due and nothing to run.
 /// @throws EnrolmentError if already withdrawn or `date` is before enrolment.
-void Withdraw(Participant& participant, Date date, std::string reason);
+void Withdraw(Participant& participant, base::Date date, std::string reason);
 
 }  // namespace hsc::protocols

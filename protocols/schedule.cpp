@@ -11,9 +11,9 @@ std::string TrialName(const std::string& session, const std::string& set, int tr
   return session + "/" + set + "/trial " + std::to_string(trial);
 }
 
-std::optional<Date> FirstSessionDate(const ParticipantSchedule& schedule,
-                                     const std::vector<TrialRecord>& done) {
-  std::optional<Date> first;
+std::optional<base::Date> FirstSessionDate(const ParticipantSchedule& schedule,
+                                           const std::vector<TrialRecord>& done) {
+  std::optional<base::Date> first;
   for (const TrialRecord& r : done) {
     if (r.session_id == schedule.sessions.front().id && (!first || r.date < *first)) first = r.date;
   }
@@ -127,7 +127,8 @@ ResumeCursor NextTrial(const Protocol& protocol, const Participant& participant,
 }
 
 std::optional<DueWindow> SessionWindow(const ParticipantSchedule& schedule, int session_number,
-                                       Date enrolled_on, std::optional<Date> first_session_date) {
+                                       base::Date enrolled_on,
+                                       std::optional<base::Date> first_session_date) {
   if (session_number < 1 || session_number > static_cast<int>(schedule.sessions.size())) {
     throw ScheduleError("session number " + std::to_string(session_number) + ": expected 1-" +
                         std::to_string(schedule.sessions.size()));
@@ -140,7 +141,8 @@ std::optional<DueWindow> SessionWindow(const ParticipantSchedule& schedule, int 
 }
 
 std::vector<DueSession> DueOn(const Protocol& protocol,
-                              const std::vector<ParticipantProgress>& participants, Date date) {
+                              const std::vector<ParticipantProgress>& participants,
+                              base::Date date) {
   std::vector<DueSession> due;
   for (const ParticipantProgress& p : participants) {
     const Participant& who = p.participant;

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "hsc/protocols/date.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/protocols/enrolment.hpp"
 #include "hsc/protocols/protocol.hpp"
 
@@ -56,7 +56,7 @@ struct TrialRecord {
   int trial = 0;    ///< 1-based within the set.
   int attempt = 0;  ///< 1-based; a re-run is a new attempt, never an overwrite.
   TrialStatus status = TrialStatus::kIncomplete;
-  Date date;
+  base::Date date;
 };
 
 /// A trial of the schedule.
@@ -93,14 +93,15 @@ ResumeCursor NextTrial(const Protocol& protocol, const Participant& participant,
 /// A session's due window: the first session is due from enrolment on (no end); a later one
 /// from first-session date + earliest_day to first-session date + latest_day.
 struct DueWindow {
-  Date earliest;
-  std::optional<Date> latest;  ///< Empty: open-ended.
+  base::Date earliest;
+  std::optional<base::Date> latest;  ///< Empty: open-ended.
 };
 
 /// The window of `session_number` (1-based) for a participant, or nothing when it cannot be
 /// known yet (a later session before the first session took place).
 std::optional<DueWindow> SessionWindow(const ParticipantSchedule& schedule, int session_number,
-                                       Date enrolled_on, std::optional<Date> first_session_date);
+                                       base::Date enrolled_on,
+                                       std::optional<base::Date> first_session_date);
 
 struct ParticipantProgress {
   Participant participant;
@@ -121,6 +122,7 @@ struct DueSession {
 /// window has opened by `date` (overdue ones included and flagged). Ordered by participant id.
 /// @throws ScheduleError as NextTrial does.
 std::vector<DueSession> DueOn(const Protocol& protocol,
-                              const std::vector<ParticipantProgress>& participants, Date date);
+                              const std::vector<ParticipantProgress>& participants,
+                              base::Date date);
 
 }  // namespace hsc::protocols

@@ -18,8 +18,7 @@ add_library(hsc_storage STATIC
   schema.cpp
   sqlite_connection.cpp
   trial_store.cpp
-  trial_writer.cpp
-  utc_time.cpp)
+  trial_writer.cpp)
 hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)
 target_link_libraries(hsc_storage

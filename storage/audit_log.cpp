@@ -3,8 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -20,11 +20,11 @@ std::int64_t AppendEvent(Connection& connection, AuditEvent event) {
     throw std::invalid_argument("audit event \"" + event.what + "\" details \"" +
                                 event.details_json + "\" is not a JSON object");
   }
-  if (event.at == UtcTime{}) event.at = NowUtc();
+  if (event.at == UtcTime{}) event.at = base::NowUtc();
   Statement insert(connection,
                    "INSERT INTO events (at, who, what, why, study_id, participant_id, session_id, "
                    "trial_id, details_json) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  insert.Bind(1, FormatUtc(event.at))
+  insert.Bind(1, base::FormatUtc(event.at))
       .Bind(2, event.who)
       .Bind(3, event.what)
       .Bind(4, event.why)
@@ -52,7 +52,7 @@ std::vector<AuditEvent> ReadEvents(Connection& connection, const EventFilter& fi
   while (select.Step()) {
     AuditEvent& e = events.emplace_back();
     e.id = select.Int(0);
-    e.at = ParseUtc(select.Text(1));
+    e.at = base::ParseUtc(select.Text(1));
     e.who = select.Text(2);
     e.what = select.Text(3);
     e.why = select.Text(4);

@@ -10,12 +10,12 @@
 #include <utility>
 
 #include "hsc/base/sha256.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database_lock.hpp"
 #include "hsc/storage/schema.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_store.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -34,12 +34,12 @@ constexpr const char* kSessionColumns =
 
 std::optional<UtcTime> OptionalTime(const Statement& s, int column) {
   if (s.IsNull(column)) return std::nullopt;
-  return ParseUtc(s.Text(column));
+  return base::ParseUtc(s.Text(column));
 }
 
 std::optional<std::string> OptionalTimeText(const std::optional<UtcTime>& time) {
   if (!time) return std::nullopt;
-  return FormatUtc(*time);
+  return base::FormatUtc(*time);
 }
 
 void BindOptionalText(Statement& s, int index, const std::optional<std::string>& text) {
@@ -61,11 +61,11 @@ ParticipantRecord ReadParticipant(const Statement& s) {
   p.stratum = s.Text(6);
   p.group_code = s.Text(7);
   p.consent_version = s.Text(8);
-  p.consent_at = ParseUtc(s.Text(9));
+  p.consent_at = base::ParseUtc(s.Text(9));
   p.withdrawn_at = OptionalTime(s, 10);
   p.withdrawal_reason = s.Text(11);
   p.synthetic_skill = s.OptionalReal(12);
-  p.enrolled_at = ParseUtc(s.Text(13));
+  p.enrolled_at = base::ParseUtc(s.Text(13));
   return p;
 }
 
@@ -76,7 +76,7 @@ SessionRecord ReadSession(const Statement& s) {
   r.session_number = static_cast<int>(s.Int(2));
   r.window_start = OptionalTime(s, 3);
   r.window_end = OptionalTime(s, 4);
-  r.started_at = ParseUtc(s.Text(5));
+  r.started_at = base::ParseUtc(s.Text(5));
   r.ended_at = OptionalTime(s, 6);
   r.status = ParseSessionStatus(s.Text(7));
   r.status_reason = s.Text(8);
@@ -102,7 +102,7 @@ StudyRecord ReadStudy(const Statement& s) {
   r.protocol_json = s.Text(3);
   r.protocol_sha256 = s.Text(4);
   r.allocation_sha256 = s.Text(5);
-  r.created_at = ParseUtc(s.Text(6));
+  r.created_at = base::ParseUtc(s.Text(6));
   return r;
 }
 
@@ -316,7 +316,7 @@ void Database::Recover() {
 void Database::MarkInterrupted() {
   Connection& c = *connection_;
   Transaction transaction(c);
-  const UtcTime now = NowUtc();
+  const UtcTime now = base::NowUtc();
   {
     Statement running(c, "SELECT trial_id, session_id FROM trials WHERE status = 'running'");
     Statement mark(
@@ -370,7 +370,7 @@ StudyRecord Database::CreateStudy(const StudyRecord& study, const Actor& actor) 
   StudyRecord stored = study;
   stored.protocol_sha256 = base::Sha256Hex(study.protocol_json);
   stored.allocation_sha256.clear();
-  stored.created_at = study.created_at == UtcTime{} ? NowUtc() : study.created_at;
+  stored.created_at = study.created_at == UtcTime{} ? base::NowUtc() : study.created_at;
   Connection& c = *connection_;
   Transaction transaction(c);
   {
@@ -389,7 +389,7 @@ StudyRecord Database::CreateStudy(const StudyRecord& study, const Actor& actor) 
       .Bind(2, stored.title)
       .Bind(3, stored.protocol_json)
       .Bind(4, stored.protocol_sha256)
-      .Bind(5, FormatUtc(stored.created_at));
+      .Bind(5, base::FormatUtc(stored.created_at));
   insert.Run();
   stored.id = c.LastInsertId();
   AuditEvent e = Event(actor, "study creation");
@@ -512,7 +512,7 @@ ParticipantRecord Database::EnrolParticipant(const ParticipantRecord& participan
                        " has no unrevealed allocation left for stratum \"" + participant.stratum +
                        "\" (no table imported, or the stratum is exhausted)");
   }
-  AllocationReveal reveal{participant.stratum, next.Int(0), next.Text(1), NowUtc()};
+  AllocationReveal reveal{participant.stratum, next.Int(0), next.Text(1), base::NowUtc()};
   next.Reset();
 
   ParticipantRecord stored = participant;
@@ -534,16 +534,16 @@ ParticipantRecord Database::EnrolParticipant(const ParticipantRecord& participan
       .Bind(6, stored.stratum)
       .Bind(7, stored.group_code)
       .Bind(8, stored.consent_version)
-      .Bind(9, FormatUtc(stored.consent_at))
+      .Bind(9, base::FormatUtc(stored.consent_at))
       .Bind(10, stored.synthetic_skill)
-      .Bind(11, FormatUtc(stored.enrolled_at));
+      .Bind(11, base::FormatUtc(stored.enrolled_at));
   insert.Run();
   stored.id = c.LastInsertId();
   Statement mark(c,
                  "UPDATE allocations SET participant_id = ?, revealed_at = ? WHERE study_id = ? "
                  "AND stratum = ? AND sequence = ? AND participant_id IS NULL");
   mark.Bind(1, stored.id)
-      .Bind(2, FormatUtc(reveal.revealed_at))
+      .Bind(2, base::FormatUtc(reveal.revealed_at))
       .Bind(3, stored.study_id)
       .Bind(4, reveal.stratum)
       .Bind(5, reveal.sequence);
@@ -587,8 +587,8 @@ void Database::WithdrawParticipant(std::int64_t participant_id, UtcTime when,
   Statement update(c,
                    "UPDATE participants SET withdrawn_at = ?, withdrawal_reason = ? "
                    "WHERE participant_id = ? AND withdrawn_at IS NULL");
-  const UtcTime at = when == UtcTime{} ? NowUtc() : when;
-  update.Bind(1, FormatUtc(at)).Bind(2, reason).Bind(3, participant_id);
+  const UtcTime at = when == UtcTime{} ? base::NowUtc() : when;
+  update.Bind(1, base::FormatUtc(at)).Bind(2, reason).Bind(3, participant_id);
   update.Run();
   if (c.Changes() != 1) {
     throw StorageError("participant " + std::to_string(participant_id) +
@@ -646,7 +646,7 @@ SessionRecord Database::StartSession(const SessionRecord& session, const Actor& 
   stored.status = SessionStatus::kRunning;
   stored.ended_at.reset();
   stored.status_reason.clear();
-  if (stored.started_at == UtcTime{}) stored.started_at = NowUtc();
+  if (stored.started_at == UtcTime{}) stored.started_at = base::NowUtc();
   Statement insert(c,
                    "INSERT INTO sessions (participant_id, session_number, window_start, "
                    "window_end, started_at, status, operator_name, station, software_version, "
@@ -657,7 +657,7 @@ SessionRecord Database::StartSession(const SessionRecord& session, const Actor& 
   BindOptionalText(insert, 3, OptionalTimeText(stored.window_start));
   BindOptionalText(insert, 4, OptionalTimeText(stored.window_end));
   const SessionSetup& setup = stored.setup;
-  insert.Bind(5, FormatUtc(stored.started_at))
+  insert.Bind(5, base::FormatUtc(stored.started_at))
       .Bind(6, stored.operator_name)
       .Bind(7, stored.station)
       .Bind(8, stored.software_version)
@@ -694,11 +694,14 @@ void Database::EndSession(std::int64_t session_id, SessionStatus status, const s
   }
   Connection& c = *connection_;
   Transaction transaction(c);
-  const UtcTime now = NowUtc();
+  const UtcTime now = base::NowUtc();
   Statement update(c,
                    "UPDATE sessions SET status = ?, status_reason = ?, ended_at = ? "
                    "WHERE session_id = ? AND status = 'running'");
-  update.Bind(1, ToString(status)).Bind(2, reason).Bind(3, FormatUtc(now)).Bind(4, session_id);
+  update.Bind(1, ToString(status))
+      .Bind(2, reason)
+      .Bind(3, base::FormatUtc(now))
+      .Bind(4, session_id);
   update.Run();
   if (c.Changes() != 1) {
     throw StorageError("session " + std::to_string(session_id) + " is unknown or not running");
@@ -721,11 +724,11 @@ void Database::CompleteInterruptedSession(std::int64_t session_id, const std::st
     throw StorageError("session " + std::to_string(session_id) + " is " + ToString(before.status) +
                        "; expected an interrupted one to complete");
   }
-  const UtcTime now = NowUtc();
+  const UtcTime now = base::NowUtc();
   Statement update(c,
                    "UPDATE sessions SET status = 'complete', status_reason = ?, "
                    "ended_at = COALESCE(ended_at, ?) WHERE session_id = ?");
-  update.Bind(1, reason).Bind(2, FormatUtc(now)).Bind(3, session_id);
+  update.Bind(1, reason).Bind(2, base::FormatUtc(now)).Bind(3, session_id);
   update.Run();
   AuditEvent e = Event(actor, "session end");
   e.at = now;

@@ -7,8 +7,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/storage_error.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -52,7 +52,7 @@ DatabaseLock::DatabaseLock(const std::filesystem::path& database, const std::str
   char host[256] = {};
   if (gethostname(host, sizeof host - 1) != 0) std::strcpy(host, "unknown");
   const std::string who = "pid " + std::to_string(getpid()) + " on host " + host + " (" + program +
-                          ", since " + FormatUtc(NowUtc()) + ")\n";
+                          ", since " + base::FormatUtc(base::NowUtc()) + ")\n";
   if (::ftruncate(fd_, 0) != 0 ||
       ::pwrite(fd_, who.data(), who.size(), 0) != static_cast<ssize_t>(who.size())) {
     const int error = errno;

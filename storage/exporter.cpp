@@ -5,10 +5,10 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/csv_writer.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/storage_error.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -24,7 +24,7 @@ std::vector<std::string> Names(const std::vector<ColumnSpec>& columns) {
 }
 
 std::string OptionalTime(const std::optional<UtcTime>& time) {
-  return time ? FormatUtc(*time) : std::string();
+  return time ? base::FormatUtc(*time) : std::string();
 }
 
 std::optional<std::int64_t> OptionalBool(const std::optional<bool>& value) {
@@ -213,8 +213,8 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
         .Text(p.stratum)
         .Text(p.group_code)
         .Text(p.consent_version)
-        .Text(FormatUtc(p.consent_at))
-        .Text(FormatUtc(p.enrolled_at))
+        .Text(base::FormatUtc(p.consent_at))
+        .Text(base::FormatUtc(p.enrolled_at))
         .Text(OptionalTime(p.withdrawn_at))
         .Text(p.withdrawal_reason)
         .Number(p.synthetic_skill);
@@ -230,7 +230,7 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
           .Integer(s.session_number)
           .Text(OptionalTime(s.window_start))
           .Text(OptionalTime(s.window_end))
-          .Text(FormatUtc(s.started_at))
+          .Text(base::FormatUtc(s.started_at))
           .Text(OptionalTime(s.ended_at))
           .Text(ToString(s.status))
           .Text(s.status_reason)
@@ -315,7 +315,7 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
             .Text(t.shadow_criterion)
             .Text(ToString(t.status))
             .Text(t.status_reason)
-            .Text(FormatUtc(t.started_at))
+            .Text(base::FormatUtc(t.started_at))
             .Text(OptionalTime(t.ended_at))
             .Number(m.success)
             .Number(m.time_to_success_s)

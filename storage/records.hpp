@@ -5,13 +5,15 @@
 #include <optional>
 #include <string>
 
+#include "hsc/base/utc_time.hpp"
+
 /// Plain records of the clinic's database. The app maps the core and protocol types into these;
 /// storage itself knows nothing of the control science. Units are in the field names; times are
 /// UTC wall-clock instants stored as ISO 8601 text.
 namespace hsc::storage {
 
 /// A UTC wall-clock instant with millisecond resolution (what the database stores).
-using UtcTime = std::chrono::sys_time<std::chrono::milliseconds>;
+using UtcTime = base::UtcTime;
 
 /// Who did something and why, for the audit log.
 struct Actor {

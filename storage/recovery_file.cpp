@@ -17,11 +17,11 @@
 #include <tuple>
 #include <utility>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/audit_log.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/trial_store.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -120,7 +120,7 @@ nlohmann::json OutcomeJson(const TrialOutcome& o) {
   const TimingQc& q = o.timing;
   return {{"status", ToString(o.status)},
           {"reason", o.reason},
-          {"ended_at", FormatUtc(o.ended_at == UtcTime{} ? NowUtc() : o.ended_at)},
+          {"ended_at", base::FormatUtc(o.ended_at == UtcTime{} ? base::NowUtc() : o.ended_at)},
           {"metrics",
            {{"success", OptionalJson(m.success)},
             {"time_to_success_s", OptionalJson(m.time_to_success_s)},
@@ -145,7 +145,7 @@ TrialOutcome OutcomeFromJson(const nlohmann::json& j) {
   TrialOutcome o;
   o.status = ParseTrialStatus(j.at("status").get<std::string>());
   o.reason = j.at("reason").get<std::string>();
-  o.ended_at = ParseUtc(j.at("ended_at").get<std::string>());
+  o.ended_at = base::ParseUtc(j.at("ended_at").get<std::string>());
   const auto& m = j.at("metrics");
   o.metrics.success = OptionalFrom(m, "success");
   o.metrics.time_to_success_s = OptionalFrom(m, "time_to_success_s");
@@ -270,7 +270,7 @@ std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file, Re
         .Bind(2, data.row->set_number)
         .Bind(3, data.row->trial_number)
         .Bind(4, data.row->attempt)
-        .Bind(5, FormatUtc(data.row->started_at));
+        .Bind(5, base::FormatUtc(data.row->started_at));
     if (same.Step()) {
       data.trial_id = same.Int(0);
     } else {
@@ -398,8 +398,9 @@ fs::path RecoveryDirectory(const fs::path& database) {
 }
 
 std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
-  nlohmann::json meta = {
-      {"trial_id", data.trial_id}, {"reason", data.reason}, {"written_at", FormatUtc(NowUtc())}};
+  nlohmann::json meta = {{"trial_id", data.trial_id},
+                         {"reason", data.reason},
+                         {"written_at", base::FormatUtc(base::NowUtc())}};
   if (data.session_id != 0) {
     meta["trial"] = {{"session_id", data.session_id},
                      {"set_number", data.set_number},
@@ -414,7 +415,7 @@ std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
     meta["row"] = {{"assistance", data.row->assistance},
                    {"shadow_criterion", data.row->shadow_criterion},
                    {"parameters_json", data.row->parameters_json},
-                   {"started_at", FormatUtc(data.row->started_at)}};
+                   {"started_at", base::FormatUtc(data.row->started_at)}};
   }
   if (data.outcome) {
     meta["outcome"] = OutcomeJson(*data.outcome);
@@ -535,7 +536,7 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
       t.assistance = row.at("assistance").get<std::string>();
       t.shadow_criterion = row.at("shadow_criterion").get<std::string>();
       t.parameters_json = row.at("parameters_json").get<std::string>();
-      t.started_at = ParseUtc(row.at("started_at").get<std::string>());
+      t.started_at = base::ParseUtc(row.at("started_at").get<std::string>());
     }
     if (data.trial_id == 0 && !data.row) fail("names no trial and carries no trial row");
     if ((flags & kHasOutcome) != 0) {

@@ -4,9 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/audit_log.hpp"
 #include "hsc/storage/storage_error.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -68,7 +68,7 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
     throw std::invalid_argument("trial parameters_json \"" + trial.parameters_json.substr(0, 80) +
                                 "\" is not a JSON object");
   }
-  const UtcTime started = trial.started_at == UtcTime{} ? NowUtc() : trial.started_at;
+  const UtcTime started = trial.started_at == UtcTime{} ? base::NowUtc() : trial.started_at;
   insert_trial_.Bind(1, trial.session_id)
       .Bind(2, trial.set_number)
       .Bind(3, trial.trial_number)
@@ -76,7 +76,7 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
       .Bind(5, trial.assistance)
       .Bind(6, trial.shadow_criterion)
       .Bind(7, trial.parameters_json)
-      .Bind(8, FormatUtc(started));
+      .Bind(8, base::FormatUtc(started));
   insert_trial_.Run();
   return connection_.LastInsertId();
 }
@@ -151,13 +151,13 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
     throw std::invalid_argument("trial " + std::to_string(trial_id) + " ended " +
                                 ToString(outcome.status) + " without a reason; expected one");
   }
-  const UtcTime ended = outcome.ended_at == UtcTime{} ? NowUtc() : outcome.ended_at;
+  const UtcTime ended = outcome.ended_at == UtcTime{} ? base::NowUtc() : outcome.ended_at;
   const TrialMetrics& m = outcome.metrics;
   const TimingQc& q = outcome.timing;
   update.Bind(1, trial_id)
       .Bind(2, ToString(outcome.status))
       .Bind(3, outcome.reason)
-      .Bind(4, FormatUtc(ended))
+      .Bind(4, base::FormatUtc(ended))
       .Bind(5, m.success)
       .Bind(6, m.time_to_success_s)
       .Bind(7, m.balance_time_s)
@@ -206,8 +206,8 @@ std::vector<TrialRecord> ReadTrials(Connection& connection, const char* where, s
     t.assistance = select.Text(5);
     t.shadow_criterion = select.Text(6);
     t.parameters_json = select.Text(7);
-    t.started_at = ParseUtc(select.Text(8));
-    if (!select.IsNull(9)) t.ended_at = ParseUtc(select.Text(9));
+    t.started_at = base::ParseUtc(select.Text(8));
+    if (!select.IsNull(9)) t.ended_at = base::ParseUtc(select.Text(9));
     t.status = ParseTrialStatus(select.Text(10));
     t.status_reason = select.Text(11);
     TrialMetrics& m = t.metrics;

@@ -8,13 +8,13 @@
 #include <set>
 #include <span>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
 #include "hsc/storage/recovery_file.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_store.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -109,7 +109,7 @@ TrialHandle TrialWriter::BeginTrial(const TrialRecord& trial) {
   command->trial = std::make_unique<OpenTrial>();
   command->trial->record = trial;
   // The trial starts now, whenever its row is written.
-  if (trial.started_at == UtcTime{}) command->trial->record.started_at = NowUtc();
+  if (trial.started_at == UtcTime{}) command->trial->record.started_at = base::NowUtc();
   {
     std::lock_guard lock(mutex_);
     if (stopping_) {

@@ -19,12 +19,12 @@
 #include "hsc/app/session/parameter_mapping.hpp"
 #include "hsc/app/session/session_runner.hpp"
 #include "hsc/app/session/storage_sink.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
 #include "hsc/protocols/schedule.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_writer.hpp"
-#include "hsc/storage/utc_time.hpp"
 #include "hsc/ui/window_sink.hpp"
 
 namespace hsc::app {
@@ -177,7 +177,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   // Earlier attempts at this session (interrupted ones) and the first session's date.
   std::vector<storage::TrialRecord> earlier_trials;
   std::vector<std::int64_t> earlier_sessions;
-  std::optional<protocols::Date> first_date;
+  std::optional<base::Date> first_date;
   for (const storage::SessionRecord& s : db.ListSessions(participant.id)) {
     if (s.session_number == 1 && (!first_date || DateOf(s.started_at) < *first_date)) {
       first_date = DateOf(s.started_at);
@@ -209,7 +209,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   }
 
   // The window.
-  const protocols::Date today = options.now ? DateOf(*options.now) : Today();
+  const base::Date today = options.now ? DateOf(*options.now) : Today();
   const auto window =
       protocols::SessionWindow(schedule, number, DateOf(participant.enrolled_at), first_date);
   const bool in_window =
@@ -217,11 +217,11 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   if (!in_window && !options.force) {
     std::string when = "its window is not known yet";
     if (window) {
-      when = "its window is " + protocols::FormatDate(window->earliest) + " .. " +
-             (window->latest ? protocols::FormatDate(*window->latest) : std::string("open"));
+      when = "its window is " + base::FormatDate(window->earliest) + " .. " +
+             (window->latest ? base::FormatDate(*window->latest) : std::string("open"));
     }
     throw CommandError("session " + std::to_string(number) + " of '" + participant.code +
-                       "' is not due today (" + protocols::FormatDate(today) + "): " + when +
+                       "' is not due today (" + base::FormatDate(today) + "): " + when +
                        "; run it anyway with --force --reason TEXT");
   }
 
@@ -331,7 +331,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
       event.participant_id = participant.id;
       db.AppendEvent(event);
     }
-    session.started_at = options.now ? *options.now : storage::NowUtc();
+    session.started_at = options.now ? *options.now : base::NowUtc();
     const DeviceSetup& acked = report.acknowledged;
     session.setup.arm_mass_kg = acked.arm_mass_kg;
     session.setup.shoulder_x_m = acked.shoulder_m[0];

@@ -60,7 +60,7 @@ std::string SkillText(double skill) {
   return text;
 }
 
-storage::UtcTime AtNine(protocols::Date date, int minutes) {
+storage::UtcTime AtNine(base::Date date, int minutes) {
   return std::chrono::time_point_cast<std::chrono::milliseconds>(
       std::chrono::sys_time<std::chrono::milliseconds>(date) + std::chrono::hours(9) +
       std::chrono::minutes(minutes));
@@ -187,10 +187,10 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
                        std::to_string(kMaxParticipants) +
                        " (or 0 for the protocol's planned sample size)");
   }
-  protocols::Date start = Today();
+  base::Date start = Today();
   if (!options.start_date.empty()) {
     try {
-      start = protocols::ParseDate(options.start_date);
+      start = base::ParseDate(options.start_date);
     } catch (const std::invalid_argument& e) {
       throw CommandError(std::string("--start-date: ") + e.what());
     }
@@ -286,7 +286,7 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
     first = false;
   }
   out << "), " << total_trials << " trials, seed " << options.seed << ", " << options.jobs << " job"
-      << (options.jobs > 1 ? "s" : "") << "; study starts " << protocols::FormatDate(start) << "\n"
+      << (options.jobs > 1 ? "s" : "") << "; study starts " << base::FormatDate(start) << "\n"
       << std::flush;
 
   std::vector<JobSlot> slots(static_cast<std::size_t>(options.jobs));
@@ -302,11 +302,11 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
     const protocols::ParticipantSchedule schedule =
         protocols::BuildSchedule(protocol, person.group);
     std::ostream quiet(nullptr);
-    std::optional<protocols::Date> first_date;
+    std::optional<base::Date> first_date;
     for (const protocols::ScheduledSession& session : schedule.sessions) {
       if (stop.load() || (options.interrupted && options.interrupted->load())) return;
       // Session 1 on the enrolment day; later ones in the middle of their windows.
-      protocols::Date day = start;
+      base::Date day = start;
       if (session.number > 1 && first_date) {
         day = *first_date + std::chrono::days{(session.earliest_day + session.latest_day) / 2};
       }

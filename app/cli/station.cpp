@@ -74,11 +74,11 @@ std::pair<StudyContext, storage::ParticipantRecord> LoadParticipant(storage::Dat
   return std::move(*found);
 }
 
-protocols::Date Today() {
+base::Date Today() {
   return std::chrono::floor<std::chrono::days>(std::chrono::system_clock::now());
 }
 
-protocols::Date DateOf(storage::UtcTime time) {
+base::Date DateOf(storage::UtcTime time) {
   return std::chrono::floor<std::chrono::days>(time);
 }
 

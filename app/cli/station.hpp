@@ -7,7 +7,7 @@
 #include <string>
 #include <utility>
 
-#include "hsc/protocols/date.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/protocols/protocol.hpp"
 #include "hsc/storage/database.hpp"
 
@@ -36,8 +36,8 @@ std::pair<StudyContext, storage::ParticipantRecord> LoadParticipant(storage::Dat
                                                                     const std::string& code,
                                                                     const std::string& study_code);
 
-protocols::Date Today();
-protocols::Date DateOf(storage::UtcTime time);
+base::Date Today();
+base::Date DateOf(storage::UtcTime time);
 /// The age band stored instead of the age ("18-29", "30-39", "40-50", or "<18", ">50").
 std::string AgeBand(int age_years);
 

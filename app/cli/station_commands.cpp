@@ -5,12 +5,12 @@
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/protocols/allocation.hpp"
 #include "hsc/protocols/eligibility.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 #include "hsc/protocols/schedule.hpp"
 #include "hsc/storage/exporter.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::app {
 namespace {
@@ -97,7 +97,7 @@ int RunEnroll(const EnrollOptions& options, std::ostream& out) {
   storage::Database db = OpenStation(options.db_path, "hsc enroll");
   const StudyContext context = LoadStudy(db, options.study);
   const protocols::Protocol& protocol = context.protocol;
-  const protocols::Date today = options.now ? DateOf(*options.now) : Today();
+  const base::Date today = options.now ? DateOf(*options.now) : Today();
   protocols::Screening screening;
   screening.age_years = options.age;
   screening.dominant_hand = ParseHand(options.handedness);
@@ -107,7 +107,7 @@ int RunEnroll(const EnrollOptions& options, std::ostream& out) {
       protocols::CheckEligibility(protocol.eligibility, screening);
   protocols::Consent consent;
   consent.form_version = options.consent_version;
-  consent.date = options.consent_date.empty() ? today : protocols::ParseDate(options.consent_date);
+  consent.date = options.consent_date.empty() ? today : base::ParseDate(options.consent_date);
   const auto consent_problems = protocols::CheckConsent(protocol, consent, today);
   failed.insert(failed.end(), consent_problems.begin(), consent_problems.end());
   if (!failed.empty()) {
@@ -150,7 +150,7 @@ int RunWithdraw(const std::string& db_path, const std::string& study, const std:
   if (reason.empty()) throw CommandError("--reason: a withdrawal needs a reason");
   storage::Database db = OpenStation(db_path, "hsc withdraw");
   const auto [context, participant] = LoadParticipant(db, code, study);
-  db.WithdrawParticipant(participant.id, storage::NowUtc(), reason,
+  db.WithdrawParticipant(participant.id, base::NowUtc(), reason,
                          {"operator:" + operator_name, reason});
   out << "'" << code << "' withdrawn from study '" << context.study.code
       << "': no further sessions; kept data stays\n";
@@ -159,8 +159,8 @@ int RunWithdraw(const std::string& db_path, const std::string& study, const std:
 
 int RunSchedule(const std::string& db_path, const std::string& date, std::ostream& out) {
   storage::Database db = OpenStation(db_path, "hsc schedule");
-  const protocols::Date day = date.empty() ? Today() : protocols::ParseDate(date);
-  out << "due on " << protocols::FormatDate(day) << ":\n";
+  const base::Date day = date.empty() ? Today() : base::ParseDate(date);
+  out << "due on " << base::FormatDate(day) << ":\n";
   int due = 0;
   for (const storage::StudyRecord& study : db.ListStudies()) {
     const StudyContext context = LoadStudy(db, study.code);
@@ -172,7 +172,7 @@ int RunSchedule(const std::string& db_path, const std::string& date, std::ostrea
       int next = 1;
       while (std::find(done.begin(), done.end(), next) != done.end()) ++next;
       if (next > static_cast<int>(schedule.sessions.size())) continue;
-      std::optional<protocols::Date> first;
+      std::optional<base::Date> first;
       for (const storage::SessionRecord& s : db.ListSessions(p.id)) {
         if (s.session_number == 1 && (!first || DateOf(s.started_at) < *first)) {
           first = DateOf(s.started_at);
@@ -185,8 +185,8 @@ int RunSchedule(const std::string& db_path, const std::string& date, std::ostrea
       if (!open && !overdue) continue;
       ++due;
       out << "  " << study.code << "  " << p.code << "  session " << next << "  window "
-          << protocols::FormatDate(window->earliest) << " .. "
-          << (window->latest ? protocols::FormatDate(*window->latest) : std::string("open"))
+          << base::FormatDate(window->earliest) << " .. "
+          << (window->latest ? base::FormatDate(*window->latest) : std::string("open"))
           << (overdue ? "  OVERDUE" : "") << "\n";
     }
   }

@@ -7,7 +7,7 @@
 #include <thread>
 #include <utility>
 
-#include "hsc/storage/utc_time.hpp"
+#include "hsc/base/utc_time.hpp"
 
 namespace hsc::app {
 namespace {
@@ -201,13 +201,13 @@ SetupStepRecord SessionRunner::BeginStep(SetupStep step, bool walk_through) {
     if (shown_.setup_waiting) std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   Publish();
-  record.confirmed_at_utc = storage::FormatUtc(storage::NowUtc());
+  record.confirmed_at_utc = base::FormatUtc(base::NowUtc());
   return record;
 }
 
 void SessionRunner::EndStep(SetupReport* report, SetupStepRecord record,
                             const device::DeviceStatus& status) {
-  record.acknowledged_at_utc = storage::FormatUtc(storage::NowUtc());
+  record.acknowledged_at_utc = base::FormatUtc(base::NowUtc());
   record.values_json = DeviceReportedJson(record.step, status);
   report->steps.push_back(std::move(record));
 }

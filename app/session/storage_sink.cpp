@@ -9,7 +9,7 @@
 #include <utility>
 
 #include "hsc/app/session/trial_parameters.hpp"
-#include "hsc/storage/utc_time.hpp"
+#include "hsc/base/utc_time.hpp"
 
 namespace hsc::app {
 
@@ -128,7 +128,7 @@ void StorageTrialSink::BeginTrial(const TrialBegin& begin) {
       begin.control_index >= 0 && index < parameters_json_.size()
           ? parameters_json_[index]
           : TrialParametersJson(*begin.control, *begin.metrics, timings_, setup_);
-  trial.started_at = storage::NowUtc();
+  trial.started_at = base::NowUtc();
   trial_ = writer_.BeginTrial(trial);
   ++trials_begun_;
   device_t0_s_ = -1.0;
@@ -178,7 +178,7 @@ void StorageTrialSink::EndTrial(const TrialEnd& end) {
   outcome.status = end.status == TrialStatus::kComplete ? storage::TrialStatus::kComplete
                                                         : storage::TrialStatus::kAborted;
   outcome.reason = end.reason;
-  outcome.ended_at = storage::NowUtc();
+  outcome.ended_at = base::NowUtc();
   outcome.actor = {actor_, end.reason};
   outcome.timing.ticks = static_cast<double>(end.timing.filter_ticks);
   outcome.timing.overruns = static_cast<double>(end.timing.missed_ticks);

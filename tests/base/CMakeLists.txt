@@ -4,4 +4,5 @@ hsc_add_gtest(NAME hsc_base_tests LABEL base
     sha256_test.cpp
     spsc_ring_test.cpp
     triple_buffer_test.cpp
+    utc_time_test.cpp
   LIBS hsc_base hsc_test_support)

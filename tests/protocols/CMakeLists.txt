@@ -4,7 +4,6 @@ find_package(Boost 1.74 REQUIRED)
 hsc_add_gtest(NAME hsc_protocols_tests LABEL protocols
   SOURCES
     allocation_test.cpp
-    date_test.cpp
     eligibility_test.cpp
     enrolment_test.cpp
     protocol_loader_fuzz_test.cpp

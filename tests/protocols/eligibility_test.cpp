@@ -85,14 +85,14 @@ TEST(Eligibility, CriteriaAreConfigurable) {
 
 TEST(Consent, OnTheProtocolsFormAndDatedAllowsAllocation) {
   const Protocol p = test::MakeProtocol({1, 1});
-  const Date today = ParseDate("2026-03-10");
-  EXPECT_TRUE(CheckConsent(p, Consent{"form-1", ParseDate("2026-03-10")}, today).empty());
-  EXPECT_TRUE(CheckConsent(p, Consent{"form-1", ParseDate("2026-03-01")}, today).empty());
+  const base::Date today = base::ParseDate("2026-03-10");
+  EXPECT_TRUE(CheckConsent(p, Consent{"form-1", base::ParseDate("2026-03-10")}, today).empty());
+  EXPECT_TRUE(CheckConsent(p, Consent{"form-1", base::ParseDate("2026-03-01")}, today).empty());
 }
 
 TEST(Consent, MissingWrongFormUndatedOrFutureIsRefused) {
   const Protocol p = test::MakeProtocol({1, 1});
-  const Date today = ParseDate("2026-03-10");
+  const base::Date today = base::ParseDate("2026-03-10");
   EXPECT_EQ(CheckConsent(p, std::nullopt, today),
             (std::vector<FailedCriterion>{
                 {"consent", "not recorded; expected consent on form form-1 before allocation"}}));
@@ -102,7 +102,7 @@ TEST(Consent, MissingWrongFormUndatedOrFutureIsRefused) {
   EXPECT_EQ(
       CheckConsent(p, Consent{"form-1", std::nullopt}, today),
       (std::vector<FailedCriterion>{{"consent", "expected the date consent was given, got none"}}));
-  EXPECT_EQ(CheckConsent(p, Consent{"form-1", ParseDate("2026-03-11")}, today),
+  EXPECT_EQ(CheckConsent(p, Consent{"form-1", base::ParseDate("2026-03-11")}, today),
             (std::vector<FailedCriterion>{
                 {"consent",
                  "expected consent on or before the enrolment date 2026-03-10, got 2026-03-11"}}));

@@ -25,9 +25,9 @@ EnrolmentRequest Request(const std::string& id) {
   EnrolmentRequest r;
   r.participant_id = id;
   r.screening = Screening{25, Hand::kRight, false, false};
-  r.consent = Consent{"form-1", ParseDate("2026-05-01")};
+  r.consent = Consent{"form-1", base::ParseDate("2026-05-01")};
   r.strata_levels = {{"sex", "female"}};
-  r.date = ParseDate("2026-05-02");
+  r.date = base::ParseDate("2026-05-02");
   return r;
 }
 
@@ -40,7 +40,7 @@ TEST(Enrolment, AnEligibleConsentedParticipantGetsTheNextRowOfTheirStratum) {
   EXPECT_EQ(a.participant->stratum, "sex=female");
   EXPECT_EQ(a.participant->allocation_position, 1);
   EXPECT_EQ(a.participant->group_id, s.GroupAt("sex=female", 1));
-  EXPECT_EQ(a.participant->enrolled_on, ParseDate("2026-05-02"));
+  EXPECT_EQ(a.participant->enrolled_on, base::ParseDate("2026-05-02"));
   EXPECT_FALSE(a.participant->withdrawal.has_value());
   const EnrolmentOutcome b = Enrol(s.protocol, s.table, Request("P02"));
   ASSERT_TRUE(b.allocated());
@@ -112,19 +112,19 @@ TEST(Enrolment, AnExhaustedStratumIsAnErrorOtherStrataGoOn) {
 TEST(Withdrawal, IsRecordedOnceAndNotBeforeEnrolment) {
   Study s;
   Participant p = *Enrol(s.protocol, s.table, Request("P01")).participant;
-  EXPECT_THROW(Withdraw(p, ParseDate("2026-05-01"), "too early"), EnrolmentError);
-  Withdraw(p, ParseDate("2026-05-20"), "moved away");
+  EXPECT_THROW(Withdraw(p, base::ParseDate("2026-05-01"), "too early"), EnrolmentError);
+  Withdraw(p, base::ParseDate("2026-05-20"), "moved away");
   ASSERT_TRUE(p.withdrawal.has_value());
-  EXPECT_EQ(p.withdrawal->date, ParseDate("2026-05-20"));
+  EXPECT_EQ(p.withdrawal->date, base::ParseDate("2026-05-20"));
   EXPECT_EQ(p.withdrawal->reason, "moved away");
-  EXPECT_THROW(Withdraw(p, ParseDate("2026-05-21"), "again"), EnrolmentError);
+  EXPECT_THROW(Withdraw(p, base::ParseDate("2026-05-21"), "again"), EnrolmentError);
 }
 
 TEST(Withdrawal, StopsEveryFurtherTrial) {
   Study s;
   Participant p = *Enrol(s.protocol, s.table, Request("P01")).participant;
   EXPECT_EQ(NextTrial(s.protocol, p, {}).state, ResumeCursor::State::kRun);
-  Withdraw(p, ParseDate("2026-05-03"), "");
+  Withdraw(p, base::ParseDate("2026-05-03"), "");
   EXPECT_EQ(NextTrial(s.protocol, p, {}).state, ResumeCursor::State::kWithdrawn);
 }
 

@@ -72,7 +72,7 @@ TEST(ResumeCursor, WalksEveryTrialInOrder) {
   const ParticipantSchedule s = BuildSchedule(p, "non_training");
   std::vector<TrialRecord> done;
   std::vector<std::string> visited;
-  const Date day = ParseDate("2026-01-05");
+  const base::Date day = base::ParseDate("2026-01-05");
   for (int guard = 0; guard < 1000; ++guard) {
     const ResumeCursor c = NextTrial(s, done, false);
     if (c.state == ResumeCursor::State::kFinished) break;
@@ -95,7 +95,7 @@ TEST(ResumeCursor, WalksEveryTrialInOrder) {
 TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
   const Protocol p = test::LoadShipped("mig-study");
   const ParticipantSchedule s = BuildSchedule(p, "training");
-  const Date day = ParseDate("2026-02-01");
+  const base::Date day = base::ParseDate("2026-02-01");
   std::vector<TrialRecord> done;
   for (const char* set : {"set1"}) {
     for (int t = 1; t <= 30; ++t)
@@ -120,7 +120,7 @@ TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
 
 TEST(ResumeCursor, AfterAnAbortedTrialReRunsItAsTheNextAttempt) {
   const ParticipantSchedule s = BuildSchedule(test::LoadShipped("demo"), "assisted");
-  const Date day = ParseDate("2026-02-01");
+  const base::Date day = base::ParseDate("2026-02-01");
   std::vector<TrialRecord> done = {{"session1", "set1", 1, 1, TrialStatus::kComplete, day},
                                    {"session1", "set1", 2, 1, TrialStatus::kAborted, day}};
   ResumeCursor c = NextTrial(s, done, false);
@@ -134,7 +134,7 @@ TEST(ResumeCursor, AfterAnAbortedTrialReRunsItAsTheNextAttempt) {
 
 TEST(ResumeCursor, RecordsThatDoNotFitTheScheduleAreErrors) {
   const ParticipantSchedule s = BuildSchedule(test::LoadShipped("demo"), "assisted");
-  const Date day = ParseDate("2026-02-01");
+  const base::Date day = base::ParseDate("2026-02-01");
   const auto error = [&](const std::vector<TrialRecord>& done) {
     try {
       NextTrial(s, done, false);
@@ -165,23 +165,25 @@ TEST(ResumeCursor, EverythingCompleteIsFinished) {
   std::vector<TrialRecord> done;
   for (const char* set : {"set1", "set2", "set3"}) {
     for (int t = 1; t <= 3; ++t)
-      done.push_back({"session1", set, t, 1, TrialStatus::kComplete, ParseDate("2026-01-01")});
+      done.push_back(
+          {"session1", set, t, 1, TrialStatus::kComplete, base::ParseDate("2026-01-01")});
   }
   EXPECT_EQ(NextTrial(s, done, false).state, ResumeCursor::State::kFinished);
 }
 
 TEST(SessionWindow, FirstSessionOpensAtEnrolmentLaterOnesFollowTheFirstSessionsDate) {
   const ParticipantSchedule s = BuildSchedule(test::LoadShipped("ocip-study"), "training");
-  const Date enrolled = ParseDate("2026-03-02");
+  const base::Date enrolled = base::ParseDate("2026-03-02");
   const std::optional<DueWindow> first = SessionWindow(s, 1, enrolled, std::nullopt);
   ASSERT_TRUE(first.has_value());
   EXPECT_EQ(first->earliest, enrolled);
   EXPECT_FALSE(first->latest.has_value());
   EXPECT_FALSE(SessionWindow(s, 2, enrolled, std::nullopt).has_value());
-  const std::optional<DueWindow> second = SessionWindow(s, 2, enrolled, ParseDate("2026-03-05"));
+  const std::optional<DueWindow> second =
+      SessionWindow(s, 2, enrolled, base::ParseDate("2026-03-05"));
   ASSERT_TRUE(second.has_value());
-  EXPECT_EQ(second->earliest, ParseDate("2026-03-11"));
-  EXPECT_EQ(second->latest, ParseDate("2026-03-13"));
+  EXPECT_EQ(second->earliest, base::ParseDate("2026-03-11"));
+  EXPECT_EQ(second->latest, base::ParseDate("2026-03-13"));
   EXPECT_THROW(SessionWindow(s, 3, enrolled, std::nullopt), ScheduleError);
 }
 
@@ -190,13 +192,13 @@ ParticipantProgress Progress(const std::string& id, const std::string& group,
   ParticipantProgress p;
   p.participant.id = id;
   p.participant.group_id = group;
-  p.participant.enrolled_on = ParseDate(enrolled);
+  p.participant.enrolled_on = base::ParseDate(enrolled);
   return p;
 }
 
 void CompleteSession(ParticipantProgress& p, const std::string& session, const char* date) {
   for (int t = 1; t <= 30; ++t) {
-    p.trials.push_back({session, "set1", t, 1, TrialStatus::kComplete, ParseDate(date)});
+    p.trials.push_back({session, "set1", t, 1, TrialStatus::kComplete, base::ParseDate(date)});
   }
 }
 
@@ -212,15 +214,15 @@ TEST(DueOn, ListsTheNextSessionOfEveryActiveParticipantWhoseWindowHasOpened) {
   CompleteSession(all.back(), "week1", "2026-04-01");
   CompleteSession(all.back(), "week2", "2026-04-08");
   all.push_back(Progress("P5", "training", "2026-04-01"));  // Withdrawn.
-  all.back().participant.withdrawal = Withdrawal{ParseDate("2026-04-03"), "ill"};
+  all.back().participant.withdrawal = Withdrawal{base::ParseDate("2026-04-03"), "ill"};
   all.push_back(Progress("P6", "control", "2026-04-05"));  // Session 2 not open until 04-12.
   CompleteSession(all.back(), "week1", "2026-04-06");
   all.push_back(Progress("P0", "control", "2026-04-01"));  // Session 2 started, interrupted.
   CompleteSession(all.back(), "week1", "2026-04-01");
   all.back().trials.push_back(
-      {"week2", "set1", 1, 1, TrialStatus::kAborted, ParseDate("2026-04-08")});
+      {"week2", "set1", 1, 1, TrialStatus::kAborted, base::ParseDate("2026-04-08")});
 
-  const std::vector<DueSession> due = DueOn(p, all, ParseDate("2026-04-08"));
+  const std::vector<DueSession> due = DueOn(p, all, base::ParseDate("2026-04-08"));
   ASSERT_EQ(due.size(), 4u);
   EXPECT_EQ(due[0].participant_id, "P0");
   EXPECT_EQ(due[0].session_id, "week2");
@@ -231,15 +233,15 @@ TEST(DueOn, ListsTheNextSessionOfEveryActiveParticipantWhoseWindowHasOpened) {
   EXPECT_FALSE(due[1].window.latest.has_value());
   EXPECT_FALSE(due[1].started);
   EXPECT_EQ(due[2].participant_id, "P2");
-  EXPECT_EQ(due[2].window.earliest, ParseDate("2026-04-08"));
-  EXPECT_EQ(due[2].window.latest, ParseDate("2026-04-10"));
+  EXPECT_EQ(due[2].window.earliest, base::ParseDate("2026-04-08"));
+  EXPECT_EQ(due[2].window.latest, base::ParseDate("2026-04-10"));
   EXPECT_FALSE(due[2].overdue);
   EXPECT_EQ(due[3].participant_id, "P3");
   EXPECT_TRUE(due[3].overdue);
 
   // The day before, P2's window is not open yet; P5 was not yet withdrawn.
   std::vector<std::string> before;
-  for (const DueSession& d : DueOn(p, all, ParseDate("2026-04-02")))
+  for (const DueSession& d : DueOn(p, all, base::ParseDate("2026-04-02")))
     before.push_back(d.participant_id);
   EXPECT_EQ(before, (std::vector<std::string>{"P1", "P3", "P5"}));
 }

@@ -21,7 +21,6 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     sqlite_connection_test.cpp
     trial_store_test.cpp
     trial_writer_test.cpp
-    utc_time_test.cpp
   LIBS hsc_storage hsc_test_support SQLite::SQLite3)
 target_compile_definitions(hsc_storage_tests PRIVATE
   HSC_STORAGE_PROBE="$<TARGET_FILE:hsc_storage_probe>"

@@ -13,8 +13,8 @@
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database.hpp"
-#include "hsc/storage/utc_time.hpp"
 #include "hsc/ui/scene_geometry.hpp"
 #include "station_fixture.hpp"
 
@@ -128,7 +128,7 @@ TEST(SessionCommand, AnInterruptedSessionResumesWithANewAttemptAndKeepsTheOldSam
     storage::SessionRecord session;
     session.participant_id = p->id;
     session.session_number = 1;
-    session.started_at = storage::NowUtc();
+    session.started_at = base::NowUtc();
     const storage::SessionRecord s = db.StartSession(session, {"test", ""});
     for (int trial = 1; trial <= 2; ++trial) {
       storage::TrialRecord t;
@@ -136,14 +136,14 @@ TEST(SessionCommand, AnInterruptedSessionResumesWithANewAttemptAndKeepsTheOldSam
       t.set_number = 1;
       t.trial_number = trial;
       t.assistance = "none";
-      t.started_at = storage::NowUtc();
+      t.started_at = base::NowUtc();
       const std::int64_t id = db.BeginTrial(t);
       std::vector<storage::SampleRecord> samples(120);
       for (std::size_t i = 0; i < samples.size(); ++i) samples[i].t_s = (i + 1) / 60.0;
       db.AppendSamples(id, 0, samples);
       if (trial == 1) {
         storage::TrialOutcome done;
-        done.ended_at = storage::NowUtc();
+        done.ended_at = base::NowUtc();
         db.EndTrial(id, done);
       } else {
         interrupted_trial = id;

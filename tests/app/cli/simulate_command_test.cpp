@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database.hpp"
-#include "hsc/storage/utc_time.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
 
 namespace hsc::app {
@@ -61,8 +61,7 @@ Stored Load(const std::string& db_path) {
     for (const storage::SessionRecord& s : db.ListSessions(p.id)) {
       std::ostringstream session;
       session << p.code << " session " << s.session_number << " "
-              << storage::FormatUtc(s.started_at).substr(0, 10) << " "
-              << static_cast<int>(s.status);
+              << base::FormatUtc(s.started_at).substr(0, 10) << " " << static_cast<int>(s.status);
       stored.rows.push_back(session.str());
       for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
         std::ostringstream trial;
