@@ -15,7 +15,7 @@ add_library(hsc_test_support STATIC
 hsc_include_root(hsc_test_support tests PUBLIC)
 hsc_target_warnings(hsc_test_support)
 target_compile_definitions(hsc_test_support PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(hsc_test_support PUBLIC hsc_allocation_counter Threads::Threads)
+target_link_libraries(hsc_test_support PUBLIC hsc_allocation_counter hsc_base Threads::Threads)
 
 # LoadTestDdsProfile(): the only helper that needs Fast DDS.
 add_library(hsc_test_support_dds STATIC support/dds_test_profile_loader.cpp)

@@ -1,16 +1,13 @@
 #include "hsc/app/cli/device_process.hpp"
 
-#include <fcntl.h>
-#include <signal.h>
-#include <sys/prctl.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
-#include <thread>
+#include <stdexcept>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/base/child_process.hpp"
 
 namespace hsc::app {
 
@@ -34,27 +31,14 @@ std::string FindDeviceBinary() {
 
 DeviceProcess::DeviceProcess(const std::string& binary, const std::vector<std::string>& args,
                              bool quiet) {
-  std::vector<std::string> argv_storage;
-  argv_storage.push_back(binary);
-  argv_storage.insert(argv_storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (std::string& a : argv_storage) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  const pid_t parent = getpid();
-  pid_ = fork();
-  if (pid_ < 0) throw CommandError("cannot start nact3d-device: fork failed");
-  if (pid_ == 0) {
-    prctl(PR_SET_PDEATHSIG, SIGTERM);
-    if (getppid() != parent) _exit(127);
-    if (quiet) {
-      const int null = open("/dev/null", O_WRONLY);
-      if (null >= 0) {
-        dup2(null, STDOUT_FILENO);
-        close(null);
-      }
-    }
-    execv(binary.c_str(), argv.data());
-    _exit(127);
+  std::vector<std::string> argv = {binary};
+  argv.insert(argv.end(), args.begin(), args.end());
+  base::SpawnOptions options;
+  options.quiet = quiet;
+  try {
+    pid_ = base::SpawnChild(argv, options);
+  } catch (const std::runtime_error& e) {
+    throw CommandError(std::string("cannot start nact3d-device: ") + e.what());
   }
 }
 
@@ -63,29 +47,24 @@ DeviceProcess::~DeviceProcess() {
 }
 
 bool DeviceProcess::Running() {
-  if (reaped_ || pid_ <= 0) return false;
-  const pid_t r = waitpid(pid_, &status_, WNOHANG);
-  if (r == pid_) reaped_ = true;
-  return !reaped_;
+  if (status_ || pid_ <= 0) return false;
+  status_ = base::TryReapChild(pid_);
+  return !status_;
 }
 
 std::string DeviceProcess::Stop(std::chrono::milliseconds grace) {
   if (pid_ <= 0) return "not started";
-  if (!reaped_ && Running()) {
-    kill(pid_, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + grace;
-    while (Running() && std::chrono::steady_clock::now() < deadline) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (Running()) {
-      kill(pid_, SIGKILL);
-      waitpid(pid_, &status_, 0);
-      reaped_ = true;
-      return "did not stop within the grace period; killed";
+  if (!status_ && Running()) {
+    try {
+      const base::StopResult stopped = base::StopChild(pid_, grace);
+      status_ = stopped.status;
+      if (stopped.killed) return "did not stop within the grace period; killed";
+    } catch (const std::runtime_error& e) {
+      return e.what();
     }
   }
-  if (WIFEXITED(status_)) return "exited with code " + std::to_string(WEXITSTATUS(status_));
-  if (WIFSIGNALED(status_)) return "ended by signal " + std::to_string(WTERMSIG(status_));
+  if (status_->exited) return "exited with code " + std::to_string(status_->code);
+  if (status_->signal != 0) return "ended by signal " + std::to_string(status_->signal);
   return "ended";
 }
 

@@ -12,19 +12,12 @@
 #include <thread>
 #include <vector>
 
+#include "hsc/base/child_process.hpp"
+
 namespace hsc::test {
 
-/// How a child process ended.
-struct ExitStatus {
-  bool exited = false;  ///< true: it called exit(); false: a signal ended it
-  int code = -1;        ///< exit code when `exited`
-  int signal = 0;       ///< terminating signal when not `exited`
-
-  /// True when it exited with code 0.
-  bool Succeeded() const { return exited && code == 0; }
-  /// "exit code 3" or "killed by signal 9 (Killed)".
-  std::string Describe() const;
-};
+/// How a child process ended ("exit code 3", "killed by signal 9 (Killed)").
+using ExitStatus = base::ExitStatus;
 
 /// Options for ChildProcess::Start.
 struct ChildOptions {
@@ -34,8 +27,8 @@ struct ChildOptions {
   std::string working_directory;
 };
 
-/// A child process started by a test, with its standard output and standard error captured
-/// together, line by line.
+/// A child process started by a test (base::SpawnChild), with its standard output and standard
+/// error captured together, line by line.
 ///
 /// The child gets SIGTERM if the thread that started it dies (PR_SET_PDEATHSIG), so a crashed
 /// test never leaves a device process behind. It is stopped by its process id only — never a

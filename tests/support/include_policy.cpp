@@ -176,8 +176,10 @@ std::vector<IncludeViolation> CheckCoreIncludes(std::string_view source, std::st
   return violations;
 }
 
-// The libraries hsc_base links PRIVATE, whose headers only its .cpp files may include.
-constexpr std::array kBasePrivateLibraries = {"openssl/"};
+// What only base's .cpp files may include: the libraries hsc_base links PRIVATE and the POSIX
+// process calls (child_process.cpp).
+constexpr std::array kBasePrivateLibraries = {"openssl/", "fcntl.h", "signal.h", "sys/",
+                                              "unistd.h"};
 
 std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::string_view file) {
   std::vector<IncludeViolation> violations;

@@ -34,7 +34,8 @@ std::vector<IncludeViolation> CheckCoreIncludesInTree(const std::filesystem::pat
 /// Checks the `#include` lines of one source text against base's rule (ARCHITECTURE §2): the C++
 /// standard library's headers (no directory, no extension) and base's own "hsc/base/..."
 /// headers; a source file (not a .hpp) may also include a library hsc_base links PRIVATE
-/// (OpenSSL's "openssl/..."). Anything else — C or POSIX headers, a third-party library, another
+/// (OpenSSL's "openssl/...") and the POSIX process headers (<unistd.h>, <fcntl.h>, <signal.h>,
+/// <sys/...>). Anything else — C or POSIX headers, a third-party library, another
 /// folder's headers, a computed `#include MACRO` — is a violation.
 std::vector<IncludeViolation> CheckBaseIncludes(std::string_view source, std::string_view file);
 

@@ -82,12 +82,12 @@ TEST(BaseIncludePolicy, RefusesOtherFoldersThirdPartyAndSystemHeaders) {
 #include <sys/wait.h>
 #include HSC_HEADER
 )";
-  const auto v = CheckBaseIncludes(source, "bad.cpp");
+  const auto v = CheckBaseIncludes(source, "bad.hpp");
   ASSERT_EQ(v.size(), 7u);
   EXPECT_NE(v[0].reason.find("another folder"), std::string::npos);
   EXPECT_NE(v[1].reason.find("rooted"), std::string::npos);
   EXPECT_EQ(v[2].Describe(),
-            "bad.cpp:4: #include <Eigen/Dense>: base uses only the C++ standard library");
+            "bad.hpp:4: #include <Eigen/Dense>: base uses only the C++ standard library");
   EXPECT_NE(v[6].reason.find("computed"), std::string::npos);
 }
 
@@ -96,6 +96,9 @@ TEST(BaseIncludePolicy, OnlyASourceFileMayIncludeALibraryBaseLinksPrivate) {
   EXPECT_TRUE(CheckBaseIncludes(source, "base/sha256.cpp").empty());
   EXPECT_EQ(CheckBaseIncludes(source, "base/sha256.hpp").size(), 1u);
   EXPECT_EQ(CheckBaseIncludes("#include <sqlite3.h>\n", "base/x.cpp").size(), 1u);
+  EXPECT_TRUE(
+      CheckBaseIncludes("#include <sys/wait.h>\n#include <unistd.h>\n", "base/p.cpp").empty());
+  EXPECT_EQ(CheckBaseIncludes("#include <unistd.h>\n", "base/p.hpp").size(), 1u);
 }
 
 TEST(CoreIncludePolicy, RefusesThreadsStreamsFilesAndClocks) {
