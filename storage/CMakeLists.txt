@@ -13,6 +13,7 @@ add_library(hsc_storage STATIC
   database_lock.cpp
   device_chunk_codec.cpp
   exporter.cpp
+  json_object.cpp
   records.cpp
   recovery_file.cpp
   schema.cpp

@@ -12,6 +12,7 @@
 #include "hsc/base/sha256.hpp"
 #include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database_lock.hpp"
+#include "hsc/storage/json_object.hpp"
 #include "hsc/storage/schema.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
@@ -107,8 +108,7 @@ StudyRecord ReadStudy(const Statement& s) {
 }
 
 void RequireJsonObject(const std::string& text, const std::string& what) {
-  const auto value = nlohmann::json::parse(text, nullptr, false);
-  if (value.is_discarded() || !value.is_object()) {
+  if (!IsJsonObject(text)) {
     throw std::invalid_argument(what + " \"" + text.substr(0, 80) + "\" is not a JSON object");
   }
 }

@@ -1,11 +1,11 @@
 #include "hsc/storage/trial_store.hpp"
 
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
 #include "hsc/base/utc_time.hpp"
 #include "hsc/storage/audit_log.hpp"
+#include "hsc/storage/json_object.hpp"
 #include "hsc/storage/storage_error.hpp"
 
 namespace hsc::storage {
@@ -63,8 +63,7 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
   if (trial.assistance.empty()) {
     throw std::invalid_argument("trial assistance is empty; expected a mode such as \"none\"");
   }
-  const auto parameters = nlohmann::json::parse(trial.parameters_json, nullptr, false);
-  if (parameters.is_discarded() || !parameters.is_object()) {
+  if (!IsJsonObject(trial.parameters_json)) {
     throw std::invalid_argument("trial parameters_json \"" + trial.parameters_json.substr(0, 80) +
                                 "\" is not a JSON object");
   }

@@ -15,6 +15,7 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     database_test.cpp
     device_chunk_codec_test.cpp
     exporter_test.cpp
+    json_object_test.cpp
     records_test.cpp
     recovery_file_test.cpp
     schema_test.cpp
