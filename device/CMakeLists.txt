@@ -3,6 +3,7 @@
 # May depend on: hsc_core, Fast DDS (PRIVATE; generated types stay inside device/).
 add_library(hsc_device STATIC
   clock.cpp
+  device_command_line.cpp
   device_config.cpp
   device_loop.cpp
   fault_text.cpp

@@ -25,6 +25,7 @@
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/latency_stats.hpp"
 #include "hsc/device/dds/round_trip_timing.hpp"
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/device/loop_timing.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
@@ -350,23 +351,17 @@ void MeasureDdsFigure(const CheckTimingOptions& o,
 
   std::vector<std::string> echo_args = {"dds-echo", "--domain", std::to_string(bare_domain),
                                         "--samples", std::to_string(device::kTimedStepTicks)};
-  std::vector<std::string> device_args = {"--mode",
-                                          "lockstep",
-                                          "--domain",
-                                          std::to_string(device_domain),
-                                          "--participant",
-                                          "synthetic:skill=0.6,seed=4",
-                                          "--liveliness-lease-ms",
-                                          "1000",
-                                          "--command-deadline-ms",
-                                          "1000",
-                                          "--lockstep-wall-lease-ms",
-                                          "10000"};
+  const device::DeviceCommandLine line{.domain = device_domain,
+                                       .mode = "lockstep",
+                                       .participant = "synthetic:skill=0.6,seed=4",
+                                       .profile = o.profile,
+                                       .liveliness_lease_ms = 1000,
+                                       .command_deadline_ms = 1000,
+                                       .lockstep_wall_lease_ms = 10000};
+  const std::vector<std::string> device_args = device::DeviceArguments(line);
   if (!o.profile.empty()) {
-    for (auto* args : {&echo_args, &device_args}) {
-      args->push_back("--profile");
-      args->push_back(o.profile);
-    }
+    echo_args.push_back("--profile");
+    echo_args.push_back(o.profile);
   }
   const DeviceProcess echo(o.echo_binary.empty() ? SelfBinary() : o.echo_binary, echo_args, true);
   const DeviceProcess device_process(o.device_binary.empty() ? FindDeviceBinary() : o.device_binary,

@@ -9,6 +9,7 @@
 #include "hsc/app/cli/session_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/storage/database.hpp"
 
 namespace hsc::app {
@@ -83,10 +84,12 @@ int RunDemo(const DemoOptions& options, std::ostream& out) {
 
   out << "== sessions over DDS (loopback only) with the real nact3d-device, lockstep\n";
   const int lease_ms = 1000;  // generous: the demo may share a busy machine
-  DeviceProcess device(FindDeviceBinary(),
-                       {"--domain", std::to_string(options.domain), "--mode", "lockstep",
-                        "--participant", "none", "--liveliness-lease-ms", std::to_string(lease_ms),
-                        "--command-deadline-ms", std::to_string(lease_ms)});
+  const device::DeviceCommandLine line{.domain = options.domain,
+                                       .mode = "lockstep",
+                                       .participant = "none",
+                                       .liveliness_lease_ms = lease_ms,
+                                       .command_deadline_ms = lease_ms};
+  DeviceProcess device(FindDeviceBinary(), device::DeviceArguments(line));
   out << "started nact3d-device (pid " << device.pid() << ", DDS domain " << options.domain
       << ")\n";
   int status = 0;

@@ -22,6 +22,7 @@
 #include "hsc/base/utc_time.hpp"
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/protocols/schedule.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_writer.hpp"
@@ -253,25 +254,14 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
     dds.timing.filter_command_deadline_s = options.liveliness_lease_ms / 1000.0;
     dds.lockstep = options.clock == "lockstep";
     if (options.spawn_device) {
-      std::vector<std::string> args = {"--domain",
-                                       std::to_string(options.domain),
-                                       "--mode",
-                                       options.clock,
-                                       "--participant",
-                                       "none",
-                                       "--liveliness-lease-ms",
-                                       std::to_string(options.liveliness_lease_ms),
-                                       "--command-deadline-ms",
-                                       std::to_string(options.liveliness_lease_ms)};
-      if (!options.profile.empty()) {
-        args.push_back("--profile");
-        args.push_back(options.profile);
-      }
-      if (!options.participant_profile.empty()) {
-        args.push_back("--participant-profile");
-        args.push_back(options.participant_profile);
-      }
-      spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), args);
+      const device::DeviceCommandLine line{.domain = options.domain,
+                                           .mode = options.clock,
+                                           .participant = "none",
+                                           .profile = options.profile,
+                                           .participant_profile = options.participant_profile,
+                                           .liveliness_lease_ms = options.liveliness_lease_ms,
+                                           .command_deadline_ms = options.liveliness_lease_ms};
+      spawned = std::make_unique<DeviceProcess>(FindDeviceBinary(), device::DeviceArguments(line));
       out << "started nact3d-device (pid " << spawned->pid() << ", DDS domain " << options.domain
           << ", " << options.clock << ")\n";
     }

@@ -22,7 +22,7 @@ target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_
 find_package(SQLite3 REQUIRED)
 hsc_add_gtest(NAME hsc_program_tests LABEL app USES_FAST_DDS
   SOURCES main_test.cpp
-  LIBS hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LIBS hsc_device hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 400)
 target_compile_definitions(hsc_program_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

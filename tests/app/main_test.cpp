@@ -21,6 +21,7 @@
 #include <thread>
 #include <vector>
 
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
@@ -219,11 +220,22 @@ struct Station {
   }
 };
 
+// A lockstep nact3d-device with no participant model, leases for a loaded machine.
+std::vector<std::string> LockstepDeviceArgv(int domain, const std::string& profile) {
+  const device::DeviceCommandLine line{.domain = domain,
+                                       .mode = "lockstep",
+                                       .participant = "none",
+                                       .profile = profile,
+                                       .liveliness_lease_ms = 500,
+                                       .command_deadline_ms = 500,
+                                       .lockstep_wall_lease_ms = 1000};
+  std::vector<std::string> argv = {kDevice};
+  for (std::string& arg : device::DeviceArguments(line)) argv.push_back(std::move(arg));
+  return argv;
+}
+
 std::unique_ptr<ChildProcess> StartDevice(int domain) {
-  return ChildProcess::Start({kDevice, "--domain", std::to_string(domain), "--mode", "lockstep",
-                              "--participant", "none", "--profile", TestDdsProfile().xml_file,
-                              "--liveliness-lease-ms", "500", "--command-deadline-ms", "500",
-                              "--lockstep-wall-lease-ms", "1000"});
+  return ChildProcess::Start(LockstepDeviceArgv(domain, TestDdsProfile().xml_file));
 }
 
 // `hsc session COMMAND` for `code` against a lockstep nact3d-device on `domain`, scripted.
@@ -607,10 +619,7 @@ TEST(HscProgramFaults, KillingTheDeviceOverAndOverNeverTakesHscDown) {
   const DomainLease domain;
   const std::string profile = std::string(HSC_SOURCE_DIR) + "/assets/dds/default-loopback.xml";
   const auto start_device = [&] {
-    return ChildProcess::Start({kDevice, "--domain", std::to_string(domain.id()), "--mode",
-                                "lockstep", "--participant", "none", "--profile", profile,
-                                "--liveliness-lease-ms", "500", "--command-deadline-ms", "500",
-                                "--lockstep-wall-lease-ms", "1000"});
+    return ChildProcess::Start(LockstepDeviceArgv(domain.id(), profile));
   };
   std::vector<std::string> argv = {kHsc};
   for (std::string a : SessionArgs(station.db, "P01", "run", domain.id())) {

@@ -2,6 +2,7 @@
 hsc_add_gtest(NAME hsc_device_tests LABEL device
   SOURCES
     clock_test.cpp
+    device_command_line_test.cpp
     device_config_test.cpp
     device_loop_test.cpp
     fault_text_test.cpp
@@ -18,7 +19,9 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     unassisted_trials_test.cpp
     watchdog_test.cpp
   LIBS hsc_device hsc_protocols hsc_test_support)
-target_compile_definitions(hsc_device_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+target_compile_definitions(hsc_device_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets"
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_device_tests nact3d-device)
 
 # Measured, never asserted: the cost of one tick, and the real-time loop against a bare
 # clock_nanosleep loop in the same run (README: "Measured").

@@ -10,6 +10,7 @@
 
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/device_host.hpp"
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
@@ -35,21 +36,15 @@ inline TopicTiming TestTiming() {
 inline std::vector<std::string> DeviceArgs(const std::string& mode, int domain,
                                            WatchdogLeases leases,
                                            const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> args = {HSC_NACT3D_DEVICE,
-                                   "--mode",
-                                   mode,
-                                   "--domain",
-                                   std::to_string(domain),
-                                   "--profile",
-                                   hsc::test::TestDdsProfile().xml_file,
-                                   "--liveliness-lease-ms",
-                                   std::to_string(kTestLivelinessLeaseMs),
-                                   "--command-deadline-ms",
-                                   "1000",
-                                   "--watchdog-lease-ms",
-                                   std::to_string(leases.device_ms),
-                                   "--lockstep-wall-lease-ms",
-                                   std::to_string(leases.lockstep_wall_ms)};
+  const DeviceCommandLine line{.domain = domain,
+                               .mode = mode,
+                               .profile = hsc::test::TestDdsProfile().xml_file,
+                               .liveliness_lease_ms = kTestLivelinessLeaseMs,
+                               .command_deadline_ms = 1000,
+                               .watchdog_lease_ms = leases.device_ms,
+                               .lockstep_wall_lease_ms = leases.lockstep_wall_ms};
+  std::vector<std::string> args = {HSC_NACT3D_DEVICE};
+  for (std::string& arg : DeviceArguments(line)) args.push_back(std::move(arg));
   args.insert(args.end(), extra.begin(), extra.end());
   return args;
 }

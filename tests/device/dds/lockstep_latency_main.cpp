@@ -21,6 +21,7 @@
 #include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/dds/latency_stats.hpp"
 #include "hsc/device/dds/round_trip_timing.hpp"
+#include "hsc/device/device_command_line.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
@@ -37,10 +38,16 @@ int Run(int steps, int block, const std::string& profile) {
   auto echo = hsc::test::ChildProcess::Start({HSC_DDS_PINGPONG, "--role", "echo", "--domain",
                                               std::to_string(bare_domain), "--profile", profile,
                                               "--samples", "17"});
-  auto device = hsc::test::ChildProcess::Start(
-      {HSC_NACT3D_DEVICE, "--mode", "lockstep", "--domain", std::to_string(device_domain.id()),
-       "--profile", profile, "--participant", "synthetic:skill=0.6,seed=4", "--liveliness-lease-ms",
-       "1000", "--command-deadline-ms", "1000", "--lockstep-wall-lease-ms", "10000"});
+  const hsc::device::DeviceCommandLine line{.domain = device_domain.id(),
+                                            .mode = "lockstep",
+                                            .participant = "synthetic:skill=0.6,seed=4",
+                                            .profile = profile,
+                                            .liveliness_lease_ms = 1000,
+                                            .command_deadline_ms = 1000,
+                                            .lockstep_wall_lease_ms = 10000};
+  std::vector<std::string> device_argv = {HSC_NACT3D_DEVICE};
+  for (std::string& arg : hsc::device::DeviceArguments(line)) device_argv.push_back(std::move(arg));
+  auto device = hsc::test::ChildProcess::Start(device_argv);
   if (!echo->WaitForLine("echo ready", milliseconds(15000)) ||
       !device->WaitForLine("ready", milliseconds(15000))) {
     std::fprintf(stderr, "a child did not start:\n%s\n%s\n", echo->Output().c_str(),
