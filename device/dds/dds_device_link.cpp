@@ -84,30 +84,17 @@ struct DdsDeviceLink::Impl {
     std::optional<ScopedSchedFifo> real_time;
     if (!options.lockstep) real_time.emplace(kLinkDdsPriority);
     participant = CreateParticipant(options.profile, options.domain_id);
-    auto& p = *participant;
-    fdds::Topic* samples_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
-    fdds::Topic* command_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
-    fdds::Topic* task_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
-    fdds::Topic* control_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
-    fdds::Topic* status_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
-    fdds::Publisher* publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::Subscriber* subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (publisher == nullptr || subscriber == nullptr) {
-      throw std::runtime_error("DDS publisher or subscriber of the device link not created");
-    }
+    const DeviceTopics topics = MakeDeviceTopics(*participant, "the device link");
+    fdds::Publisher& publisher = *topics.publisher;
+    fdds::Subscriber& subscriber = *topics.subscriber;
     const TopicTiming& t = options.timing;
-    command_writer = MakeWriter(*publisher, *command_topic, FilterCommandWriterQos(*publisher, t));
-    task_writer = MakeWriter(*publisher, *task_topic, TaskStateWriterQos(*publisher));
-    control_writer = MakeWriter(*publisher, *control_topic, DeviceControlWriterQos(*publisher, t));
-    samples_reader = MakeReader(*subscriber, *samples_topic, DeviceSamplesReaderQos(*subscriber, t),
+    command_writer = MakeWriter(publisher, *topics.command, FilterCommandWriterQos(publisher, t));
+    task_writer = MakeWriter(publisher, *topics.task_state, TaskStateWriterQos(publisher));
+    control_writer = MakeWriter(publisher, *topics.control, DeviceControlWriterQos(publisher, t));
+    samples_reader = MakeReader(subscriber, *topics.samples, DeviceSamplesReaderQos(subscriber, t),
                                 &samples_listener, fdds::StatusMask::data_available());
     status_reader = MakeReader(
-        *subscriber, *status_topic, DeviceStatusReaderQos(*subscriber, t), &status_listener,
+        subscriber, *topics.status, DeviceStatusReaderQos(subscriber, t), &status_listener,
         fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed());
     if (!options.lockstep) sender = std::thread([this] { SendQueued(); });
   }

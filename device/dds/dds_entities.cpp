@@ -6,9 +6,30 @@
 
 #include <stdexcept>
 
+#include "device_topicsPubSubTypes.h"
+#include "hsc/device/dds/topic_qos.hpp"
+
 namespace hsc::device {
 
 using eprosima::fastrtps::types::ReturnCode_t;
+
+DeviceTopics MakeDeviceTopics(fdds::DomainParticipant& p, const std::string& side) {
+  DeviceTopics t;
+  t.samples =
+      MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
+  t.command =
+      MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
+  t.task_state = MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
+  t.control =
+      MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
+  t.status = MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
+  t.publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  t.subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (t.publisher == nullptr || t.subscriber == nullptr) {
+    throw std::runtime_error("DDS publisher or subscriber of " + side + " not created");
+  }
+  return t;
+}
 
 fdds::Topic* MakeTopic(fdds::DomainParticipant& participant, fdds::TypeSupport type,
                        const std::string& name) {

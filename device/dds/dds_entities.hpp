@@ -14,6 +14,24 @@ namespace hsc::device {
 
 namespace fdds = eprosima::fastdds::dds;
 
+/// The five topics of the device (ARCHITECTURE §4, "DDS") on one participant, with the
+/// publisher and subscriber their writers and readers are made from.
+struct DeviceTopics {
+  fdds::Topic* samples = nullptr;     ///< hsc_DeviceSamples (device → app)
+  fdds::Topic* command = nullptr;     ///< hsc_FilterCommand (app → device)
+  fdds::Topic* task_state = nullptr;  ///< hsc_TaskState (app → device)
+  fdds::Topic* control = nullptr;     ///< hsc_DeviceControl (app → device)
+  fdds::Topic* status = nullptr;      ///< hsc_DeviceStatus (device → app)
+  fdds::Publisher* publisher = nullptr;
+  fdds::Subscriber* subscriber = nullptr;
+};
+
+/// Registers the device's IDL types and creates its five topics, a publisher and a subscriber
+/// (default QoS of the participant's profile) on `participant`. `side` names who asks ("the
+/// device", "the device link") in the error.
+/// @throws std::runtime_error naming the topic, or `side` for the publisher or subscriber.
+DeviceTopics MakeDeviceTopics(fdds::DomainParticipant& participant, const std::string& side);
+
 /// Registers `type` (once) and creates the topic `name` of it.
 /// @throws std::runtime_error naming the topic if Fast DDS refuses.
 fdds::Topic* MakeTopic(fdds::DomainParticipant& participant, fdds::TypeSupport type,

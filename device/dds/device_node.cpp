@@ -53,31 +53,17 @@ class CommandEvents final : public fdds::DataReaderListener {
 struct DeviceNode::Impl {
   Impl(const DeviceNodeOptions& o, DeviceHost& h) : options(o), host(h) {
     participant = CreateParticipant(options.profile, options.domain_id);
-    auto& p = *participant;
-    fdds::Topic* samples_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
-    fdds::Topic* command_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
-    fdds::Topic* task_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
-    fdds::Topic* control_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
-    fdds::Topic* status_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
-    fdds::Publisher* publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::Subscriber* subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (publisher == nullptr || subscriber == nullptr) {
-      throw std::runtime_error("DDS publisher or subscriber of the device not created");
-    }
+    const DeviceTopics topics = MakeDeviceTopics(*participant, "the device");
+    fdds::Publisher& publisher = *topics.publisher;
+    fdds::Subscriber& subscriber = *topics.subscriber;
     const TopicTiming& t = options.timing;
-    samples_writer = MakeWriter(*publisher, *samples_topic, DeviceSamplesWriterQos(*publisher, t));
-    status_writer = MakeWriter(*publisher, *status_topic, DeviceStatusWriterQos(*publisher, t));
+    samples_writer = MakeWriter(publisher, *topics.samples, DeviceSamplesWriterQos(publisher, t));
+    status_writer = MakeWriter(publisher, *topics.status, DeviceStatusWriterQos(publisher, t));
     command_reader = MakeReader(
-        *subscriber, *command_topic, FilterCommandReaderQos(*subscriber, t), &command_events,
+        subscriber, *topics.command, FilterCommandReaderQos(subscriber, t), &command_events,
         fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed());
-    task_reader = MakeReader(*subscriber, *task_topic, TaskStateReaderQos(*subscriber));
-    control_reader =
-        MakeReader(*subscriber, *control_topic, DeviceControlReaderQos(*subscriber, t));
+    task_reader = MakeReader(subscriber, *topics.task_state, TaskStateReaderQos(subscriber));
+    control_reader = MakeReader(subscriber, *topics.control, DeviceControlReaderQos(subscriber, t));
     for (fdds::DataReader* reader : {command_reader, task_reader, control_reader}) {
       reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
       waitset.attach_condition(reader->get_statuscondition());
