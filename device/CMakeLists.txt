@@ -1,12 +1,16 @@
-# hsc_device (and later the nact3d-device executable): IDL, 1 kHz device loop, safety,
-# simulated arm, participant models, DDS and in-process device links.
-# May depend on: hsc_core, Fast DDS (PRIVATE; generated types stay inside device/).
+# hsc_device: the 1 kHz device loop, safety, simulated arm, participant models, the device host,
+# the DeviceLink interface and the in-process link: everything an in-process simulation needs,
+# without Fast DDS (the DDS node, link and nact3d-device are device/dds).
+# May depend on: hsc_base, hsc_core.
 add_library(hsc_device STATIC
   clock.cpp
   device_command_line.cpp
   device_config.cpp
+  device_host.cpp
+  device_link.cpp
   device_loop.cpp
   fault_text.cpp
+  in_process_device_link.cpp
   loop_timing.cpp
   participant_spec.cpp
   period_stats.cpp

@@ -25,7 +25,7 @@
 #include "hsc/app/session/trial_sink.hpp"
 #include "hsc/base/spsc_ring.hpp"
 #include "hsc/base/triple_buffer.hpp"
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_link.hpp"
 #include "hsc/device/real_time.hpp"
 
 namespace hsc::app {

@@ -1,5 +1,5 @@
 # device/dds: the IDL and its generated types, the DDS participant factory, the nact3d-device
-# executable and the app-side device links. Fast DDS stays PRIVATE to these targets.
+# executable and the app-side DDS link. Fast DDS stays PRIVATE to these targets.
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(HSC_FASTDDSGEN fastddsgen REQUIRED)
@@ -27,14 +27,12 @@ target_link_libraries(hsc_device_idl PUBLIC fastrtps fastcdr)
 set_target_properties(hsc_device_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # --- DDS layer: conversions, participant factory, device node, DDS link ----------------------
+# (the DeviceLink interface, DeviceHost and the in-process link are hsc_device's)
 add_library(hsc_device_dds STATIC
   dds_device_link.cpp
   dds_entities.cpp
-  device_host.cpp
-  device_link.cpp
   device_node.cpp
   idl_conversions.cpp
-  in_process_device_link.cpp
   participant_factory.cpp
   round_trip_timing.cpp
   topic_qos.cpp)

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "hsc/device/dds/dds_profile.hpp"
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_link.hpp"
 
 namespace hsc::device {
 

@@ -14,7 +14,7 @@
 #include <memory>
 
 #include "hsc/device/dds/dds_profile.hpp"
-#include "hsc/device/dds/device_host.hpp"
+#include "hsc/device/device_host.hpp"
 
 namespace hsc::device {
 

@@ -17,8 +17,8 @@
 #include <optional>
 #include <string>
 
-#include "hsc/device/dds/device_host.hpp"
 #include "hsc/device/dds/device_node.hpp"
+#include "hsc/device/device_host.hpp"
 #include "hsc/device/fault_text.hpp"
 #include "hsc/device/real_time.hpp"
 

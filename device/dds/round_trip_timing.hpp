@@ -16,7 +16,7 @@
 #include <vector>
 
 #include "hsc/device/dds/dds_profile.hpp"
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_link.hpp"
 
 namespace hsc::device {
 

@@ -6,6 +6,7 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
     device_config_test.cpp
     device_loop_test.cpp
     fault_text_test.cpp
+    in_process_device_link_test.cpp
     loop_timing_test.cpp
     participant_spec_test.cpp
     period_stats_test.cpp

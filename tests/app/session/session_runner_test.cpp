@@ -15,7 +15,7 @@
 #include <thread>
 #include <vector>
 
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 
 namespace hsc::app {
 namespace {

@@ -4,7 +4,6 @@ hsc_add_gtest(NAME hsc_device_dds_tests LABEL device USES_FAST_DDS
     dds_device_link_test.cpp
     dds_entities_test.cpp
     idl_conversions_test.cpp
-    in_process_device_link_test.cpp
     latency_stats_test.cpp
     participant_factory_test.cpp
     round_trip_timing_test.cpp

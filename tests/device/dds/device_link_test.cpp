@@ -1,7 +1,7 @@
 // One suite, two links: every case runs against InProcessDeviceLink and against DdsDeviceLink
 // talking to a real nact3d-device process over DDS on loopback.
 
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_link.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <string>
 
 #include "device_process.hpp"
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 #include "hsc/tests/support/allocation_counter.hpp"
 #include "hsc/tests/support/wait.hpp"
 

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "hsc/device/dds/dds_device_link.hpp"
-#include "hsc/device/dds/device_host.hpp"
 #include "hsc/device/device_command_line.hpp"
+#include "hsc/device/device_host.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"

@@ -4,7 +4,7 @@
 
 #include <chrono>
 
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
 

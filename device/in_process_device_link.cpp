@@ -1,4 +1,4 @@
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 
 #include <thread>
 

@@ -6,8 +6,8 @@
 
 #include <memory>
 
-#include "hsc/device/dds/device_host.hpp"
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_host.hpp"
+#include "hsc/device/device_link.hpp"
 
 namespace hsc::device {
 

@@ -1,8 +1,10 @@
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <string>
 #include <thread>
 
 #include "hsc/tests/support/allocation_counter.hpp"
@@ -90,6 +92,29 @@ TEST(InProcessDeviceLink, ABadParticipantSpecIsAnErrorNamingIt) {
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("replay:"), std::string::npos) << e.what();
   }
+}
+
+// The in-process link is hsc_device's, which does not link Fast DDS: this test binary (hsc_device
+// and the test helpers only) runs a lockstep session step without the library in the process.
+TEST(InProcessDeviceLink, RunsWithoutFastDdsInTheProcess) {
+  InProcessDeviceLink link(Options(ClockMode::kLockstep));
+  Enable(link);
+  FilterCommand command;
+  command.seq = 1;
+  command.mode = FilterMode::kTrial;
+  command.ticks_to_advance = 17;
+  DeviceSampleBatch reply;
+  ASSERT_EQ(link.Step(command, &reply, milliseconds(3000)), LinkResult::kOk);
+  std::ifstream maps("/proc/self/maps");
+  ASSERT_TRUE(maps.good());
+  std::string line;
+  int mapped = 0;
+  while (std::getline(maps, line)) {
+    ++mapped;
+    EXPECT_EQ(line.find("libfastrtps"), std::string::npos) << line;
+    EXPECT_EQ(line.find("libfastcdr"), std::string::npos) << line;
+  }
+  EXPECT_GT(mapped, 0);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "hsc/device/dds/device_host.hpp"
+#include "hsc/device/device_host.hpp"
 
 #include <unistd.h>
 

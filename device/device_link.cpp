@@ -1,4 +1,4 @@
-#include "hsc/device/dds/device_link.hpp"
+#include "hsc/device/device_link.hpp"
 
 namespace hsc::device {
 
