@@ -12,6 +12,7 @@ add_library(hsc_ui STATIC
   operator_keys.cpp
   participant_display.cpp
   replay_video.cpp
+  runner_state.cpp
   scene_geometry.cpp
   window_sink.cpp)
 hsc_include_root(hsc_ui ui PUBLIC)

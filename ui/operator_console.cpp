@@ -31,7 +31,6 @@ Bgr StateColour(RunnerState state) {
     case RunnerState::kCountdown:
       return kGood;
     case RunnerState::kPaused:
-    case RunnerState::kAborted:
     case RunnerState::kSetBreak:
     case RunnerState::kRest:
       return kWarn;
@@ -39,6 +38,7 @@ Bgr StateColour(RunnerState state) {
       return kBad;
     case RunnerState::kReady:
     case RunnerState::kDone:
+    case RunnerState::kQuit:
       return kValue;
   }
   return kValue;

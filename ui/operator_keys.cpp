@@ -38,8 +38,7 @@ bool Allowed(OperatorAction action, RunnerState state) {
     case OperatorAction::kNone:
       return false;
     case OperatorAction::kStartOrContinue:
-      return state == S::kReady || state == S::kPaused || state == S::kSetBreak ||
-             state == S::kAborted;
+      return state == S::kReady || state == S::kPaused || state == S::kSetBreak;
     case OperatorAction::kPause:
       return moving;
     case OperatorAction::kAbortTrial:
@@ -85,30 +84,6 @@ const char* ActionName(OperatorAction action) {
       return "add_note";
   }
   return "none";
-}
-
-const char* RunnerStateName(RunnerState state) {
-  switch (state) {
-    case RunnerState::kReady:
-      return "ready";
-    case RunnerState::kCountdown:
-      return "countdown";
-    case RunnerState::kTrial:
-      return "trial";
-    case RunnerState::kRest:
-      return "rest";
-    case RunnerState::kSetBreak:
-      return "set break";
-    case RunnerState::kPaused:
-      return "paused";
-    case RunnerState::kAborted:
-      return "aborted";
-    case RunnerState::kFaulted:
-      return "faulted";
-    case RunnerState::kDone:
-      return "done";
-  }
-  return "?";
 }
 
 }  // namespace hsc::ui

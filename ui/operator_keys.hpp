@@ -5,20 +5,9 @@
 
 #include <span>
 
-namespace hsc::ui {
+#include "hsc/ui/runner_state.hpp"
 
-/// The session runner's states as the console shows them (ARCHITECTURE §8).
-enum class RunnerState {
-  kReady,
-  kCountdown,
-  kTrial,
-  kRest,
-  kSetBreak,
-  kPaused,
-  kAborted,
-  kFaulted,
-  kDone,
-};
+namespace hsc::ui {
 
 enum class OperatorAction {
   kNone,
@@ -50,7 +39,5 @@ OperatorAction MapKey(int key, RunnerState state);
 
 /// "start_or_continue", "pause", … ; "none".
 const char* ActionName(OperatorAction action);
-/// "ready", "countdown", "trial", …
-const char* RunnerStateName(RunnerState state);
 
 }  // namespace hsc::ui

@@ -23,26 +23,7 @@ DisplayMode ParseDisplayMode(const std::string& text) {
 }
 
 ui::RunnerState UiState(RunnerState state) {
-  switch (state) {
-    case RunnerState::kReady:
-      return ui::RunnerState::kReady;
-    case RunnerState::kCountdown:
-      return ui::RunnerState::kCountdown;
-    case RunnerState::kTrial:
-      return ui::RunnerState::kTrial;
-    case RunnerState::kRest:
-      return ui::RunnerState::kRest;
-    case RunnerState::kSetBreak:
-      return ui::RunnerState::kSetBreak;
-    case RunnerState::kPaused:
-      return ui::RunnerState::kPaused;
-    case RunnerState::kFaulted:
-      return ui::RunnerState::kFaulted;
-    case RunnerState::kDone:
-    case RunnerState::kQuit:
-      return ui::RunnerState::kDone;
-  }
-  return ui::RunnerState::kReady;
+  return state == RunnerState::kQuit ? RunnerState::kDone : state;
 }
 
 ui::ParticipantScreen ParticipantScreenFor(const RunnerSnapshot& s) {

@@ -27,6 +27,7 @@ DisplayMode ParseDisplayMode(const std::string& text);
 ui::ParticipantScreen ParticipantScreenFor(const RunnerSnapshot& snapshot);
 ui::ConsoleStatus ConsoleStatusFor(const RunnerSnapshot& snapshot, const std::string& code,
                                    int session_number, double trial_duration_s);
+/// The state the console shows and the keys act on: a session the operator quit shows as done.
 ui::RunnerState UiState(RunnerState state);
 
 /// The progress lines of a session on a text output (`hsc session run`'s stdout): a line when a

@@ -5,30 +5,6 @@
 
 namespace hsc::app {
 
-const char* ToString(RunnerState state) {
-  switch (state) {
-    case RunnerState::kReady:
-      return "ready";
-    case RunnerState::kCountdown:
-      return "countdown";
-    case RunnerState::kTrial:
-      return "trial";
-    case RunnerState::kRest:
-      return "rest";
-    case RunnerState::kSetBreak:
-      return "set break";
-    case RunnerState::kPaused:
-      return "paused";
-    case RunnerState::kFaulted:
-      return "faulted";
-    case RunnerState::kDone:
-      return "done";
-    case RunnerState::kQuit:
-      return "quit";
-  }
-  return "unknown";
-}
-
 SessionStateMachine::SessionStateMachine(std::vector<PlannedTrial> plan,
                                          const RunnerTimings& timings, int first, int first_attempt)
     : plan_(std::move(plan)), timings_(timings), index_(first), attempt_(first_attempt) {
@@ -164,7 +140,7 @@ RunnerEvents SessionStateMachine::Handle(OperatorCommand command, double now_s) 
   RunnerEvents events;
   auto refuse = [&](const char* why) {
     events.refused = true;
-    events.refusal = std::string(why) + " (state: " + ToString(state_) + ")";
+    events.refusal = std::string(why) + " (state: " + ui::RunnerStateName(state_) + ")";
     return events;
   };
   switch (command) {

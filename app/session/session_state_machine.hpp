@@ -11,22 +11,12 @@
 #include <vector>
 
 #include "hsc/device/messages.hpp"
+#include "hsc/ui/runner_state.hpp"
 
 namespace hsc::app {
 
-enum class RunnerState : std::uint8_t {
-  kReady,      ///< Instructions shown; waits for the operator's start.
-  kCountdown,  ///< 3-2-1 before a trial.
-  kTrial,      ///< A trial is running; the filter is engaged as the protocol says.
-  kRest,       ///< Between trials: the robot re-homes, the participant relaxes.
-  kSetBreak,   ///< Between sets: re-homes, then waits (or continues by itself when scripted).
-  kPaused,     ///< Operator pause; a trial running at the pause is aborted.
-  kFaulted,    ///< Device fault (watchdog, e-stop, lost device); needs the operator's reset.
-  kDone,       ///< Every planned trial is complete.
-  kQuit,       ///< The operator ended the session early; the rest stays due.
-};
-
-const char* ToString(RunnerState state);
+/// The runner's states are the console's (ui/runner_state.hpp): one definition for both.
+using RunnerState = ui::RunnerState;
 
 /// One planned trial position of the session (0-based indices).
 struct PlannedTrial {

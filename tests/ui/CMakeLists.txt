@@ -18,6 +18,7 @@ hsc_add_gtest(NAME hsc_ui_tests LABEL ui TIMEOUT 180
     offscreen_sinks_test.cpp
     operator_console_test.cpp
     operator_keys_test.cpp
+    runner_state_test.cpp
     participant_display_test.cpp
     replay_video_test.cpp
     scene_geometry_test.cpp

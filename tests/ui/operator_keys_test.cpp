@@ -11,7 +11,7 @@ namespace {
 constexpr RunnerState kAllStates[] = {
     RunnerState::kReady,   RunnerState::kCountdown, RunnerState::kTrial,
     RunnerState::kRest,    RunnerState::kSetBreak,  RunnerState::kPaused,
-    RunnerState::kAborted, RunnerState::kFaulted,   RunnerState::kDone};
+    RunnerState::kFaulted, RunnerState::kDone,      RunnerState::kQuit};
 
 TEST(MapKey, EmergencyStopAndNoteWorkInEveryState) {
   for (RunnerState s : kAllStates) {

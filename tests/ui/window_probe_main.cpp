@@ -26,7 +26,7 @@ hsc::ui::RunnerState ParseState(const std::string& name) {
   using hsc::ui::RunnerState;
   for (RunnerState s : {RunnerState::kReady, RunnerState::kCountdown, RunnerState::kTrial,
                         RunnerState::kRest, RunnerState::kSetBreak, RunnerState::kPaused,
-                        RunnerState::kAborted, RunnerState::kFaulted, RunnerState::kDone}) {
+                        RunnerState::kFaulted, RunnerState::kDone, RunnerState::kQuit}) {
     if (name == hsc::ui::RunnerStateName(s)) return s;
   }
   throw std::invalid_argument("--state '" + name + "': expected a runner state such as paused");
