@@ -7,11 +7,11 @@
 #include <stdexcept>
 #include <type_traits>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/csv_writer.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/record_fields.hpp"
 #include "hsc/storage/storage_error.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -27,7 +27,7 @@ std::vector<std::string> Names(const std::vector<ColumnSpec>& columns) {
 }
 
 std::string OptionalTime(const std::optional<UtcTime>& time) {
-  return time ? FormatUtc(*time) : std::string();
+  return time ? base::FormatUtc(*time) : std::string();
 }
 
 std::optional<std::int64_t> OptionalBool(const std::optional<bool>& value) {
@@ -70,7 +70,7 @@ void WriteField(CsvWriter& csv, const Field<Record>& f, const Record& record) {
     } else if constexpr (std::is_same_v<T, std::string>) {
       csv.Text(v);
     } else if constexpr (std::is_same_v<T, UtcTime>) {
-      csv.Text(FormatUtc(v));
+      csv.Text(base::FormatUtc(v));
     } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
       csv.Text(OptionalTime(v));
     } else if constexpr (std::is_same_v<T, TrialStatus>) {
@@ -270,8 +270,8 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
         .Text(p.stratum)
         .Text(p.group_code)
         .Text(p.consent_version)
-        .Text(FormatUtc(p.consent_at))
-        .Text(FormatUtc(p.enrolled_at))
+        .Text(base::FormatUtc(p.consent_at))
+        .Text(base::FormatUtc(p.enrolled_at))
         .Text(OptionalTime(p.withdrawn_at))
         .Text(p.withdrawal_reason)
         .Number(p.synthetic_skill);
@@ -286,7 +286,7 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
           .Integer(s.session_number)
           .Text(OptionalTime(s.window_start))
           .Text(OptionalTime(s.window_end))
-          .Text(FormatUtc(s.started_at))
+          .Text(base::FormatUtc(s.started_at))
           .Text(OptionalTime(s.ended_at))
           .Text(ToString(s.status))
           .Text(s.status_reason)

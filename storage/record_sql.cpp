@@ -4,8 +4,8 @@
 #include <cstdlib>
 #include <type_traits>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -149,10 +149,10 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
       } else if constexpr (std::is_same_v<T, std::uint32_t>) {
         statement.Bind(index, static_cast<std::int64_t>(value));
       } else if constexpr (std::is_same_v<T, UtcTime>) {
-        statement.Bind(index, FormatUtc(value));
+        statement.Bind(index, base::FormatUtc(value));
       } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
         if (value) {
-          statement.Bind(index, FormatUtc(*value));
+          statement.Bind(index, base::FormatUtc(*value));
         } else {
           statement.BindNull(index);
         }
@@ -187,9 +187,9 @@ void ReadFields(const Statement& statement, int first_column, std::span<const Fi
       } else if constexpr (std::is_same_v<T, std::string>) {
         value = statement.Text(column);
       } else if constexpr (std::is_same_v<T, UtcTime>) {
-        value = ParseUtc(statement.Text(column));
+        value = base::ParseUtc(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
-        if (!statement.IsNull(column)) value = ParseUtc(statement.Text(column));
+        if (!statement.IsNull(column)) value = base::ParseUtc(statement.Text(column));
       } else if constexpr (std::is_same_v<T, TrialStatus>) {
         value = ParseTrialStatus(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<double>>) {

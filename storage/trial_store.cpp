@@ -1,13 +1,13 @@
 #include "hsc/storage/trial_store.hpp"
 
-#include <nlohmann/json.hpp>
 #include <stdexcept>
 #include <string>
 
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/audit_log.hpp"
+#include "hsc/storage/json_object.hpp"
 #include "hsc/storage/record_sql.hpp"
 #include "hsc/storage/storage_error.hpp"
-#include "hsc/storage/utc_time.hpp"
 
 namespace hsc::storage {
 
@@ -62,14 +62,13 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
   if (trial.assistance.empty()) {
     throw std::invalid_argument("trial assistance is empty; expected a mode such as \"none\"");
   }
-  const auto parameters = nlohmann::json::parse(trial.parameters_json, nullptr, false);
-  if (parameters.is_discarded() || !parameters.is_object()) {
+  if (!IsJsonObject(trial.parameters_json)) {
     throw std::invalid_argument("trial parameters_json \"" + trial.parameters_json.substr(0, 80) +
                                 "\" is not a JSON object");
   }
   TrialRecord row = trial;
   row.status = TrialStatus::kRunning;
-  if (row.started_at == UtcTime{}) row.started_at = NowUtc();
+  if (row.started_at == UtcTime{}) row.started_at = base::NowUtc();
   BindFields<TrialRecord>(insert_trial_, 1, kTrialFields, row, FieldSet::kAtStart);
   insert_trial_.Run();
   return connection_.LastInsertId();
@@ -132,7 +131,7 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
                                 ToString(outcome.status) + " without a reason; expected one");
   }
   TrialRecord end;
-  end.ended_at = outcome.ended_at == UtcTime{} ? NowUtc() : outcome.ended_at;
+  end.ended_at = outcome.ended_at == UtcTime{} ? base::NowUtc() : outcome.ended_at;
   end.status = outcome.status;
   end.status_reason = outcome.reason;
   end.metrics = outcome.metrics;

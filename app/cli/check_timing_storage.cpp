@@ -10,9 +10,9 @@
 #include <system_error>
 
 #include "hsc/app/cli/station.hpp"
+#include "hsc/base/sha256.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
-#include "hsc/storage/sha256.hpp"
 #include "hsc/storage/trial_store.hpp"
 
 namespace hsc::app::check_timing {
@@ -83,7 +83,7 @@ std::int64_t MakeTimingSession(storage::Database& db) {
   study.protocol_json = R"({"name": "check-timing", "groups": ["control"]})";
   const storage::StudyRecord stored = db.CreateStudy(study, actor);
   const std::vector<storage::AllocationRow> rows = {{"all", 1, "control"}};
-  db.ImportAllocationTable(stored.id, rows, storage::Sha256Hex("all,1,control\n"), actor);
+  db.ImportAllocationTable(stored.id, rows, base::Sha256Hex("all,1,control\n"), actor);
   storage::ParticipantRecord p;
   p.study_id = stored.id;
   p.code = "T-001";

@@ -21,12 +21,13 @@
 #include "hsc/app/session/parameter_mapping.hpp"
 #include "hsc/app/session/session_runner.hpp"
 #include "hsc/app/session/storage_sink.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/device/dds/dds_device_link.hpp"
-#include "hsc/device/dds/in_process_device_link.hpp"
+#include "hsc/device/device_command_line.hpp"
+#include "hsc/device/in_process_device_link.hpp"
 #include "hsc/protocols/schedule.hpp"
 #include "hsc/storage/storage_error.hpp"
 #include "hsc/storage/trial_writer.hpp"
-#include "hsc/storage/utc_time.hpp"
 #include "hsc/ui/window_sink.hpp"
 
 namespace hsc::app {
@@ -150,7 +151,7 @@ struct DueSession {
   protocols::ParticipantSchedule schedule;
   int number = 1;
   std::vector<std::int64_t> earlier_sessions;  ///< interrupted attempts at this session
-  std::optional<protocols::Date> first_date;   ///< of the first session
+  std::optional<base::Date> first_date;        ///< of the first session
   Cursor cursor;
 };
 
@@ -176,7 +177,7 @@ DueSession FindDueSession(storage::Database& db, const SessionRunOptions& option
 
   // Earlier attempts at this session (interrupted ones) and the first session's date.
   std::vector<storage::TrialRecord> earlier_trials;
-  std::optional<protocols::Date>& first_date = due.first_date;
+  std::optional<base::Date>& first_date = due.first_date;
   for (const storage::SessionRecord& s : db.ListSessions(participant.id)) {
     if (s.session_number == 1 && (!first_date || DateOf(s.started_at) < *first_date)) {
       first_date = DateOf(s.started_at);
@@ -221,7 +222,7 @@ struct WindowCheck {
 WindowCheck CheckWindow(const SessionRunOptions& options, const DueSession& due) {
   const int number = due.number;
   const storage::ParticipantRecord& participant = due.participant;
-  const protocols::Date today = options.now ? DateOf(*options.now) : Today();
+  const base::Date today = options.now ? DateOf(*options.now) : Today();
   const auto window = protocols::SessionWindow(due.schedule, number,
                                                DateOf(participant.enrolled_at), due.first_date);
   const bool in_window =
@@ -229,11 +230,11 @@ WindowCheck CheckWindow(const SessionRunOptions& options, const DueSession& due)
   if (!in_window && !options.force) {
     std::string when = "its window is not known yet";
     if (window) {
-      when = "its window is " + protocols::FormatDate(window->earliest) + " .. " +
-             (window->latest ? protocols::FormatDate(*window->latest) : std::string("open"));
+      when = "its window is " + base::FormatDate(window->earliest) + " .. " +
+             (window->latest ? base::FormatDate(*window->latest) : std::string("open"));
     }
     throw CommandError("session " + std::to_string(number) + " of '" + participant.code +
-                       "' is not due today (" + protocols::FormatDate(today) + "): " + when +
+                       "' is not due today (" + base::FormatDate(today) + "): " + when +
                        "; run it anyway with --force --reason TEXT");
   }
   return {window, in_window};
@@ -256,25 +257,14 @@ struct DeviceConnection {
 
 // nact3d-device's arguments for a session's own device (--spawn-device).
 std::vector<std::string> SpawnedDeviceArgs(const SessionRunOptions& options) {
-  std::vector<std::string> args = {"--domain",
-                                   std::to_string(options.domain),
-                                   "--mode",
-                                   options.clock,
-                                   "--participant",
-                                   "none",
-                                   "--liveliness-lease-ms",
-                                   std::to_string(options.liveliness_lease_ms),
-                                   "--command-deadline-ms",
-                                   std::to_string(options.liveliness_lease_ms)};
-  if (!options.profile.empty()) {
-    args.push_back("--profile");
-    args.push_back(options.profile);
-  }
-  if (!options.participant_profile.empty()) {
-    args.push_back("--participant-profile");
-    args.push_back(options.participant_profile);
-  }
-  return args;
+  const device::DeviceCommandLine line{.domain = options.domain,
+                                       .mode = options.clock,
+                                       .participant = "none",
+                                       .profile = options.profile,
+                                       .participant_profile = options.participant_profile,
+                                       .liveliness_lease_ms = options.liveliness_lease_ms,
+                                       .command_deadline_ms = options.liveliness_lease_ms};
+  return device::DeviceArguments(line);
 }
 
 DeviceConnection ConnectDevice(const SessionRunOptions& options,
@@ -379,7 +369,7 @@ class SessionRecords {
       event.participant_id = participant_id_;
       db_.AppendEvent(event);
     }
-    session.started_at = options.now ? *options.now : storage::NowUtc();
+    session.started_at = options.now ? *options.now : base::NowUtc();
     const DeviceSetup& acked = report.acknowledged;
     session.setup.arm_mass_kg = acked.arm_mass_kg;
     session.setup.shoulder_x_m = acked.shoulder_m[0];

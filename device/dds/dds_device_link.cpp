@@ -16,13 +16,13 @@
 #include <thread>
 
 #include "device_topicsPubSubTypes.h"
+#include "hsc/base/spsc_ring.hpp"
+#include "hsc/base/triple_buffer.hpp"
 #include "hsc/device/dds/dds_entities.hpp"
 #include "hsc/device/dds/idl_conversions.hpp"
 #include "hsc/device/dds/participant_factory.hpp"
 #include "hsc/device/dds/topic_qos.hpp"
 #include "hsc/device/real_time.hpp"
-#include "hsc/device/spsc_ring.hpp"
-#include "hsc/device/triple_buffer.hpp"
 
 namespace hsc::device {
 
@@ -84,30 +84,17 @@ struct DdsDeviceLink::Impl {
     std::optional<ScopedSchedFifo> real_time;
     if (!options.lockstep) real_time.emplace(kLinkDdsPriority);
     participant = CreateParticipant(options.profile, options.domain_id);
-    auto& p = *participant;
-    fdds::Topic* samples_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceSamplesPubSubType()), kDeviceSamplesTopic);
-    fdds::Topic* command_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::FilterCommandPubSubType()), kFilterCommandTopic);
-    fdds::Topic* task_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::TaskStatePubSubType()), kTaskStateTopic);
-    fdds::Topic* control_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
-    fdds::Topic* status_topic =
-        MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
-    fdds::Publisher* publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
-    fdds::Subscriber* subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
-    if (publisher == nullptr || subscriber == nullptr) {
-      throw std::runtime_error("DDS publisher or subscriber of the device link not created");
-    }
+    const DeviceTopics topics = MakeDeviceTopics(*participant, "the device link");
+    fdds::Publisher& publisher = *topics.publisher;
+    fdds::Subscriber& subscriber = *topics.subscriber;
     const TopicTiming& t = options.timing;
-    command_writer = MakeWriter(*publisher, *command_topic, FilterCommandWriterQos(*publisher, t));
-    task_writer = MakeWriter(*publisher, *task_topic, TaskStateWriterQos(*publisher));
-    control_writer = MakeWriter(*publisher, *control_topic, DeviceControlWriterQos(*publisher, t));
-    samples_reader = MakeReader(*subscriber, *samples_topic, DeviceSamplesReaderQos(*subscriber, t),
+    command_writer = MakeWriter(publisher, *topics.command, FilterCommandWriterQos(publisher, t));
+    task_writer = MakeWriter(publisher, *topics.task_state, TaskStateWriterQos(publisher));
+    control_writer = MakeWriter(publisher, *topics.control, DeviceControlWriterQos(publisher, t));
+    samples_reader = MakeReader(subscriber, *topics.samples, DeviceSamplesReaderQos(subscriber, t),
                                 &samples_listener, fdds::StatusMask::data_available());
     status_reader = MakeReader(
-        *subscriber, *status_topic, DeviceStatusReaderQos(*subscriber, t), &status_listener,
+        subscriber, *topics.status, DeviceStatusReaderQos(subscriber, t), &status_listener,
         fdds::StatusMask::data_available() << fdds::StatusMask::liveliness_changed());
     if (!options.lockstep) sender = std::thread([this] { SendQueued(); });
   }
@@ -202,7 +189,7 @@ struct DdsDeviceLink::Impl {
         ToIdl(command, command_out);
         command_writer->write(&command_out);
       }
-      if (task_outbox.Read(&task)) {
+      if (task_outbox.TryReadNew(&task)) {
         ToIdl(task, task_out);
         task_writer->write(&task_out);
       }
@@ -243,18 +230,18 @@ struct DdsDeviceLink::Impl {
   mutable std::mutex mutex;
   std::condition_variable changed;
   Shared shared;
-  DeviceSampleBatch scratch;              // guarded by mutex
-  TripleBuffer<DeviceStatus> status_out;  // written under mutex, read by Status()
-  TripleBuffer<LinkHealth> health_out;    // written under mutex, read by Health()
-  DeviceStatus status_read;               // Status()'s thread only
-  LinkHealth health_read;                 // Health()'s thread only
+  DeviceSampleBatch scratch;                    // guarded by mutex
+  base::TripleBuffer<DeviceStatus> status_out;  // written under mutex, read by Status()
+  base::TripleBuffer<LinkHealth> health_out;    // written under mutex, read by Health()
+  DeviceStatus status_read;                     // Status()'s thread only
+  LinkHealth health_read;                       // Health()'s thread only
 
   // Real time: app thread -> sender thread (single writer each, never blocking).
   std::atomic<LinkResult> reachable{LinkResult::kNotConnected};
   std::atomic<std::uint64_t> commands_sent{0};
   std::atomic<std::uint64_t> commands_dropped{0};
-  SpscRing<FilterCommand> outbox{64};
-  TripleBuffer<core::TaskState> task_outbox;
+  base::SpscRing<FilterCommand> outbox{64};
+  base::TripleBuffer<core::TaskState> task_outbox;
   std::counting_semaphore<> wake{0};
   std::atomic<bool> stopping{false};
   std::thread sender;
@@ -383,12 +370,12 @@ std::uint32_t DdsDeviceLink::TakeSamples(DeviceSampleBatch* batch) {
 }
 
 DeviceStatus DdsDeviceLink::Status() const {
-  impl_->status_out.Read(&impl_->status_read);
+  impl_->status_out.TryReadNew(&impl_->status_read);
   return impl_->status_read;
 }
 
 LinkHealth DdsDeviceLink::Health() const {
-  impl_->health_out.Read(&impl_->health_read);
+  impl_->health_out.TryReadNew(&impl_->health_read);
   LinkHealth health = impl_->health_read;
   health.commands_sent += impl_->commands_sent.load();
   health.commands_dropped = impl_->commands_dropped.load();

@@ -15,7 +15,6 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     cli/session_display_test.cpp
     cli/set_outcomes_test.cpp
     cli/station_commands_test.cpp
-    session/latest_value_test.cpp
     session/parameter_mapping_test.cpp
     session/session_runner_test.cpp
     session/session_setup_test.cpp
@@ -30,7 +29,7 @@ target_compile_definitions(hsc_app_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_
 find_package(SQLite3 REQUIRED)
 hsc_add_gtest(NAME hsc_program_tests LABEL app USES_FAST_DDS
   SOURCES main_test.cpp
-  LIBS hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LIBS hsc_device hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 400)
 target_compile_definitions(hsc_program_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

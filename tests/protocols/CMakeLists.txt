@@ -4,7 +4,6 @@ find_package(Boost 1.74 REQUIRED)
 hsc_add_gtest(NAME hsc_protocols_tests LABEL protocols
   SOURCES
     allocation_test.cpp
-    date_test.cpp
     detail/json_fields_test.cpp
     detail/schedule_sections_test.cpp
     detail/settings_sections_test.cpp
@@ -17,7 +16,6 @@ hsc_add_gtest(NAME hsc_protocols_tests LABEL protocols
     protocol_test.cpp
     schedule_test.cpp
     settings_test.cpp
-    sha256_test.cpp
     text_file_test.cpp
   LIBS hsc_protocols hsc_test_support nlohmann_json::nlohmann_json Boost::headers)
 target_compile_definitions(hsc_protocols_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

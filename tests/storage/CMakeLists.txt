@@ -15,17 +15,15 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     database_test.cpp
     device_chunk_codec_test.cpp
     exporter_test.cpp
+    json_object_test.cpp
     record_fields_test.cpp
     record_sql_test.cpp
     records_test.cpp
     recovery_file_test.cpp
     schema_test.cpp
-    sha256_test.cpp
-    spsc_queue_test.cpp
     sqlite_connection_test.cpp
     trial_store_test.cpp
     trial_writer_test.cpp
-    utc_time_test.cpp
   LIBS hsc_storage hsc_test_support SQLite::SQLite3)
 target_compile_definitions(hsc_storage_tests PRIVATE
   HSC_STORAGE_PROBE="$<TARGET_FILE:hsc_storage_probe>"
