@@ -10,7 +10,11 @@ add_library(hsc_storage STATIC
   audit_log.cpp
   csv_writer.cpp
   database.cpp
+  database_enrolment.cpp
   database_lock.cpp
+  database_recovery.cpp
+  database_sessions.cpp
+  detail/database_rows.cpp
   device_chunk_codec.cpp
   exporter.cpp
   records.cpp

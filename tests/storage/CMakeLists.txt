@@ -11,7 +11,10 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
   SOURCES
     audit_log_test.cpp
     csv_writer_test.cpp
+    database_enrolment_test.cpp
     database_lock_test.cpp
+    database_recovery_test.cpp
+    database_sessions_test.cpp
     database_test.cpp
     device_chunk_codec_test.cpp
     exporter_test.cpp
