@@ -15,11 +15,14 @@ add_library(hsc_storage STATIC
   database_recovery.cpp
   database_sessions.cpp
   detail/database_rows.cpp
+  detail/durable_file.cpp
+  detail/recovery_codec.cpp
   device_chunk_codec.cpp
   exporter.cpp
   records.cpp
   record_sql.cpp
   recovery_file.cpp
+  recovery_import.cpp
   schema.cpp
   sha256.cpp
   sqlite_connection.cpp

@@ -16,12 +16,15 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     database_recovery_test.cpp
     database_sessions_test.cpp
     database_test.cpp
+    detail/durable_file_test.cpp
+    detail/recovery_codec_test.cpp
     device_chunk_codec_test.cpp
     exporter_test.cpp
     record_fields_test.cpp
     record_sql_test.cpp
     records_test.cpp
     recovery_file_test.cpp
+    recovery_import_test.cpp
     schema_test.cpp
     sha256_test.cpp
     spsc_queue_test.cpp
