@@ -28,6 +28,8 @@ add_library(hsc_storage STATIC
   sqlite_connection.cpp
   trial_store.cpp
   trial_writer.cpp
+  trial_writer_recovery.cpp
+  trial_writer_thread.cpp
   utc_time.cpp)
 hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)

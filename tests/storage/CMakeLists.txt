@@ -30,7 +30,9 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     spsc_queue_test.cpp
     sqlite_connection_test.cpp
     trial_store_test.cpp
+    trial_writer_recovery_test.cpp
     trial_writer_test.cpp
+    trial_writer_thread_test.cpp
     utc_time_test.cpp
   LIBS hsc_storage hsc_test_support SQLite::SQLite3)
 target_compile_definitions(hsc_storage_tests PRIVATE
