@@ -5,6 +5,10 @@ add_library(hsc_device STATIC
   clock.cpp
   device_config.cpp
   device_loop.cpp
+  device_loop_controls.cpp
+  device_loop_safety.cpp
+  device_loop_status.cpp
+  device_loop_tick.cpp
   fault_text.cpp
   loop_timing.cpp
   participant_spec.cpp

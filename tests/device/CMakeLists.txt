@@ -3,7 +3,11 @@ hsc_add_gtest(NAME hsc_device_tests LABEL device
   SOURCES
     clock_test.cpp
     device_config_test.cpp
+    device_loop_controls_test.cpp
+    device_loop_safety_test.cpp
+    device_loop_status_test.cpp
     device_loop_test.cpp
+    device_loop_tick_test.cpp
     fault_text_test.cpp
     loop_timing_test.cpp
     participant_spec_test.cpp
