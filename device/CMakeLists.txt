@@ -9,6 +9,10 @@ add_library(hsc_device STATIC
   device_host.cpp
   device_link.cpp
   device_loop.cpp
+  device_loop_controls.cpp
+  device_loop_safety.cpp
+  device_loop_status.cpp
+  device_loop_tick.cpp
   fault_text.cpp
   in_process_device_link.cpp
   loop_timing.cpp

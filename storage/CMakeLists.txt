@@ -10,17 +10,26 @@ add_library(hsc_storage STATIC
   audit_log.cpp
   csv_writer.cpp
   database.cpp
+  database_enrolment.cpp
   database_lock.cpp
+  database_recovery.cpp
+  database_sessions.cpp
+  detail/database_rows.cpp
+  detail/durable_file.cpp
+  detail/recovery_codec.cpp
   device_chunk_codec.cpp
   exporter.cpp
   json_object.cpp
   records.cpp
   record_sql.cpp
   recovery_file.cpp
+  recovery_import.cpp
   schema.cpp
   sqlite_connection.cpp
   trial_store.cpp
-  trial_writer.cpp)
+  trial_writer.cpp
+  trial_writer_recovery.cpp
+  trial_writer_thread.cpp)
 hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)
 target_link_libraries(hsc_storage

@@ -11,8 +11,13 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
   SOURCES
     audit_log_test.cpp
     csv_writer_test.cpp
+    database_enrolment_test.cpp
     database_lock_test.cpp
+    database_recovery_test.cpp
+    database_sessions_test.cpp
     database_test.cpp
+    detail/durable_file_test.cpp
+    detail/recovery_codec_test.cpp
     device_chunk_codec_test.cpp
     exporter_test.cpp
     json_object_test.cpp
@@ -20,10 +25,13 @@ hsc_add_gtest(NAME hsc_storage_tests LABEL storage
     record_sql_test.cpp
     records_test.cpp
     recovery_file_test.cpp
+    recovery_import_test.cpp
     schema_test.cpp
     sqlite_connection_test.cpp
     trial_store_test.cpp
+    trial_writer_recovery_test.cpp
     trial_writer_test.cpp
+    trial_writer_thread_test.cpp
   LIBS hsc_storage hsc_test_support SQLite::SQLite3)
 target_compile_definitions(hsc_storage_tests PRIVATE
   HSC_STORAGE_PROBE="$<TARGET_FILE:hsc_storage_probe>"
