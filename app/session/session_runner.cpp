@@ -366,7 +366,12 @@ SessionResult SessionRunner::Run() {
   next_deadline_ = start_wall_;
   while (!machine_.finished()) {
     const bool exchanged = link_.lockstep() ? ExchangeLockstep() : ExchangeRealTime();
-    if (exchanged) ProcessBatch();
+    if (exchanged) {
+      ProcessBatch();
+      // Real time: the decision goes out in the period it was made (ARCHITECTURE §4). In
+      // lockstep it travels with the next step, which is when the device runs on.
+      if (!link_.lockstep()) SendRealTimeCommand();
+    }
     CheckDeviceHealth();
     CheckStorageBeforeTrial();
     if (!device_lost_) {
@@ -493,6 +498,10 @@ bool SessionRunner::ExchangeRealTime() {
   session_time_s_ = ToSeconds(now - start_wall_);
   if (device_lost_) return false;
   batch_.count = link_.TakeSamples(&batch_);
+  return true;
+}
+
+void SessionRunner::SendRealTimeCommand() {
   device::FilterCommand command;
   command.seq = ++seq_;
   command.mode = machine_.filter_mode();
@@ -501,7 +510,6 @@ bool SessionRunner::ExchangeRealTime() {
   command.u_applied_mps2 = next_u_applied_;
   link_.SendCommand(command);
   NoteCommandSent(command.seq);
-  return true;
 }
 
 void SessionRunner::NoteCommandSent(std::uint64_t seq) {

@@ -160,6 +160,7 @@ class SessionRunner {
   std::uint64_t SendControlOrThrow(const device::DeviceControl& control, const char* what);
   bool ExchangeLockstep();
   bool ExchangeRealTime();
+  void SendRealTimeCommand();
   void ProcessBatch();
   void CheckDeviceHealth();
   void HandleEvents(const RunnerEvents& events);
