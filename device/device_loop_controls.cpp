@@ -61,7 +61,10 @@ bool DeviceLoop::ApplyFilterCommand(const FilterCommand& command) {
   filter_mode_ = command.mode;
   action_ = command.action;
   u_applied_mps2_ = command.u_applied_mps2;
-  if (config_.clock_mode == ClockMode::kLockstep && participants_ != nullptr) {
+  // Lockstep: the state on display is a new frame for the participant only when a period runs;
+  // a step of no ticks (the app holding the device while its storage is full) shows nothing new.
+  if (config_.clock_mode == ClockMode::kLockstep && participants_ != nullptr &&
+      command.ticks_to_advance > 0) {
     participants_->ObserveTaskState(command.task_state);
   }
   return true;

@@ -541,10 +541,11 @@ void SessionRunner::ProcessBatch() {
     shown_.device_mode = samples.back().mode;
     shown_.device_faults = samples.back().faults;
   }
-  next_action_ = core::FilterAction::kAccept;
-  next_u_applied_ = 0.0;
   if (!in_trial) {
-    // Between trials the pendulum rests hanging down over the (re-homing) cart.
+    // Between trials the pendulum rests hanging down over the (re-homing) cart, and the device
+    // ignores the decision.
+    next_action_ = core::FilterAction::kAccept;
+    next_u_applied_ = 0.0;
     if (!samples.empty()) x_ = core::FilterTick::Rest(plan_.initial_state, samples);
   } else if (const core::PeriodResult* period = tick_.Step(samples)) {
     ActiveTrial& trial = *trial_;
@@ -564,6 +565,8 @@ void SessionRunner::ProcessBatch() {
     shown_.in_region = period->metrics.in_region;
     displayed_.trial_time_s = period->t_s;
   }
+  // A trial period without device ticks (lockstep held while storage is full, or no samples
+  // arrived in time): nothing new was judged, so the last decision stands.
   displayed_.x = x_;
   ++result_.filter_ticks;
   if (!link_.lockstep()) link_.SendTaskState(displayed_);

@@ -56,8 +56,12 @@ class RecordingSink : public TrialSink {
     problem.clear();
     return true;
   }
+  bool HasRoom(std::uint32_t device_samples) override {
+    return !has_room || has_room(device_samples);
+  }
   std::vector<Trial> trials;
   std::function<void(const Trial&)> on_push;
+  std::function<bool(std::uint32_t)> has_room;  ///< Unset: always room.
   bool release_samples = true;
   std::string problem;  ///< Reported once, at the next tick.
 };
@@ -250,6 +254,37 @@ TEST(SessionRunner, TheSameSeedsGiveBitIdenticalTrials) {
     RecordingSink sink;
     SessionRunner runner(ShortPlan(), *link, sink, Scripted());
     runner.Run();
+    std::vector<TickRecord> all;
+    for (const auto& trial : sink.trials)
+      all.insert(all.end(), trial.ticks.begin(), trial.ticks.end());
+    runs.push_back(all);
+  }
+  ASSERT_EQ(runs[0].size(), runs[1].size());
+  for (std::size_t i = 0; i < runs[0].size(); ++i) {
+    ASSERT_EQ(runs[0][i].x, runs[1][i].x) << "tick " << i;
+    ASSERT_EQ(runs[0][i].u_user, runs[1][i].u_user) << "tick " << i;
+    ASSERT_EQ(runs[0][i].decision.accepted, runs[1][i].decision.accepted) << "tick " << i;
+  }
+}
+
+// Storage back-pressure in lockstep holds the device with zero-tick steps; a held period is no
+// period at all for the task: the participant sees no extra frame and the filter's last
+// decision stands, so the trials are the same, bit for bit, however often storage was full.
+TEST(SessionRunner, LockstepHoldsForStorageLeaveTheTrialsBitIdentical) {
+  std::vector<std::vector<TickRecord>> runs;
+  for (int run = 0; run < 2; ++run) {
+    auto link = LockstepDevice("none");
+    RecordingSink sink;
+    int asked = 0;
+    if (run == 1) {
+      // Every third question is answered "full", then room again: many holds in every trial.
+      sink.has_room = [&](std::uint32_t) { return ++asked % 3 != 0; };
+    }
+    SessionRunner runner(ShortPlan(), *link, sink, Scripted());
+    runner.Run();
+    if (run == 1) {
+      EXPECT_GT(asked, 300);
+    }
     std::vector<TickRecord> all;
     for (const auto& trial : sink.trials)
       all.insert(all.end(), trial.ticks.begin(), trial.ticks.end());
