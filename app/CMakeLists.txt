@@ -36,6 +36,10 @@ add_library(hsc_app STATIC
   cli/station_commands.cpp
   session/parameter_mapping.cpp
   session/session_runner.cpp
+  session/session_runner_exchange.cpp
+  session/session_runner_health.cpp
+  session/session_runner_setup.cpp
+  session/session_runner_tick.cpp
   session/session_setup.cpp
   session/session_state_machine.cpp
   session/storage_sink.cpp
