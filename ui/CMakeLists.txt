@@ -9,6 +9,7 @@ add_library(hsc_ui STATIC
   image.cpp
   offscreen_sinks.cpp
   operator_console.cpp
+  operator_intent.cpp
   operator_keys.cpp
   participant_display.cpp
   replay_video.cpp

@@ -153,8 +153,8 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
     const KeyBinding& b = legend[i];
     const int cx = legend_.x + static_cast<int>(i % columns) * cell_w;
     const int cy = legend_.y + static_cast<int>(40 * s) + static_cast<int>(i / columns) * row_h;
-    const bool usable = MapKey(b.key, status.runner_state) != OperatorAction::kNone;
-    const bool stop = b.action == OperatorAction::kEmergencyStop;
+    const bool usable = MapKey(b.key, status.runner_state) != OperatorIntent::kNone;
+    const bool stop = b.intent == OperatorIntent::kEmergencyStop;
     const Bgr key_colour = !usable ? kDimKey : (stop ? kBad : kWarn);
     const Bgr text_colour = usable ? kValue : kDimKey;
     cv::rectangle(mat, cv::Rect(cx, cy - static_cast<int>(30 * s), cell_w - 12, row_h - 8),

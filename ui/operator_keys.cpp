@@ -9,45 +9,47 @@ namespace {
 constexpr int kEscape = 27;
 
 constexpr std::array<KeyBinding, 7> kBindings{{
-    {"Space / S", "space", ' ', OperatorAction::kStartOrContinue, "start / continue"},
-    {"P", "p", 'p', OperatorAction::kPause, "pause"},
-    {"A", "a", 'a', OperatorAction::kAbortTrial, "abort trial"},
-    {"E / Esc", "e", 'e', OperatorAction::kEmergencyStop, "EMERGENCY STOP"},
-    {"R", "r", 'r', OperatorAction::kResetDevice, "reset device"},
-    {"N", "n", 'n', OperatorAction::kAddNote, "add note"},
-    {"Q", "q", 'q', OperatorAction::kQuit, "quit"},
+    {"Space / S", "space", ' ', OperatorIntent::kStartOrContinue, "start / continue"},
+    {"P", "p", 'p', OperatorIntent::kPause, "pause"},
+    {"A", "a", 'a', OperatorIntent::kAbortTrial, "abort trial"},
+    {"E / Esc", "e", 'e', OperatorIntent::kEmergencyStop, "EMERGENCY STOP"},
+    {"R", "r", 'r', OperatorIntent::kResetDevice, "reset device"},
+    {"N", "n", 'n', OperatorIntent::kAddNote, "add note"},
+    {"Q", "q", 'q', OperatorIntent::kQuit, "quit"},
 }};
 
-OperatorAction Bound(int key) {
-  if (key < 0) return OperatorAction::kNone;
+OperatorIntent Bound(int key) {
+  if (key < 0) return OperatorIntent::kNone;
   // highgui may report modifier bits above the key's own code.
   int k = key & 0xFFFF;
   if (k >= 'A' && k <= 'Z') k = k - 'A' + 'a';
-  if (k == kEscape) return OperatorAction::kEmergencyStop;
-  if (k == 's') return OperatorAction::kStartOrContinue;
+  if (k == kEscape) return OperatorIntent::kEmergencyStop;
+  if (k == 's') return OperatorIntent::kStartOrContinue;
   for (const KeyBinding& b : kBindings) {
-    if (b.key == k) return b.action;
+    if (b.key == k) return b.intent;
   }
-  return OperatorAction::kNone;
+  return OperatorIntent::kNone;
 }
 
-bool Allowed(OperatorAction action, RunnerState state) {
+bool Allowed(OperatorIntent intent, RunnerState state) {
   using S = RunnerState;
   const bool moving = state == S::kCountdown || state == S::kTrial || state == S::kRest;
-  switch (action) {
-    case OperatorAction::kNone:
+  switch (intent) {
+    case OperatorIntent::kNone:
+    case OperatorIntent::kConfirmEnable:  // no key of its own: the app's reading of a key
+    case OperatorIntent::kConfirmSetupStep:
       return false;
-    case OperatorAction::kStartOrContinue:
+    case OperatorIntent::kStartOrContinue:
       return state == S::kReady || state == S::kPaused || state == S::kSetBreak;
-    case OperatorAction::kPause:
+    case OperatorIntent::kPause:
       return moving;
-    case OperatorAction::kAbortTrial:
+    case OperatorIntent::kAbortTrial:
       return state == S::kCountdown || state == S::kTrial || state == S::kPaused;
-    case OperatorAction::kEmergencyStop:
-    case OperatorAction::kAddNote:
+    case OperatorIntent::kEmergencyStop:
+    case OperatorIntent::kAddNote:
       return true;
-    case OperatorAction::kResetDevice:
-    case OperatorAction::kQuit:
+    case OperatorIntent::kResetDevice:
+    case OperatorIntent::kQuit:
       return !moving;
   }
   return false;
@@ -59,31 +61,9 @@ std::span<const KeyBinding> KeyLegend() {
   return kBindings;
 }
 
-OperatorAction MapKey(int key, RunnerState state) {
-  const OperatorAction action = Bound(key);
-  return Allowed(action, state) ? action : OperatorAction::kNone;
-}
-
-const char* ActionName(OperatorAction action) {
-  switch (action) {
-    case OperatorAction::kNone:
-      return "none";
-    case OperatorAction::kStartOrContinue:
-      return "start_or_continue";
-    case OperatorAction::kPause:
-      return "pause";
-    case OperatorAction::kAbortTrial:
-      return "abort_trial";
-    case OperatorAction::kEmergencyStop:
-      return "emergency_stop";
-    case OperatorAction::kResetDevice:
-      return "reset_device";
-    case OperatorAction::kQuit:
-      return "quit";
-    case OperatorAction::kAddNote:
-      return "add_note";
-  }
-  return "none";
+OperatorIntent MapKey(int key, RunnerState state) {
+  const OperatorIntent intent = Bound(key);
+  return Allowed(intent, state) ? intent : OperatorIntent::kNone;
 }
 
 }  // namespace hsc::ui

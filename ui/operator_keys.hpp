@@ -1,43 +1,33 @@
 #pragma once
 
-// The operator's keys and what each does in each runner state: a pure function the app calls
-// with the key code its window returned, testable without a window.
+// The operator's keys and the intent each states in each runner state: a pure function the app
+// calls with the key code its window returned, testable without a window.
 
 #include <span>
 
+#include "hsc/ui/operator_intent.hpp"
 #include "hsc/ui/runner_state.hpp"
 
 namespace hsc::ui {
-
-enum class OperatorAction {
-  kNone,
-  kStartOrContinue,
-  kPause,
-  kAbortTrial,
-  kEmergencyStop,
-  kResetDevice,
-  kQuit,
-  kAddNote,
-};
 
 /// One line of the on-screen key legend.
 struct KeyBinding {
   const char* key_name;      ///< As printed: "Space / S".
   const char* xdotool_name;  ///< The X keysym name that types it: "space".
   int key;                   ///< The code highgui's waitKey returns for it.
-  OperatorAction action;
+  OperatorIntent intent;
   const char* label;  ///< "start / continue".
 };
 
-/// Every binding, in legend order. Letters also work in upper case; Esc is a second e-stop key.
+/// Every binding, in legend order: start / continue, pause, abort trial, e-stop, reset device,
+/// add note, quit (the other intents are the app's: a confirmation is the start key's meaning
+/// while a set-up step or a restarted device waits). Letters also work in upper case; Esc is a
+/// second e-stop key.
 std::span<const KeyBinding> KeyLegend();
 
 /// What pressing `key` (a waitKey code; −1 for none) asks for in `state`; kNone when the key is
-/// unbound or the action makes no sense there (e.g. quit during a trial: pause or abort first).
+/// unbound or the intent makes no sense there (e.g. quit during a trial: pause or abort first).
 /// E-stop and add-note work in every state. Real-time safe.
-OperatorAction MapKey(int key, RunnerState state);
-
-/// "start_or_continue", "pause", … ; "none".
-const char* ActionName(OperatorAction action);
+OperatorIntent MapKey(int key, RunnerState state);
 
 }  // namespace hsc::ui

@@ -490,7 +490,7 @@ RunResult RunWithDisplay(SessionRunner& runner, const DisplayLoopOptions& displa
                                options.interrupted ? *options.interrupted : never);
   } catch (const std::exception& e) {
     run.display_error = e.what();
-    runner.Post(OperatorRequest::kQuit);
+    runner.Post(OperatorIntent::kQuit);
   }
   loop.join();
   return run;

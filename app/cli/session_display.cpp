@@ -135,34 +135,25 @@ const char* KindName(ui::ScreenKind kind) {
   return "screen";
 }
 
-void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSnapshot& s,
+// The key's intent as the runner takes it: the start key confirms what waits for a confirmation
+// (a set-up step, a restarted device), the reset key re-enables a restarted device too, and a
+// note is written here.
+void PostIntent(SessionRunner& runner, OperatorIntent intent, const RunnerSnapshot& s,
                 const DisplayLoopOptions& options) {
-  switch (action) {
-    case ui::OperatorAction::kStartOrContinue:
+  switch (intent) {
+    case OperatorIntent::kStartOrContinue:
       if (s.setup_waiting) {
-        runner.Post(OperatorRequest::kConfirmSetupStep);
+        runner.Post(OperatorIntent::kConfirmSetupStep);
         break;
       }
-      runner.Post(s.state == RunnerState::kFaulted ? OperatorRequest::kConfirmEnable
-                                                   : OperatorRequest::kStart);
+      runner.Post(s.state == RunnerState::kFaulted ? OperatorIntent::kConfirmEnable
+                                                   : OperatorIntent::kStartOrContinue);
       break;
-    case ui::OperatorAction::kPause:
-      runner.Post(OperatorRequest::kPause);
+    case OperatorIntent::kResetDevice:
+      runner.Post(OperatorIntent::kResetDevice);
+      runner.Post(OperatorIntent::kConfirmEnable);
       break;
-    case ui::OperatorAction::kAbortTrial:
-      runner.Post(OperatorRequest::kAbortTrial);
-      break;
-    case ui::OperatorAction::kEmergencyStop:
-      runner.Post(OperatorRequest::kEStop);
-      break;
-    case ui::OperatorAction::kResetDevice:
-      runner.Post(OperatorRequest::kResetDevice);
-      runner.Post(OperatorRequest::kConfirmEnable);
-      break;
-    case ui::OperatorAction::kQuit:
-      runner.Post(OperatorRequest::kQuit);
-      break;
-    case ui::OperatorAction::kAddNote:
+    case OperatorIntent::kAddNote:
       if (options.on_note) {
         options.on_note("operator marker at set " + std::to_string(s.set_index + 1) + ", trial " +
                         std::to_string(s.trial_in_set + 1) + ", attempt " +
@@ -170,7 +161,15 @@ void PostAction(SessionRunner& runner, ui::OperatorAction action, const RunnerSn
                         std::to_string(s.trial_time_s) + " s");
       }
       break;
-    case ui::OperatorAction::kNone:
+    case OperatorIntent::kNone:
+      break;
+    case OperatorIntent::kPause:
+    case OperatorIntent::kAbortTrial:
+    case OperatorIntent::kEmergencyStop:
+    case OperatorIntent::kConfirmEnable:
+    case OperatorIntent::kQuit:
+    case OperatorIntent::kConfirmSetupStep:
+      runner.Post(intent);
       break;
   }
 }
@@ -204,7 +203,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
   if (options.mode == DisplayMode::kNone) {
     bool quit_posted = false;
     while (!runner_done.load()) {
-      if (interrupted.load() && !quit_posted) quit_posted = runner.Post(OperatorRequest::kQuit);
+      if (interrupted.load() && !quit_posted) quit_posted = runner.Post(OperatorIntent::kQuit);
       RunnerSnapshot snapshot;
       if (runner.ReadSnapshot(&snapshot)) {
         progress.Update(snapshot);
@@ -236,7 +235,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
   while (true) {
     const bool last = runner_done.load();
     if (interrupted.load() && !quit_posted) {
-      runner.Post(OperatorRequest::kQuit);
+      runner.Post(OperatorIntent::kQuit);
       quit_posted = true;
     }
     RunnerSnapshot snapshot;
@@ -253,7 +252,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
         console_window->Show(console_frame);
         const int key = console_window->PollKey(1);
         if (key >= 0)
-          PostAction(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
+          PostIntent(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
       } else if (saved.insert(screen.kind).second ||
                  (last && screen.kind == ui::ScreenKind::kSessionComplete &&
                   saved.count(screen.kind) == 0)) {

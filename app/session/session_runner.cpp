@@ -87,8 +87,8 @@ std::shared_ptr<TrialSamples> SessionRunner::MakeSampleBuffer() const {
   return buffer;
 }
 
-bool SessionRunner::Post(OperatorRequest request) {
-  return requests_.TryPush(request);
+bool SessionRunner::Post(OperatorIntent intent) {
+  return requests_.TryPush(intent);
 }
 
 void SessionRunner::SetMessage(const std::string& text) {
@@ -111,7 +111,7 @@ void SessionRunner::CheckStorageBeforeTrial() {
   const std::string reason(why.data());
   result_.faults.push_back(reason);
   SetMessage(reason);
-  HandleEvents(machine_.Handle(options_.scripted ? OperatorCommand::kQuit : OperatorCommand::kPause,
+  HandleEvents(machine_.Handle(options_.scripted ? OperatorIntent::kQuit : OperatorIntent::kPause,
                                session_time_s_));
 }
 
@@ -134,7 +134,7 @@ SessionResult SessionRunner::Run() {
             : "SCHED_OTHER (SCHED_FIFO refused: " + grant.sched_fifo_error + ")";
   }
   SetUpDevice(true, true);
-  if (options_.scripted) machine_.Handle(OperatorCommand::kStart, session_time_s_);
+  if (options_.scripted) machine_.Handle(OperatorIntent::kStartOrContinue, session_time_s_);
   start_wall_ = Clock::now();
   next_deadline_ = start_wall_;
   while (!machine_.finished()) {
@@ -160,7 +160,7 @@ SessionResult SessionRunner::Run() {
       // Nothing to exchange with: poll for the device's return without spinning.
       if (options_.lost_device_give_up.count() > 0 &&
           Clock::now() - lost_since_ > options_.lost_device_give_up) {
-        HandleEvents(machine_.Handle(OperatorCommand::kQuit, session_time_s_));
+        HandleEvents(machine_.Handle(OperatorIntent::kQuit, session_time_s_));
         break;
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -299,44 +299,41 @@ void SessionRunner::HandleReset() {
     }
     faulted_device_ = false;
   }
-  HandleEvents(machine_.Handle(OperatorCommand::kReset, session_time_s_));
-  if (options_.scripted) HandleEvents(machine_.Handle(OperatorCommand::kStart, session_time_s_));
+  HandleEvents(machine_.Handle(OperatorIntent::kResetDevice, session_time_s_));
+  if (options_.scripted)
+    HandleEvents(machine_.Handle(OperatorIntent::kStartOrContinue, session_time_s_));
 }
 
 void SessionRunner::DrainRequests() {
-  OperatorRequest request;
-  while (requests_.TryPop(&request)) {
-    switch (request) {
-      case OperatorRequest::kStart:
-        HandleEvents(machine_.Handle(OperatorCommand::kStart, session_time_s_));
+  OperatorIntent intent;
+  while (requests_.TryPop(&intent)) {
+    switch (intent) {
+      case OperatorIntent::kStartOrContinue:
+      case OperatorIntent::kPause:
+      case OperatorIntent::kAbortTrial:
+      case OperatorIntent::kQuit:
+        HandleEvents(machine_.Handle(intent, session_time_s_));
         break;
-      case OperatorRequest::kPause:
-        HandleEvents(machine_.Handle(OperatorCommand::kPause, session_time_s_));
-        break;
-      case OperatorRequest::kAbortTrial:
-        HandleEvents(machine_.Handle(OperatorCommand::kAbortTrial, session_time_s_));
-        break;
-      case OperatorRequest::kEStop: {
+      case OperatorIntent::kEmergencyStop: {
         device::DeviceControl control;
         control.kind = device::ControlKind::kEStop;
         link_.SendControl(control, options_.control_timeout);
         break;
       }
-      case OperatorRequest::kResetDevice:
+      case OperatorIntent::kResetDevice:
         if (machine_.state() == RunnerState::kFaulted) HandleReset();
         break;
-      case OperatorRequest::kConfirmEnable:
+      case OperatorIntent::kConfirmEnable:
         if (machine_.state() == RunnerState::kFaulted && needs_setup_ && !device_lost_) {
           options_.confirm_enable = true;
           HandleReset();
           options_.confirm_enable = false;
         }
         break;
-      case OperatorRequest::kQuit:
-        HandleEvents(machine_.Handle(OperatorCommand::kQuit, session_time_s_));
+      case OperatorIntent::kConfirmSetupStep:  // only during the set-up walk-through
+      case OperatorIntent::kNone:
+      case OperatorIntent::kAddNote:  // the display loop's: it writes the note
         break;
-      case OperatorRequest::kConfirmSetupStep:
-        break;  // only during the set-up walk-through
     }
   }
 }

@@ -9,7 +9,8 @@
 // It never waits on a display or a disk: the console and display threads read the newest
 // RunnerSnapshot, and no call of the sink waits for the disk (the storage writer's thread writes
 // the trial rows and computes the metrics from the samples handed over at a trial's end).
-// Operator commands arrive through a single-producer queue (Post, from the console thread).
+// The operator's intents (ui/operator_intent.hpp) arrive through a single-producer queue (Post,
+// from the console thread).
 
 #include <array>
 #include <chrono>
@@ -31,18 +32,6 @@
 
 namespace hsc::app {
 
-/// What the operator can ask of a running session (console keys, or a script).
-enum class OperatorRequest : std::uint8_t {
-  kStart,  ///< Start / continue.
-  kPause,
-  kAbortTrial,
-  kEStop,
-  kResetDevice,    ///< Clear a latched fault (and re-enable the device).
-  kConfirmEnable,  ///< Enable a restarted device (it comes up disabled).
-  kQuit,
-  kConfirmSetupStep,  ///< The set-up step shown on the console is done / its values are right.
-};
-
 struct RunnerOptions {
   DeviceSetup setup;
   double device_tick_s = 1e-3;
@@ -55,7 +44,8 @@ struct RunnerOptions {
   /// Start, continue after set breaks and reset faults without a person (demo, simulate,
   /// tests). A restarted device is still re-enabled only with confirm_enable.
   bool scripted = false;
-  /// Re-enable a restarted device without waiting for kConfirmEnable (`--confirm-enable`).
+  /// Re-enable a restarted device without waiting for OperatorIntent::kConfirmEnable
+  /// (`--confirm-enable`).
   bool confirm_enable = false;
   /// Give up waiting for a lost device after this long (0: wait for the operator).
   std::chrono::milliseconds lost_device_give_up{0};
@@ -136,17 +126,20 @@ class SessionRunner {
   SessionRunner& operator=(const SessionRunner&) = delete;
 
   /// Connects, walks through the set-up (SetupStep order: each step waits for
-  /// kConfirmSetupStep unless scripted, then its controls must be acknowledged by the device),
-  /// reports it (options.on_setup), enables the device, runs the session to done or quit, then
-  /// disables the device. @throws std::runtime_error when no device answers, it refuses a set-up
-  /// control, or the operator quits during the set-up: always before any trial started.
+  /// OperatorIntent::kConfirmSetupStep unless scripted, then its controls must be acknowledged by
+  /// the device), reports it (options.on_setup), enables the device, runs the session to done or
+  /// quit, then disables the device. @throws std::runtime_error when no device answers, it refuses
+  /// a set-up control, or the operator quits during the set-up: always before any trial started.
   SessionResult Run();
 
   /// What the walk-through did and what the device acknowledged (complete once on_setup ran).
   const SetupReport& setup_report() const { return setup_report_; }
 
-  /// Any one thread (the console). False when the queue is full.
-  bool Post(OperatorRequest request);
+  /// Any one thread (the console). False when the queue is full. Start / continue, pause, abort
+  /// trial and quit go to the state machine; e-stop, reset device and confirm enable to the
+  /// device; confirm set-up step to the walk-through (ignored after it); none and add note are
+  /// nothing for the runner (the display loop writes notes) and are ignored.
+  bool Post(OperatorIntent intent);
 
   /// The newest snapshot; false before the first. One reader thread (the display loop).
   bool ReadSnapshot(RunnerSnapshot* out) const { return snapshot_.ReadNewest(out); }
@@ -187,7 +180,7 @@ class SessionRunner {
   std::vector<int> trials_in_set_;  ///< Planned trials per set index (from the plan, once).
   SessionStateMachine machine_;
   core::FilterTick tick_;
-  base::SpscRing<OperatorRequest> requests_{64};
+  base::SpscRing<OperatorIntent> requests_{64};
   // Mutable: ReadSnapshot takes the newest value (the display loop is its one reader).
   mutable base::TripleBuffer<RunnerSnapshot> snapshot_;
   RunnerSnapshot shown_;

@@ -48,14 +48,14 @@ SetupStepRecord SessionRunner::BeginStep(SetupStep step, bool walk_through) {
   // The operator confirms on the console; until then nothing is sent (the device is
   // disabled, so no watchdog needs feeding).
   while (shown_.setup_waiting) {
-    OperatorRequest request;
-    while (shown_.setup_waiting && requests_.TryPop(&request)) {
-      if (request == OperatorRequest::kConfirmSetupStep) {
+    OperatorIntent intent;
+    while (shown_.setup_waiting && requests_.TryPop(&intent)) {
+      if (intent == OperatorIntent::kConfirmSetupStep) {
         shown_.setup_waiting = false;
-      } else if (request == OperatorRequest::kQuit) {
+      } else if (intent == OperatorIntent::kQuit) {
         throw std::runtime_error(std::string("set-up stopped by the operator at step '") +
                                  SetupStepName(step) + "' (no trial ran, nothing was stored)");
-      } else if (request == OperatorRequest::kEStop) {
+      } else if (intent == OperatorIntent::kEmergencyStop) {
         device::DeviceControl control;
         control.kind = device::ControlKind::kEStop;
         link_.SendControl(control, options_.control_timeout);

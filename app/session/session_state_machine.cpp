@@ -136,15 +136,15 @@ RunnerEvents SessionStateMachine::Advance(double now_s, bool rehome_done) {
   return events;
 }
 
-RunnerEvents SessionStateMachine::Handle(OperatorCommand command, double now_s) {
+RunnerEvents SessionStateMachine::Handle(OperatorIntent intent, double now_s) {
   RunnerEvents events;
-  auto refuse = [&](const char* why) {
+  auto refuse = [&](const std::string& why) {
     events.refused = true;
-    events.refusal = std::string(why) + " (state: " + ui::RunnerStateName(state_) + ")";
+    events.refusal = why + " (state: " + ui::RunnerStateName(state_) + ")";
     return events;
   };
-  switch (command) {
-    case OperatorCommand::kStart:
+  switch (intent) {
+    case OperatorIntent::kStartOrContinue:
       if (state_ == RunnerState::kReady || state_ == RunnerState::kPaused) {
         // The arm may be anywhere (the previous session, a pause, a fault): re-home first, so
         // every trial starts from the start position.
@@ -157,7 +157,7 @@ RunnerEvents SessionStateMachine::Handle(OperatorCommand command, double now_s) 
       }
       if (state_ == RunnerState::kFaulted) return refuse("start: reset the device first");
       return refuse("start: nothing is waiting for the operator");
-    case OperatorCommand::kPause:
+    case OperatorIntent::kPause:
       if (state_ == RunnerState::kCountdown || state_ == RunnerState::kTrial ||
           state_ == RunnerState::kRest || state_ == RunnerState::kSetBreak) {
         events = AbortRunningTrial("paused by the operator");
@@ -165,23 +165,31 @@ RunnerEvents SessionStateMachine::Handle(OperatorCommand command, double now_s) 
         return events;
       }
       return refuse("pause: nothing is running");
-    case OperatorCommand::kAbortTrial:
+    case OperatorIntent::kAbortTrial:
       if (state_ != RunnerState::kTrial) return refuse("abort trial: no trial is running");
       events = AbortRunningTrial("aborted by the operator");
       Enter(RunnerState::kRest, now_s);
       return events;
-    case OperatorCommand::kReset:
+    case OperatorIntent::kResetDevice:
       if (state_ != RunnerState::kFaulted) return refuse("reset: there is no fault to reset");
       fault_reason_.clear();
       Enter(RunnerState::kReady, now_s);
       return events;
-    case OperatorCommand::kQuit:
+    case OperatorIntent::kQuit:
       if (finished()) return refuse("quit: the session has already ended");
       events = AbortRunningTrial("session ended by the operator");
       Enter(RunnerState::kQuit, now_s);
       return events;
+    case OperatorIntent::kNone:
+    case OperatorIntent::kEmergencyStop:
+    case OperatorIntent::kConfirmEnable:
+    case OperatorIntent::kConfirmSetupStep:
+    case OperatorIntent::kAddNote:
+      // The runner's (the device's e-stop, enabling, the set-up walk-through) or the display's
+      // (notes): nothing the session's state does.
+      return refuse(std::string(ui::ToString(intent)) + ": not a change of the session's state");
   }
-  return refuse("unknown command");
+  return refuse("unknown operator intent");
 }
 
 RunnerEvents SessionStateMachine::OnFault(const std::string& reason, double now_s) {

@@ -11,12 +11,16 @@
 #include <vector>
 
 #include "hsc/device/messages.hpp"
+#include "hsc/ui/operator_intent.hpp"
 #include "hsc/ui/runner_state.hpp"
 
 namespace hsc::app {
 
 /// The runner's states are the console's (ui/runner_state.hpp): one definition for both.
 using RunnerState = ui::RunnerState;
+/// What the operator asks is the console's too (ui/operator_intent.hpp): the keys state it, the
+/// runner's queue carries it and the state machine acts on its part of it.
+using OperatorIntent = ui::OperatorIntent;
 
 /// One planned trial position of the session (0-based indices).
 struct PlannedTrial {
@@ -33,8 +37,6 @@ struct RunnerTimings {
   bool auto_continue = false;
 };
 
-enum class OperatorCommand : std::uint8_t { kStart, kPause, kAbortTrial, kReset, kQuit };
-
 /// What a call changed, for the runner to act on (open or close a trial row, tell the operator).
 struct RunnerEvents {
   bool trial_started = false;
@@ -44,7 +46,8 @@ struct RunnerEvents {
   /// The plan position the started, completed or aborted trial belongs to.
   int plan_index = -1;
   int attempt = 0;
-  /// The command was not valid in the current state (and so did nothing).
+  /// The intent was not valid in the current state, or not the state machine's to act on (and so
+  /// did nothing).
   bool refused = false;
   std::string refusal;
 };
@@ -64,7 +67,11 @@ class SessionStateMachine {
   /// passed and the arm is home).
   RunnerEvents Advance(double now_s, bool rehome_done);
 
-  RunnerEvents Handle(OperatorCommand command, double now_s);
+  /// The operator's start / continue, pause, abort trial, quit, or the reset of a fault (once the
+  /// runner has reset the device). The other intents (none, e-stop, confirm enable, confirm
+  /// set-up step, add note) are the runner's or the display's, not a change of state: they are
+  /// refused, naming the intent.
+  RunnerEvents Handle(OperatorIntent intent, double now_s);
 
   /// A device fault: aborts a running trial with `reason` and waits for the operator's reset.
   RunnerEvents OnFault(const std::string& reason, double now_s);

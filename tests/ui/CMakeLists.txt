@@ -17,6 +17,7 @@ hsc_add_gtest(NAME hsc_ui_tests LABEL ui TIMEOUT 180
     image_test.cpp
     offscreen_sinks_test.cpp
     operator_console_test.cpp
+    operator_intent_test.cpp
     operator_keys_test.cpp
     runner_state_test.cpp
     participant_display_test.cpp

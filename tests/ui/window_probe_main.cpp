@@ -103,10 +103,10 @@ int Run(int argc, char** argv) {
   while (std::chrono::steady_clock::now() < deadline) {
     const int key = console_window.PollKey(20);
     if (key < 0) continue;
-    const hsc::ui::OperatorAction action = hsc::ui::MapKey(key, state);
-    std::printf("key %d action %s\n", key & 0xFFFF, hsc::ui::ActionName(action));
+    const hsc::ui::OperatorIntent intent = hsc::ui::MapKey(key, state);
+    std::printf("key %d action %s\n", key & 0xFFFF, hsc::ui::ToString(intent));
     std::fflush(stdout);
-    if (action == hsc::ui::OperatorAction::kQuit) {
+    if (intent == hsc::ui::OperatorIntent::kQuit) {
       std::printf("bye\n");
       std::fflush(stdout);
       // Keep the window a moment so the sender's key release still finds it.

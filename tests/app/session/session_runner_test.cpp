@@ -306,7 +306,7 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
   sink.on_push = [&](const RecordingSink::Trial& trial) {
     if (!sent && trial.begin.plan_index == 1 && trial.ticks.size() == 30) {
       sent = true;
-      runner_ptr->Post(OperatorRequest::kEStop);
+      runner_ptr->Post(OperatorIntent::kEmergencyStop);
     }
   };
   SessionRunner runner(ShortPlan(), *link, sink, Scripted());
@@ -322,6 +322,56 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
   EXPECT_EQ(sink.trials[2].begin.attempt, 2);
   EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
   ASSERT_FALSE(result.faults.empty());
+}
+
+// None, add note (the display loop writes notes) and a set-up confirmation after the set-up are
+// nothing for the runner: posted in the middle of a trial they change neither the trials, bit for
+// bit, nor the operator's message (the state machine would have refused them, with a message).
+TEST(SessionRunner, IntentsThatAreNotTheRunnersLeaveTheSessionAsItRuns) {
+  struct Run {
+    std::vector<TickRecord> ticks;
+    SessionResult result;
+    RunnerSnapshot last;
+  };
+  std::vector<Run> runs;
+  for (const bool post : {false, true}) {
+    auto link = LockstepDevice("none");
+    RecordingSink sink;
+    SessionRunner* runner_ptr = nullptr;
+    int posted = 0;
+    sink.on_push = [&](const RecordingSink::Trial& trial) {
+      if (post && posted == 0 && trial.begin.plan_index == 1 && trial.ticks.size() == 30) {
+        for (const OperatorIntent intent :
+             {OperatorIntent::kNone, OperatorIntent::kAddNote, OperatorIntent::kConfirmSetupStep}) {
+          posted += runner_ptr->Post(intent) ? 1 : 0;
+        }
+      }
+    };
+    SessionRunner runner(ShortPlan(), *link, sink, Scripted());
+    runner_ptr = &runner;
+    Run run;
+    run.result = runner.Run();
+    ASSERT_TRUE(runner.ReadSnapshot(&run.last));
+    if (post) {
+      EXPECT_EQ(posted, 3);
+    }
+    for (const auto& trial : sink.trials)
+      run.ticks.insert(run.ticks.end(), trial.ticks.begin(), trial.ticks.end());
+    runs.push_back(std::move(run));
+  }
+  EXPECT_EQ(runs[1].result.final_state, RunnerState::kDone);
+  EXPECT_EQ(runs[1].result.trials_completed, 4);
+  EXPECT_EQ(runs[1].result.trials_aborted, 0);
+  EXPECT_TRUE(runs[1].result.faults.empty());
+  EXPECT_EQ(runs[1].last.message_count, runs[0].last.message_count);
+  EXPECT_STREQ(runs[1].last.message.data(), runs[0].last.message.data());
+  ASSERT_EQ(runs[0].ticks.size(), runs[1].ticks.size());
+  for (std::size_t i = 0; i < runs[0].ticks.size(); ++i) {
+    ASSERT_EQ(runs[0].ticks[i].x, runs[1].ticks[i].x) << "tick " << i;
+    ASSERT_EQ(runs[0].ticks[i].u_user, runs[1].ticks[i].u_user) << "tick " << i;
+    ASSERT_EQ(runs[0].ticks[i].decision.accepted, runs[1].ticks[i].decision.accepted)
+        << "tick " << i;
+  }
 }
 
 // The link to a device with a switch that drops the app's real-time FilterCommands (a frozen
@@ -406,25 +456,25 @@ class ConsoleOperator {
     for (int i = 0; i < 12000 && !stop_; ++i) {  // at most 60 s
       RunnerSnapshot s;
       if (press_estop) {
-        runner_.Post(OperatorRequest::kEStop);
+        runner_.Post(OperatorIntent::kEmergencyStop);
         press_estop = false;
       }
       if (runner_.ReadSnapshot(&s)) {
         if (s.setup_waiting && s.setup_step > confirmed_step) {
           confirmed_step = s.setup_step;
           ++setup_confirmations;
-          runner_.Post(OperatorRequest::kConfirmSetupStep);
+          runner_.Post(OperatorIntent::kConfirmSetupStep);
         } else if (s.state == RunnerState::kFaulted) {
           fault_seen = true;
           ++faulted_snapshots;
           if (s.device_mode == device::DeviceMode::kSafeHold && (s.device_faults & fault_bit_)) {
             ++held_snapshots;
           }
-          if (reset_allowed.exchange(false)) runner_.Post(OperatorRequest::kResetDevice);
+          if (reset_allowed.exchange(false)) runner_.Post(OperatorIntent::kResetDevice);
         } else if (s.setup_step == kSetupStepCount && s.waiting_for_operator &&
                    i - last_start > 10) {
           last_start = i;
-          runner_.Post(OperatorRequest::kStart);
+          runner_.Post(OperatorIntent::kStartOrContinue);
         }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -688,12 +738,12 @@ TEST(SessionRunner, AtTheConsoleEachSetUpStepWaitsForTheOperatorAndQuittingSends
         if (s.setup_step == static_cast<int>(SetupStep::kWorkspace)) {
           // Let the step wait a while, then quit instead of confirming.
           if (++waits_seen_at_workspace == 20) {
-            runner.Post(OperatorRequest::kQuit);
+            runner.Post(OperatorIntent::kQuit);
             quit = true;
           }
         } else if (s.setup_step > confirmed) {
           confirmed = s.setup_step;
-          runner.Post(OperatorRequest::kConfirmSetupStep);
+          runner.Post(OperatorIntent::kConfirmSetupStep);
         }
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(5));

@@ -2,7 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <iterator>
 #include <stdexcept>
+#include <string>
 
 namespace hsc::app {
 namespace {
@@ -22,7 +25,7 @@ RunnerTimings Timings() {
 
 // Operator start at −5 s, re-homed by 0 s (a 5-s rest): the countdown begins at 0 s.
 void StartAtZero(SessionStateMachine& machine) {
-  machine.Handle(OperatorCommand::kStart, -5.0);
+  machine.Handle(OperatorIntent::kStartOrContinue, -5.0);
   machine.Advance(0.0, true);
   ASSERT_EQ(machine.state(), RunnerState::kCountdown);
 }
@@ -32,7 +35,7 @@ TEST(SessionStateMachine, WaitsForTheOperatorThenReHomesCountsDownAndStartsTheFi
   EXPECT_EQ(machine.state(), RunnerState::kReady);
   EXPECT_FALSE(machine.Advance(100.0, true).trial_started);
   EXPECT_EQ(machine.state(), RunnerState::kReady);
-  machine.Handle(OperatorCommand::kStart, 100.0);
+  machine.Handle(OperatorIntent::kStartOrContinue, 100.0);
   EXPECT_EQ(machine.state(), RunnerState::kRest) << "re-homes before the first trial";
   EXPECT_EQ(machine.filter_mode(), device::FilterMode::kRehome);
   machine.Advance(105.0, false);
@@ -80,7 +83,7 @@ TEST(SessionStateMachine, ASetBreakSeparatesSetsAndWaitsForTheOperatorUnlessScri
       EXPECT_EQ(machine.state(), RunnerState::kCountdown);
     } else {
       EXPECT_EQ(machine.state(), RunnerState::kSetBreak);
-      machine.Handle(OperatorCommand::kStart, 140.0);
+      machine.Handle(OperatorIntent::kStartOrContinue, 140.0);
       EXPECT_EQ(machine.state(), RunnerState::kCountdown);
     }
     EXPECT_EQ(machine.current().set_index, 1);
@@ -91,7 +94,7 @@ TEST(SessionStateMachine, AnAbortedTrialIsRunAgainAsTheNextAttemptOfTheSamePosit
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
   StartAtZero(machine);
   machine.Advance(3.0, true);
-  const RunnerEvents aborted = machine.Handle(OperatorCommand::kAbortTrial, 10.0);
+  const RunnerEvents aborted = machine.Handle(OperatorIntent::kAbortTrial, 10.0);
   EXPECT_TRUE(aborted.trial_aborted);
   EXPECT_EQ(aborted.plan_index, 0);
   EXPECT_EQ(aborted.attempt, 1);
@@ -113,12 +116,12 @@ TEST(SessionStateMachine, AFaultAbortsTheTrialAndOnlyTheOperatorsResetLeavesIt) 
   EXPECT_EQ(fault.abort_reason, "watchdog: no command for 100 ms");
   EXPECT_EQ(machine.state(), RunnerState::kFaulted);
   EXPECT_EQ(machine.filter_mode(), device::FilterMode::kIdle);
-  EXPECT_TRUE(machine.Handle(OperatorCommand::kStart, 6.0).refused);
+  EXPECT_TRUE(machine.Handle(OperatorIntent::kStartOrContinue, 6.0).refused);
   machine.Advance(100.0, true);
   EXPECT_EQ(machine.state(), RunnerState::kFaulted);
-  EXPECT_FALSE(machine.Handle(OperatorCommand::kReset, 101.0).refused);
+  EXPECT_FALSE(machine.Handle(OperatorIntent::kResetDevice, 101.0).refused);
   EXPECT_EQ(machine.state(), RunnerState::kReady);
-  machine.Handle(OperatorCommand::kStart, 102.0);
+  machine.Handle(OperatorIntent::kStartOrContinue, 102.0);
   EXPECT_EQ(machine.state(), RunnerState::kRest) << "re-homes after the reset";
   machine.Advance(107.0, true);
   EXPECT_TRUE(machine.Advance(110.0, true).trial_started);
@@ -129,9 +132,9 @@ TEST(SessionStateMachine, PauseDuringATrialAbortsItAndStartResumesAfterReHoming)
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
   StartAtZero(machine);
   machine.Advance(3.0, true);
-  EXPECT_TRUE(machine.Handle(OperatorCommand::kPause, 4.0).trial_aborted);
+  EXPECT_TRUE(machine.Handle(OperatorIntent::kPause, 4.0).trial_aborted);
   EXPECT_EQ(machine.state(), RunnerState::kPaused);
-  machine.Handle(OperatorCommand::kStart, 50.0);
+  machine.Handle(OperatorIntent::kStartOrContinue, 50.0);
   EXPECT_EQ(machine.state(), RunnerState::kRest);
   machine.Advance(55.0, true);
   EXPECT_EQ(machine.state(), RunnerState::kCountdown);
@@ -158,10 +161,51 @@ TEST(SessionStateMachine, QuitEndsEarlyAndAbortsARunningTrial) {
   SessionStateMachine machine(TwoSetsOfTwo(), Timings());
   StartAtZero(machine);
   machine.Advance(3.0, true);
-  const RunnerEvents events = machine.Handle(OperatorCommand::kQuit, 4.0);
+  const RunnerEvents events = machine.Handle(OperatorIntent::kQuit, 4.0);
   EXPECT_TRUE(events.trial_aborted);
   EXPECT_EQ(machine.state(), RunnerState::kQuit);
-  EXPECT_TRUE(machine.Handle(OperatorCommand::kQuit, 5.0).refused);
+  EXPECT_TRUE(machine.Handle(OperatorIntent::kQuit, 5.0).refused);
+}
+
+// E-stop, the confirmations, notes and "none" are the runner's or the display's: in every state
+// the machine refuses them by name, and neither its state nor a running trial changes.
+TEST(SessionStateMachine, RefusesByNameTheIntentsThatAreNotAChangeOfState) {
+  const OperatorIntent not_its_business[] = {
+      OperatorIntent::kNone, OperatorIntent::kEmergencyStop, OperatorIntent::kConfirmEnable,
+      OperatorIntent::kConfirmSetupStep, OperatorIntent::kAddNote};
+  const char* const names[] = {"none", "emergency_stop", "confirm_enable", "confirm_setup_step",
+                               "add_note"};
+  // Ready; the rest before the first trial; a countdown; a trial; paused; faulted; quit.
+  const std::function<void(SessionStateMachine&)> reach[] = {
+      [](SessionStateMachine&) {},
+      [](SessionStateMachine& m) { m.Handle(OperatorIntent::kStartOrContinue, -5.0); },
+      [](SessionStateMachine& m) { StartAtZero(m); },
+      [](SessionStateMachine& m) {
+        StartAtZero(m);
+        m.Advance(3.0, true);
+      },
+      [](SessionStateMachine& m) {
+        StartAtZero(m);
+        m.Handle(OperatorIntent::kPause, 1.0);
+      },
+      [](SessionStateMachine& m) { m.OnFault("e-stop pressed", 0.0); },
+      [](SessionStateMachine& m) { m.Handle(OperatorIntent::kQuit, 0.0); },
+  };
+  for (const auto& to : reach) {
+    for (std::size_t i = 0; i < std::size(not_its_business); ++i) {
+      SessionStateMachine machine(TwoSetsOfTwo(), Timings());
+      to(machine);
+      const RunnerState before = machine.state();
+      const int attempt = machine.attempt();
+      const RunnerEvents events = machine.Handle(not_its_business[i], 4.0);
+      EXPECT_TRUE(events.refused) << names[i];
+      EXPECT_EQ(events.refusal, std::string(names[i]) + ": not a change of the session's state" +
+                                    " (state: " + ui::RunnerStateName(before) + ")");
+      EXPECT_FALSE(events.trial_started || events.trial_completed || events.trial_aborted);
+      EXPECT_EQ(machine.state(), before) << names[i];
+      EXPECT_EQ(machine.attempt(), attempt) << names[i];
+    }
+  }
 }
 
 TEST(SessionStateMachine, ResumedSessionStartsAtTheGivenPositionAndAttempt) {
