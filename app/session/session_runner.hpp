@@ -151,6 +151,10 @@ class SessionRunner {
   void EndStep(SetupReport* report, SetupStepRecord record, const device::DeviceStatus& status);
   void WaitForZeroing(std::uint64_t zero_count_before);
   std::uint64_t SendControlOrThrow(const device::DeviceControl& control, const char* what);
+  /// This period's FilterCommand, in lockstep and in real time: the next sequence number, the
+  /// state's filter mode, the running trial's id (0 outside trials) and the latest decision.
+  /// Real-time safe: no allocation, lock or log.
+  device::FilterCommand PeriodCommand();
   bool ExchangeLockstep();
   bool ExchangeRealTime();
   void SendRealTimeCommand();

@@ -14,14 +14,19 @@ namespace hsc::app {
 using detail::Clock;
 using detail::ToSeconds;
 
-bool SessionRunner::ExchangeLockstep() {
-  if (device_lost_) return false;
+device::FilterCommand SessionRunner::PeriodCommand() {
   device::FilterCommand command;
   command.seq = ++seq_;
   command.mode = machine_.filter_mode();
   command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
   command.action = next_action_;
   command.u_applied_mps2 = next_u_applied_;
+  return command;
+}
+
+bool SessionRunner::ExchangeLockstep() {
+  if (device_lost_) return false;
+  device::FilterCommand command = PeriodCommand();
   // In a trial the periods are counted from its start, so its device ticks fall into the same
   // filter periods whatever ran before it (a replayed trial meets every decision on its tick).
   const std::uint32_t ticks = core::DeviceTicksInPeriod(
@@ -99,12 +104,7 @@ bool SessionRunner::ExchangeRealTime() {
 }
 
 void SessionRunner::SendRealTimeCommand() {
-  device::FilterCommand command;
-  command.seq = ++seq_;
-  command.mode = machine_.filter_mode();
-  command.trial_id = machine_.state() == RunnerState::kTrial ? trial_->begin.trial_id : 0;
-  command.action = next_action_;
-  command.u_applied_mps2 = next_u_applied_;
+  const device::FilterCommand command = PeriodCommand();
   link_.SendCommand(command);
   NoteCommandSent(command.seq);
 }
