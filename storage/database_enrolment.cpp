@@ -17,8 +17,9 @@
 
 namespace hsc::storage {
 
+using detail::BindInOrder;
 using detail::Event;
-using detail::OptionalTime;
+using detail::ReadInOrder;
 using detail::RequireJsonObject;
 
 namespace {
@@ -26,35 +27,24 @@ namespace {
 constexpr const char* kParticipantColumns =
     "participant_id, study_id, code, sex, age_band, handedness, stratum, group_code, "
     "consent_version, consent_at, withdrawn_at, withdrawal_reason, synthetic_skill, enrolled_at";
+constexpr const char* kStudyColumns =
+    "study_id, code, title, protocol_json, protocol_sha256, coalesce(allocation_sha256, ''), "
+    "created_at";
 
+// In the order of kParticipantColumns.
 ParticipantRecord ReadParticipant(const Statement& s) {
   ParticipantRecord p;
-  p.id = s.Int(0);
-  p.study_id = s.Int(1);
-  p.code = s.Text(2);
-  p.sex = s.Text(3);
-  p.age_band = s.Text(4);
-  p.handedness = s.Text(5);
-  p.stratum = s.Text(6);
-  p.group_code = s.Text(7);
-  p.consent_version = s.Text(8);
-  p.consent_at = base::ParseUtc(s.Text(9));
-  p.withdrawn_at = OptionalTime(s, 10);
-  p.withdrawal_reason = s.Text(11);
-  p.synthetic_skill = s.OptionalReal(12);
-  p.enrolled_at = base::ParseUtc(s.Text(13));
+  ReadInOrder(s, p.id, p.study_id, p.code, p.sex, p.age_band, p.handedness, p.stratum, p.group_code,
+              p.consent_version, p.consent_at, p.withdrawn_at, p.withdrawal_reason,
+              p.synthetic_skill, p.enrolled_at);
   return p;
 }
 
+// In the order of kStudyColumns.
 StudyRecord ReadStudy(const Statement& s) {
   StudyRecord r;
-  r.id = s.Int(0);
-  r.code = s.Text(1);
-  r.title = s.Text(2);
-  r.protocol_json = s.Text(3);
-  r.protocol_sha256 = s.Text(4);
-  r.allocation_sha256 = s.Text(5);
-  r.created_at = base::ParseUtc(s.Text(6));
+  ReadInOrder(s, r.id, r.code, r.title, r.protocol_json, r.protocol_sha256, r.allocation_sha256,
+              r.created_at);
   return r;
 }
 
@@ -95,11 +85,8 @@ StudyRecord Database::CreateStudy(const StudyRecord& study, const Actor& actor) 
   Statement insert(c,
                    "INSERT INTO studies (code, title, protocol_json, protocol_sha256, created_at) "
                    "VALUES (?, ?, ?, ?, ?)");
-  insert.Bind(1, stored.code)
-      .Bind(2, stored.title)
-      .Bind(3, stored.protocol_json)
-      .Bind(4, stored.protocol_sha256)
-      .Bind(5, base::FormatUtc(stored.created_at));
+  BindInOrder(insert, stored.code, stored.title, stored.protocol_json, stored.protocol_sha256,
+              stored.created_at);
   insert.Run();
   stored.id = c.LastInsertId();
   AuditEvent e = Event(actor, "study creation");
@@ -114,8 +101,7 @@ StudyRecord Database::CreateStudy(const StudyRecord& study, const Actor& actor) 
 
 std::vector<StudyRecord> Database::ListStudies() {
   Statement s(*connection_,
-              "SELECT study_id, code, title, protocol_json, protocol_sha256, "
-              "coalesce(allocation_sha256, ''), created_at FROM studies ORDER BY study_id");
+              std::string("SELECT ") + kStudyColumns + " FROM studies ORDER BY study_id");
   std::vector<StudyRecord> studies;
   while (s.Step()) studies.push_back(ReadStudy(s));
   return studies;
@@ -123,8 +109,7 @@ std::vector<StudyRecord> Database::ListStudies() {
 
 std::optional<StudyRecord> Database::FindStudy(const std::string& code) {
   Statement s(*connection_,
-              "SELECT study_id, code, title, protocol_json, protocol_sha256, "
-              "coalesce(allocation_sha256, ''), created_at FROM studies WHERE code = ?");
+              std::string("SELECT ") + kStudyColumns + " FROM studies WHERE code = ?");
   s.Bind(1, code);
   if (!s.Step()) return std::nullopt;
   return ReadStudy(s);
@@ -169,11 +154,11 @@ void Database::ImportAllocationTable(std::int64_t study_id, std::span<const Allo
                    "INSERT INTO allocations (study_id, stratum, sequence, group_code) "
                    "VALUES (?, ?, ?, ?)");
   for (const AllocationRow& row : rows) {
-    insert.Bind(1, study_id).Bind(2, row.stratum).Bind(3, row.sequence).Bind(4, row.group_code);
+    BindInOrder(insert, study_id, row.stratum, row.sequence, row.group_code);
     insert.Run();
   }
   Statement update(c, "UPDATE studies SET allocation_sha256 = ? WHERE study_id = ?");
-  update.Bind(1, table_sha256).Bind(2, study_id);
+  BindInOrder(update, table_sha256, study_id);
   update.Run();
   AuditEvent e = Event(actor, "allocation import");
   e.study_id = study_id;
@@ -236,52 +221,34 @@ ParticipantRecord Database::EnrolParticipant(const ParticipantRecord& participan
                    "INSERT INTO participants (study_id, code, sex, age_band, handedness, stratum, "
                    "group_code, consent_version, consent_at, synthetic_skill, enrolled_at) "
                    "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
-  insert.Bind(1, stored.study_id)
-      .Bind(2, stored.code)
-      .Bind(3, stored.sex)
-      .Bind(4, stored.age_band)
-      .Bind(5, stored.handedness)
-      .Bind(6, stored.stratum)
-      .Bind(7, stored.group_code)
-      .Bind(8, stored.consent_version)
-      .Bind(9, base::FormatUtc(stored.consent_at))
-      .Bind(10, stored.synthetic_skill)
-      .Bind(11, base::FormatUtc(stored.enrolled_at));
+  BindInOrder(insert, stored.study_id, stored.code, stored.sex, stored.age_band, stored.handedness,
+              stored.stratum, stored.group_code, stored.consent_version, stored.consent_at,
+              stored.synthetic_skill, stored.enrolled_at);
   insert.Run();
   stored.id = c.LastInsertId();
   Statement mark(c,
                  "UPDATE allocations SET participant_id = ?, revealed_at = ? WHERE study_id = ? "
                  "AND stratum = ? AND sequence = ? AND participant_id IS NULL");
-  mark.Bind(1, stored.id)
-      .Bind(2, base::FormatUtc(reveal.revealed_at))
-      .Bind(3, stored.study_id)
-      .Bind(4, reveal.stratum)
-      .Bind(5, reveal.sequence);
+  BindInOrder(mark, stored.id, reveal.revealed_at, stored.study_id, reveal.stratum,
+              reveal.sequence);
   mark.Run();
 
-  AuditEvent enrolment = Event(actor, "enrolment");
-  enrolment.at = stored.enrolled_at;
-  enrolment.study_id = stored.study_id;
-  enrolment.participant_id = stored.id;
-  enrolment.details_json =
-      nlohmann::json{{"code", stored.code}, {"stratum", stored.stratum}}.dump();
-  storage::AppendEvent(c, enrolment);
-  AuditEvent consent = Event(actor, "consent");
-  consent.at = stored.consent_at;
-  consent.study_id = stored.study_id;
-  consent.participant_id = stored.id;
-  consent.details_json = nlohmann::json{{"version", stored.consent_version}}.dump();
-  storage::AppendEvent(c, consent);
-  AuditEvent revealed = Event(actor, "allocation reveal");
-  revealed.at = reveal.revealed_at;
-  revealed.study_id = stored.study_id;
-  revealed.participant_id = stored.id;
-  revealed.details_json = nlohmann::json{
-      {"stratum", reveal.stratum},
-      {"sequence", reveal.sequence},
-      {"group",
-       reveal.group_code}}.dump();
-  storage::AppendEvent(c, revealed);
+  // The enrolment, the consent and the reveal: three events about the new participant.
+  const auto audit = [&](const char* what, UtcTime at, const nlohmann::json& details) {
+    AuditEvent e = Event(actor, what);
+    e.at = at;
+    e.study_id = stored.study_id;
+    e.participant_id = stored.id;
+    e.details_json = details.dump();
+    storage::AppendEvent(c, e);
+  };
+  audit("enrolment", stored.enrolled_at,
+        nlohmann::json{{"code", stored.code}, {"stratum", stored.stratum}});
+  audit("consent", stored.consent_at, nlohmann::json{{"version", stored.consent_version}});
+  audit("allocation reveal", reveal.revealed_at,
+        nlohmann::json{{"stratum", reveal.stratum},
+                       {"sequence", reveal.sequence},
+                       {"group", reveal.group_code}});
   transaction.Commit();
   return stored;
 }
@@ -298,7 +265,7 @@ void Database::WithdrawParticipant(std::int64_t participant_id, UtcTime when,
                    "UPDATE participants SET withdrawn_at = ?, withdrawal_reason = ? "
                    "WHERE participant_id = ? AND withdrawn_at IS NULL");
   const UtcTime at = when == UtcTime{} ? base::NowUtc() : when;
-  update.Bind(1, base::FormatUtc(at)).Bind(2, reason).Bind(3, participant_id);
+  BindInOrder(update, at, reason, participant_id);
   update.Run();
   if (c.Changes() != 1) {
     throw StorageError("participant " + std::to_string(participant_id) +

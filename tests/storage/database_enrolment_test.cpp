@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "hsc/base/sha256.hpp"
+#include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
@@ -63,6 +64,93 @@ TEST(Database, EnrolmentRevealsExactlyTheNextRowOfTheStratumAndAuditsIt) {
                    "UPDATE allocations SET group_code = 'x' WHERE participant_id IS NOT NULL"),
                StorageError);
   EXPECT_THROW(db.connection().Exec("DELETE FROM allocations"), StorageError);
+}
+
+// Every field of a study and of a participant comes back from each read as it was written, each
+// field a value of its own so that two columns read in each other's place would show.
+TEST(Database, EveryFieldOfAStudyAndAParticipantIsReadBackAsWritten) {
+  TempDir dir("hsc-storage");
+  Database db = Database::Open(dir / "hsc.db");
+  StudyRecord study;
+  study.code = "study-code";
+  study.title = "the title";
+  study.protocol_json = R"({"protocol": true})";
+  study.created_at = base::ParseUtc("2026-01-05T08:00:00.125Z");
+  const StudyRecord created = db.CreateStudy(study, {"test", ""});
+  db.ImportAllocationTable(created.id, std::vector<AllocationRow>{{"sex=F", 1, "training"}},
+                           std::string(64, 'c'), {"statistician", ""});
+  for (const StudyRecord& read : {*db.FindStudy("study-code"), db.ListStudies().at(0)}) {
+    EXPECT_EQ(read.id, created.id);
+    EXPECT_EQ(read.code, "study-code");
+    EXPECT_EQ(read.title, "the title");
+    EXPECT_EQ(read.protocol_json, R"({"protocol": true})");
+    EXPECT_EQ(read.protocol_sha256, base::Sha256Hex(R"({"protocol": true})"));
+    EXPECT_EQ(read.allocation_sha256, std::string(64, 'c'));
+    EXPECT_EQ(read.created_at, base::ParseUtc("2026-01-05T08:00:00.125Z"));
+  }
+
+  ParticipantRecord p;
+  p.study_id = created.id;
+  p.code = "P-07";
+  p.sex = "X";
+  p.age_band = "30-39";
+  p.handedness = "left";
+  p.stratum = "sex=F";
+  p.consent_version = "consent-v3";
+  p.consent_at = base::ParseUtc("2026-01-05T09:00:00.250Z");
+  p.synthetic_skill = 0.375;
+  p.enrolled_at = base::ParseUtc("2026-01-05T09:30:00.500Z");
+  const ParticipantRecord enrolled = db.EnrolParticipant(p, {"operator:test", ""});
+  db.WithdrawParticipant(enrolled.id, base::ParseUtc("2026-02-01T10:00:00.750Z"), "moved away",
+                         {"operator:test", ""});
+  for (const ParticipantRecord& read :
+       {*db.FindParticipant(created.id, "P-07"), db.ListParticipants(created.id).at(0)}) {
+    EXPECT_EQ(read.id, enrolled.id);
+    EXPECT_EQ(read.study_id, created.id);
+    EXPECT_EQ(read.code, "P-07");
+    EXPECT_EQ(read.sex, "X");
+    EXPECT_EQ(read.age_band, "30-39");
+    EXPECT_EQ(read.handedness, "left");
+    EXPECT_EQ(read.stratum, "sex=F");
+    EXPECT_EQ(read.group_code, "training");
+    EXPECT_EQ(read.consent_version, "consent-v3");
+    EXPECT_EQ(read.consent_at, base::ParseUtc("2026-01-05T09:00:00.250Z"));
+    EXPECT_EQ(read.withdrawn_at, base::ParseUtc("2026-02-01T10:00:00.750Z"));
+    EXPECT_EQ(read.withdrawal_reason, "moved away");
+    EXPECT_EQ(read.synthetic_skill, 0.375);
+    EXPECT_EQ(read.enrolled_at, base::ParseUtc("2026-01-05T09:30:00.500Z"));
+  }
+}
+
+// The enrolment's three events each name the study and the new participant, at its own time.
+TEST(Database, EachEnrolmentEventNamesTheStudyAndTheParticipantAtItsTime) {
+  TempDir dir("hsc-storage");
+  Database db = Database::Open(dir / "hsc.db");
+  const StudyRecord study = MakeStudy(db);
+  ParticipantRecord p;
+  p.study_id = study.id;
+  p.code = "P-08";
+  p.stratum = "all";
+  p.consent_version = "v2";
+  p.consent_at = base::ParseUtc("2026-01-05T09:00:00.000Z");
+  p.enrolled_at = base::ParseUtc("2026-01-05T09:30:00.000Z");
+  const ParticipantRecord enrolled = db.EnrolParticipant(p, {"operator:test", "eligible"});
+  const auto events = db.ListEvents({.participant_id = enrolled.id});
+  ASSERT_EQ(events.size(), 3u);
+  EXPECT_EQ(events[0].what, "enrolment");
+  EXPECT_EQ(events[0].at, p.enrolled_at);
+  EXPECT_EQ(events[0].details_json, R"({"code":"P-08","stratum":"all"})");
+  EXPECT_EQ(events[1].what, "consent");
+  EXPECT_EQ(events[1].at, p.consent_at);
+  EXPECT_EQ(events[1].details_json, R"({"version":"v2"})");
+  EXPECT_EQ(events[2].what, "allocation reveal");
+  EXPECT_EQ(events[2].details_json, R"({"group":"training","sequence":1,"stratum":"all"})");
+  for (const AuditEvent& e : events) {
+    EXPECT_EQ(e.who, "operator:test") << e.what;
+    EXPECT_EQ(e.why, "eligible") << e.what;
+    EXPECT_EQ(e.study_id, study.id) << e.what;
+    EXPECT_EQ(e.participant_id, enrolled.id) << e.what;
+  }
 }
 
 TEST(Database, WithdrawalIsKeptAuditedAndBlocksNewSessions) {

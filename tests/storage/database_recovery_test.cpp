@@ -46,6 +46,41 @@ TEST(Database, RecoveryMakesRunningTrialsIncompleteKeepsSamplesAndAudits) {
   EXPECT_TRUE(db.CompletedSessionNumbers(db.GetSession(session).participant_id).empty());
 }
 
+// Each row made incomplete gets its reason and one audit event naming it and what it belongs to:
+// a trial and its session, a session and its participant.
+TEST(Database, RecoveryAuditsEachRowItMadeIncompleteNamingItAndItsOwner) {
+  TempDir dir("hsc-storage");
+  std::int64_t participant = 0;
+  std::int64_t session = 0;
+  std::int64_t trial = 0;
+  {
+    Database db = Database::Open(dir / "hsc.db");
+    participant = MakeParticipant(db, MakeStudy(db).id, "P1").id;
+    session = MakeSession(db, participant).id;
+    trial = db.BeginTrial(MakeTrial(session, 1, 1));
+  }
+  Database db = Database::Open(dir / "hsc.db");
+  EXPECT_EQ(db.GetTrial(trial).status_reason,
+            "the program ended during the trial; samples committed before are kept");
+  EXPECT_EQ(db.GetSession(session).status_reason, "the program ended during the session");
+  const auto trial_events = db.ListEvents({.what = "trial incomplete"});
+  ASSERT_EQ(trial_events.size(), 1u);
+  EXPECT_EQ(trial_events[0].who, "hsc recovery");
+  EXPECT_EQ(trial_events[0].why, "found running when the database was opened");
+  EXPECT_EQ(trial_events[0].trial_id, trial);
+  EXPECT_EQ(trial_events[0].session_id, session);
+  EXPECT_FALSE(trial_events[0].participant_id);
+  const auto session_events = db.ListEvents({.what = "session incomplete"});
+  ASSERT_EQ(session_events.size(), 1u);
+  EXPECT_EQ(session_events[0].who, "hsc recovery");
+  EXPECT_EQ(session_events[0].why, "found running when the database was opened");
+  EXPECT_EQ(session_events[0].session_id, session);
+  EXPECT_EQ(session_events[0].participant_id, participant);
+  EXPECT_FALSE(session_events[0].trial_id);
+  EXPECT_EQ(session_events[0].at, trial_events[0].at) << "one repair, one time";
+  EXPECT_LT(trial_events[0].id, session_events[0].id) << "trials first, then sessions";
+}
+
 // A trial left running with 60 filter samples (seq 0..59) and 1,000 device samples committed.
 struct RunningTrial {
   explicit RunningTrial(const fs::path& path) {
