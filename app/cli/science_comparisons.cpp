@@ -105,6 +105,30 @@ MigRole RoleOf(const Participant& p) {
   return MigRole::kNone;
 }
 
+// ---- correlation tables ----
+
+// The one table of a correlation that has no assisted trial to correlate.
+std::vector<CorrelationTable> NoAssistedTrialWithAPra(const char* title) {
+  CorrelationTable empty;
+  empty.title = title;
+  empty.no_data = "no assisted trial with a PRA";
+  std::vector<CorrelationTable> tables;
+  tables.push_back(std::move(empty));
+  return tables;
+}
+
+// One measure's correlation in `criterion`'s table, with the paper's figures beside it where the
+// paper has them (its tables are of OCIP).
+CorrelationRow RowBesideThePaper(const PaperCorrelation& paper, const std::string& criterion,
+                                 const std::vector<double>& x, const std::vector<double>& y) {
+  CorrelationRow row{paper.measure, paper.sign, Pearson(x, y), {}, {}};
+  if (criterion == "ocip") {
+    row.paper_r = paper.r;
+    row.paper_p = paper.p;
+  }
+  return row;
+}
+
 }  // namespace
 
 ComparisonTable OcipAssistance(const StudyData& data) {
@@ -320,27 +344,14 @@ std::vector<CorrelationTable> InitialSkillCorrelations(const StudyData& data) {
       }
     }
   }
+  if (by_criterion.empty()) return NoAssistedTrialWithAPra("PRA against initial skill");
   std::vector<CorrelationTable> tables;
-  if (by_criterion.empty()) {
-    CorrelationTable empty;
-    empty.title = "PRA against initial skill";
-    empty.no_data = "no assisted trial with a PRA";
-    tables.push_back(std::move(empty));
-    return tables;
-  }
   for (const auto& [criterion, c] : by_criterion) {
     CorrelationTable table;
     table.title = "PRA of " + criterion + " against initial skill (first-set performance)";
     table.criterion = criterion;
-    const bool paper = criterion == "ocip";
     for (std::size_t m = 0; m < 5; ++m) {
-      const PaperCorrelation& pc = kPaperInitialSkill[m];
-      CorrelationRow row{pc.measure, pc.sign, Pearson(c.x[m], c.y[m]), {}, {}};
-      if (paper) {
-        row.paper_r = pc.r;
-        row.paper_p = pc.p;
-      }
-      table.rows.push_back(std::move(row));
+      table.rows.push_back(RowBesideThePaper(kPaperInitialSkill[m], criterion, c.x[m], c.y[m]));
     }
     table.rows.push_back({"Synthetic skill", '-', Pearson(c.skill_x, c.skill_y), {}, {}});
     if (c.x[0].empty() && c.skill_x.empty()) {
@@ -368,26 +379,16 @@ std::vector<CorrelationTable> CurrentPerformanceCorrelations(const StudyData& da
       }
     }
   }
+  if (by_criterion.empty())
+    return NoAssistedTrialWithAPra("PRA against the trial's own performance");
   std::vector<CorrelationTable> tables;
-  if (by_criterion.empty()) {
-    CorrelationTable empty;
-    empty.title = "PRA against the trial's own performance";
-    empty.no_data = "no assisted trial with a PRA";
-    tables.push_back(std::move(empty));
-    return tables;
-  }
   for (const auto& [criterion, c] : by_criterion) {
     CorrelationTable table;
     table.title = "PRA of " + criterion + " against the same trial's performance";
     table.criterion = criterion;
     for (std::size_t m = 0; m < 4; ++m) {
-      const PaperCorrelation& pc = kPaperCurrentPerformance[m];
-      CorrelationRow row{pc.measure, pc.sign, Pearson(c[m].first, c[m].second), {}, {}};
-      if (criterion == "ocip") {
-        row.paper_r = pc.r;
-        row.paper_p = pc.p;
-      }
-      table.rows.push_back(std::move(row));
+      table.rows.push_back(
+          RowBesideThePaper(kPaperCurrentPerformance[m], criterion, c[m].first, c[m].second));
     }
     tables.push_back(std::move(table));
   }

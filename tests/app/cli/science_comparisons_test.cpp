@@ -110,5 +110,47 @@ TEST(ScienceReport, CorrelationsUseFirstSetPerformanceSyntheticSkillAndTheTrials
   EXPECT_DOUBLE_EQ(*current[0].rows.at(0).paper_r, -0.616);
 }
 
+// The paper's correlations are of OCIP: another criterion's table has no paper figures beside it.
+TEST(ScienceReport, OnlyTheOcipCorrelationsHaveThePapersFiguresBesideThem) {
+  StudyData data;
+  const double initial[] = {1, 2, 3, 4}, pra[] = {1, 3, 2, 4}, own[] = {4, 3, 2, 1};
+  for (int i = 0; i < 4; ++i) {
+    Participant p;
+    p.code = "P" + std::to_string(i);
+    p.trials.push_back(MakeTrial(1, 1, 1, "none", initial[i], 0.0));
+    p.trials.push_back(MakeTrial(2, 1, 1, "mig", own[i], 1.0, pra[i] / 100.0));
+    data.participants.push_back(std::move(p));
+  }
+  for (const std::vector<CorrelationTable>& tables :
+       {InitialSkillCorrelations(data), CurrentPerformanceCorrelations(data)}) {
+    ASSERT_EQ(tables.size(), 1u);
+    EXPECT_EQ(tables[0].criterion, "mig");
+    ASSERT_FALSE(tables[0].rows.empty());
+    for (const CorrelationRow& row : tables[0].rows) {
+      EXPECT_FALSE(row.paper_r) << row.measure;
+      EXPECT_TRUE(row.paper_p.empty()) << row.measure;
+    }
+  }
+  EXPECT_NEAR(CurrentPerformanceCorrelations(data)[0].rows.at(0).result.r, -0.8, 1e-12);
+}
+
+TEST(ScienceReport, WithoutAnAssistedTrialEachCorrelationIsOneTableSayingSo) {
+  StudyData data;
+  Participant p;
+  p.code = "P0";
+  p.trials.push_back(MakeTrial(1, 1, 1, "none", 1.0, 0.0));
+  data.participants.push_back(std::move(p));
+  const std::vector<CorrelationTable> initial = InitialSkillCorrelations(data);
+  ASSERT_EQ(initial.size(), 1u);
+  EXPECT_EQ(initial[0].title, "PRA against initial skill");
+  EXPECT_EQ(initial[0].no_data, "no assisted trial with a PRA");
+  EXPECT_TRUE(initial[0].rows.empty());
+  const std::vector<CorrelationTable> current = CurrentPerformanceCorrelations(data);
+  ASSERT_EQ(current.size(), 1u);
+  EXPECT_EQ(current[0].title, "PRA against the trial's own performance");
+  EXPECT_EQ(current[0].no_data, "no assisted trial with a PRA");
+  EXPECT_TRUE(current[0].rows.empty());
+}
+
 }  // namespace
 }  // namespace hsc::app::science
