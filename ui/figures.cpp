@@ -6,6 +6,8 @@
 #include <limits>
 #include <numbers>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "hsc/core/model/cart_pendulum.hpp"
 #include "hsc/ui/detail/cv_image.hpp"
@@ -63,8 +65,27 @@ PixelPoint ToPixel(const FigureGeometry& g, double x, double y) {
                         MapLinear(y, g.y_axis.min, g.y_axis.max, p.y + p.height - 1, p.y)))};
 }
 
-/// Title, axes, error bars, lines, markers and the legend to the right of the plot.
+/// The k-th group's series, in its colour.
+PlottedSeries GroupSeries(const std::string& group, std::size_t k) {
+  PlottedSeries s;
+  s.name = group;
+  s.colour = kSeriesColours[k % kSeriesColours.size()];
+  return s;
+}
+
+/// An axis of the positions 1 … count (blocks, trials), half a position wider on each side.
+void SetPositionAxis(Axis* axis, std::size_t count, int target, std::string label) {
+  axis->min = 0.5;
+  axis->max = static_cast<double>(count) + 0.5;
+  axis->ticks = detail::IntegerTicks(1, static_cast<int>(count), target);
+  axis->label = std::move(label);
+}
+
+/// Title, axes, error bars, lines, markers and the legend to the right of the plot, which fills
+/// the figure's plot area (set here).
 void DrawLinePlot(const std::string& title, FigureGeometry* g, Image* out) {
+  const cv::Rect area = PlotRect(*out, true);
+  g->plot_area = PixelRect{area.x, area.y, area.width, area.height};
   out->Fill(kWhite);
   cv::Mat mat = AsMat(*out);
   const double ts = TextScale(*out);
@@ -141,9 +162,7 @@ FigureGeometry DrawLearningCurve(const LearningCurve& curve, Image* out) {
   std::size_t blocks = 0;
   for (std::size_t k = 0; k < curve.groups.size(); ++k) {
     const GroupBlocks& group = curve.groups[k];
-    PlottedSeries s;
-    s.name = group.group;
-    s.colour = kSeriesColours[k % kSeriesColours.size()];
+    PlottedSeries s = GroupSeries(group.group, k);
     for (std::size_t b = 0; b < group.blocks.size(); ++b) {
       const BlockStat& stat = group.blocks[b];
       if (std::isnan(stat.mean)) continue;
@@ -167,14 +186,10 @@ FigureGeometry DrawLearningCurve(const LearningCurve& curve, Image* out) {
   if (blocks == 0) {
     throw std::invalid_argument("learning curve '" + curve.title + "': no finite block mean");
   }
-  g.x_axis.min = 0.5;
-  g.x_axis.max = static_cast<double>(blocks) + 0.5;
-  g.x_axis.ticks = detail::IntegerTicks(1, static_cast<int>(blocks), 12);
-  g.x_axis.label = "block (" + std::to_string(curve.trials_per_block) + " trials each)";
+  SetPositionAxis(&g.x_axis, blocks, 12,
+                  "block (" + std::to_string(curve.trials_per_block) + " trials each)");
   SetAxisFromData(&g.y_axis, lo, hi, 6);
   g.y_axis.label = curve.y_label;
-  const cv::Rect plot = PlotRect(*out, true);
-  g.plot_area = PixelRect{plot.x, plot.y, plot.width, plot.height};
   DrawLinePlot(curve.title, &g, out);
   return g;
 }
@@ -186,9 +201,7 @@ FigureGeometry DrawPraPerTrial(const PraPerTrial& pra, Image* out) {
   std::size_t trials = 0;
   for (std::size_t k = 0; k < pra.groups.size(); ++k) {
     const GroupPra& group = pra.groups[k];
-    PlottedSeries s;
-    s.name = group.group;
-    s.colour = kSeriesColours[k % kSeriesColours.size()];
+    PlottedSeries s = GroupSeries(group.group, k);
     for (std::size_t t = 0; t < group.pra_percent.size(); ++t) {
       const double v = group.pra_percent[t];
       if (std::isnan(v)) continue;
@@ -205,18 +218,13 @@ FigureGeometry DrawPraPerTrial(const PraPerTrial& pra, Image* out) {
     g.series.push_back(std::move(s));
   }
   if (trials == 0) throw std::invalid_argument("PRA figure '" + pra.title + "': no finite value");
-  g.x_axis.min = 0.5;
-  g.x_axis.max = static_cast<double>(trials) + 0.5;
-  g.x_axis.ticks = detail::IntegerTicks(1, static_cast<int>(trials), 10);
-  g.x_axis.label = "trial";
+  SetPositionAxis(&g.x_axis, trials, 10, "trial");
   SetAxisFromData(&g.y_axis, 0.0, std::max(hi, 1.0), 5);
   g.y_axis.max = std::min(g.y_axis.max, 100.0);
   g.y_axis.ticks.erase(std::remove_if(g.y_axis.ticks.begin(), g.y_axis.ticks.end(),
                                       [&](double t) { return t > g.y_axis.max + 1e-9; }),
                        g.y_axis.ticks.end());
   g.y_axis.label = "PRA (%)";
-  const cv::Rect plot = PlotRect(*out, true);
-  g.plot_area = PixelRect{plot.x, plot.y, plot.width, plot.height};
   DrawLinePlot(pra.title, &g, out);
   return g;
 }
