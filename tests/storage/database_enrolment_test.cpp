@@ -71,6 +71,7 @@ TEST(Database, EnrolmentRevealsExactlyTheNextRowOfTheStratumAndAuditsIt) {
 TEST(Database, EveryFieldOfAStudyAndAParticipantIsReadBackAsWritten) {
   TempDir dir("hsc-storage");
   Database db = Database::Open(dir / "hsc.db");
+  MakeStudy(db, "another-study");  // so that the study's id is not the participant's
   StudyRecord study;
   study.code = "study-code";
   study.title = "the title";
@@ -79,7 +80,7 @@ TEST(Database, EveryFieldOfAStudyAndAParticipantIsReadBackAsWritten) {
   const StudyRecord created = db.CreateStudy(study, {"test", ""});
   db.ImportAllocationTable(created.id, std::vector<AllocationRow>{{"sex=F", 1, "training"}},
                            std::string(64, 'c'), {"statistician", ""});
-  for (const StudyRecord& read : {*db.FindStudy("study-code"), db.ListStudies().at(0)}) {
+  for (const StudyRecord& read : {*db.FindStudy("study-code"), db.ListStudies().at(1)}) {
     EXPECT_EQ(read.id, created.id);
     EXPECT_EQ(read.code, "study-code");
     EXPECT_EQ(read.title, "the title");
@@ -103,6 +104,7 @@ TEST(Database, EveryFieldOfAStudyAndAParticipantIsReadBackAsWritten) {
   const ParticipantRecord enrolled = db.EnrolParticipant(p, {"operator:test", ""});
   db.WithdrawParticipant(enrolled.id, base::ParseUtc("2026-02-01T10:00:00.750Z"), "moved away",
                          {"operator:test", ""});
+  ASSERT_NE(enrolled.id, created.id);
   for (const ParticipantRecord& read :
        {*db.FindParticipant(created.id, "P-07"), db.ListParticipants(created.id).at(0)}) {
     EXPECT_EQ(read.id, enrolled.id);
@@ -127,6 +129,7 @@ TEST(Database, EachEnrolmentEventNamesTheStudyAndTheParticipantAtItsTime) {
   TempDir dir("hsc-storage");
   Database db = Database::Open(dir / "hsc.db");
   const StudyRecord study = MakeStudy(db);
+  MakeParticipant(db, study.id, "P-00");  // so that the participant's id is not the study's
   ParticipantRecord p;
   p.study_id = study.id;
   p.code = "P-08";
@@ -135,6 +138,7 @@ TEST(Database, EachEnrolmentEventNamesTheStudyAndTheParticipantAtItsTime) {
   p.consent_at = base::ParseUtc("2026-01-05T09:00:00.000Z");
   p.enrolled_at = base::ParseUtc("2026-01-05T09:30:00.000Z");
   const ParticipantRecord enrolled = db.EnrolParticipant(p, {"operator:test", "eligible"});
+  ASSERT_NE(enrolled.id, study.id);
   const auto events = db.ListEvents({.participant_id = enrolled.id});
   ASSERT_EQ(events.size(), 3u);
   EXPECT_EQ(events[0].what, "enrolment");
@@ -144,7 +148,7 @@ TEST(Database, EachEnrolmentEventNamesTheStudyAndTheParticipantAtItsTime) {
   EXPECT_EQ(events[1].at, p.consent_at);
   EXPECT_EQ(events[1].details_json, R"({"version":"v2"})");
   EXPECT_EQ(events[2].what, "allocation reveal");
-  EXPECT_EQ(events[2].details_json, R"({"group":"training","sequence":1,"stratum":"all"})");
+  EXPECT_EQ(events[2].details_json, R"({"group":"training","sequence":2,"stratum":"all"})");
   for (const AuditEvent& e : events) {
     EXPECT_EQ(e.who, "operator:test") << e.what;
     EXPECT_EQ(e.why, "eligible") << e.what;

@@ -21,11 +21,14 @@ TEST(Database, RecoveryMakesRunningTrialsIncompleteKeepsSamplesAndAudits) {
   TempDir dir("hsc-storage");
   std::int64_t running = 0;
   std::int64_t done = 0;
+  std::int64_t participant = 0;
   std::int64_t session = 0;
   {
     Database db = Database::Open(dir / "hsc.db");
     const StudyRecord study = MakeStudy(db);
-    session = MakeSession(db, MakeParticipant(db, study.id, "P1").id).id;
+    MakeParticipant(db, study.id, "P0");  // so that the participant's id is not the session's
+    participant = MakeParticipant(db, study.id, "P1").id;
+    session = MakeSession(db, participant).id;
     done = db.BeginTrial(MakeTrial(session, 1, 1));
     db.EndTrial(done, MakeOutcome(done));
     running = db.BeginTrial(MakeTrial(session, 1, 2));
@@ -44,41 +47,31 @@ TEST(Database, RecoveryMakesRunningTrialsIncompleteKeepsSamplesAndAudits) {
   EXPECT_EQ(db.ListEvents({.trial_id = running, .what = "trial incomplete"}).size(), 1u);
   EXPECT_EQ(db.GetSession(session).status, SessionStatus::kIncomplete);
   EXPECT_TRUE(db.CompletedSessionNumbers(db.GetSession(session).participant_id).empty());
-}
-
-// Each row made incomplete gets its reason and one audit event naming it and what it belongs to:
-// a trial and its session, a session and its participant.
-TEST(Database, RecoveryAuditsEachRowItMadeIncompleteNamingItAndItsOwner) {
-  TempDir dir("hsc-storage");
-  std::int64_t participant = 0;
-  std::int64_t session = 0;
-  std::int64_t trial = 0;
-  {
-    Database db = Database::Open(dir / "hsc.db");
-    participant = MakeParticipant(db, MakeStudy(db).id, "P1").id;
-    session = MakeSession(db, participant).id;
-    trial = db.BeginTrial(MakeTrial(session, 1, 1));
-  }
-  Database db = Database::Open(dir / "hsc.db");
-  EXPECT_EQ(db.GetTrial(trial).status_reason,
+  // Each row made incomplete has its reason and one audit event naming it and what it belongs
+  // to: a trial and its session, a session and its participant.
+  EXPECT_EQ(db.GetTrial(running).status_reason,
             "the program ended during the trial; samples committed before are kept");
   EXPECT_EQ(db.GetSession(session).status_reason, "the program ended during the session");
-  const auto trial_events = db.ListEvents({.what = "trial incomplete"});
-  ASSERT_EQ(trial_events.size(), 1u);
-  EXPECT_EQ(trial_events[0].who, "hsc recovery");
-  EXPECT_EQ(trial_events[0].why, "found running when the database was opened");
-  EXPECT_EQ(trial_events[0].trial_id, trial);
-  EXPECT_EQ(trial_events[0].session_id, session);
-  EXPECT_FALSE(trial_events[0].participant_id);
-  const auto session_events = db.ListEvents({.what = "session incomplete"});
-  ASSERT_EQ(session_events.size(), 1u);
-  EXPECT_EQ(session_events[0].who, "hsc recovery");
-  EXPECT_EQ(session_events[0].why, "found running when the database was opened");
-  EXPECT_EQ(session_events[0].session_id, session);
-  EXPECT_EQ(session_events[0].participant_id, participant);
-  EXPECT_FALSE(session_events[0].trial_id);
-  EXPECT_EQ(session_events[0].at, trial_events[0].at) << "one repair, one time";
-  EXPECT_LT(trial_events[0].id, session_events[0].id) << "trials first, then sessions";
+  const auto only_event = [&](const char* what) {
+    const std::vector<AuditEvent> events = db.ListEvents({.what = what});
+    EXPECT_EQ(events.size(), 1u) << what;
+    return events.empty() ? AuditEvent{} : events.front();
+  };
+  const AuditEvent trial_event = only_event("trial incomplete");
+  const AuditEvent session_event = only_event("session incomplete");
+  for (const AuditEvent& e : {trial_event, session_event}) {
+    EXPECT_EQ(e.who, "hsc recovery") << e.what;
+    EXPECT_EQ(e.why, "found running when the database was opened") << e.what;
+  }
+  EXPECT_EQ(trial_event.trial_id, running);
+  EXPECT_EQ(trial_event.session_id, session);
+  EXPECT_FALSE(trial_event.participant_id);
+  EXPECT_EQ(session_event.session_id, session);
+  EXPECT_EQ(session_event.participant_id, participant);
+  EXPECT_FALSE(session_event.trial_id);
+  ASSERT_NE(participant, session);
+  EXPECT_EQ(session_event.at, trial_event.at) << "one repair, one time";
+  EXPECT_LT(trial_event.id, session_event.id) << "trials first, then sessions";
 }
 
 // A trial left running with 60 filter samples (seq 0..59) and 1,000 device samples committed.
