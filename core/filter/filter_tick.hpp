@@ -7,8 +7,8 @@
 // `hsc simulate`) and the calibration harness of the participant models all run their periods
 // through it. After construction nothing allocates: Step and Rest are real-time safe.
 //
-// A batch is a span of any device tick record with the members of `DeviceTick` below (the
-// device's DeviceSample has them); core does not know the device's types.
+// A batch is a span of any device tick record with the members of `DeviceTick` below
+// (core::DeviceSample, core/records/device_sample.hpp, the one the device produces, has them).
 
 #include <concepts>
 #include <cstdint>
