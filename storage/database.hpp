@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/audit_log.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
 #include "hsc/storage/records.hpp"
@@ -142,8 +143,9 @@ class Database {
   std::vector<TrialRecord> ListTrialsOfParticipant(std::int64_t participant_id);
   /// The filter samples of a trial in tick order (for replay and offline re-evaluation).
   std::vector<SampleRecord> LoadSamples(std::int64_t trial_id);
-  /// The 1 kHz device samples of a trial in order, decoded.
-  std::vector<DeviceSample> LoadDeviceSamples(std::int64_t trial_id);
+  /// The 1 kHz device samples of a trial in order, decoded: the stored members only, time_s
+  /// since the trial's start (record_fields.hpp, kDeviceSampleFields).
+  std::vector<core::DeviceSample> LoadDeviceSamples(std::int64_t trial_id);
 
   // --- audit log ----------------------------------------------------------------------------
 

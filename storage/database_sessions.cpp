@@ -238,8 +238,8 @@ std::vector<SampleRecord> Database::LoadSamples(std::int64_t trial_id) {
   return ReadSamples(*connection_, trial_id);
 }
 
-std::vector<DeviceSample> Database::LoadDeviceSamples(std::int64_t trial_id) {
-  std::vector<DeviceSample> samples;
+std::vector<core::DeviceSample> Database::LoadDeviceSamples(std::int64_t trial_id) {
+  std::vector<core::DeviceSample> samples;
   for (const DeviceSampleChunk& chunk : ReadDeviceChunks(*connection_, trial_id)) {
     const auto decoded = DecodeDeviceChunk(chunk);
     samples.insert(samples.end(), decoded.begin(), decoded.end());

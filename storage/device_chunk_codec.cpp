@@ -42,12 +42,12 @@ DeviceEncoding ParseDeviceEncoding(const std::string& text) {
                      "\" is unknown; expected f32le or zlib-f32le");
 }
 
-DeviceSampleChunk EncodeDeviceChunk(std::span<const DeviceSample> samples,
+DeviceSampleChunk EncodeDeviceChunk(std::span<const core::DeviceSample> samples,
                                     DeviceEncoding encoding) {
   DeviceSampleChunk chunk;
   chunk.encoding = encoding;
   chunk.count = static_cast<std::int64_t>(samples.size());
-  chunk.t0_s = samples.empty() ? 0.0 : samples.front().t_s;
+  chunk.t0_s = samples.empty() ? 0.0 : samples.front().time_s;
   const std::size_t n = samples.size();
   std::vector<std::uint8_t> raw(n * kColumns * sizeof(float));
   for (std::size_t i = 0; i < n; ++i) {
@@ -80,7 +80,7 @@ DeviceSampleChunk EncodeDeviceChunk(std::span<const DeviceSample> samples,
   return chunk;
 }
 
-std::vector<DeviceSample> DecodeDeviceChunk(const DeviceSampleChunk& chunk) {
+std::vector<core::DeviceSample> DecodeDeviceChunk(const DeviceSampleChunk& chunk) {
   if (chunk.count < 0) {
     throw StorageError("device sample chunk has a negative count " + std::to_string(chunk.count));
   }
@@ -106,7 +106,7 @@ std::vector<DeviceSample> DecodeDeviceChunk(const DeviceSampleChunk& chunk) {
                        std::to_string(expected) + " for " + std::to_string(chunk.count) +
                        " samples");
   }
-  std::vector<DeviceSample> samples(n);
+  std::vector<core::DeviceSample> samples(n);
   const std::uint8_t* data = raw->data();
   for (std::size_t i = 0; i < n; ++i) {
     for (std::size_t c = 0; c < kColumns; ++c) {

@@ -323,9 +323,9 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
         std::string device_file;
         if (options.device_samples) {
           device_file = stem + "_device.csv";
-          const std::vector<DeviceSample> device = database.LoadDeviceSamples(t.id);
+          const std::vector<core::DeviceSample> device = database.LoadDeviceSamples(t.id);
           CsvWriter csv(directory / device_file, Names(DeviceSampleColumns()));
-          for (const DeviceSample& d : device) {
+          for (const core::DeviceSample& d : device) {
             WriteFields(csv, kDeviceSampleFields, d);
             csv.EndRow();
           }

@@ -11,6 +11,7 @@
 #include <utility>
 #include <variant>
 
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/records.hpp"
 
 /// Each stored record described once (ARCHITECTURE §5): one table of field descriptors per record,
@@ -26,14 +27,25 @@ struct PartMember {
   std::optional<double> Part::*member;
 };
 
-/// Where a field of `Record` is: a pointer to member of one of the value types stored.
+/// A stored value of type T that is not a member of `Record` as it is (a double member kept as
+/// float32, one element of an array, two members packed into one integer): how it is read from
+/// a record and written into one. Written once, beside the table that uses it.
+template <typename Record, typename T>
+struct FieldAccessor {
+  T (*get)(const Record&);
+  void (*set)(Record&, T);
+};
+
+/// Where a field of `Record` is: a pointer to member of one of the value types stored, or the
+/// accessor of a value that is not a member as it is.
 template <typename Record>
 using FieldMember =
     std::variant<double Record::*, float Record::*, bool Record::*, int Record::*,
                  std::int64_t Record::*, std::uint32_t Record::*, std::string Record::*,
                  UtcTime Record::*, std::optional<UtcTime> Record::*, TrialStatus Record::*,
                  std::optional<double> Record::*, std::optional<bool> Record::*,
-                 PartMember<Record, TrialMetrics>, PartMember<Record, TimingQc>>;
+                 PartMember<Record, TrialMetrics>, PartMember<Record, TimingQc>,
+                 FieldAccessor<Record, float>, FieldAccessor<Record, std::uint32_t>>;
 
 /// When the database writes a field's column: none (the database assigns it, e.g. the row id), at
 /// the row's insert, at a trial's end (TrialStore::Finish), or both.
@@ -93,24 +105,57 @@ inline constexpr std::array<Field<SampleRecord>, 13> kSampleFields{{
      &SampleRecord::handle_force_n},
 }};
 
-/// DeviceSample, one 1 kHz tick: the BLOB columns of `device_samples` (the double, the time, as
-/// a float32 offset from the chunk's t0_s), `*_device.csv`, and the recovery file's device
-/// samples (f64, f32 and u32 values in this order).
-inline constexpr std::array<Field<DeviceSample>, 7> kDeviceSampleFields{{
-    {"t_s", "s", "number", "time since trial start", &DeviceSample::t_s},
-    {"position_m", "m", "number", "handle position along the task axis", &DeviceSample::position_m},
-    {"velocity_m_s", "m/s", "number", "handle velocity", &DeviceSample::velocity_m_s},
+namespace detail {
+
+// The device sample's stored values that are not its members as they are (storage/README.md,
+// "Device samples"): a double member as float32, the force along the task axis (x), and the
+// packed flags, bits 24-31 the device mode and bits 0-23 the fault bits.
+template <double core::DeviceSample::*Member>
+inline constexpr FieldAccessor<core::DeviceSample, float> kDeviceFloat32{
+    [](const core::DeviceSample& d) { return static_cast<float>(d.*Member); },
+    [](core::DeviceSample& d, float value) { d.*Member = static_cast<double>(value); }};
+
+inline constexpr FieldAccessor<core::DeviceSample, float> kDeviceForceX{
+    [](const core::DeviceSample& d) { return static_cast<float>(d.force_n[0]); },
+    [](core::DeviceSample& d, float value) { d.force_n[0] = static_cast<double>(value); }};
+
+inline constexpr std::uint32_t kDeviceFaultBits = 0x00FFFFFFU;
+static_assert(core::kFaultShutdown <= kDeviceFaultBits, "every fault bit fits below the mode");
+
+inline constexpr FieldAccessor<core::DeviceSample, std::uint32_t> kDeviceFlags{
+    [](const core::DeviceSample& d) {
+      return (static_cast<std::uint32_t>(d.mode) << 24) | (d.faults & kDeviceFaultBits);
+    },
+    [](core::DeviceSample& d, std::uint32_t flags) {
+      d.mode = static_cast<core::DeviceMode>(flags >> 24);
+      d.faults = flags & kDeviceFaultBits;
+    }};
+
+}  // namespace detail
+
+/// core::DeviceSample, one 1 kHz tick: the BLOB columns of `device_samples` (the double, the
+/// time, as a float32 offset from the chunk's t0_s), `*_device.csv`, and the recovery file's
+/// device samples (f64, f32 and u32 values in this order). The time is `time_s` as the writer
+/// was given it, which the app counts from the trial's first device tick. A loaded sample
+/// carries time_s, p_m, v_mps, a_mps2, force_n[0] and u_user_mps2 (the last five at float32
+/// precision), mode and faults (bits 0-23); its other members keep their defaults.
+inline constexpr std::array<Field<core::DeviceSample>, 7> kDeviceSampleFields{{
+    {"t_s", "s", "number", "time since trial start", &core::DeviceSample::time_s},
+    {"position_m", "m", "number", "handle position along the task axis",
+     detail::kDeviceFloat32<&core::DeviceSample::p_m>},
+    {"velocity_m_s", "m/s", "number", "handle velocity",
+     detail::kDeviceFloat32<&core::DeviceSample::v_mps>},
     {"acceleration_m_s2", "m/s^2", "number", "handle acceleration",
-     &DeviceSample::acceleration_m_s2},
-    {"force_n", "N", "number", "measured handle force", &DeviceSample::force_n},
+     detail::kDeviceFloat32<&core::DeviceSample::a_mps2>},
+    {"force_n", "N", "number", "measured handle force", detail::kDeviceForceX},
     {"u_user_m_s2", "m/s^2", "number", "participant's input as the device derived it",
-     &DeviceSample::u_user_m_s2},
+     detail::kDeviceFloat32<&core::DeviceSample::u_user_mps2>},
     {"flags", "", "integer",
      "bits 24-31: device mode (0 disabled, 1 enabled, 2 safe hold); bits 0-23: fault bits "
      "active at the tick: 0x1 watchdog (latched), 0x2 e-stop (latched), 0x4 workspace limit, "
      "0x8 velocity limit, 0x10 force clamped, 0x20 invalid force sample ignored, 0x40 loop "
      "overrun, 0x80 lockstep wall-clock lease (latched), 0x100 device stopping (latched)",
-     &DeviceSample::flags},
+     detail::kDeviceFlags},
 }};
 
 /// TrialMetrics, a trial's metrics: columns of `trials`, `trials.csv`, the recovery file's
@@ -326,6 +371,36 @@ constexpr decltype(auto) At(Record& record, Member member) {
   }
 }
 
+template <typename T, typename Variant>
+struct IsAlternative;
+template <typename T, typename... Alternatives>
+struct IsAlternative<T, std::variant<Alternatives...>>
+    : std::disjunction<std::is_same<T, Alternatives>...> {};
+
+template <typename Member>
+struct IsAccessor : std::false_type {};
+template <typename Record, typename T>
+struct IsAccessor<FieldAccessor<Record, T>> : std::true_type {};
+
+// `fn` of an accessor's value: a copy of it, written back into a non-const record afterwards.
+template <typename Record, typename T, typename Fn>
+constexpr decltype(auto) Through(Record& record, FieldAccessor<std::remove_const_t<Record>, T> a,
+                                 Fn& fn) {
+  if constexpr (std::is_const_v<Record>) {
+    return fn(a.get(record));
+  } else {
+    T value = a.get(record);
+    if constexpr (std::is_void_v<decltype(fn(value))>) {
+      fn(value);
+      a.set(record, value);
+    } else {
+      auto result = fn(value);
+      a.set(record, value);
+      return result;
+    }
+  }
+}
+
 template <typename Member>
 struct ValueOf;
 template <typename Record, typename T>
@@ -335,6 +410,10 @@ struct ValueOf<T Record::*> {
 template <typename Record, typename Part>
 struct ValueOf<PartMember<Record, Part>> {
   using type = std::optional<double>;
+};
+template <typename Record, typename T>
+struct ValueOf<FieldAccessor<Record, T>> {
+  using type = T;
 };
 
 }  // namespace detail
@@ -351,12 +430,20 @@ constexpr decltype(auto) VisitFieldType(const Field<Record>& field, Fn&& fn) {
 }
 
 /// Calls `fn` with a reference to the field's value in `record` (a const one for a const record)
-/// and returns what it returns (the same type for every value type).
+/// and returns what it returns (the same type for every value type). A field behind an accessor
+/// gives `fn` a copy of its value, which for a non-const record is set back when `fn` returns.
 template <typename Record, typename Fn>
 constexpr decltype(auto) VisitField(const Field<std::remove_const_t<Record>>& field, Record& record,
                                     Fn&& fn) {
-  return std::visit([&](auto member) -> decltype(auto) { return fn(detail::At(record, member)); },
-                    field.member);
+  return std::visit(
+      [&](auto member) -> decltype(auto) {
+        if constexpr (detail::IsAccessor<decltype(member)>::value) {
+          return detail::Through(record, member, fn);
+        } else {
+          return fn(detail::At(record, member));
+        }
+      },
+      field.member);
 }
 
 /// True when the field's value is of type T.
@@ -367,6 +454,9 @@ constexpr bool Holds(const Field<Record>& field) {
         std::holds_alternative<PartMember<Record, TimingQc>>(field.member)) {
       return true;
     }
+  }
+  if constexpr (detail::IsAlternative<FieldAccessor<Record, T>, FieldMember<Record>>::value) {
+    if (std::holds_alternative<FieldAccessor<Record, T>>(field.member)) return true;
   }
   return std::holds_alternative<T Record::*>(field.member);
 }

@@ -173,16 +173,8 @@ struct SampleRecord {
   double handle_force_n = 0.0;
 };
 
-/// One 1 kHz sample of the device.
-struct DeviceSample {
-  double t_s = 0.0;  ///< since trial start
-  float position_m = 0.0F;
-  float velocity_m_s = 0.0F;
-  float acceleration_m_s2 = 0.0F;
-  float force_n = 0.0F;
-  float u_user_m_s2 = 0.0F;
-  std::uint32_t flags = 0;  ///< device mode and fault bits
-};
+// The 1 kHz device sample is core's record, core::DeviceSample (core/records/device_sample.hpp),
+// stored as it is: record_fields.hpp, kDeviceSampleFields, says which of its members are kept.
 
 /// How a chunk of device samples is stored as a BLOB.
 enum class DeviceEncoding {

@@ -97,7 +97,7 @@ std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
   w.U64(meta_text.size());
   w.Bytes(meta_text);
   for (const SampleRecord& s : data.samples) PutSample(w, s);
-  for (const DeviceSample& d : data.device_samples) PutDeviceSample(w, d);
+  for (const core::DeviceSample& d : data.device_samples) PutDeviceSample(w, d);
   w.U32(Crc32(out));
   return out;
 }
@@ -189,7 +189,7 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
   data.samples.resize(static_cast<std::size_t>(samples));
   for (SampleRecord& s : data.samples) s = GetSample(r);
   data.device_samples.resize(static_cast<std::size_t>(device));
-  for (DeviceSample& d : data.device_samples) d = GetDeviceSample(r);
+  for (core::DeviceSample& d : data.device_samples) d = GetDeviceSample(r);
   return data;
 }
 

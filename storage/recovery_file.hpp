@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/records.hpp"
 #include "hsc/storage/storage_error.hpp"
 
@@ -33,7 +34,7 @@ struct RecoveryData {
   std::vector<SampleRecord> samples;
   /// Position of device_samples[0] among the trial's device samples, 0-based.
   std::int64_t first_device_index = 0;
-  std::vector<DeviceSample> device_samples;
+  std::vector<core::DeviceSample> device_samples;
   DeviceEncoding device_encoding = DeviceEncoding::kRawFloat32;  ///< how the import stores them
   std::optional<TrialOutcome> outcome;  ///< the trial's end, when it was not committed either
   std::int64_t samples_dropped = 0;     ///< the end's dropped counts (used with the outcome)

@@ -161,7 +161,7 @@ std::string ImportOne(Connection& c, TrialStore& store, const fs::path& file, Re
   const std::int64_t skip =
       std::clamp<std::int64_t>(stored_count - data.first_device_index, 0, total);
   counts.device_skipped = skip;
-  std::span<const DeviceSample> fresh =
+  std::span<const core::DeviceSample> fresh =
       std::span(data.device_samples).subspan(static_cast<std::size_t>(skip));
   while (!fresh.empty()) {
     const std::size_t n = std::min(fresh.size(), kImportDeviceChunk);

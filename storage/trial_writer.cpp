@@ -91,7 +91,7 @@ bool TrialWriter::PushSample(TrialHandle trial, const SampleRecord& sample) noex
   return true;
 }
 
-bool TrialWriter::PushDeviceSample(TrialHandle trial, const DeviceSample& sample) noexcept {
+bool TrialWriter::PushDeviceSample(TrialHandle trial, const core::DeviceSample& sample) noexcept {
   if (stopped_.load(std::memory_order_relaxed) ||
       !device_samples_.TryPush(QueuedDeviceSample{trial.value, sample})) {
     device_samples_dropped_.fetch_add(1, std::memory_order_relaxed);

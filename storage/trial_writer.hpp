@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "hsc/base/spsc_ring.hpp"
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/records.hpp"
 
 namespace hsc::storage {
@@ -141,9 +142,11 @@ class TrialWriter {
     return samples_.Free() >= samples && device_samples_.Free() >= device_samples;
   }
 
-  /// Hands one 1 kHz device sample of an open trial to the writer. Real-time safe; false when
-  /// the queue is full (counted). May be called from a different thread than PushSample.
-  bool PushDeviceSample(TrialHandle trial, const DeviceSample& sample) noexcept;
+  /// Hands one 1 kHz device sample of an open trial to the writer, its time_s counted from the
+  /// trial's start (what is stored as `t_s`; record_fields.hpp, kDeviceSampleFields). Real-time
+  /// safe; false when the queue is full (counted). May be called from a different thread than
+  /// PushSample.
+  bool PushDeviceSample(TrialHandle trial, const core::DeviceSample& sample) noexcept;
 
   /// Queues the trial's end: its remaining samples are committed, then status and metrics.
   /// `complete`, when given, runs once on the writer thread before the end is written (or kept
@@ -191,7 +194,7 @@ class TrialWriter {
   };
   struct QueuedDeviceSample {
     std::uint64_t trial;
-    DeviceSample sample;
+    core::DeviceSample sample;
   };
   struct Command;
   struct OpenTrial;

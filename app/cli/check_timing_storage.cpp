@@ -11,6 +11,7 @@
 
 #include "hsc/app/cli/station.hpp"
 #include "hsc/base/sha256.hpp"
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/device_chunk_codec.hpp"
 #include "hsc/storage/trial_store.hpp"
@@ -61,16 +62,16 @@ storage::SampleRecord FilterSample(std::int64_t i) {
   return s;
 }
 
-storage::DeviceSample DeviceSampleAt(std::int64_t i) {
+core::DeviceSample DeviceSampleAt(std::int64_t i) {
   const double x = static_cast<double>(i);
-  storage::DeviceSample d;
-  d.t_s = x / 1000.0;
-  d.position_m = static_cast<float>(0.1 * std::sin(0.001 * x));
-  d.velocity_m_s = static_cast<float>(0.1 * std::cos(0.001 * x));
-  d.acceleration_m_s2 = static_cast<float>(-1e-4 * std::sin(0.001 * x));
-  d.force_n = static_cast<float>(5.0 * std::sin(0.01 * x));
-  d.u_user_m_s2 = static_cast<float>(0.4 * std::cos(0.01 * x));
-  d.flags = static_cast<std::uint32_t>(i % 7);
+  core::DeviceSample d;
+  d.time_s = x / 1000.0;
+  d.p_m = 0.1 * std::sin(0.001 * x);
+  d.v_mps = 0.1 * std::cos(0.001 * x);
+  d.a_mps2 = -1e-4 * std::sin(0.001 * x);
+  d.force_n[0] = 5.0 * std::sin(0.01 * x);
+  d.u_user_mps2 = 0.4 * std::cos(0.01 * x);
+  d.faults = static_cast<std::uint32_t>(i % 7);
   return d;
 }
 
@@ -144,7 +145,7 @@ void MeasureStorageFigures(const CheckTimingOptions& o,
 
   std::vector<storage::SampleRecord> filter;
   for (std::int64_t i = 0; i < 60; ++i) filter.push_back(FilterSample(i));
-  std::vector<storage::DeviceSample> device;
+  std::vector<core::DeviceSample> device;
   for (std::int64_t i = 0; i < 1000; ++i) device.push_back(DeviceSampleAt(i));
 
   // Chunk commit: what the writer thread does once a second (encode the device batch, one

@@ -158,16 +158,10 @@ bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
   if (!device_samples_) return true;
   bool all = true;
   for (std::uint32_t i = 0; i < batch.count; ++i) {
-    const device::DeviceSample& d = batch.samples[i];
-    if (device_t0_s_ < 0.0) device_t0_s_ = d.time_s;
-    storage::DeviceSample s;
-    s.t_s = d.time_s - device_t0_s_;
-    s.position_m = static_cast<float>(d.p_m);
-    s.velocity_m_s = static_cast<float>(d.v_mps);
-    s.acceleration_m_s2 = static_cast<float>(d.a_mps2);
-    s.force_n = static_cast<float>(d.force_n[0]);
-    s.u_user_m_s2 = static_cast<float>(d.u_user_mps2);
-    s.flags = (static_cast<std::uint32_t>(d.mode) << 24) | (d.faults & 0x00FFFFFFu);
+    // Stored as it came, its time counted from the trial's first device tick.
+    core::DeviceSample s = batch.samples[i];
+    if (device_t0_s_ < 0.0) device_t0_s_ = s.time_s;
+    s.time_s -= device_t0_s_;
     all = HandOver(wait_when_full_, [&] { return writer_.PushDeviceSample(trial_, s); }) && all;
   }
   return all;

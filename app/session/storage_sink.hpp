@@ -91,6 +91,8 @@ class StorageTrialSink final : public TrialSink {
   std::vector<core::SharedControlParams> set_controls_;
   core::MetricParams metrics_;
   std::vector<std::string> parameters_json_;  // by control index, built by SetSession
+  /// Device time of the trial's first device sample (−1 before it): the trial's start, from
+  /// which the stored device samples count their time.
   double device_t0_s_ = -1.0;
   bool shadow_ = false;
   bool criterion_ = false;

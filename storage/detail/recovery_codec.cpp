@@ -87,7 +87,7 @@ SampleRecord GetSample(Reader& r) {
   return s;
 }
 
-void PutDeviceSample(Writer& w, const DeviceSample& d) {
+void PutDeviceSample(Writer& w, const core::DeviceSample& d) {
   for (const auto& f : kDeviceSampleFields) {
     VisitField(f, d, [&](const auto& v) {
       using T = std::remove_cvref_t<decltype(v)>;
@@ -102,8 +102,8 @@ void PutDeviceSample(Writer& w, const DeviceSample& d) {
   }
 }
 
-DeviceSample GetDeviceSample(Reader& r) {
-  DeviceSample d;
+core::DeviceSample GetDeviceSample(Reader& r) {
+  core::DeviceSample d;
   for (const auto& f : kDeviceSampleFields) {
     VisitField(f, d, [&](auto& v) {
       using T = std::remove_cvref_t<decltype(v)>;
@@ -131,8 +131,8 @@ constexpr bool OnlyTypes(const std::array<Field<Record>, N>& fields) {
 }
 static_assert(OnlyTypes<SampleRecord, kSampleFields.size(), double, bool, std::optional<double>,
                         std::optional<bool>>(kSampleFields));
-static_assert(OnlyTypes<DeviceSample, kDeviceSampleFields.size(), double, float, std::uint32_t>(
-    kDeviceSampleFields));
+static_assert(OnlyTypes<core::DeviceSample, kDeviceSampleFields.size(), double, float,
+                        std::uint32_t>(kDeviceSampleFields));
 
 nlohmann::json OptionalJson(const std::optional<double>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);

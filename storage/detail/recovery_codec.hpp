@@ -113,8 +113,8 @@ void PutSample(Writer& w, const SampleRecord& s);
 SampleRecord GetSample(Reader& r);
 
 /// One device sample in its layout (kDeviceBytes).
-void PutDeviceSample(Writer& w, const DeviceSample& d);
-DeviceSample GetDeviceSample(Reader& r);
+void PutDeviceSample(Writer& w, const core::DeviceSample& d);
+core::DeviceSample GetDeviceSample(Reader& r);
 
 /// A trial's end as the recovery file's metadata holds it (an unset end time as now).
 nlohmann::json OutcomeJson(const TrialOutcome& o);

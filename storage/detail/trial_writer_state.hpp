@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/records.hpp"
 #include "hsc/storage/trial_writer.hpp"
 
@@ -37,7 +38,7 @@ struct TrialWriter::OpenTrial {
   std::string refusal;    // why
   bool reported = false;  // that the row waits for room was said
   std::vector<SampleRecord> pending;
-  std::vector<DeviceSample> device_pending;
+  std::vector<core::DeviceSample> device_pending;
   std::int64_t next_seq = 0;
   std::int64_t next_device_chunk = 0;
   std::int64_t next_device_index = 0;  // position of device_pending[0] in the trial's samples

@@ -55,7 +55,7 @@ struct RunningTrial {
     id = db.BeginTrial(MakeTrial(session, 1, 1));
     std::vector<SampleRecord> samples;
     for (int i = 0; i < 60; ++i) samples.push_back(MakeSample(id, i));
-    std::vector<DeviceSample> device;
+    std::vector<core::DeviceSample> device;
     for (int i = 0; i < 1000; ++i) device.push_back(MakeDeviceSample(id, i));
     const DeviceSampleChunk chunk = EncodeDeviceChunk(device, DeviceEncoding::kRawFloat32);
     db.AppendSamples(id, 0, samples, &chunk, 0);
@@ -89,7 +89,7 @@ void ExpectEverySampleOnce(Database& db, std::int64_t trial) {
   const auto device = db.LoadDeviceSamples(trial);
   ASSERT_EQ(device.size(), 3000u);
   for (int i = 0; i < 3000; ++i) {
-    EXPECT_EQ(device[i].force_n, MakeDeviceSample(trial, i).force_n) << i;
+    EXPECT_EQ(device[i].force_n[0], MakeDeviceSample(trial, i).force_n[0]) << i;
   }
 }
 

@@ -30,7 +30,7 @@ StudyRecord FillStudy(Database& db) {
     const std::int64_t id = db.BeginTrial(MakeTrial(session, set, number, attempt));
     std::vector<SampleRecord> samples;
     for (int i = 0; i < 75 + key; ++i) samples.push_back(MakeSample(id, i));
-    std::vector<DeviceSample> device;
+    std::vector<core::DeviceSample> device;
     for (int i = 0; i < 1250; ++i) device.push_back(MakeDeviceSample(id, i));
     const DeviceSampleChunk first = EncodeDeviceChunk(std::span(device).first(1000), encoding);
     const DeviceSampleChunk second = EncodeDeviceChunk(std::span(device).subspan(1000), encoding);

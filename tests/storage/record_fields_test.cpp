@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cstdio>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hsc/storage/database.hpp"
@@ -62,6 +65,93 @@ TEST(RecordFields, EveryTableNamesEachFieldOnceWithATypeItsValueHas) {
   ExpectWellDescribed(kTimingQcFields);
   ExpectWellDescribed(kTrialFields);
   ExpectWellDescribed(kSessionSetupFields);
+}
+
+// The stored values of the core record (ARCHITECTURE §5): what each of the device sample's
+// fields reads from it, and what writing a value sets.
+TEST(RecordFields, DeviceSampleFieldsReadTheCoreRecordAsStoredAndSetOnlyTheirMembers) {
+  core::DeviceSample d;
+  d.time_s = 1.0 + 1e-9;  // t_s is the double as it is
+  d.p_m = 0.1;            // the others narrowed to float32
+  d.v_mps = -0.2;
+  d.a_mps2 = 0.3;
+  d.force_n = {4.1, 99.0, 99.0};  // along the task axis only
+  d.u_user_mps2 = -0.7;
+  d.mode = core::DeviceMode::kEnabled;
+  d.faults = core::kFaultEStop | core::kFaultOverrun | 0x80000000U;  // bits 24-31 are the mode's
+  std::vector<double> read;
+  for (const auto& f : kDeviceSampleFields) {
+    VisitField(f, static_cast<const core::DeviceSample&>(d), [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double> || std::is_same_v<T, float> ||
+                    std::is_same_v<T, std::uint32_t>) {
+        read.push_back(static_cast<double>(v));
+      }
+    });
+  }
+  const std::vector<double> expected = {1.0 + 1e-9,
+                                        static_cast<double>(0.1F),
+                                        static_cast<double>(-0.2F),
+                                        static_cast<double>(0.3F),
+                                        static_cast<double>(4.1F),
+                                        static_cast<double>(-0.7F),
+                                        static_cast<double>(0x01000042U)};
+  EXPECT_EQ(read, expected);
+
+  core::DeviceSample set;
+  for (const auto& f : kDeviceSampleFields) {
+    VisitField(f, set, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, double> || std::is_same_v<T, float>) {
+        v = static_cast<T>(f.name == "t_s" ? 2.5 : -1.5);
+      } else if constexpr (std::is_same_v<T, std::uint32_t>) {
+        v = 0x02000180U;
+      }
+    });
+  }
+  EXPECT_EQ(set.time_s, 2.5);
+  EXPECT_EQ(set.p_m, -1.5);
+  EXPECT_EQ(set.v_mps, -1.5);
+  EXPECT_EQ(set.a_mps2, -1.5);
+  EXPECT_EQ(set.force_n, (std::array<double, 3>{-1.5, 0.0, 0.0}));
+  EXPECT_EQ(set.u_user_mps2, -1.5);
+  EXPECT_EQ(set.mode, core::DeviceMode::kSafeHold);
+  EXPECT_EQ(set.faults, core::kFaultLockstepDeadline | core::kFaultShutdown);
+  EXPECT_EQ(set.cart_acc_mps2, 0.0);
+  EXPECT_EQ(set.measured_p_m, 0.0);
+}
+
+// The data dictionary's flags entry names every fault bit and mode of the core record by value;
+// each fault bit lies below the mode's bits.
+TEST(RecordFields, DeviceFlagsDescriptionNamesEveryModeAndFaultBit) {
+  const std::string text(FindField(kDeviceSampleFields, "flags")->description);
+  const std::vector<std::pair<std::uint32_t, std::string>> faults = {
+      {core::kFaultWatchdog, "0x1 watchdog"},
+      {core::kFaultEStop, "0x2 e-stop"},
+      {core::kFaultWorkspace, "0x4 workspace"},
+      {core::kFaultVelocity, "0x8 velocity"},
+      {core::kFaultForceClamp, "0x10 force clamped"},
+      {core::kFaultSensor, "0x20 invalid force"},
+      {core::kFaultOverrun, "0x40 loop overrun"},
+      {core::kFaultLockstepDeadline, "0x80 lockstep"},
+      {core::kFaultShutdown, "0x100 device stopping"},
+  };
+  std::uint32_t all = 0;
+  for (const auto& [bit, words] : faults) {
+    all |= bit;
+    char hex[16];
+    std::snprintf(hex, sizeof hex, "0x%x ", bit);
+    EXPECT_EQ(words.rfind(hex, 0), 0u) << words;
+    EXPECT_NE(text.find(words), std::string::npos) << words;
+  }
+  EXPECT_EQ(all, 0x1FFU);  // nine bits, none skipped
+  EXPECT_LT(all, 1U << 24);
+  EXPECT_NE(text.find("0 disabled"), std::string::npos);
+  EXPECT_EQ(static_cast<int>(core::DeviceMode::kDisabled), 0);
+  EXPECT_NE(text.find("1 enabled"), std::string::npos);
+  EXPECT_EQ(static_cast<int>(core::DeviceMode::kEnabled), 1);
+  EXPECT_NE(text.find("2 safe hold"), std::string::npos);
+  EXPECT_EQ(static_cast<int>(core::DeviceMode::kSafeHold), 2);
 }
 
 struct Column {
@@ -183,26 +273,52 @@ void ExpectSameSample(const SampleRecord& got, const SampleRecord& want) {
   EXPECT_EQ(got.handle_force_n, want.handle_force_n);
 }
 
-DeviceSample FullDeviceSample(int i) {
-  DeviceSample d;
-  d.t_s = 0.5 + 0.001 * i;
-  d.position_m = 0.125F + static_cast<float>(i);
-  d.velocity_m_s = -0.25F;
-  d.acceleration_m_s2 = 3.0F;
-  d.force_n = -7.5F;
-  d.u_user_m_s2 = 0.0625F;
-  d.flags = 0x02000101U + static_cast<std::uint32_t>(i);
+// Every member set, stored or not.
+core::DeviceSample FullDeviceSample(int i) {
+  core::DeviceSample d;
+  d.tick = 500 + i;
+  d.time_s = 0.5 + 0.001 * i;
+  d.p_m = 0.125 + i;
+  d.v_mps = -0.25;
+  d.a_mps2 = 3.0;
+  d.measured_p_m = 0.124;
+  d.force_n = {-7.5, 2.0, 1.0};
+  d.cart_pos_m = 0.5;
+  d.cart_vel_mps = -1.0;
+  d.cart_acc_mps2 = 12.0;
+  d.u_user_mps2 = 0.0625;
+  d.accepted = false;
+  d.mode = core::DeviceMode::kSafeHold;
+  d.filter_mode = core::FilterMode::kRehome;
+  d.rehome_done = true;
+  d.faults = 0x000101U + static_cast<std::uint32_t>(i);
+  d.command_seq = 77;
   return d;
 }
 
-void ExpectSameDeviceSample(const DeviceSample& got, const DeviceSample& want, double t_tol) {
-  EXPECT_NEAR(got.t_s, want.t_s, t_tol);
-  EXPECT_EQ(got.position_m, want.position_m);
-  EXPECT_EQ(got.velocity_m_s, want.velocity_m_s);
-  EXPECT_EQ(got.acceleration_m_s2, want.acceleration_m_s2);
-  EXPECT_EQ(got.force_n, want.force_n);
-  EXPECT_EQ(got.u_user_m_s2, want.u_user_m_s2);
-  EXPECT_EQ(got.flags, want.flags);
+// The stored members are back (the time within t_tol), the others at their defaults.
+void ExpectSameDeviceSample(const core::DeviceSample& got, const core::DeviceSample& want,
+                            double t_tol) {
+  const core::DeviceSample none;
+  EXPECT_NEAR(got.time_s, want.time_s, t_tol);
+  EXPECT_EQ(got.p_m, want.p_m);
+  EXPECT_EQ(got.v_mps, want.v_mps);
+  EXPECT_EQ(got.a_mps2, want.a_mps2);
+  EXPECT_EQ(got.force_n[0], want.force_n[0]);
+  EXPECT_EQ(got.u_user_mps2, want.u_user_mps2);
+  EXPECT_EQ(got.mode, want.mode);
+  EXPECT_EQ(got.faults, want.faults);
+  EXPECT_EQ(got.tick, none.tick);
+  EXPECT_EQ(got.measured_p_m, none.measured_p_m);
+  EXPECT_EQ(got.force_n[1], none.force_n[1]);
+  EXPECT_EQ(got.force_n[2], none.force_n[2]);
+  EXPECT_EQ(got.cart_pos_m, none.cart_pos_m);
+  EXPECT_EQ(got.cart_vel_mps, none.cart_vel_mps);
+  EXPECT_EQ(got.cart_acc_mps2, none.cart_acc_mps2);
+  EXPECT_EQ(got.accepted, none.accepted);
+  EXPECT_EQ(got.filter_mode, none.filter_mode);
+  EXPECT_EQ(got.rehome_done, none.rehome_done);
+  EXPECT_EQ(got.command_seq, none.command_seq);
 }
 
 void ExpectSameOutcome(const TrialMetrics& m, const TimingQc& q, const TrialOutcome& want) {
@@ -261,7 +377,7 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   EXPECT_EQ(begun.samples_dropped, 0);
 
   const std::vector<SampleRecord> samples = {FullSample(true), FullSample(false)};
-  std::vector<DeviceSample> device;
+  std::vector<core::DeviceSample> device;
   for (int i = 0; i < 3; ++i) device.push_back(FullDeviceSample(i));
   const DeviceSampleChunk chunk = EncodeDeviceChunk(device, DeviceEncoding::kRawFloat32);
   db.AppendSamples(id, 0, samples, &chunk, 0);
@@ -269,7 +385,7 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   ASSERT_EQ(loaded.size(), 2u);
   ExpectSameSample(loaded[0], samples[0]);
   ExpectSameSample(loaded[1], samples[1]);
-  const std::vector<DeviceSample> loaded_device = db.LoadDeviceSamples(id);
+  const std::vector<core::DeviceSample> loaded_device = db.LoadDeviceSamples(id);
   ASSERT_EQ(loaded_device.size(), 3u);
   // Times go through a float32 offset from the chunk's first time.
   for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(loaded_device[i], device[i], 1e-7);
@@ -311,7 +427,7 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   EXPECT_EQ(back.device_samples_dropped, 6);
 
   // The deflated chunk gives the raw chunk's samples.
-  const std::vector<DeviceSample> inflated =
+  const std::vector<core::DeviceSample> inflated =
       DecodeDeviceChunk(EncodeDeviceChunk(device, DeviceEncoding::kZlibFloat32));
   ASSERT_EQ(inflated.size(), 3u);
   for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(inflated[i], loaded_device[i], 0.0);

@@ -55,9 +55,10 @@ TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
     EXPECT_EQ(got.handle_force_n, want.handle_force_n);
   }
   ASSERT_EQ(back.device_samples.size(), 300u);
-  EXPECT_EQ(back.device_samples[299].t_s, MakeDeviceSample(7, 2299).t_s);
-  EXPECT_EQ(back.device_samples[299].force_n, MakeDeviceSample(7, 2299).force_n);
-  EXPECT_EQ(back.device_samples[299].flags, MakeDeviceSample(7, 2299).flags);
+  EXPECT_EQ(back.device_samples[299].time_s, MakeDeviceSample(7, 2299).time_s);
+  EXPECT_EQ(back.device_samples[299].force_n[0], MakeDeviceSample(7, 2299).force_n[0]);
+  EXPECT_EQ(back.device_samples[299].mode, MakeDeviceSample(7, 2299).mode);
+  EXPECT_EQ(back.device_samples[299].faults, MakeDeviceSample(7, 2299).faults);
   ASSERT_TRUE(back.outcome);
   EXPECT_EQ(back.outcome->status, TrialStatus::kAborted);
   EXPECT_EQ(back.outcome->reason, outcome.reason);

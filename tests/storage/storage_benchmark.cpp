@@ -38,9 +38,9 @@ std::vector<SampleRecord> FilterSecond(std::int64_t key, std::int64_t first) {
   return samples;
 }
 
-std::vector<DeviceSample> DeviceSecond(std::int64_t key, std::int64_t first,
-                                       std::int64_t n = 1000) {
-  std::vector<DeviceSample> samples;
+std::vector<hsc::core::DeviceSample> DeviceSecond(std::int64_t key, std::int64_t first,
+                                                  std::int64_t n = 1000) {
+  std::vector<hsc::core::DeviceSample> samples;
   for (std::int64_t i = first; i < first + n; ++i) samples.push_back(MakeDeviceSample(key, i));
   return samples;
 }

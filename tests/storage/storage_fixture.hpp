@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hsc/base/sha256.hpp"
+#include "hsc/core/records/device_sample.hpp"
 #include "hsc/storage/database.hpp"
 
 namespace hsc::storage::testing {
@@ -99,16 +100,21 @@ inline SampleRecord MakeSample(std::int64_t key, std::int64_t i) {
   return s;
 }
 
-inline DeviceSample MakeDeviceSample(std::int64_t key, std::int64_t i) {
+/// Device sample `i` of trial `key` with only its stored members set (record_fields.hpp,
+/// kDeviceSampleFields), each a value float32 holds exactly, so a loaded sample equals it; the
+/// mode and the fault bits take every bit pattern the stored flags can hold.
+inline core::DeviceSample MakeDeviceSample(std::int64_t key, std::int64_t i) {
   const double x = static_cast<double>(i);
-  DeviceSample d;
-  d.t_s = x / 1000.0;
-  d.position_m = static_cast<float>(0.1 * std::sin(0.001 * x) + 0.01 * static_cast<double>(key));
-  d.velocity_m_s = static_cast<float>(0.1 * std::cos(0.001 * x));
-  d.acceleration_m_s2 = static_cast<float>(-1e-4 * std::sin(0.001 * x));
-  d.force_n = static_cast<float>(5.0 * std::sin(0.01 * x));
-  d.u_user_m_s2 = static_cast<float>(0.4 * std::cos(0.01 * x));
-  d.flags = static_cast<std::uint32_t>((i * 2654435761u) ^ static_cast<std::uint64_t>(key));
+  core::DeviceSample d;
+  d.time_s = x / 1000.0;
+  d.p_m = static_cast<float>(0.1 * std::sin(0.001 * x) + 0.01 * static_cast<double>(key));
+  d.v_mps = static_cast<float>(0.1 * std::cos(0.001 * x));
+  d.a_mps2 = static_cast<float>(-1e-4 * std::sin(0.001 * x));
+  d.force_n[0] = static_cast<float>(5.0 * std::sin(0.01 * x));
+  d.u_user_mps2 = static_cast<float>(0.4 * std::cos(0.01 * x));
+  const auto bits = static_cast<std::uint32_t>((i * 2654435761u) ^ static_cast<std::uint64_t>(key));
+  d.mode = static_cast<core::DeviceMode>(bits >> 24);
+  d.faults = bits & 0x00FFFFFFU;
   return d;
 }
 

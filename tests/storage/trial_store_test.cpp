@@ -22,7 +22,7 @@ TEST(TrialStore, ChunkIsAllOrNothing) {
   const std::int64_t id = store.Begin(MakeTrial(s.id, 1, 1));
   std::vector<SampleRecord> samples;
   for (int i = 0; i < 60; ++i) samples.push_back(MakeSample(id, i));
-  std::vector<DeviceSample> device;
+  std::vector<core::DeviceSample> device;
   for (int i = 0; i < 1000; ++i) device.push_back(MakeDeviceSample(id, i));
   const DeviceSampleChunk chunk = EncodeDeviceChunk(device, DeviceEncoding::kZlibFloat32);
   store.AppendChunk(id, 0, samples, &chunk, 0);

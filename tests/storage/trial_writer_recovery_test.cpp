@@ -58,7 +58,10 @@ TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
   for (int i = 0; i < 300; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(id, i).theta_rad) << i;
   const auto device = db.LoadDeviceSamples(id);
   ASSERT_EQ(device.size(), 5000u);
-  for (int i = 0; i < 5000; ++i) EXPECT_EQ(device[i].flags, MakeDeviceSample(id, i).flags) << i;
+  for (int i = 0; i < 5000; ++i) {
+    EXPECT_EQ(device[i].faults, MakeDeviceSample(id, i).faults) << i;
+    EXPECT_EQ(device[i].mode, MakeDeviceSample(id, i).mode) << i;
+  }
   EXPECT_EQ(db.ListEvents({.trial_id = id, .what = "samples recovered"}).size(), 1u);
 }
 

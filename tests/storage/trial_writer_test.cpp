@@ -40,7 +40,8 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
   const auto device = setup.db.LoadDeviceSamples(id);
   ASSERT_EQ(device.size(), 150u * 17);
   for (std::size_t i = 0; i < device.size(); ++i) {
-    EXPECT_EQ(device[i].force_n, MakeDeviceSample(id, static_cast<std::int64_t>(i)).force_n) << i;
+    EXPECT_EQ(device[i].force_n[0], MakeDeviceSample(id, static_cast<std::int64_t>(i)).force_n[0])
+        << i;
   }
   EXPECT_EQ(writer.stats().samples_committed, 150u);
   EXPECT_EQ(writer.stats().device_samples_committed, 150u * 17);
@@ -53,7 +54,7 @@ TEST(TrialWriter, PushAllocatesNothingAndNeverWaits) {
   const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   const std::int64_t id = RowId(writer, trial);
   const SampleRecord sample = MakeSample(id, 1);
-  const DeviceSample device = MakeDeviceSample(id, 1);
+  const core::DeviceSample device = MakeDeviceSample(id, 1);
   std::uint64_t accepted = 0;
   {
     hsc::test::ScopedAllocationCounter counter;

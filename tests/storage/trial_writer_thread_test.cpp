@@ -151,7 +151,8 @@ TEST(TrialWriter, RowThatFindsTheDiskFullIsRetriedAndReportedWithNothingLost) {
   EXPECT_EQ(samples[299].u_c_m_s2, MakeSample(7, 299).u_c_m_s2);
   const auto device = setup.db.LoadDeviceSamples(row.id);
   ASSERT_EQ(device.size(), 3000u);
-  EXPECT_EQ(device[2999].flags, MakeDeviceSample(7, 2999).flags);
+  EXPECT_EQ(device[2999].faults, MakeDeviceSample(7, 2999).faults);
+  EXPECT_EQ(device[2999].mode, MakeDeviceSample(7, 2999).mode);
 }
 
 // A writer killed with SIGKILL mid-trial: the file stays sound, finished trials intact, the

@@ -127,6 +127,72 @@ TEST(StorageTrialSink, ATrialWithoutSamplesIsStoredWithoutMetrics) {
   EXPECT_FALSE(t.metrics.success.has_value());
 }
 
+// A period's device batch, as the device loop fills it: ticks `first`, `first` + 1, ... at 1 kHz
+// of device time, every member set.
+device::DeviceSampleBatch DeviceBatch(std::int64_t first, std::uint32_t n) {
+  device::DeviceSampleBatch batch;
+  batch.count = n;
+  for (std::uint32_t k = 0; k < n; ++k) {
+    core::DeviceSample& d = batch.samples[k];
+    const auto i = first + static_cast<std::int64_t>(k);
+    d.tick = i;
+    d.time_s = 0.001 * static_cast<double>(i);
+    d.p_m = 0.001 * static_cast<double>(i);
+    d.v_mps = -0.5;
+    d.a_mps2 = 0.1;
+    d.measured_p_m = 0.2;
+    d.force_n = {1.5 * static_cast<double>(k), 9.0, -9.0};
+    d.cart_pos_m = 4.0;
+    d.u_user_mps2 = 0.125;
+    d.mode = core::DeviceMode::kEnabled;
+    d.filter_mode = core::FilterMode::kTrial;
+    d.faults = k % 2 == 0 ? core::kFaultNone : core::kFaultWorkspace;
+    d.command_seq = 8;
+  }
+  return batch;
+}
+
+// The device samples are stored as the device produced them; what the sink adds is where the
+// trial starts: each trial's stored times count from its own first device tick.
+TEST(StorageTrialSink, StoresDeviceSamplesAsTheyCameTimedFromEachTrialsFirstTick) {
+  TempDir dir("hsc-sink");
+  SinkSetup setup(dir / "hsc.db");
+  storage::TrialWriter writer(setup.db);
+  StorageTrialSink sink(writer, setup.session, setup.timings, setup.setup, "operator:test", true);
+  std::vector<std::int64_t> trials;
+  for (const std::int64_t first : {std::int64_t{5000}, std::int64_t{91000}}) {
+    TrialBegin begin = setup.Begin();
+    begin.trial_in_set = static_cast<int>(trials.size());
+    sink.BeginTrial(begin);
+    ASSERT_TRUE(sink.PushDeviceBatch(DeviceBatch(first, 17)));
+    ASSERT_TRUE(sink.PushDeviceBatch(DeviceBatch(first + 17, 16)));
+    TrialEnd end;
+    end.samples = Samples(setup.metrics, 0);
+    sink.EndTrial(end);
+    ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
+    ASSERT_EQ(writer.row(sink.trial()).state, storage::TrialRow::State::kWritten);
+    trials.push_back(writer.row(sink.trial()).id);
+  }
+  for (std::size_t t = 0; t < trials.size(); ++t) {
+    const std::int64_t first = t == 0 ? 5000 : 91000;
+    const std::vector<core::DeviceSample> stored = setup.db.LoadDeviceSamples(trials[t]);
+    ASSERT_EQ(stored.size(), 33u);
+    for (std::size_t k = 0; k < stored.size(); ++k) {
+      const double p_m = 0.001 * static_cast<double>(first + static_cast<std::int64_t>(k));
+      const core::DeviceSample& got = stored[k];
+      EXPECT_NEAR(got.time_s, 0.001 * static_cast<double>(k), 1e-7) << t << " " << k;
+      EXPECT_EQ(got.p_m, static_cast<double>(static_cast<float>(p_m))) << k;
+      EXPECT_EQ(got.v_mps, -0.5) << k;
+      EXPECT_EQ(got.a_mps2, static_cast<double>(0.1F)) << k;
+      EXPECT_EQ(got.force_n[0], 1.5 * static_cast<double>(k < 17 ? k : k - 17)) << k;
+      EXPECT_EQ(got.u_user_mps2, 0.125) << k;
+      EXPECT_EQ(got.mode, core::DeviceMode::kEnabled) << k;
+      EXPECT_EQ(got.faults, k % 17 % 2 == 0 ? core::kFaultNone : core::kFaultWorkspace) << k;
+    }
+    EXPECT_EQ(stored[0].time_s, 0.0);
+  }
+}
+
 // Each set's parameter JSON is built at SetSession (before the first trial, off the filter loop)
 // and stored with the trials of that set: chosen by the trial's control index.
 TEST(StorageTrialSink, StoresTheParameterJsonPreparedForTheTrialsSetControl) {

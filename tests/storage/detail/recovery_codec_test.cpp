@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <chrono>
 #include <limits>
 #include <string>
@@ -48,7 +49,7 @@ TEST(RecoveryCodec, Crc32IsTheStandardCheckValue) {
 TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) {
   for (std::int64_t i = 0; i < 35; ++i) {  // every combination of absent optionals
     const SampleRecord s = MakeSample(3, i);
-    const DeviceSample d = MakeDeviceSample(3, i);
+    const core::DeviceSample d = MakeDeviceSample(3, i);
     std::vector<std::uint8_t> bytes;
     Writer w(bytes);
     PutSample(w, s);
@@ -63,11 +64,51 @@ TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) 
     EXPECT_EQ(back.criterion_value, s.criterion_value) << i;
     EXPECT_EQ(back.shadow_accepted, s.shadow_accepted) << i;
     EXPECT_EQ(back.shadow_value, s.shadow_value) << i;
-    const DeviceSample device = GetDeviceSample(r);
-    EXPECT_EQ(device.t_s, d.t_s) << i;
-    EXPECT_EQ(device.force_n, d.force_n) << i;
-    EXPECT_EQ(device.flags, d.flags) << i;
+    const core::DeviceSample device = GetDeviceSample(r);
+    EXPECT_EQ(device.time_s, d.time_s) << i;
+    EXPECT_EQ(device.force_n[0], d.force_n[0]) << i;
+    EXPECT_EQ(device.mode, d.mode) << i;
+    EXPECT_EQ(device.faults, d.faults) << i;
   }
+}
+
+// Format version 1's device sample, written out by hand (storage/README.md, "Recovery files"):
+// f64 t_s, f32 position, velocity, acceleration, force, u_user, u32 flags (mode << 24 | faults).
+// Files written before the device sample was core's record hold these bytes, and read back.
+TEST(RecoveryCodec, DeviceSampleIsVersionOnesThirtyTwoBytes) {
+  const std::vector<std::uint8_t> bytes = {
+      0x00, 0x00, 0x00, 0x00, 0x00, 0x00, 0xE0, 0x3F,  // t_s 0.5
+      0x00, 0x00, 0x80, 0x3F,                          // position_m 1.0
+      0x00, 0x00, 0x00, 0xC0,                          // velocity_m_s -2.0
+      0x00, 0x00, 0x00, 0x3F,                          // acceleration_m_s2 0.5
+      0x00, 0x00, 0x80, 0x40,                          // force_n 4.0
+      0x00, 0x00, 0x80, 0xBE,                          // u_user_m_s2 -0.25
+      0x01, 0x01, 0x00, 0x01,                          // flags: enabled; watchdog, stopping
+  };
+  ASSERT_EQ(bytes.size(), kDeviceBytes);
+  Reader r(bytes);
+  const core::DeviceSample d = GetDeviceSample(r);
+  EXPECT_EQ(d.time_s, 0.5);
+  EXPECT_EQ(d.p_m, 1.0);
+  EXPECT_EQ(d.v_mps, -2.0);
+  EXPECT_EQ(d.a_mps2, 0.5);
+  EXPECT_EQ(d.force_n, (std::array<double, 3>{4.0, 0.0, 0.0}));
+  EXPECT_EQ(d.u_user_mps2, -0.25);
+  EXPECT_EQ(d.mode, core::DeviceMode::kEnabled);
+  EXPECT_EQ(d.faults, core::kFaultWatchdog | core::kFaultShutdown);
+
+  core::DeviceSample live = d;  // members that are not stored change nothing
+  live.tick = 500;
+  live.measured_p_m = 0.98;
+  live.force_n[1] = 3.0;
+  live.cart_pos_m = 4.0;
+  live.accepted = false;
+  live.filter_mode = core::FilterMode::kTrial;
+  live.command_seq = 30;
+  std::vector<std::uint8_t> out;
+  Writer w(out);
+  PutDeviceSample(w, live);
+  EXPECT_EQ(out, bytes);
 }
 
 TEST(RecoveryCodec, OutcomeJsonReadsBackWithAbsentMetrics) {
