@@ -21,6 +21,7 @@ struct CostParams {
   double p_theta_dot = 0.0;  ///< Terminal weight on θ̇.
   double p_cart_pos = 0.0;   ///< Terminal weight on x_c.
   double p_cart_vel = 0.0;   ///< Terminal weight on ẋ_c.
+  bool operator==(const CostParams&) const = default;
 };
 
 /// Throws std::invalid_argument naming the field when a weight is negative or not finite, or

@@ -20,6 +20,7 @@ struct LqrParams {
   double q_cart_pos = 50.0;
   double q_cart_vel = 10.0;
   double r_control = 0.3;
+  bool operator==(const LqrParams&) const = default;
 };
 
 /// When the composite controller hands over between SAC and LQR (hysteresis): LQR takes over
@@ -30,6 +31,7 @@ struct HandoverParams {
   double enter_theta_dot_radps = 0.6;
   double exit_theta_rad = 0.25;
   double exit_theta_dot_radps = 1.0;
+  bool operator==(const HandoverParams&) const = default;
 };
 
 /// Throws std::invalid_argument naming the field for a negative/non-finite weight or R ≤ 0.

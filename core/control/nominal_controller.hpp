@@ -25,6 +25,7 @@ struct NominalControllerParams {
   LqrParams lqr;
   HandoverParams handover;
   double period_s = 1.0 / 60.0;  ///< Filter period t_s.
+  bool operator==(const NominalControllerParams&) const = default;
 };
 
 /// Defaults of ARCHITECTURE §3 for a coupling (the SAC horizon depends on it).

@@ -23,6 +23,7 @@ struct SacParams {
   double lambda0_s = 0.5;     ///< First duration λ0 of the line search.
   double omega = 0.55;        ///< λ = λ0 · ω^k.
   int line_search_steps = 7;  ///< k = 0 … line_search_steps − 1.
+  bool operator==(const SacParams&) const = default;
 };
 
 /// SacParams with the horizon ARCHITECTURE §3 gives for the coupling (1.5 s paper, 2 s physical).

@@ -26,6 +26,7 @@ struct CriterionParams {
   double ocip_cone_angle_rad = 1.5707963267948966;  ///< γ ∈ (0, π]; default π/2.
   bool ocip_indifference_enabled = false;  ///< Accept when ‖u_c‖ < ocip_indifference_mps2.
   double ocip_indifference_mps2 = 0.5;
+  bool operator==(const CriterionParams&) const = default;
 };
 
 /// Throws std::invalid_argument naming the field (γ outside (0, π], negative dead-band).

@@ -30,6 +30,7 @@ struct MetricParams {
   double ergodic_theta_half_range_rad = 3.141592653589793;  ///< θ ∈ [−L, L].
   double ergodic_theta_dot_half_range_radps = 10.0;         ///< θ̇ ∈ [−L, L] (clamped).
   double pra_deadband_mps2 = 0.5;                           ///< An action is |u_user| > this.
+  bool operator==(const MetricParams&) const = default;
 };
 
 /// Throws std::invalid_argument naming the field of the first bad value.

@@ -41,6 +41,7 @@ struct CartPendulumParams {
   double damping = 0.1;  ///< b in b/(m l²) θ̇, N·m·s/rad.
   Coupling coupling = Coupling::kPaper;
   double u_sat_mps2 = 20.0;  ///< Saturation of the cart acceleration input.
+  bool operator==(const CartPendulumParams&) const = default;
 };
 
 /// Throws std::invalid_argument naming the field when a parameter is not finite or not

@@ -45,6 +45,35 @@ void ExpectSwingsUpAndHolds(const SwingUpOutcome& outcome, const std::string& wh
   EXPECT_LE(outcome.max_abs_input, 20.0) << what;
 }
 
+// The defaults are ARCHITECTURE §3's numbers (core/README.md, "Defaults"), restated from the
+// design text; protocols and the app take them from here.
+TEST(NominalControllerDefaults, AreTheDesignsWithTheLqrOnTheRunningCostsWeights) {
+  const NominalControllerParams p = NominalControllerDefaults(Coupling::kPaper);
+  EXPECT_EQ(p.model, CartPendulumParams{});
+  EXPECT_EQ(p.period_s, 1.0 / 60.0);
+  EXPECT_EQ(p.sac.horizon_s, 1.5);
+  EXPECT_EQ(p.sac.steps_per_period, 1);
+  EXPECT_LE(p.sac.gamma, -5.0);  // the method's range: -5 ... -15
+  EXPECT_GE(p.sac.gamma, -15.0);
+  EXPECT_GE(p.sac.beta, 0.55);  // the method's range: 0.55 ... 1.6
+  EXPECT_LE(p.sac.beta, 1.6);
+  EXPECT_EQ(p.sac.lambda0_s, 0.5);
+  EXPECT_EQ(p.sac.omega, 0.55);
+  EXPECT_EQ(p.sac.line_search_steps, 7);  // k = 0 ... 6
+  EXPECT_EQ(p.cost, (CostParams{200.0, 0.0, 50.0, 10.0, 0.3, 0.0, 0.0, 0.0, 0.0}));
+  EXPECT_EQ(p.lqr, (LqrParams{200.0, 0.0, 50.0, 10.0, 0.3}));
+  EXPECT_EQ(p.handover, (HandoverParams{0.15, 0.6, 0.25, 1.0}));
+}
+
+TEST(NominalControllerDefaults, ThePhysicalCouplingDiffersOnlyInItsModelAndItsTwoSecondHorizon) {
+  NominalControllerParams physical = NominalControllerDefaults(Coupling::kPhysical);
+  EXPECT_EQ(physical.model.coupling, Coupling::kPhysical);
+  EXPECT_EQ(physical.sac.horizon_s, 2.0);
+  physical.model.coupling = Coupling::kPaper;
+  physical.sac.horizon_s = 1.5;
+  EXPECT_EQ(physical, NominalControllerDefaults(Coupling::kPaper));
+}
+
 class SwingUpTest : public ::testing::TestWithParam<Coupling> {};
 
 TEST_P(SwingUpTest, FromRestHangingDownSwingsUpAndStaysInTheBox) {

@@ -2,11 +2,34 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
 #include <stdexcept>
 #include <string>
 
 namespace hsc::core {
 namespace {
+
+// The defaults are ARCHITECTURE §3's (core/README.md, "Defaults"), restated from the design text.
+TEST(CriterionParams, DefaultsAreUnassistedWithMigZeroNominalAndOcipRightAngle) {
+  const CriterionParams p;
+  EXPECT_EQ(p.kind, CriterionKind::kNone);
+  EXPECT_EQ(p.mig_nominal, MigNominal::kZero);
+  EXPECT_EQ(p.ocip_cone_angle_rad, std::numbers::pi / 2.0);
+  EXPECT_FALSE(p.ocip_indifference_enabled);
+  EXPECT_EQ(p.ocip_indifference_mps2, 0.5);
+}
+
+TEST(CriterionNames, AreTheSpellingsOfProtocolFilesAndStoredParameters) {
+  EXPECT_EQ(ToString(CriterionKind::kNone), "none");
+  EXPECT_EQ(ToString(CriterionKind::kMig), "mig");
+  EXPECT_EQ(ToString(CriterionKind::kOcip), "ocip");
+  EXPECT_EQ(ToString(MigNominal::kZero), "zero");
+  EXPECT_EQ(ToString(MigNominal::kController), "controller");
+  for (CriterionKind kind : {CriterionKind::kNone, CriterionKind::kMig, CriterionKind::kOcip}) {
+    EXPECT_EQ(ParseCriterionKind(ToString(kind)), kind);
+  }
+  EXPECT_EQ(ParseMigNominal("zero"), MigNominal::kZero);
+}
 
 TEST(CriterionParse, NamesTheBadTextAndTheAcceptedValues) {
   EXPECT_EQ(ParseCriterionKind("mig"), CriterionKind::kMig);

@@ -20,6 +20,30 @@ std::vector<MetricSample> Constant(const State& x, int n) {
   return samples;
 }
 
+// The defaults are the paper's (ARCHITECTURE §3, core/README.md "Defaults"), restated from the
+// design text.
+TEST(MetricParams, DefaultsAreThePapers) {
+  const MetricParams m;
+  EXPECT_EQ(m.sample_period_s, kPeriod);
+  EXPECT_EQ(m.region_theta_rad, 0.15);
+  EXPECT_EQ(m.region_theta_dot_radps, 0.6);
+  EXPECT_EQ(m.rms_variant, RmsVariant::kAngleOnly);
+  EXPECT_EQ(m.ergodic_basis_per_dim, 10);
+  EXPECT_EQ(m.ergodic_theta_half_range_rad, kPi);
+  EXPECT_EQ(m.ergodic_theta_dot_half_range_radps, 10.0);
+  EXPECT_EQ(m.pra_deadband_mps2, 0.5);
+}
+
+// Stored trials' parameters say "angle-only" and "full-state": these spellings never change.
+TEST(RmsVariantNames, AreTheStoredSpellingsAndNothingElseParses) {
+  EXPECT_EQ(ToString(RmsVariant::kAngleOnly), "angle-only");
+  EXPECT_EQ(ToString(RmsVariant::kFullState), "full-state");
+  EXPECT_EQ(ParseRmsVariant("angle-only"), RmsVariant::kAngleOnly);
+  EXPECT_EQ(ParseRmsVariant("full-state"), RmsVariant::kFullState);
+  EXPECT_THROW(ParseRmsVariant("angle"), std::invalid_argument);
+  EXPECT_THROW(ParseRmsVariant("full_state"), std::invalid_argument);
+}
+
 TEST(TrialMetrics, ConstantTrajectoryAtTheGoal) {
   const MetricParams params;
   const TrialMetrics m = ComputeTrialMetrics(Constant(State::Zero(), 1800), params);

@@ -17,6 +17,32 @@ CartPendulumParams ParamsWith(Coupling coupling) {
   return params;
 }
 
+// The defaults are ARCHITECTURE §3's numbers (core/README.md, "Defaults"), restated from the
+// design text; protocols and the app take them from here.
+TEST(CartPendulumParams, DefaultsAreTheLabsCartPendulum) {
+  const CartPendulumParams p;
+  EXPECT_EQ(p.gravity_mps2, 9.81);
+  EXPECT_EQ(p.length_m, 2.0);
+  EXPECT_EQ(p.mass_kg, 0.1);
+  EXPECT_EQ(p.damping, 0.1);
+  EXPECT_EQ(p.coupling, Coupling::kPaper);
+  EXPECT_EQ(p.u_sat_mps2, 20.0);
+}
+
+TEST(CartPendulumParams, EqualityComparesEveryField) {
+  const CartPendulumParams a;
+  CartPendulumParams b;
+  EXPECT_EQ(a, b);
+  b.coupling = Coupling::kPhysical;
+  EXPECT_NE(a, b);
+  b = a;
+  b.damping = 0.2;
+  EXPECT_NE(a, b);
+  b = a;
+  b.u_sat_mps2 = 15.0;
+  EXPECT_NE(a, b);
+}
+
 TEST(WrapAngle, MapsIntoHalfOpenIntervalMinusPiToPi) {
   EXPECT_DOUBLE_EQ(WrapAngle(0.3), 0.3);
   EXPECT_DOUBLE_EQ(WrapAngle(kPi), kPi);
