@@ -13,7 +13,6 @@ add_library(hsc_protocols STATIC
   protocol.cpp
   protocol_loader.cpp
   schedule.cpp
-  settings.cpp
   text_file.cpp)
 hsc_include_root(hsc_protocols protocols PUBLIC)
 hsc_target_warnings(hsc_protocols)

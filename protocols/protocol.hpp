@@ -2,13 +2,15 @@
 
 // A study protocol (ARCHITECTURE §6): groups and their allocation ratio, sessions → sets → trials,
 // timing, the assistance of every (group, session, set), stratification factors, eligibility
-// criteria, the consent form version, and the task, controller and metric settings. The file
+// criteria, the consent form version, and the task, controller and metric parameters. The file
 // format is documented field by field in protocols/FORMAT.md; load one with
 // protocol_loader.hpp. A Protocol returned by the loader satisfies every rule FORMAT.md states.
 
 #include <string>
 #include <vector>
 
+#include "hsc/core/control/nominal_controller.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/protocols/settings.hpp"
 
 namespace hsc::protocols {
@@ -90,8 +92,11 @@ struct Protocol {
   std::vector<StratificationFactor> stratification;
   EligibilityCriteria eligibility;
   TaskSettings task;
-  ControllerSettings controller;
-  MetricSettings metrics;
+  /// The task model (the file's `task` section) and the nominal controller: SAC, its cost, the
+  /// upright LQR, the hand-over box and the filter period t_s.
+  core::NominalControllerParams controller;
+  /// Sampled at the filter period: sample_period_s is controller.period_s.
+  core::MetricParams metrics;
   bool operator==(const Protocol&) const = default;
 };
 

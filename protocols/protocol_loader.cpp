@@ -66,10 +66,18 @@ Protocol ParseProtocol(std::string_view json_text, const std::string& source) {
   if (const Json* e = o.Optional("eligibility")) {
     p.eligibility = ReadEligibility(c, *e, o.Pointer("eligibility"));
   }
-  if (const Json* t = o.Optional("task")) p.task = ReadTask(c, *t, o.Pointer("task"));
-  if (const Json* k = o.Optional("controller"))
-    p.controller = ReadController(c, *k, o.Pointer("controller"));
-  if (const Json* m = o.Optional("metrics")) p.metrics = ReadMetrics(c, *m, o.Pointer("metrics"));
+  // An omitted settings section is an empty one: every field takes core's default. The
+  // controller holds the task's model and its defaults follow the task's coupling; the metrics
+  // are sampled at the controller's filter period.
+  const Json absent = Json::object();
+  const auto section = [&](const std::string& key) -> const Json& {
+    const Json* found = o.Optional(key);
+    return found != nullptr ? *found : absent;
+  };
+  const TaskSection task = ReadTask(c, section("task"), o.Pointer("task"));
+  p.task = task.settings;
+  p.controller = ReadController(c, section("controller"), o.Pointer("controller"), task.model);
+  p.metrics = ReadMetrics(c, section("metrics"), o.Pointer("metrics"), p.controller.period_s);
   CheckSessionLengths(c, p);
   return p;
 }

@@ -8,7 +8,6 @@
 #include <vector>
 
 #include "hsc/app/cli/station.hpp"
-#include "hsc/app/session/parameter_mapping.hpp"
 #include "hsc/app/session/trial_parameters.hpp"
 #include "hsc/core/control/nominal_controller.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
@@ -186,8 +185,7 @@ int RunReport(const std::string& db_path, const std::string& study, const std::s
 int RunTaskDemo(const std::string& protocol_path, const std::filesystem::path& out_dir,
                 std::ostream& out) {
   const protocols::Protocol protocol = protocols::LoadProtocolFile(protocol_path);
-  const core::NominalControllerParams params =
-      ToControllerParams(protocol.task, protocol.controller);
+  const core::NominalControllerParams& params = protocol.controller;
   core::NominalController controller(params);
   std::filesystem::create_directories(out_dir);
   const double dt = params.period_s;
@@ -196,7 +194,7 @@ int RunTaskDemo(const std::string& protocol_path, const std::filesystem::path& o
   if (!csv) throw CommandError("cannot write " + (out_dir / "task-demo.csv").string());
   csv << "t_s,theta_rad,theta_dot_rad_s,x_c_m,x_c_dot_m_s,u_m_s2,controller\r\n";
   ui::DisplayConfig config;
-  config.params = protocol.task.model;
+  config.params = protocol.controller.model;
   config.track_half_length_m = protocol.task.track_half_length_m;
   config.trial_duration_s = protocol.timing.trial_duration_s;
   const ui::ParticipantDisplay display(config);

@@ -276,7 +276,7 @@ DeviceConnection ConnectDevice(const SessionRunOptions& options,
     device::DeviceHostOptions host;
     host.config.clock_mode =
         options.clock == "lockstep" ? device::ClockMode::kLockstep : device::ClockMode::kRealTime;
-    host.config.task = protocol.task.model;
+    host.config.task = protocol.controller.model;
     host.config.k_cart = protocol.task.cart_per_arm;
     host.arm_seed = options.arm_seed;
     link = std::make_unique<device::InProcessDeviceLink>(host);
@@ -453,7 +453,7 @@ DisplayLoopOptions DisplayOptionsFor(const SessionRunOptions& options,
   display.frames_dir = options.frames_dir.empty() ? std::filesystem::path("frames")
                                                   : std::filesystem::path(options.frames_dir);
   display.participant_window_at = ParseWindowPosition(options.participant_window);
-  display.display.params = protocol.task.model;
+  display.display.params = protocol.controller.model;
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;
   display.participant_code = due.participant.code;

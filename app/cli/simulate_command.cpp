@@ -333,7 +333,7 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
       // One chunk per trial: lockstep outruns the disk, and each commit waits for it.
       run.chunk_filter_samples =
           static_cast<std::size_t>(
-              std::ceil(protocol.timing.trial_duration_s / protocol.controller.filter_period_s)) +
+              std::ceil(protocol.timing.trial_duration_s / protocol.controller.period_s)) +
           8;
       run.db_mutex = &db_mutex;
       run.plan_index = &slot.plan_index;

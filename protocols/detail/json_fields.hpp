@@ -18,6 +18,9 @@
 #include <utility>
 #include <vector>
 
+// Every core enumeration a protocol names, so that ReadCoreEnum sees each one's ToString.
+#include "hsc/core/filter/criterion_params.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/core/model/cart_pendulum.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 
@@ -131,7 +134,7 @@ std::string ReadId(const Context& c, const Json& value, const std::string& point
 const Json& ReadArray(const Context& c, const Json& value, const std::string& pointer,
                       std::size_t min_size, const std::string& what);
 
-/// One of the named choices.
+/// One of the named choices (the protocol's own enumerations; a core one is ReadCoreEnum's).
 template <typename Enum>
 Enum ReadChoice(const Context& c, const Json& value, const std::string& pointer,
                 const std::vector<std::pair<std::string, Enum>>& choices) {
@@ -143,8 +146,9 @@ Enum ReadChoice(const Context& c, const Json& value, const std::string& pointer,
   c.Fail(pointer, "expected one of " + JoinQuoted(names) + ", got " + Describe(value));
 }
 
-/// A core enumeration read by core's own parser (one parser per enumeration); `values` are the
-/// accepted ones, named by core's ToString in the error.
+/// A core enumeration read by core's own parser (one parser per enumeration, so a protocol file
+/// spells it as core and every stored trial's parameters do); `values` are the accepted ones,
+/// named by core's ToString in the error: "expected one of paper, physical, got \"papr\"".
 template <typename Enum>
 Enum ReadCoreEnum(const Context& c, const Json& value, const std::string& pointer,
                   std::initializer_list<Enum> values, Enum (*parse)(std::string_view)) {

@@ -1,23 +1,34 @@
 #include "hsc/protocols/detail/settings_sections.hpp"
 
+#include <array>
 #include <cstddef>
 #include <limits>
 #include <numbers>
 
 namespace hsc::protocols::detail {
+namespace {
 
-CriterionSettings ReadCriterion(const Context& c, const Json& value, const std::string& pointer,
-                                bool shadow) {
+// A reader of a number within `range`, for Optionally.
+auto Number(const Context& c, const std::string& what, Range range) {
+  return [&c, what, range](const Json& v, const std::string& p) {
+    return ReadNumber(c, v, p, what, range);
+  };
+}
+
+}  // namespace
+
+core::CriterionParams ReadCriterion(const Context& c, const Json& value, const std::string& pointer,
+                                    bool shadow) {
   if (!value.is_object()) c.Fail(pointer, "expected an object, got " + Describe(value));
   const auto type_it = value.find("type");
   if (type_it == value.end()) c.Fail(pointer, "missing required key \"type\"");
-  CriterionSettings criterion;
-  criterion.type = ReadChoice<CriterionType>(c, *type_it, Child(pointer, "type"),
-                                             {{"none", CriterionType::kNone},
-                                              {"mig", CriterionType::kMig},
-                                              {"ocip", CriterionType::kOcip}});
-  switch (criterion.type) {
-    case CriterionType::kNone: {
+  core::CriterionParams criterion;
+  criterion.kind = ReadCoreEnum(
+      c, *type_it, Child(pointer, "type"),
+      {core::CriterionKind::kNone, core::CriterionKind::kMig, core::CriterionKind::kOcip},
+      &core::ParseCriterionKind);
+  switch (criterion.kind) {
+    case core::CriterionKind::kNone: {
       if (shadow) {
         c.Fail(Child(pointer, "type"),
                "expected a criterion to evaluate (\"mig\" or \"ocip\"), got \"none\"");
@@ -25,22 +36,22 @@ CriterionSettings ReadCriterion(const Context& c, const Json& value, const std::
       const ObjectReader o(c, value, pointer, {"type"});
       break;
     }
-    case CriterionType::kMig: {
+    case core::CriterionKind::kMig: {
       const ObjectReader o(c, value, pointer, {"type", "nominal"});
-      Optionally(o, "nominal", &criterion.mig.nominal, [&](const Json& v, const std::string& p) {
-        return ReadChoice<MigNominal>(
-            c, v, p, {{"zero", MigNominal::kZero}, {"controller", MigNominal::kController}});
+      Optionally(o, "nominal", &criterion.mig_nominal, [&](const Json& v, const std::string& p) {
+        return ReadCoreEnum(c, v, p, {core::MigNominal::kZero, core::MigNominal::kController},
+                            &core::ParseMigNominal);
       });
       break;
     }
-    case CriterionType::kOcip: {
+    case core::CriterionKind::kOcip: {
       const ObjectReader o(c, value, pointer, {"type", "gamma_rad", "indifference_deadband_mps2"});
-      Optionally(
-          o, "gamma_rad", &criterion.ocip.gamma_rad, [&](const Json& v, const std::string& p) {
-            return ReadNumber(c, v, p, "an angle (rad)", Range{0.0, false, std::numbers::pi, true});
-          });
+      Optionally(o, "gamma_rad", &criterion.ocip_cone_angle_rad,
+                 Number(c, "an angle (rad)", Range{0.0, false, std::numbers::pi, true}));
+      // The file states the band or leaves it out; leaving it out turns it off.
       if (const Json* band = o.Optional("indifference_deadband_mps2")) {
-        criterion.ocip.indifference_deadband_mps2 =
+        criterion.ocip_indifference_enabled = true;
+        criterion.ocip_indifference_mps2 =
             ReadNumber(c, *band, o.Pointer("indifference_deadband_mps2"), "an acceleration (m/s^2)",
                        Positive());
       }
@@ -50,59 +61,56 @@ CriterionSettings ReadCriterion(const Context& c, const Json& value, const std::
   return criterion;
 }
 
-TaskSettings ReadTask(const Context& c, const Json& value, const std::string& pointer) {
+TaskSection ReadTask(const Context& c, const Json& value, const std::string& pointer) {
   const ObjectReader o(c, value, pointer,
                        {"coupling", "gravity_mps2", "length_m", "mass_kg", "damping", "u_sat_mps2",
                         "initial_theta_rad", "track_half_length_m", "cart_per_arm"});
-  TaskSettings t;
+  TaskSection t;
   Optionally(o, "coupling", &t.model.coupling, [&](const Json& v, const std::string& p) {
     return ReadCoreEnum(c, v, p, {core::Coupling::kPaper, core::Coupling::kPhysical},
                         &core::ParseCoupling);
   });
-  const auto number = [&](const std::string& what, Range range) {
-    return [&c, what, range](const Json& v, const std::string& p) {
-      return ReadNumber(c, v, p, what, range);
-    };
-  };
   Optionally(o, "gravity_mps2", &t.model.gravity_mps2,
-             number("an acceleration (m/s^2)", Positive()));
-  Optionally(o, "length_m", &t.model.length_m, number("a length (m)", Positive()));
-  Optionally(o, "mass_kg", &t.model.mass_kg, number("a mass (kg)", Positive()));
-  Optionally(o, "damping", &t.model.damping, number("a damping (N m s/rad)", NonNegative()));
-  Optionally(o, "u_sat_mps2", &t.model.u_sat_mps2, number("an acceleration (m/s^2)", Positive()));
-  Optionally(o, "initial_theta_rad", &t.initial_theta_rad,
-             number("an angle (rad)", Range{-std::numbers::pi, false, std::numbers::pi, true}));
-  Optionally(o, "track_half_length_m", &t.track_half_length_m, number("a length (m)", Positive()));
-  Optionally(o, "cart_per_arm", &t.cart_per_arm, number("a scale (m/m)", Positive()));
+             Number(c, "an acceleration (m/s^2)", Positive()));
+  Optionally(o, "length_m", &t.model.length_m, Number(c, "a length (m)", Positive()));
+  Optionally(o, "mass_kg", &t.model.mass_kg, Number(c, "a mass (kg)", Positive()));
+  Optionally(o, "damping", &t.model.damping, Number(c, "a damping (N m s/rad)", NonNegative()));
+  Optionally(o, "u_sat_mps2", &t.model.u_sat_mps2,
+             Number(c, "an acceleration (m/s^2)", Positive()));
+  Optionally(o, "initial_theta_rad", &t.settings.initial_theta_rad,
+             Number(c, "an angle (rad)", Range{-std::numbers::pi, false, std::numbers::pi, true}));
+  Optionally(o, "track_half_length_m", &t.settings.track_half_length_m,
+             Number(c, "a length (m)", Positive()));
+  Optionally(o, "cart_per_arm", &t.settings.cart_per_arm, Number(c, "a scale (m/m)", Positive()));
   return t;
 }
 
-ControllerSettings ReadController(const Context& c, const Json& value, const std::string& pointer) {
+core::NominalControllerParams ReadController(const Context& c, const Json& value,
+                                             const std::string& pointer,
+                                             const core::CartPendulumParams& model) {
   const ObjectReader o(c, value, pointer, {"filter_period_s", "sac", "lqr_handover"});
-  ControllerSettings s;
-  const auto number = [&](const std::string& what, Range range) {
-    return [&c, what, range](const Json& v, const std::string& p) {
-      return ReadNumber(c, v, p, what, range);
-    };
-  };
-  Optionally(o, "filter_period_s", &s.filter_period_s,
-             number("a period (s)", Range{0.0, false, 1.0, true}));
+  // Core's defaults for the task's coupling (the physical one needs a longer SAC horizon).
+  core::NominalControllerParams s = core::NominalControllerDefaults(model.coupling);
+  s.model = model;
+  Optionally(o, "filter_period_s", &s.period_s,
+             Number(c, "a period (s)", Range{0.0, false, 1.0, true}));
   if (const Json* sac = o.Optional("sac")) {
     const ObjectReader so(
         c, *sac, o.Pointer("sac"),
         {"horizon_s", "gamma", "beta", "lambda0_s", "omega", "k_max", "q_diag", "r"});
-    SacSettings& a = s.sac;
+    core::SacParams& a = s.sac;
     Optionally(so, "horizon_s", &a.horizon_s,
-               number("a horizon (s)", Range{s.filter_period_s, true, 60.0, true}));
+               Number(c, "a horizon (s)", Range{s.period_s, true, 60.0, true}));
     Optionally(
         so, "gamma", &a.gamma,
-        number("a number", Range{-std::numeric_limits<double>::infinity(), true, 0.0, false}));
-    Optionally(so, "beta", &a.beta, number("an exponent", Positive()));
+        Number(c, "a number", Range{-std::numeric_limits<double>::infinity(), true, 0.0, false}));
+    Optionally(so, "beta", &a.beta, Number(c, "an exponent", Positive()));
     Optionally(so, "lambda0_s", &a.lambda0_s,
-               number("a duration (s)", Range{0.0, false, 60.0, true}));
-    Optionally(so, "omega", &a.omega, number("a factor", Range{0.0, false, 1.0, false}));
-    Optionally(so, "k_max", &a.k_max, [&](const Json& v, const std::string& p) {
-      return ReadInt(c, v, p, "a line-search step count", 0, 30);
+               Number(c, "a duration (s)", Range{0.0, false, 60.0, true}));
+    Optionally(so, "omega", &a.omega, Number(c, "a factor", Range{0.0, false, 1.0, false}));
+    // The file names the last line-search step k_max; core counts the durations, k = 0 … k_max.
+    Optionally(so, "k_max", &a.line_search_steps, [&](const Json& v, const std::string& p) {
+      return ReadInt(c, v, p, "a line-search step count", 0, 30) + 1;
     });
     if (const Json* q = so.Optional("q_diag")) {
       const std::string p = so.Pointer("q_diag");
@@ -110,73 +118,73 @@ ControllerSettings ReadController(const Context& c, const Json& value, const std
         c.Fail(p, "expected an array of 4 weights >= 0 (theta, theta_dot, x_c, x_c_dot), got " +
                       (q->is_array() ? std::to_string(q->size()) + " elements" : Describe(*q)));
       }
-      for (std::size_t i = 0; i < 4; ++i) {
-        a.q_diag[i] = ReadNumber(c, (*q)[i], Child(p, i), "a weight", NonNegative());
+      const std::array<double*, 4> weights{&s.cost.q_theta, &s.cost.q_theta_dot, &s.cost.q_cart_pos,
+                                           &s.cost.q_cart_vel};
+      for (std::size_t i = 0; i < weights.size(); ++i) {
+        *weights[i] = ReadNumber(c, (*q)[i], Child(p, i), "a weight", NonNegative());
       }
     }
-    Optionally(so, "r", &a.r, number("a weight", Positive()));
+    Optionally(so, "r", &s.cost.r_control, Number(c, "a weight", Positive()));
   }
+  // The upright LQR pursues SAC's running cost: the same Q and R (ARCHITECTURE §3: no hand-tuned
+  // gains), so the file has no LQR weights of its own.
+  s.lqr = core::LqrParams{s.cost.q_theta, s.cost.q_theta_dot, s.cost.q_cart_pos, s.cost.q_cart_vel,
+                          s.cost.r_control};
   if (const Json* lqr = o.Optional("lqr_handover")) {
     const ObjectReader lo(c, *lqr, o.Pointer("lqr_handover"),
                           {"enter_abs_theta_rad", "enter_abs_theta_dot_radps", "exit_abs_theta_rad",
                            "exit_abs_theta_dot_radps"});
-    LqrHandoverSettings& h = s.lqr_handover;
-    Optionally(lo, "enter_abs_theta_rad", &h.enter_abs_theta_rad,
-               number("an angle (rad)", Positive()));
-    Optionally(lo, "enter_abs_theta_dot_radps", &h.enter_abs_theta_dot_radps,
-               number("a rate (rad/s)", Positive()));
-    Optionally(lo, "exit_abs_theta_rad", &h.exit_abs_theta_rad,
-               number("an angle (rad)", Positive()));
-    Optionally(lo, "exit_abs_theta_dot_radps", &h.exit_abs_theta_dot_radps,
-               number("a rate (rad/s)", Positive()));
-    if (h.exit_abs_theta_rad < h.enter_abs_theta_rad) {
+    core::HandoverParams& h = s.handover;
+    Optionally(lo, "enter_abs_theta_rad", &h.enter_theta_rad,
+               Number(c, "an angle (rad)", Positive()));
+    Optionally(lo, "enter_abs_theta_dot_radps", &h.enter_theta_dot_radps,
+               Number(c, "a rate (rad/s)", Positive()));
+    Optionally(lo, "exit_abs_theta_rad", &h.exit_theta_rad,
+               Number(c, "an angle (rad)", Positive()));
+    Optionally(lo, "exit_abs_theta_dot_radps", &h.exit_theta_dot_radps,
+               Number(c, "a rate (rad/s)", Positive()));
+    if (h.exit_theta_rad < h.enter_theta_rad) {
       c.Fail(lo.Pointer("exit_abs_theta_rad"),
-             "expected an angle >= enter_abs_theta_rad (" + FormatNumber(h.enter_abs_theta_rad) +
-                 ") for hysteresis, got " + FormatNumber(h.exit_abs_theta_rad));
+             "expected an angle >= enter_abs_theta_rad (" + FormatNumber(h.enter_theta_rad) +
+                 ") for hysteresis, got " + FormatNumber(h.exit_theta_rad));
     }
-    if (h.exit_abs_theta_dot_radps < h.enter_abs_theta_dot_radps) {
+    if (h.exit_theta_dot_radps < h.enter_theta_dot_radps) {
       c.Fail(lo.Pointer("exit_abs_theta_dot_radps"),
              "expected a rate >= enter_abs_theta_dot_radps (" +
-                 FormatNumber(h.enter_abs_theta_dot_radps) + ") for hysteresis, got " +
-                 FormatNumber(h.exit_abs_theta_dot_radps));
+                 FormatNumber(h.enter_theta_dot_radps) + ") for hysteresis, got " +
+                 FormatNumber(h.exit_theta_dot_radps));
     }
   }
   return s;
 }
 
-MetricSettings ReadMetrics(const Context& c, const Json& value, const std::string& pointer) {
+core::MetricParams ReadMetrics(const Context& c, const Json& value, const std::string& pointer,
+                               double filter_period_s) {
   const ObjectReader o(c, value, pointer,
                        {"success_region", "ergodic", "pra_deadband_mps2", "rms_variant"});
-  MetricSettings m;
+  core::MetricParams m;
+  m.sample_period_s = filter_period_s;
   if (const Json* region = o.Optional("success_region")) {
     const ObjectReader r(c, *region, o.Pointer("success_region"),
                          {"abs_theta_rad", "abs_theta_dot_radps"});
-    Optionally(
-        r, "abs_theta_rad", &m.region_abs_theta_rad, [&](const Json& v, const std::string& p) {
-          return ReadNumber(c, v, p, "an angle (rad)", Range{0.0, false, std::numbers::pi, true});
-        });
-    Optionally(r, "abs_theta_dot_radps", &m.region_abs_theta_dot_radps,
-               [&](const Json& v, const std::string& p) {
-                 return ReadNumber(c, v, p, "a rate (rad/s)", Positive());
-               });
+    Optionally(r, "abs_theta_rad", &m.region_theta_rad,
+               Number(c, "an angle (rad)", Range{0.0, false, std::numbers::pi, true}));
+    Optionally(r, "abs_theta_dot_radps", &m.region_theta_dot_radps,
+               Number(c, "a rate (rad/s)", Positive()));
   }
   if (const Json* ergodic = o.Optional("ergodic")) {
     const ObjectReader e(c, *ergodic, o.Pointer("ergodic"), {"k", "theta_dot_limit_radps"});
-    Optionally(e, "k", &m.ergodic_k, [&](const Json& v, const std::string& p) {
+    Optionally(e, "k", &m.ergodic_basis_per_dim, [&](const Json& v, const std::string& p) {
       return ReadInt(c, v, p, "a basis size K", 1, 64);
     });
-    Optionally(e, "theta_dot_limit_radps", &m.ergodic_theta_dot_limit_radps,
-               [&](const Json& v, const std::string& p) {
-                 return ReadNumber(c, v, p, "a rate (rad/s)", Positive());
-               });
+    Optionally(e, "theta_dot_limit_radps", &m.ergodic_theta_dot_half_range_radps,
+               Number(c, "a rate (rad/s)", Positive()));
   }
   Optionally(o, "pra_deadband_mps2", &m.pra_deadband_mps2,
-             [&](const Json& v, const std::string& p) {
-               return ReadNumber(c, v, p, "an acceleration (m/s^2)", NonNegative());
-             });
+             Number(c, "an acceleration (m/s^2)", NonNegative()));
   Optionally(o, "rms_variant", &m.rms_variant, [&](const Json& v, const std::string& p) {
-    return ReadChoice<RmsVariant>(
-        c, v, p, {{"angle", RmsVariant::kAngle}, {"full_state", RmsVariant::kFullState}});
+    return ReadCoreEnum(c, v, p, {core::RmsVariant::kAngleOnly, core::RmsVariant::kFullState},
+                        &core::ParseRmsVariant);
   });
   return m;
 }

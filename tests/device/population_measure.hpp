@@ -25,7 +25,7 @@ struct Measured {
 };
 
 /// The harness options and metric parameters of a protocol file (its task, timing and
-/// success region).
+/// metrics).
 struct ProtocolSetup {
   UnassistedTrialsOptions options;
   core::MetricParams metrics;
@@ -34,16 +34,14 @@ struct ProtocolSetup {
 inline ProtocolSetup SetupFromProtocol(const std::string& path) {
   const protocols::Protocol protocol = protocols::LoadProtocolFile(path);
   ProtocolSetup setup;
-  setup.options.config.task = protocol.task.model;
+  setup.options.config.task = protocol.controller.model;
   setup.options.config.k_cart = protocol.task.cart_per_arm;
-  setup.options.filter_period_s = protocol.controller.filter_period_s;
+  setup.options.filter_period_s = protocol.controller.period_s;
   setup.options.trial_s = protocol.timing.trial_duration_s;
   setup.options.countdown_s = protocol.timing.countdown_s;
   setup.options.rest_s = protocol.timing.rest_between_trials_s;
   setup.options.initial_theta_rad = protocol.task.initial_theta_rad;
-  setup.metrics.sample_period_s = protocol.controller.filter_period_s;
-  setup.metrics.region_theta_rad = protocol.metrics.region_abs_theta_rad;
-  setup.metrics.region_theta_dot_radps = protocol.metrics.region_abs_theta_dot_radps;
+  setup.metrics = protocol.metrics;
   return setup;
 }
 

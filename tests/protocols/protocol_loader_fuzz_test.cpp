@@ -72,14 +72,15 @@ void ExpectValid(const Protocol& p, const std::string& input) {
     }
     EXPECT_TRUE(found) << input;
     if (e.assistance.shadow) {
-      EXPECT_NE(e.assistance.shadow->type, CriterionType::kNone) << input;
+      EXPECT_NE(e.assistance.shadow->kind, core::CriterionKind::kNone) << input;
     }
   }
-  EXPECT_GT(p.controller.filter_period_s, 0.0) << input;
-  EXPECT_GE(p.controller.sac.horizon_s, p.controller.filter_period_s) << input;
-  EXPECT_GE(p.controller.lqr_handover.exit_abs_theta_rad,
-            p.controller.lqr_handover.enter_abs_theta_rad)
-      << input;
+  EXPECT_GT(p.controller.period_s, 0.0) << input;
+  EXPECT_GE(p.controller.sac.horizon_s, p.controller.period_s) << input;
+  EXPECT_GE(p.controller.handover.exit_theta_rad, p.controller.handover.enter_theta_rad) << input;
+  EXPECT_EQ(p.metrics.sample_period_s, p.controller.period_s) << input;
+  EXPECT_EQ(p.controller.lqr.q_theta, p.controller.cost.q_theta) << input;
+  EXPECT_EQ(p.controller.lqr.r_control, p.controller.cost.r_control) << input;
   EXPECT_LE(p.eligibility.age_min_years, p.eligibility.age_max_years) << input;
 }
 

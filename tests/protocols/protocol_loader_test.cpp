@@ -23,6 +23,13 @@ std::string ReadText(const std::string& path) {
   return text.str();
 }
 
+// kMinimal with a metrics section naming this RMS variant.
+std::string WithRmsVariant(const std::string& variant) {
+  std::string json = kMinimal;
+  json.insert(json.rfind('}'), R"(, "metrics": {"rms_variant": ")" + variant + R"("})");
+  return json;
+}
+
 TEST(ProtocolLoader, MigStudyHasTheGroupsAndSetsOfThePaper) {
   const Protocol p = test::LoadShipped("mig-study");
   EXPECT_EQ(p.id, "mig-study");
@@ -72,8 +79,8 @@ TEST(ProtocolLoader, ShippedProtocolsPinDownTheDesignDefaults) {
   for (const char* name : {"mig-study", "ocip-study", "demo"}) {
     const Protocol p = test::LoadShipped(name);
     EXPECT_EQ(p.task, TaskSettings{}) << name;
-    EXPECT_EQ(p.controller, ControllerSettings{}) << name;
-    EXPECT_EQ(p.metrics, MetricSettings{}) << name;
+    EXPECT_EQ(p.controller, core::NominalControllerDefaults(core::Coupling::kPaper)) << name;
+    EXPECT_EQ(p.metrics, core::MetricParams{}) << name;
     EXPECT_EQ(p.eligibility, EligibilityCriteria{}) << name;
   }
 }
@@ -127,11 +134,58 @@ TEST(ProtocolLoader, AbsentSectionsTakeTheDefaults) {
   EXPECT_TRUE(p.assistance.empty());
   EXPECT_TRUE(p.stratification.empty());
   EXPECT_EQ(p.task, TaskSettings{});
-  EXPECT_EQ(p.controller, ControllerSettings{});
-  EXPECT_EQ(p.metrics, MetricSettings{});
+  EXPECT_EQ(p.controller, core::NominalControllerDefaults(core::Coupling::kPaper));
+  EXPECT_EQ(p.metrics, core::MetricParams{});
   EXPECT_EQ(p.eligibility, EligibilityCriteria{});
   EXPECT_EQ(p.timing, (Timing{20.0, 2.0, 4.0, 40.0}));
   EXPECT_EQ(p.sessions[0].sets[0], (SetSpec{"only", 4}));
+}
+
+// A default is core's, for the task's coupling: the physical coupling's SAC horizon is 2 s.
+TEST(ProtocolLoader, AnOmittedControllerFieldTakesCoresDefaultForTheCoupling) {
+  std::string text = kMinimal;
+  text.insert(text.rfind('}'), R"(, "task": {"coupling": "physical"},
+    "controller": {"sac": {"gamma": -8}})");
+  const Protocol p = ParseProtocol(text, "physical.json");
+  core::NominalControllerParams expected =
+      core::NominalControllerDefaults(core::Coupling::kPhysical);
+  expected.sac.gamma = -8.0;
+  EXPECT_EQ(p.controller, expected);
+  EXPECT_EQ(p.controller.sac.horizon_s, 2.0);
+}
+
+// The file's k_max is the last line-search step; core counts the durations k = 0 … k_max. The
+// LQR has no weights of its own in the file: it takes SAC's running cost.
+TEST(ProtocolLoader, TheLineSearchCountsKMaxPlusOneDurationsAndTheLqrTakesTheCostsWeights) {
+  std::string text = kMinimal;
+  text.insert(text.rfind('}'), R"(, "controller": {"sac": {"k_max": 0, "q_diag": [1, 2, 3, 4],
+    "r": 5}})");
+  const Protocol p = ParseProtocol(text, "k.json");
+  EXPECT_EQ(p.controller.sac.line_search_steps, 1);
+  EXPECT_EQ(p.controller.cost.q_theta, 1.0);
+  EXPECT_EQ(p.controller.cost.q_cart_vel, 4.0);
+  EXPECT_EQ(p.controller.lqr, (core::LqrParams{1.0, 2.0, 3.0, 4.0, 5.0}));
+}
+
+// The metrics are sampled once per filter period: the protocol states the period once.
+TEST(ProtocolLoader, TheMetricsAreSampledAtTheFilterPeriod) {
+  std::string text = kMinimal;
+  text.insert(text.rfind('}'), R"(, "controller": {"filter_period_s": 0.02})");
+  EXPECT_EQ(ParseProtocol(text, "p.json").metrics.sample_period_s, 0.02);
+}
+
+// Core's parser reads every enumeration, so a file spells each value as stored trials do; the
+// error names the field, the text and the accepted values.
+TEST(ProtocolLoader, TheRmsVariantIsSpelledAsStoredTrialsSpellItAndTheOldSpellingIsRefused) {
+  EXPECT_EQ(ParseProtocol(WithRmsVariant("angle-only"), "p.json").metrics.rms_variant,
+            core::RmsVariant::kAngleOnly);
+  EXPECT_EQ(ParseProtocol(WithRmsVariant("full-state"), "p.json").metrics.rms_variant,
+            core::RmsVariant::kFullState);
+  for (const std::string old : {"angle", "full_state"}) {
+    EXPECT_EQ(test::LoadError(WithRmsVariant(old)),
+              "p.json: /metrics/rms_variant: expected one of angle-only, full-state, got \"" + old +
+                  "\"");
+  }
 }
 
 TEST(ProtocolLoader, ReadsEveryFieldIntoItsPlace) {
@@ -165,7 +219,7 @@ TEST(ProtocolLoader, ReadsEveryFieldIntoItsPlace) {
                                     "exit_abs_theta_rad": 0.3, "exit_abs_theta_dot_radps": 1.5}},
     "metrics": {"success_region": {"abs_theta_rad": 0.2, "abs_theta_dot_radps": 0.7},
                 "ergodic": {"k": 8, "theta_dot_limit_radps": 12}, "pra_deadband_mps2": 0.3,
-                "rms_variant": "full_state"}
+                "rms_variant": "full-state"}
   })";
   const Protocol p = ParseProtocol(text, "full.json");
   EXPECT_TRUE(p.unblind_operator);
@@ -174,30 +228,28 @@ TEST(ProtocolLoader, ReadsEveryFieldIntoItsPlace) {
   EXPECT_EQ(p.timing, (Timing{31.0, 1.5, 2.5, 99.0}));
   ASSERT_EQ(p.assistance.size(), 2u);
   const AssistanceSettings& a = p.assistance[0].assistance;
-  EXPECT_EQ(a.criterion.type, CriterionType::kOcip);
-  EXPECT_EQ(a.criterion.ocip.gamma_rad, 1.0);
-  EXPECT_EQ(a.criterion.ocip.indifference_deadband_mps2, std::optional<double>(0.25));
+  EXPECT_EQ(a.criterion, (core::CriterionParams{core::CriterionKind::kOcip, core::MigNominal::kZero,
+                                                1.0, true, 0.25}));
   ASSERT_TRUE(a.shadow.has_value());
-  EXPECT_EQ(a.shadow->type, CriterionType::kMig);
-  EXPECT_EQ(a.shadow->mig.nominal, MigNominal::kController);
-  EXPECT_EQ(p.assistance[1].assistance.criterion.mig.nominal, MigNominal::kZero);
+  EXPECT_EQ(a.shadow->kind, core::CriterionKind::kMig);
+  EXPECT_EQ(a.shadow->mig_nominal, core::MigNominal::kController);
+  EXPECT_EQ(p.assistance[1].assistance.criterion.kind, core::CriterionKind::kMig);
+  EXPECT_EQ(p.assistance[1].assistance.criterion.mig_nominal, core::MigNominal::kZero);
   EXPECT_FALSE(p.assistance[1].assistance.shadow.has_value());
   EXPECT_EQ(p.stratification[1], (StratificationFactor{"site", {"north", "south", "east"}}));
   EXPECT_EQ(p.eligibility, (EligibilityCriteria{21, 65, HandRequirement::kAny, false, false}));
-  EXPECT_EQ(p.task.model.coupling, core::Coupling::kPhysical);
-  EXPECT_EQ(p.task.model.gravity_mps2, 9.8);
-  EXPECT_EQ(p.task.model.length_m, 1.5);
-  EXPECT_EQ(p.task.model.mass_kg, 0.2);
-  EXPECT_EQ(p.task.model.damping, 0.05);
-  EXPECT_EQ(p.task.model.u_sat_mps2, 15.0);
-  EXPECT_EQ(p.task.initial_theta_rad, -3.0);
-  EXPECT_EQ(p.task.track_half_length_m, 4.0);
-  EXPECT_EQ(p.task.cart_per_arm, 8.0);
-  const SacSettings sac{2.0, -5.0, 1.2, 0.4, 0.5, 4, {100.0, 1.0, 20.0, 2.0}, 0.5};
-  EXPECT_EQ(p.controller.sac, sac);
-  EXPECT_EQ(p.controller.lqr_handover, (LqrHandoverSettings{0.1, 0.5, 0.3, 1.5}));
-  EXPECT_EQ(p.controller.filter_period_s, 0.01);
-  EXPECT_EQ(p.metrics, (MetricSettings{0.2, 0.7, 8, 12.0, 0.3, RmsVariant::kFullState}));
+  EXPECT_EQ(p.task, (TaskSettings{-3.0, 4.0, 8.0}));
+  EXPECT_EQ(p.controller.model,
+            (core::CartPendulumParams{9.8, 1.5, 0.2, 0.05, core::Coupling::kPhysical, 15.0}));
+  EXPECT_EQ(p.controller.period_s, 0.01);
+  // horizon, steps per period (core's), γ, β, λ0, ω, k_max + 1 durations
+  EXPECT_EQ(p.controller.sac, (core::SacParams{2.0, 1, -5.0, 1.2, 0.4, 0.5, 5}));
+  EXPECT_EQ(p.controller.cost, (core::CostParams{100.0, 1.0, 20.0, 2.0, 0.5, 0.0, 0.0, 0.0, 0.0}));
+  EXPECT_EQ(p.controller.lqr, (core::LqrParams{100.0, 1.0, 20.0, 2.0, 0.5}));
+  EXPECT_EQ(p.controller.handover, (core::HandoverParams{0.1, 0.5, 0.3, 1.5}));
+  // period (the filter's), region, RMS, K, θ range (core's), θ̇ range, PRA dead-band
+  EXPECT_EQ(p.metrics, (core::MetricParams{0.01, 0.2, 0.7, core::RmsVariant::kFullState, 8,
+                                           std::numbers::pi, 12.0, 0.3}));
 }
 
 TEST(ProtocolLoader, EveryBrokenFileFailsWithItsExactError) {

@@ -25,9 +25,9 @@ TEST(Protocol, UnlistedCombinationsAreUnassisted) {
   e.group_id = "g1";
   e.session_id = "s1";
   e.set_id = "set1";
-  e.assistance.criterion.type = CriterionType::kOcip;
+  e.assistance.criterion.kind = core::CriterionKind::kOcip;
   p.assistance.push_back(e);
-  EXPECT_EQ(AssistanceFor(p, "g1", "s1", "set1").criterion.type, CriterionType::kOcip);
+  EXPECT_EQ(AssistanceFor(p, "g1", "s1", "set1").criterion.kind, core::CriterionKind::kOcip);
   EXPECT_EQ(AssistanceFor(p, "g0", "s1", "set1"), AssistanceSettings{});
 }
 

@@ -7,32 +7,32 @@
 namespace hsc::protocols {
 namespace {
 
-// (session id, set id) → criterion type of every set in a group's schedule.
-std::map<std::pair<std::string, std::string>, CriterionType> CriteriaOf(const Protocol& p,
-                                                                        const std::string& group) {
-  std::map<std::pair<std::string, std::string>, CriterionType> out;
+// (session id, set id) → criterion kind of every set in a group's schedule.
+std::map<std::pair<std::string, std::string>, core::CriterionKind> CriteriaOf(
+    const Protocol& p, const std::string& group) {
+  std::map<std::pair<std::string, std::string>, core::CriterionKind> out;
   for (const ScheduledSession& s : BuildSchedule(p, group).sessions) {
-    for (const ScheduledSet& set : s.sets) out[{s.id, set.id}] = set.assistance.criterion.type;
+    for (const ScheduledSet& set : s.sets) out[{s.id, set.id}] = set.assistance.criterion.kind;
   }
   return out;
 }
 
 TEST(Schedule, MigStudyTrainingGetsMigOnlyInSetTwoControlNever) {
   const Protocol p = test::LoadShipped("mig-study");
-  using C = CriterionType;
+  using C = core::CriterionKind;
   EXPECT_EQ(CriteriaOf(p, "training"),
             (std::map<std::pair<std::string, std::string>, C>{{{"session1", "set1"}, C::kNone},
                                                               {{"session1", "set2"}, C::kMig},
                                                               {{"session1", "set3"}, C::kNone}}));
   for (const auto& [where, type] : CriteriaOf(p, "control")) EXPECT_EQ(type, C::kNone);
   const ParticipantSchedule s = BuildSchedule(p, "training");
-  EXPECT_EQ(s.sessions[0].sets[1].assistance.criterion.mig.nominal, MigNominal::kZero);
+  EXPECT_EQ(s.sessions[0].sets[1].assistance.criterion.mig_nominal, core::MigNominal::kZero);
   EXPECT_EQ(s.timing.trial_duration_s, 30.0);
 }
 
 TEST(Schedule, OcipStudyTrainingInSessionOneNonTrainingInSessionTwoControlNever) {
   const Protocol p = test::LoadShipped("ocip-study");
-  using C = CriterionType;
+  using C = core::CriterionKind;
   using M = std::map<std::pair<std::string, std::string>, C>;
   EXPECT_EQ(CriteriaOf(p, "training"),
             (M{{{"week1", "set1"}, C::kOcip}, {{"week2", "set1"}, C::kNone}}));
@@ -46,10 +46,10 @@ TEST(Schedule, DemoAssistsOneGroupInSetTwoAndShadowsTheOther) {
   const Protocol p = test::LoadShipped("demo");
   const ParticipantSchedule assisted = BuildSchedule(p, "assisted");
   const ParticipantSchedule unassisted = BuildSchedule(p, "unassisted");
-  EXPECT_EQ(assisted.sessions[0].sets[1].assistance.criterion.type, CriterionType::kMig);
-  EXPECT_EQ(unassisted.sessions[0].sets[1].assistance.criterion.type, CriterionType::kNone);
+  EXPECT_EQ(assisted.sessions[0].sets[1].assistance.criterion.kind, core::CriterionKind::kMig);
+  EXPECT_EQ(unassisted.sessions[0].sets[1].assistance.criterion.kind, core::CriterionKind::kNone);
   ASSERT_TRUE(unassisted.sessions[0].sets[1].assistance.shadow.has_value());
-  EXPECT_EQ(unassisted.sessions[0].sets[1].assistance.shadow->type, CriterionType::kMig);
+  EXPECT_EQ(unassisted.sessions[0].sets[1].assistance.shadow->kind, core::CriterionKind::kMig);
   for (int set : {0, 2}) {
     EXPECT_EQ(assisted.sessions[0].sets[static_cast<std::size_t>(set)].assistance,
               AssistanceSettings{});
@@ -79,8 +79,9 @@ TEST(ResumeCursor, WalksEveryTrialInOrder) {
     ASSERT_EQ(c.state, ResumeCursor::State::kRun);
     EXPECT_EQ(c.attempt, 1);
     visited.push_back(c.slot.session_id + "/" + c.slot.set_id + "/" + std::to_string(c.slot.trial));
-    EXPECT_EQ(c.slot.assistance.criterion.type,
-              c.slot.session_id == "week2" ? CriterionType::kOcip : CriterionType::kNone);
+    EXPECT_EQ(c.slot.assistance.criterion.kind, c.slot.session_id == "week2"
+                                                    ? core::CriterionKind::kOcip
+                                                    : core::CriterionKind::kNone);
     done.push_back(
         {c.slot.session_id, c.slot.set_id, c.slot.trial, 1, TrialStatus::kComplete, day});
   }
@@ -110,7 +111,7 @@ TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
   EXPECT_EQ(c.slot.set_number, 2);
   EXPECT_EQ(c.slot.trial, 13);
   EXPECT_EQ(c.attempt, 2);
-  EXPECT_EQ(c.slot.assistance.criterion.type, CriterionType::kMig);
+  EXPECT_EQ(c.slot.assistance.criterion.kind, core::CriterionKind::kMig);
   // The record of attempt 1 stays; completing attempt 2 moves on to trial 14.
   done.push_back({"session1", "set2", 13, 2, TrialStatus::kComplete, day});
   const ResumeCursor next = NextTrial(s, done, false);

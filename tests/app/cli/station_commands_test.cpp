@@ -176,6 +176,10 @@ TEST(StationCommands, AMalformedProtocolIsRefusedNamingTheFileAndTheProblemAndNo
       {"out-of-range.json",
        ReplaceOnce(good, "\"trial_duration_s\": 30.0", "\"trial_duration_s\": -5"),
        "/timing/trial_duration_s"},
+      // The spelling files used before the format took core's: only a stored study may keep it.
+      {"retired-spelling.json",
+       ReplaceOnce(good, "\"rms_variant\": \"angle-only\"", "\"rms_variant\": \"angle\""),
+       "/metrics/rms_variant: expected one of angle-only, full-state, got \"angle\""},
   };
   for (const Case& c : cases) {
     const std::string path = (dir / c.name).string();

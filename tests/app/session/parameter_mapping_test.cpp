@@ -9,35 +9,27 @@
 namespace hsc::app {
 namespace {
 
-// The protocol's defaults and core's defaults are written down in two places; they must be the
-// same numbers (core's are the ones its swing-up tests validate).
-TEST(ParameterMapping, ProtocolDefaultsMapOntoCoreDefaultsFieldByField) {
-  const core::NominalControllerParams core_defaults = core::NominalControllerDefaults();
-  const core::NominalControllerParams mapped =
-      ToControllerParams(protocols::TaskSettings{}, protocols::ControllerSettings{});
-  EXPECT_EQ(mapped.sac.horizon_s, core_defaults.sac.horizon_s);
-  EXPECT_EQ(mapped.sac.gamma, core_defaults.sac.gamma);
-  EXPECT_EQ(mapped.sac.beta, core_defaults.sac.beta);
-  EXPECT_EQ(mapped.sac.lambda0_s, core_defaults.sac.lambda0_s);
-  EXPECT_EQ(mapped.sac.omega, core_defaults.sac.omega);
-  EXPECT_EQ(mapped.sac.line_search_steps, core_defaults.sac.line_search_steps);
-  EXPECT_EQ(mapped.cost.q_theta, core_defaults.cost.q_theta);
-  EXPECT_EQ(mapped.cost.q_theta_dot, core_defaults.cost.q_theta_dot);
-  EXPECT_EQ(mapped.cost.q_cart_pos, core_defaults.cost.q_cart_pos);
-  EXPECT_EQ(mapped.cost.q_cart_vel, core_defaults.cost.q_cart_vel);
-  EXPECT_EQ(mapped.cost.r_control, core_defaults.cost.r_control);
-  EXPECT_EQ(mapped.lqr.q_theta, core_defaults.lqr.q_theta);
-  EXPECT_EQ(mapped.lqr.r_control, core_defaults.lqr.r_control);
-  EXPECT_EQ(mapped.handover.enter_theta_rad, core_defaults.handover.enter_theta_rad);
-  EXPECT_EQ(mapped.handover.exit_theta_dot_radps, core_defaults.handover.exit_theta_dot_radps);
-  EXPECT_EQ(mapped.period_s, core_defaults.period_s);
-  const core::MetricParams metrics = ToMetricParams(protocols::MetricSettings{}, 1.0 / 60.0);
-  const core::MetricParams metric_defaults;
-  EXPECT_EQ(metrics.region_theta_rad, metric_defaults.region_theta_rad);
-  EXPECT_EQ(metrics.region_theta_dot_radps, metric_defaults.region_theta_dot_radps);
-  EXPECT_EQ(metrics.ergodic_basis_per_dim, metric_defaults.ergodic_basis_per_dim);
-  EXPECT_EQ(metrics.pra_deadband_mps2, metric_defaults.pra_deadband_mps2);
-  EXPECT_EQ(metrics.rms_variant, metric_defaults.rms_variant);
+// A set's shared control is the protocol's controller with the set's criteria; the metrics and
+// the start are the protocol's. The demo's unassisted group shadows MIG in set 2.
+TEST(ParameterMapping, EachSetRunsTheProtocolsControllerWithItsOwnCriterionAndShadow) {
+  const protocols::Protocol protocol =
+      protocols::LoadProtocolFile(std::string(HSC_SOURCE_DIR) + "/assets/protocols/demo.json");
+  const SessionPlan plan =
+      BuildSessionPlan(protocol, protocols::BuildSchedule(protocol, "unassisted"), 1);
+  ASSERT_EQ(plan.set_controls.size(), 3u);
+  for (const core::SharedControlParams& set : plan.set_controls) {
+    EXPECT_EQ(set.controller, protocol.controller);
+    EXPECT_EQ(set.criterion.kind, core::CriterionKind::kNone);
+    EXPECT_EQ(set.filter.on_reject, core::RejectAction::kZero);
+  }
+  EXPECT_EQ(plan.set_controls[0].shadow.kind, core::CriterionKind::kNone);
+  EXPECT_EQ(plan.set_controls[1].shadow.kind, core::CriterionKind::kMig);
+  EXPECT_EQ(plan.set_controls[1].shadow.mig_nominal, core::MigNominal::kZero);
+  EXPECT_EQ(plan.set_controls[2].shadow.kind, core::CriterionKind::kNone);
+  EXPECT_EQ(plan.metrics, protocol.metrics);
+  EXPECT_EQ(plan.metrics.sample_period_s, 1.0 / 60.0);
+  EXPECT_EQ(plan.initial_state, core::State(protocol.task.initial_theta_rad, 0.0, 0.0, 0.0));
+  EXPECT_EQ(plan.trials[3].assistance, "none");
 }
 
 TEST(ParameterMapping, TheMigStudysTrainingGroupGetsMigInSetTwoOnly) {

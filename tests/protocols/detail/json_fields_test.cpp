@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <initializer_list>
 #include <optional>
 #include <string>
 
@@ -62,6 +63,29 @@ TEST(JsonFields, ObjectsRefuseUnknownKeysAndNameMissingOnes) {
             "expected an identifier (1-64 letters, digits, '_', '-' or '.'), got \"has space\"");
   EXPECT_EQ(Child("/a", std::string_view("x/y")), "/a/x~1y");
   EXPECT_EQ(Child("/a", std::size_t{2}), "/a/2");
+}
+
+// One parser per enumeration: core's. The file's text is read by it, and anything else is
+// refused naming the pointer, every accepted value (core's spelling) and what was found.
+TEST(JsonFields, ACoreEnumerationIsReadByCoresParserAndAnythingElseNamesTheAcceptedValues) {
+  const Context c("f.json");
+  const std::initializer_list<core::RmsVariant> variants = {core::RmsVariant::kAngleOnly,
+                                                            core::RmsVariant::kFullState};
+  EXPECT_EQ(ReadCoreEnum(c, Json("full-state"), "/m/rms_variant", variants, &core::ParseRmsVariant),
+            core::RmsVariant::kFullState);
+  const auto refused = test::RefusalOf(
+      [&] { ReadCoreEnum(c, Json("angle"), "/m/rms_variant", variants, &core::ParseRmsVariant); });
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(refused->pointer(), "/m/rms_variant");
+  EXPECT_EQ(refused->message(), "expected one of angle-only, full-state, got \"angle\"");
+  EXPECT_EQ(Refusal([&] {
+              ReadCoreEnum(c, Json(2), "/m/rms_variant", variants, &core::ParseRmsVariant);
+            }),
+            "expected one of angle-only, full-state, got 2");
+  EXPECT_EQ(ReadCoreEnum(c, Json("controller"), "/n",
+                         {core::MigNominal::kZero, core::MigNominal::kController},
+                         &core::ParseMigNominal),
+            core::MigNominal::kController);
 }
 
 }  // namespace

@@ -26,7 +26,7 @@ TEST(StudySections, AssistanceNamesGroupsSessionsAndSetsOfTheProtocol) {
                      "/assistance", groups, sessions);
   ASSERT_EQ(entries.size(), 1u);
   EXPECT_EQ(entries[0].group_id, "b");
-  EXPECT_EQ(entries[0].assistance.criterion.type, CriterionType::kMig);
+  EXPECT_EQ(entries[0].assistance.criterion.kind, core::CriterionKind::kMig);
   ASSERT_TRUE(entries[0].assistance.shadow.has_value());
   const Json unknown_set = Json::parse(
       R"([{"group": "b", "session": "s1", "set": "set2", "criterion": {"type": "mig"}}])");
