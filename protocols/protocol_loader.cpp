@@ -30,8 +30,9 @@ constexpr std::size_t kMaxFileBytes = 1 << 20;
 
 }  // namespace
 
-Protocol ParseProtocol(std::string_view json_text, const std::string& source) {
-  const Context c(source);
+Protocol ParseProtocol(std::string_view json_text, const std::string& source,
+                       ProtocolOrigin origin) {
+  const Context c(source, origin == ProtocolOrigin::kStoredStudy);
   const Json document = ParseJson(c, json_text);
   const ObjectReader o(
       c, document, "",

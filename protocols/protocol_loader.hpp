@@ -29,9 +29,18 @@ class ProtocolError : public std::runtime_error {
   std::string message_;
 };
 
+/// Where a protocol's text comes from. A study keeps its protocol verbatim from the day it was
+/// created (the study's SHA-256 is that text's), so a stored copy may still use a spelling the
+/// format has since retired (FORMAT.md, "Retired spellings"); a file being adopted may not.
+enum class ProtocolOrigin {
+  kFile,         ///< A protocol file: only the format's current spellings.
+  kStoredStudy,  ///< A study's stored copy: the retired spellings are read as what they meant.
+};
+
 /// Parses and validates a protocol from JSON text; `source` names it in errors.
 /// @throws ProtocolError for any invalid content.
-Protocol ParseProtocol(std::string_view json_text, const std::string& source);
+Protocol ParseProtocol(std::string_view json_text, const std::string& source,
+                       ProtocolOrigin origin = ProtocolOrigin::kFile);
 
 /// Reads, parses and validates a protocol file; errors name the path as given.
 /// @throws ProtocolError if the file cannot be read or is invalid.

@@ -45,7 +45,8 @@ StudyContext LoadStudy(storage::Database& db, const std::string& study_code) {
   }
   StudyContext context;
   context.study = *study;
-  context.protocol = protocols::ParseProtocol(study->protocol_json, "study " + study->code);
+  context.protocol = protocols::ParseProtocol(study->protocol_json, "study " + study->code,
+                                              protocols::ProtocolOrigin::kStoredStudy);
   return context;
 }
 

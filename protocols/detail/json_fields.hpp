@@ -40,16 +40,20 @@ std::string Describe(const Json& value);
 /// The names separated by ", ".
 std::string JoinQuoted(const std::vector<std::string>& names);
 
-/// Where errors are reported: the source (file) name, for every ProtocolError.
+/// Where errors are reported: the source (file) name, for every ProtocolError; and whether the
+/// text is a study's stored copy, which may use the format's retired spellings.
 class Context {
  public:
-  explicit Context(std::string source) : source_(std::move(source)) {}
+  explicit Context(std::string source, bool stored_study = false)
+      : source_(std::move(source)), stored_study_(stored_study) {}
   [[noreturn]] void Fail(const std::string& pointer, const std::string& message) const {
     throw ProtocolError(source_, pointer, message);
   }
+  bool stored_study() const { return stored_study_; }
 
  private:
   std::string source_;
+  bool stored_study_ = false;
 };
 
 // An object whose keys are checked against the allowed ones on construction.

@@ -8,6 +8,20 @@
 namespace hsc::protocols::detail {
 namespace {
 
+// The RMS variant by core's parser. Protocol files spelled it "angle" and "full_state" until the
+// format took core's spellings (FORMAT.md, "Retired spellings"); a study's stored copy keeps the
+// text it was created with, so only there are those read as what they meant.
+core::RmsVariant ReadRmsVariant(const Context& c, const Json& value, const std::string& pointer) {
+  if (c.stored_study() && value.is_string()) {
+    const std::string& text = value.get_ref<const std::string&>();
+    if (text == "angle") return core::RmsVariant::kAngleOnly;
+    if (text == "full_state") return core::RmsVariant::kFullState;
+  }
+  return ReadCoreEnum(c, value, pointer,
+                      {core::RmsVariant::kAngleOnly, core::RmsVariant::kFullState},
+                      &core::ParseRmsVariant);
+}
+
 // A reader of a number within `range`, for Optionally.
 auto Number(const Context& c, const std::string& what, Range range) {
   return [&c, what, range](const Json& v, const std::string& p) {
@@ -182,10 +196,8 @@ core::MetricParams ReadMetrics(const Context& c, const Json& value, const std::s
   }
   Optionally(o, "pra_deadband_mps2", &m.pra_deadband_mps2,
              Number(c, "an acceleration (m/s^2)", NonNegative()));
-  Optionally(o, "rms_variant", &m.rms_variant, [&](const Json& v, const std::string& p) {
-    return ReadCoreEnum(c, v, p, {core::RmsVariant::kAngleOnly, core::RmsVariant::kFullState},
-                        &core::ParseRmsVariant);
-  });
+  Optionally(o, "rms_variant", &m.rms_variant,
+             [&](const Json& v, const std::string& p) { return ReadRmsVariant(c, v, p); });
   return m;
 }
 

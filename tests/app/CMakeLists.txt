@@ -15,6 +15,7 @@ hsc_add_gtest(NAME hsc_app_tests LABEL app
     cli/session_display_test.cpp
     cli/set_outcomes_test.cpp
     cli/station_commands_test.cpp
+    cli/station_test.cpp
     session/parameter_mapping_test.cpp
     session/session_runner_test.cpp
     session/session_setup_test.cpp

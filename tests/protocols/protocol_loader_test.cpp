@@ -188,6 +188,27 @@ TEST(ProtocolLoader, TheRmsVariantIsSpelledAsStoredTrialsSpellItAndTheOldSpellin
   }
 }
 
+// A study's stored copy is the text it was created with (its SHA-256 is the study's): the
+// spellings files used before the format took core's still mean what they meant there, and
+// only there.
+TEST(ProtocolLoader, AStudysStoredCopyReadsTheRetiredRmsSpellingsAsWhatTheyMeant) {
+  const auto stored = [](const std::string& variant) {
+    return ParseProtocol(WithRmsVariant(variant), "study s", ProtocolOrigin::kStoredStudy);
+  };
+  EXPECT_EQ(stored("angle").metrics.rms_variant, core::RmsVariant::kAngleOnly);
+  EXPECT_EQ(stored("full_state").metrics.rms_variant, core::RmsVariant::kFullState);
+  EXPECT_EQ(stored("angle-only").metrics.rms_variant, core::RmsVariant::kAngleOnly);
+  EXPECT_EQ(stored("angle"), stored("angle-only"));
+  try {
+    stored("angles");
+    FAIL() << "loaded";
+  } catch (const ProtocolError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "study s: /metrics/rms_variant: expected one of angle-only, full-state, got "
+              "\"angles\"");
+  }
+}
+
 TEST(ProtocolLoader, ReadsEveryFieldIntoItsPlace) {
   const std::string text = R"({
     "format": "hsc-protocol/1", "id": "full", "name": "Full", "version": "2",

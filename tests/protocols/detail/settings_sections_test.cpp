@@ -90,5 +90,16 @@ TEST(SettingsSections, TheMetricsTakeTheSamplePeriodTheyAreGiven) {
   EXPECT_EQ(m.rms_variant, core::RmsVariant::kFullState);
 }
 
+TEST(SettingsSections, OnlyAStoredStudyReadsTheRetiredRmsSpellings) {
+  const Json retired = Json::parse(R"({"rms_variant": "angle"})");
+  EXPECT_EQ(ReadMetrics(Context("study s", true), retired, "/metrics", 0.01).rms_variant,
+            core::RmsVariant::kAngleOnly);
+  const auto refused =
+      test::RefusalOf([&] { ReadMetrics(Context("s.json"), retired, "/metrics", 0.01); });
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_EQ(std::string(refused->what()),
+            "s.json: /metrics/rms_variant: expected one of angle-only, full-state, got \"angle\"");
+}
+
 }  // namespace
 }  // namespace hsc::protocols::detail
