@@ -80,7 +80,7 @@ ResumeCursor NextTrial(const ParticipantSchedule& schedule, const std::vector<Tr
     }
     a.numbers.push_back(r.attempt);
     a.last = std::max(a.last, r.attempt);
-    if (r.status == TrialStatus::kComplete) {
+    if (r.status == core::TrialStatus::kComplete) {
       if (a.complete_attempt != 0) {
         throw ScheduleError("trial record " + name + ": complete twice (attempts " +
                             std::to_string(a.complete_attempt) + " and " +

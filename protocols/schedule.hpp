@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hsc/base/utc_time.hpp"
+#include "hsc/core/records/trial_status.hpp"
 #include "hsc/protocols/enrolment.hpp"
 #include "hsc/protocols/protocol.hpp"
 
@@ -47,15 +48,15 @@ struct ParticipantSchedule {
 /// @throws ScheduleError if the group is not in the protocol.
 ParticipantSchedule BuildSchedule(const Protocol& protocol, const std::string& group_id);
 
-enum class TrialStatus { kComplete, kAborted, kIncomplete };
-
 /// One attempt at a trial, as stored.
 struct TrialRecord {
   std::string session_id;
   std::string set_id;
   int trial = 0;    ///< 1-based within the set.
   int attempt = 0;  ///< 1-based; a re-run is a new attempt, never an overwrite.
-  TrialStatus status = TrialStatus::kIncomplete;
+  /// The schedule asks only whether the attempt is complete: running, aborted and incomplete
+  /// alike leave the trial to run again.
+  core::TrialStatus status = core::TrialStatus::kIncomplete;
   base::Date date;
 };
 

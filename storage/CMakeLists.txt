@@ -1,7 +1,6 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
-# Self-contained: its records are plain types the app maps core and protocol types into, so it
-# needs no other folder's headers but base's (the shared pieces). SQLite, zlib and nlohmann-json
-# are PRIVATE.
+# Its records are plain types the app maps core, protocol and device types into; the record core
+# defines for a trial's status it stores as it is, so it uses base's and core's headers. SQLite, zlib and nlohmann-json are PRIVATE.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
@@ -33,5 +32,5 @@ add_library(hsc_storage STATIC
 hsc_include_root(hsc_storage storage PUBLIC)
 hsc_target_warnings(hsc_storage)
 target_link_libraries(hsc_storage
-  PUBLIC hsc_base Threads::Threads
+  PUBLIC hsc_base hsc_core Threads::Threads
   PRIVATE SQLite::SQLite3 ZLIB::ZLIB nlohmann_json::nlohmann_json)

@@ -73,7 +73,7 @@ void WriteField(CsvWriter& csv, const Field<Record>& f, const Record& record) {
       csv.Text(base::FormatUtc(v));
     } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
       csv.Text(OptionalTime(v));
-    } else if constexpr (std::is_same_v<T, TrialStatus>) {
+    } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
       csv.Text(ToString(v));
     } else {
       static_assert(std::is_same_v<T, void>, "a field type the export cannot write");

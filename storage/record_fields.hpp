@@ -31,7 +31,7 @@ template <typename Record>
 using FieldMember =
     std::variant<double Record::*, float Record::*, bool Record::*, int Record::*,
                  std::int64_t Record::*, std::uint32_t Record::*, std::string Record::*,
-                 UtcTime Record::*, std::optional<UtcTime> Record::*, TrialStatus Record::*,
+                 UtcTime Record::*, std::optional<UtcTime> Record::*, core::TrialStatus Record::*,
                  std::optional<double> Record::*, std::optional<bool> Record::*,
                  PartMember<Record, TrialMetrics>, PartMember<Record, TimingQc>>;
 
@@ -59,10 +59,6 @@ struct Field {
 
   constexpr std::string_view csv_name() const { return export_name.empty() ? name : export_name; }
 };
-
-/// Every TrialStatus, as the schema's check lists them.
-inline constexpr std::array<TrialStatus, 4> kTrialStatuses = {
-    TrialStatus::kRunning, TrialStatus::kComplete, TrialStatus::kAborted, TrialStatus::kIncomplete};
 
 // --- the tables ----------------------------------------------------------------------------------
 

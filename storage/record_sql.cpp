@@ -39,7 +39,7 @@ constexpr std::string_view SqlType() {
     return "INTEGER";
   } else if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, UtcTime> ||
                        std::is_same_v<T, std::optional<UtcTime>> ||
-                       std::is_same_v<T, TrialStatus>) {
+                       std::is_same_v<T, core::TrialStatus>) {
     return "TEXT";
   } else {
     static_assert(kAlwaysFalse<T>, "a field type without an SQL type");
@@ -95,10 +95,11 @@ std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_inde
     if (!IsOptional<T>::value && field.sql_constraint != "PRIMARY KEY") out += " NOT NULL";
     if (!field.sql_default.empty()) out += " DEFAULT " + std::string(field.sql_default);
     if (!field.sql_constraint.empty()) out += " " + std::string(field.sql_constraint);
-    if constexpr (std::is_same_v<T, TrialStatus>) {
+    if constexpr (std::is_same_v<T, core::TrialStatus>) {
       out += "\n" + std::string(check_indent, ' ') + "CHECK (" + std::string(field.name) + " IN (";
-      for (std::size_t i = 0; i < kTrialStatuses.size(); ++i) {
-        out += std::string(i == 0 ? "'" : ", '") + ToString(kTrialStatuses[i]) + "'";
+      for (std::size_t i = 0; i < core::kTrialStatuses.size(); ++i) {
+        out += std::string(i == 0 ? "'" : ", '") + std::string(ToString(core::kTrialStatuses[i])) +
+               "'";
       }
       out += "))";
     }
@@ -156,7 +157,7 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
         } else {
           statement.BindNull(index);
         }
-      } else if constexpr (std::is_same_v<T, TrialStatus>) {
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
         statement.Bind(index, ToString(value));
       } else {
         statement.Bind(index, value);
@@ -190,8 +191,8 @@ void ReadFields(const Statement& statement, int first_column, std::span<const Fi
         value = base::ParseUtc(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
         if (!statement.IsNull(column)) value = base::ParseUtc(statement.Text(column));
-      } else if constexpr (std::is_same_v<T, TrialStatus>) {
-        value = ParseTrialStatus(statement.Text(column));
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
+        value = core::ParseTrialStatus(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<double>>) {
         value = statement.OptionalReal(column);
       } else if constexpr (std::is_same_v<T, std::optional<bool>>) {

@@ -4,20 +4,6 @@
 
 namespace hsc::storage {
 
-const char* ToString(TrialStatus status) {
-  switch (status) {
-    case TrialStatus::kRunning:
-      return "running";
-    case TrialStatus::kComplete:
-      return "complete";
-    case TrialStatus::kAborted:
-      return "aborted";
-    case TrialStatus::kIncomplete:
-      return "incomplete";
-  }
-  return "unknown";
-}
-
 const char* ToString(SessionStatus status) {
   switch (status) {
     case SessionStatus::kRunning:
@@ -30,15 +16,6 @@ const char* ToString(SessionStatus status) {
       return "incomplete";
   }
   return "unknown";
-}
-
-TrialStatus ParseTrialStatus(const std::string& text) {
-  for (TrialStatus s : {TrialStatus::kRunning, TrialStatus::kComplete, TrialStatus::kAborted,
-                        TrialStatus::kIncomplete}) {
-    if (text == ToString(s)) return s;
-  }
-  throw std::invalid_argument("trial status \"" + text +
-                              "\" is unknown; expected running, complete, aborted or incomplete");
 }
 
 SessionStatus ParseSessionStatus(const std::string& text) {

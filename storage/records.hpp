@@ -6,10 +6,11 @@
 #include <string>
 
 #include "hsc/base/utc_time.hpp"
+#include "hsc/core/records/trial_status.hpp"
 
-/// Plain records of the clinic's database. The app maps the core and protocol types into these;
-/// storage itself knows nothing of the control science. Units are in the field names; times are
-/// UTC wall-clock instants stored as ISO 8601 text.
+/// Plain records of the clinic's database. A trial's status is core's record (core::TrialStatus),
+/// stored as it is; the app maps the other core and protocol types into these. Units are in the
+/// field names; times are UTC wall-clock instants stored as ISO 8601 text.
 namespace hsc::storage {
 
 /// A UTC wall-clock instant with millisecond resolution (what the database stores).
@@ -98,8 +99,6 @@ struct SessionRecord {
   SessionSetup setup;
 };
 
-enum class TrialStatus { kRunning, kComplete, kAborted, kIncomplete };
-
 /// Metrics of one trial (ARCHITECTURE §3); empty when not computed. PRA is empty, not 0, when no
 /// criterion was evaluated.
 struct TrialMetrics {
@@ -137,7 +136,7 @@ struct TrialRecord {
   std::string parameters_json = "{}";  ///< every task, controller and metric parameter
   UtcTime started_at{};
   std::optional<UtcTime> ended_at;
-  TrialStatus status = TrialStatus::kRunning;
+  core::TrialStatus status = core::TrialStatus::kRunning;
   std::string status_reason;
   TrialMetrics metrics;
   TimingQc timing;
@@ -147,8 +146,8 @@ struct TrialRecord {
 
 /// How a trial ended.
 struct TrialOutcome {
-  TrialStatus status = TrialStatus::kComplete;  ///< complete, aborted or incomplete
-  std::string reason;                           ///< required for aborted and incomplete
+  core::TrialStatus status = core::TrialStatus::kComplete;  ///< complete, aborted or incomplete
+  std::string reason;                                       ///< required for aborted and incomplete
   UtcTime ended_at{};
   TrialMetrics metrics;
   TimingQc timing;
@@ -204,11 +203,9 @@ struct AuditEvent {
   std::string details_json = "{}";
 };
 
-/// "running", "complete", "aborted", "incomplete".
-const char* ToString(TrialStatus status);
+/// "running", "complete", "aborted", "incomplete" (a trial's status has core::ToString).
 const char* ToString(SessionStatus status);
 /// @throws std::invalid_argument naming the text and the accepted values.
-TrialStatus ParseTrialStatus(const std::string& text);
 SessionStatus ParseSessionStatus(const std::string& text);
 
 }  // namespace hsc::storage

@@ -67,7 +67,7 @@ std::int64_t TrialStore::Begin(const TrialRecord& trial) {
                                 "\" is not a JSON object");
   }
   TrialRecord row = trial;
-  row.status = TrialStatus::kRunning;
+  row.status = core::TrialStatus::kRunning;
   if (row.started_at == UtcTime{}) row.started_at = base::NowUtc();
   BindFields<TrialRecord>(insert_trial_, 1, kTrialFields, row, FieldSet::kAtStart);
   insert_trial_.Run();
@@ -121,14 +121,15 @@ bool TrialStore::FinishRecovered(std::int64_t trial_id, const TrialOutcome& outc
 
 bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutcome& outcome,
                        std::int64_t samples_dropped, std::int64_t device_samples_dropped) {
-  if (outcome.status == TrialStatus::kRunning) {
+  if (outcome.status == core::TrialStatus::kRunning) {
     throw std::invalid_argument(
         "trial " + std::to_string(trial_id) +
         " outcome is \"running\"; expected complete, aborted or incomplete");
   }
-  if (outcome.status != TrialStatus::kComplete && outcome.reason.empty()) {
+  if (outcome.status != core::TrialStatus::kComplete && outcome.reason.empty()) {
     throw std::invalid_argument("trial " + std::to_string(trial_id) + " ended " +
-                                ToString(outcome.status) + " without a reason; expected one");
+                                std::string(ToString(outcome.status)) +
+                                " without a reason; expected one");
   }
   TrialRecord end;
   end.ended_at = outcome.ended_at == UtcTime{} ? base::NowUtc() : outcome.ended_at;
@@ -142,11 +143,11 @@ bool TrialStore::Apply(Statement& update, std::int64_t trial_id, const TrialOutc
   BindFields<TrialRecord>(update, 2, kTrialFields, end, FieldSet::kAtEnd);
   update.Run();
   if (connection_.Changes() != 1) return false;
-  if (outcome.status != TrialStatus::kComplete) {
+  if (outcome.status != core::TrialStatus::kComplete) {
     AuditEvent event;
     event.at = *end.ended_at;
     event.who = outcome.actor.who.empty() ? "hsc" : outcome.actor.who;
-    event.what = outcome.status == TrialStatus::kAborted ? "trial abort" : "trial incomplete";
+    event.what = outcome.status == core::TrialStatus::kAborted ? "trial abort" : "trial incomplete";
     event.why = outcome.reason;
     event.trial_id = trial_id;
     AppendEvent(connection_, event);

@@ -116,7 +116,7 @@ storage::TrialRecord TimingTrial(std::int64_t session_id, int number) {
 
 storage::TrialOutcome TimingOutcome() {
   storage::TrialOutcome o;
-  o.status = storage::TrialStatus::kComplete;
+  o.status = core::TrialStatus::kComplete;
   o.metrics.success = 1.0;
   o.metrics.time_to_success_s = 12.5;
   o.metrics.balance_time_s = 0.4;

@@ -133,7 +133,7 @@ int RunDemo(const DemoOptions& options, std::ostream& out) {
       for (const storage::SessionRecord& s : station.ListSessions(p.id)) {
         for (const storage::TrialRecord& t : station.ListTrialsOfSession(s.id)) {
           if (replay_trial == 0 && t.assistance != "none" &&
-              t.status == storage::TrialStatus::kComplete) {
+              t.status == core::TrialStatus::kComplete) {
             replay_trial = t.id;
             replay_name = "replay-" + p.code + "-set" + std::to_string(t.set_number) + "-trial" +
                           std::to_string(t.trial_number) + ".avi";

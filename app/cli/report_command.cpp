@@ -60,7 +60,7 @@ int RunReport(const std::string& db_path, const std::string& study, const std::s
     pt.group = p.group_code;
     for (const storage::SessionRecord& s : db.ListSessions(p.id)) {
       for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
-        if (t.status != storage::TrialStatus::kComplete) continue;
+        if (t.status != core::TrialStatus::kComplete) continue;
         pt.trials.push_back(t);
         ui::PhaseTrajectory trajectory;
         for (const storage::SampleRecord& sample : db.LoadSamples(t.id)) {

@@ -23,7 +23,7 @@ StudyData LoadStudyData(storage::Database& db, const std::string& study_code) {
       // The last complete attempt of each set and trial number.
       std::map<std::pair<int, int>, storage::TrialRecord> latest;
       for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
-        if (t.status != storage::TrialStatus::kComplete) continue;
+        if (t.status != core::TrialStatus::kComplete) continue;
         auto [it, inserted] = latest.try_emplace({t.set_number, t.trial_number}, t);
         if (!inserted && t.attempt > it->second.attempt) it->second = t;
       }

@@ -58,7 +58,7 @@ Cursor ResumeCursor(const protocols::ScheduledSession& session,
       for (const storage::TrialRecord& r : trials) {
         if (r.set_number != set.number || r.trial_number != t) continue;
         max_attempt = std::max(max_attempt, r.attempt);
-        complete = complete || r.status == storage::TrialStatus::kComplete;
+        complete = complete || r.status == core::TrialStatus::kComplete;
       }
       if (!complete) return {set.number, t, max_attempt + 1, false};
     }
@@ -504,10 +504,9 @@ int TrialsNotStored(storage::Database& db, const RunResult& run,
   if (result && started_row) {
     int stored = 0;
     for (const storage::TrialRecord& t : db.ListTrialsOfSession(started_row->id)) {
-      stored +=
-          t.status == storage::TrialStatus::kComplete || t.status == storage::TrialStatus::kAborted
-              ? 1
-              : 0;
+      stored += t.status == core::TrialStatus::kComplete || t.status == core::TrialStatus::kAborted
+                    ? 1
+                    : 0;
     }
     trials_not_stored = std::max(0, result->trials_completed + result->trials_aborted - stored);
   }

@@ -5,7 +5,7 @@
 namespace hsc::app {
 
 bool SetOutcomes::Add(const storage::TrialRecord& trial) {
-  if (trial.status != storage::TrialStatus::kComplete) return false;
+  if (trial.status != core::TrialStatus::kComplete) return false;
   ++trials_;
   assistance_ = trial.assistance;
   const storage::TrialMetrics& m = trial.metrics;

@@ -197,8 +197,8 @@ void SessionRunner::Fault(const std::string& reason) {
 }
 
 void SessionRunner::HandleEvents(const RunnerEvents& events) {
-  if (events.trial_aborted) EndTrial(TrialStatus::kAborted, events.abort_reason);
-  if (events.trial_completed) EndTrial(TrialStatus::kComplete, "");
+  if (events.trial_aborted) EndTrial(core::TrialStatus::kAborted, events.abort_reason);
+  if (events.trial_completed) EndTrial(core::TrialStatus::kComplete, "");
   if (events.trial_started) BeginTrial(events);
   if (events.refused) SetMessage(events.refusal);
 }
@@ -246,7 +246,7 @@ void SessionRunner::BeginTrial(const RunnerEvents& events) {
   sink_.BeginTrial(trial.begin);
 }
 
-void SessionRunner::EndTrial(TrialStatus status, const std::string& reason) {
+void SessionRunner::EndTrial(core::TrialStatus status, const std::string& reason) {
   ActiveTrial& trial = *trial_;
   TrialEnd end;
   end.status = status;
@@ -257,7 +257,7 @@ void SessionRunner::EndTrial(TrialStatus status, const std::string& reason) {
   end.samples = trial.samples;
   sink_.EndTrial(end);
   result_.samples_dropped += trial.timing.samples_dropped;
-  if (status == TrialStatus::kComplete) {
+  if (status == core::TrialStatus::kComplete) {
     ++result_.trials_completed;
   } else {
     ++result_.trials_aborted;

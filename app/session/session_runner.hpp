@@ -165,7 +165,7 @@ class SessionRunner {
   void CheckDeviceHealth();
   void HandleEvents(const RunnerEvents& events);
   void BeginTrial(const RunnerEvents& events);
-  void EndTrial(TrialStatus status, const std::string& reason);
+  void EndTrial(core::TrialStatus status, const std::string& reason);
   void DrainRequests();
   void HandleReset();
   void Fault(const std::string& reason);

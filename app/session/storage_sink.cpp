@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
+#include <string_view>
 #include <thread>
 #include <utility>
 
@@ -174,9 +176,17 @@ bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
 }
 
 void StorageTrialSink::EndTrial(const TrialEnd& end) {
+  // A runner ends a trial complete or aborted (TrialEnd); any other status is a programmer's
+  // error, not an end to store.
+  if (end.status != core::TrialStatus::kComplete && end.status != core::TrialStatus::kAborted) {
+    const std::string_view status = core::ToString(end.status);
+    std::fprintf(stderr,
+                 "StorageTrialSink::EndTrial: a trial ended %.*s; expected complete or aborted\n",
+                 static_cast<int>(status.size()), status.data());
+    std::abort();
+  }
   storage::TrialOutcome outcome;
-  outcome.status = end.status == TrialStatus::kComplete ? storage::TrialStatus::kComplete
-                                                        : storage::TrialStatus::kAborted;
+  outcome.status = end.status;
   outcome.reason = end.reason;
   outcome.ended_at = base::NowUtc();
   outcome.actor = {actor_, end.reason};

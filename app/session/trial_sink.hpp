@@ -16,6 +16,7 @@
 #include "hsc/core/filter/filter_tick.hpp"
 #include "hsc/core/filter/shared_control.hpp"
 #include "hsc/core/metrics/trial_metrics.hpp"
+#include "hsc/core/records/trial_status.hpp"
 #include "hsc/device/messages.hpp"
 
 namespace hsc::app {
@@ -35,8 +36,6 @@ struct TrialBegin {
   const core::MetricParams* metrics = nullptr;
   std::uint64_t trial_id = 0;  ///< What the FilterCommands carry.
 };
-
-enum class TrialStatus { kComplete, kAborted };
 
 /// Timing quality control of one trial.
 struct TrialTiming {
@@ -67,7 +66,9 @@ struct TrialSamples {
 };
 
 struct TrialEnd {
-  TrialStatus status = TrialStatus::kComplete;
+  /// kComplete or kAborted: a runner ends a trial no other way (running and incomplete are the
+  /// database's words for a trial that has not ended, or whose end was never reported).
+  core::TrialStatus status = core::TrialStatus::kComplete;
   std::string reason;  ///< Why it was aborted.
   /// The trial's samples (never null): compute the metrics from them off the filter thread, then
   /// clear `in_use`.

@@ -171,7 +171,7 @@ void PartFromJson(const std::array<Field<Part>, N>& fields, const nlohmann::json
 }  // namespace
 
 nlohmann::json OutcomeJson(const TrialOutcome& o) {
-  return {{"status", ToString(o.status)},
+  return {{"status", std::string(ToString(o.status))},
           {"reason", o.reason},
           {"ended_at", base::FormatUtc(o.ended_at == UtcTime{} ? base::NowUtc() : o.ended_at)},
           {"metrics", PartJson(kTrialMetricsFields, o.metrics)},
@@ -181,7 +181,7 @@ nlohmann::json OutcomeJson(const TrialOutcome& o) {
 
 TrialOutcome OutcomeFromJson(const nlohmann::json& j) {
   TrialOutcome o;
-  o.status = ParseTrialStatus(j.at("status").get<std::string>());
+  o.status = core::ParseTrialStatus(j.at("status").get<std::string>());
   o.reason = j.at("reason").get<std::string>();
   o.ended_at = base::ParseUtc(j.at("ended_at").get<std::string>());
   PartFromJson(kTrialMetricsFields, j.at("metrics"), o.metrics);

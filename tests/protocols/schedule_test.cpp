@@ -82,7 +82,7 @@ TEST(ResumeCursor, WalksEveryTrialInOrder) {
     EXPECT_EQ(c.slot.assistance.criterion.type,
               c.slot.session_id == "week2" ? CriterionType::kOcip : CriterionType::kNone);
     done.push_back(
-        {c.slot.session_id, c.slot.set_id, c.slot.trial, 1, TrialStatus::kComplete, day});
+        {c.slot.session_id, c.slot.set_id, c.slot.trial, 1, core::TrialStatus::kComplete, day});
   }
   std::vector<std::string> expected;
   for (const char* session : {"week1", "week2"}) {
@@ -99,11 +99,11 @@ TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
   std::vector<TrialRecord> done;
   for (const char* set : {"set1"}) {
     for (int t = 1; t <= 30; ++t)
-      done.push_back({"session1", set, t, 1, TrialStatus::kComplete, day});
+      done.push_back({"session1", set, t, 1, core::TrialStatus::kComplete, day});
   }
   for (int t = 1; t <= 12; ++t)
-    done.push_back({"session1", "set2", t, 1, TrialStatus::kComplete, day});
-  done.push_back({"session1", "set2", 13, 1, TrialStatus::kIncomplete, day});
+    done.push_back({"session1", "set2", t, 1, core::TrialStatus::kComplete, day});
+  done.push_back({"session1", "set2", 13, 1, core::TrialStatus::kIncomplete, day});
   const ResumeCursor c = NextTrial(s, done, false);
   ASSERT_EQ(c.state, ResumeCursor::State::kRun);
   EXPECT_EQ(c.slot.set_id, "set2");
@@ -112,7 +112,7 @@ TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
   EXPECT_EQ(c.attempt, 2);
   EXPECT_EQ(c.slot.assistance.criterion.type, CriterionType::kMig);
   // The record of attempt 1 stays; completing attempt 2 moves on to trial 14.
-  done.push_back({"session1", "set2", 13, 2, TrialStatus::kComplete, day});
+  done.push_back({"session1", "set2", 13, 2, core::TrialStatus::kComplete, day});
   const ResumeCursor next = NextTrial(s, done, false);
   EXPECT_EQ(next.slot.trial, 14);
   EXPECT_EQ(next.attempt, 1);
@@ -121,15 +121,27 @@ TEST(ResumeCursor, AfterAnInterruptedSetReRunsTheUnfinishedTrialAsANewAttempt) {
 TEST(ResumeCursor, AfterAnAbortedTrialReRunsItAsTheNextAttempt) {
   const ParticipantSchedule s = BuildSchedule(test::LoadShipped("demo"), "assisted");
   const base::Date day = base::ParseDate("2026-02-01");
-  std::vector<TrialRecord> done = {{"session1", "set1", 1, 1, TrialStatus::kComplete, day},
-                                   {"session1", "set1", 2, 1, TrialStatus::kAborted, day}};
+  std::vector<TrialRecord> done = {{"session1", "set1", 1, 1, core::TrialStatus::kComplete, day},
+                                   {"session1", "set1", 2, 1, core::TrialStatus::kAborted, day}};
   ResumeCursor c = NextTrial(s, done, false);
   EXPECT_EQ(c.slot.trial, 2);
   EXPECT_EQ(c.attempt, 2);
-  done.push_back({"session1", "set1", 2, 2, TrialStatus::kAborted, day});
+  done.push_back({"session1", "set1", 2, 2, core::TrialStatus::kAborted, day});
   c = NextTrial(s, done, false);
   EXPECT_EQ(c.slot.trial, 2);
   EXPECT_EQ(c.attempt, 3);
+}
+
+TEST(ResumeCursor, AnAttemptStillRunningIsNotCompleteSoItsTrialRunsAgain) {
+  const ParticipantSchedule s = BuildSchedule(test::LoadShipped("demo"), "assisted");
+  const base::Date day = base::ParseDate("2026-02-01");
+  const std::vector<TrialRecord> done = {
+      {"session1", "set1", 1, 1, core::TrialStatus::kComplete, day},
+      {"session1", "set1", 2, 1, core::TrialStatus::kRunning, day}};
+  const ResumeCursor c = NextTrial(s, done, false);
+  ASSERT_EQ(c.state, ResumeCursor::State::kRun);
+  EXPECT_EQ(c.slot.trial, 2);
+  EXPECT_EQ(c.attempt, 2);
 }
 
 TEST(ResumeCursor, RecordsThatDoNotFitTheScheduleAreErrors) {
@@ -143,20 +155,20 @@ TEST(ResumeCursor, RecordsThatDoNotFitTheScheduleAreErrors) {
     }
     return std::string("no error");
   };
-  EXPECT_EQ(error({{"session1", "set4", 1, 1, TrialStatus::kComplete, day}}),
+  EXPECT_EQ(error({{"session1", "set4", 1, 1, core::TrialStatus::kComplete, day}}),
             "trial record session1/set4/trial 1: not a trial of the schedule");
-  EXPECT_EQ(error({{"session1", "set1", 4, 1, TrialStatus::kComplete, day}}),
+  EXPECT_EQ(error({{"session1", "set1", 4, 1, core::TrialStatus::kComplete, day}}),
             "trial record session1/set1/trial 4: not a trial of the schedule");
-  EXPECT_EQ(error({{"session1", "set1", 1, 0, TrialStatus::kComplete, day}}),
+  EXPECT_EQ(error({{"session1", "set1", 1, 0, core::TrialStatus::kComplete, day}}),
             "trial record session1/set1/trial 1: expected an attempt number >= 1, got 0");
-  EXPECT_EQ(error({{"session1", "set1", 1, 1, TrialStatus::kAborted, day},
-                   {"session1", "set1", 1, 1, TrialStatus::kComplete, day}}),
+  EXPECT_EQ(error({{"session1", "set1", 1, 1, core::TrialStatus::kAborted, day},
+                   {"session1", "set1", 1, 1, core::TrialStatus::kComplete, day}}),
             "trial record session1/set1/trial 1: attempt 1 recorded twice");
-  EXPECT_EQ(error({{"session1", "set1", 1, 1, TrialStatus::kComplete, day},
-                   {"session1", "set1", 1, 2, TrialStatus::kComplete, day}}),
+  EXPECT_EQ(error({{"session1", "set1", 1, 1, core::TrialStatus::kComplete, day},
+                   {"session1", "set1", 1, 2, core::TrialStatus::kComplete, day}}),
             "trial record session1/set1/trial 1: complete twice (attempts 1 and 2)");
-  EXPECT_EQ(error({{"session1", "set1", 1, 1, TrialStatus::kComplete, day},
-                   {"session1", "set1", 1, 2, TrialStatus::kAborted, day}}),
+  EXPECT_EQ(error({{"session1", "set1", 1, 1, core::TrialStatus::kComplete, day},
+                   {"session1", "set1", 1, 2, core::TrialStatus::kAborted, day}}),
             "trial record session1/set1/trial 1: attempt 2 after the complete attempt 1");
 }
 
@@ -166,7 +178,7 @@ TEST(ResumeCursor, EverythingCompleteIsFinished) {
   for (const char* set : {"set1", "set2", "set3"}) {
     for (int t = 1; t <= 3; ++t)
       done.push_back(
-          {"session1", set, t, 1, TrialStatus::kComplete, base::ParseDate("2026-01-01")});
+          {"session1", set, t, 1, core::TrialStatus::kComplete, base::ParseDate("2026-01-01")});
   }
   EXPECT_EQ(NextTrial(s, done, false).state, ResumeCursor::State::kFinished);
 }
@@ -198,7 +210,8 @@ ParticipantProgress Progress(const std::string& id, const std::string& group,
 
 void CompleteSession(ParticipantProgress& p, const std::string& session, const char* date) {
   for (int t = 1; t <= 30; ++t) {
-    p.trials.push_back({session, "set1", t, 1, TrialStatus::kComplete, base::ParseDate(date)});
+    p.trials.push_back(
+        {session, "set1", t, 1, core::TrialStatus::kComplete, base::ParseDate(date)});
   }
 }
 
@@ -220,7 +233,7 @@ TEST(DueOn, ListsTheNextSessionOfEveryActiveParticipantWhoseWindowHasOpened) {
   all.push_back(Progress("P0", "control", "2026-04-01"));  // Session 2 started, interrupted.
   CompleteSession(all.back(), "week1", "2026-04-01");
   all.back().trials.push_back(
-      {"week2", "set1", 1, 1, TrialStatus::kAborted, base::ParseDate("2026-04-08")});
+      {"week2", "set1", 1, 1, core::TrialStatus::kAborted, base::ParseDate("2026-04-08")});
 
   const std::vector<DueSession> due = DueOn(p, all, base::ParseDate("2026-04-08"));
   ASSERT_EQ(due.size(), 4u);

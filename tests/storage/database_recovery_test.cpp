@@ -37,9 +37,9 @@ TEST(Database, RecoveryMakesRunningTrialsIncompleteKeepsSamplesAndAudits) {
   Database db = Database::Open(dir / "hsc.db");
   EXPECT_EQ(db.recovery().trials_made_incomplete, std::vector<std::int64_t>{running});
   EXPECT_EQ(db.recovery().sessions_made_incomplete, std::vector<std::int64_t>{session});
-  EXPECT_EQ(db.GetTrial(running).status, TrialStatus::kIncomplete);
+  EXPECT_EQ(db.GetTrial(running).status, core::TrialStatus::kIncomplete);
   EXPECT_FALSE(db.GetTrial(running).status_reason.empty());
-  EXPECT_EQ(db.GetTrial(done).status, TrialStatus::kComplete);
+  EXPECT_EQ(db.GetTrial(done).status, core::TrialStatus::kComplete);
   EXPECT_EQ(db.LoadSamples(running).size(), 120u);
   EXPECT_EQ(db.ListEvents({.trial_id = running, .what = "trial incomplete"}).size(), 1u);
   EXPECT_EQ(db.GetSession(session).status, SessionStatus::kIncomplete);
@@ -111,7 +111,7 @@ TEST(Database, OpenImportsARecoveryFileOnceAppliesItsEndAndDeletesIt) {
     // Its end came from the file: complete, so recovery did not mark it incomplete.
     EXPECT_TRUE(db.recovery().trials_made_incomplete.empty());
     const TrialRecord t = db.GetTrial(trial.id);
-    EXPECT_EQ(t.status, TrialStatus::kComplete);
+    EXPECT_EQ(t.status, core::TrialStatus::kComplete);
     EXPECT_EQ(t.metrics.rms_error, MakeOutcome(trial.id).metrics.rms_error);
     EXPECT_EQ(t.samples_dropped, 2);
     ExpectEverySampleOnce(db, trial.id);
@@ -133,7 +133,7 @@ TEST(Database, OpenImportsARecoveryFileOnceAppliesItsEndAndDeletesIt) {
   EXPECT_EQ(db.recovery().files.imported[0].device_samples_added, 0);
   EXPECT_FALSE(db.recovery().files.imported[0].outcome_applied);
   ExpectEverySampleOnce(db, trial.id);
-  EXPECT_EQ(db.GetTrial(trial.id).status, TrialStatus::kComplete);
+  EXPECT_EQ(db.GetTrial(trial.id).status, core::TrialStatus::kComplete);
   EXPECT_FALSE(fs::exists(file));
 }
 
@@ -143,7 +143,7 @@ TEST(Database, RecoveryFileWithoutAnEndIsImportedBeforeTheTrialIsMarkedIncomplet
   WriteRecoveryFile(RecoveryDirectory(dir / "hsc.db"), trial.Pending(false));
   Database db = Database::Open(dir / "hsc.db");
   EXPECT_EQ(db.recovery().trials_made_incomplete, std::vector<std::int64_t>{trial.id});
-  EXPECT_EQ(db.GetTrial(trial.id).status, TrialStatus::kIncomplete);
+  EXPECT_EQ(db.GetTrial(trial.id).status, core::TrialStatus::kIncomplete);
   ExpectEverySampleOnce(db, trial.id);
   const auto recovered = db.ListEvents({.trial_id = trial.id, .what = "samples recovered"});
   const auto incomplete = db.ListEvents({.trial_id = trial.id, .what = "trial incomplete"});
@@ -168,7 +168,7 @@ TEST(Database, CorruptRecoveryFileIsSetAsideReportedAndNeverDeleted) {
   EXPECT_NE(db.recovery().problems[0].find("checksum"), std::string::npos);
   EXPECT_EQ(db.ListEvents({.what = "recovery file refused"}).size(), 1u);
   EXPECT_EQ(db.LoadSamples(trial.id).size(), 60u);
-  EXPECT_EQ(db.GetTrial(trial.id).status, TrialStatus::kIncomplete);
+  EXPECT_EQ(db.GetTrial(trial.id).status, core::TrialStatus::kIncomplete);
 }
 
 TEST(Database, RecoveryFileOfAnotherTrialWithTheSameIdIsKeptNotImported) {
@@ -211,7 +211,7 @@ TEST(Database, RecoveryImportOnAFullDiskKeepsTheFileAndStillOpens) {
   Database db = Database::Open(dir / "hsc.db");
   ASSERT_EQ(db.recovery().files.imported.size(), 1u);
   EXPECT_TRUE(db.recovery().files.imported[0].outcome_applied);
-  EXPECT_EQ(db.GetTrial(trial.id).status, TrialStatus::kComplete);
+  EXPECT_EQ(db.GetTrial(trial.id).status, core::TrialStatus::kComplete);
   ExpectEverySampleOnce(db, trial.id);
   EXPECT_FALSE(fs::exists(file));
 }

@@ -40,7 +40,7 @@ TEST(Database, SessionsAndTrialsReadBackAsWritten) {
   db.EndTrial(t1, MakeOutcome(t1));
   const std::int64_t t2 = db.BeginTrial(MakeTrial(s1.id, 1, 2));
   TrialOutcome aborted;
-  aborted.status = TrialStatus::kAborted;
+  aborted.status = core::TrialStatus::kAborted;
   aborted.reason = "participant asked to stop";
   aborted.actor = {"operator:test", ""};
   db.EndTrial(t2, aborted);
@@ -59,11 +59,11 @@ TEST(Database, SessionsAndTrialsReadBackAsWritten) {
   const auto trials = db.ListTrialsOfSession(s1.id);
   ASSERT_EQ(trials.size(), 3u);
   EXPECT_EQ(trials[0].id, t1);
-  EXPECT_EQ(trials[0].status, TrialStatus::kComplete);
+  EXPECT_EQ(trials[0].status, core::TrialStatus::kComplete);
   EXPECT_EQ(trials[0].metrics.ergodic_metric, MakeOutcome(t1).metrics.ergodic_metric);
   EXPECT_EQ(trials[0].metrics.pra, MakeOutcome(t1).metrics.pra);
   EXPECT_EQ(trials[0].timing.tick_jitter_p99_s, 2.5e-4);
-  EXPECT_EQ(trials[1].status, TrialStatus::kAborted);
+  EXPECT_EQ(trials[1].status, core::TrialStatus::kAborted);
   EXPECT_EQ(trials[1].status_reason, "participant asked to stop");
   EXPECT_FALSE(trials[1].metrics.success);
   EXPECT_EQ(trials[2].attempt, 2);
@@ -102,7 +102,7 @@ TEST(Database, BadTrialInputIsRefusedNamingTheField) {
   EXPECT_THROW(db.BeginTrial(bad), StorageError);  // no such session: foreign key
   const std::int64_t id = db.BeginTrial(MakeTrial(s.id, 1, 1));
   TrialOutcome no_reason;
-  no_reason.status = TrialStatus::kAborted;
+  no_reason.status = core::TrialStatus::kAborted;
   EXPECT_THROW(db.EndTrial(id, no_reason), std::invalid_argument);
 }
 

@@ -25,7 +25,7 @@ StudyRecord FillStudy(Database& db) {
   ParticipantRecord a = MakeParticipant(db, study.id, "P001");
   ParticipantRecord b = MakeParticipant(db, study.id, "SIM-02", "sex=F");
   int key = 0;
-  auto trial = [&](std::int64_t session, int set, int number, int attempt, TrialStatus status,
+  auto trial = [&](std::int64_t session, int set, int number, int attempt, core::TrialStatus status,
                    DeviceEncoding encoding) {
     const std::int64_t id = db.BeginTrial(MakeTrial(session, set, number, attempt));
     std::vector<SampleRecord> samples;
@@ -38,22 +38,22 @@ StudyRecord FillStudy(Database& db) {
     db.AppendSamples(id, 60, std::span(samples).subspan(60), &second, 1);
     TrialOutcome outcome = MakeOutcome(id);
     outcome.status = status;
-    if (status != TrialStatus::kComplete) outcome.reason = "stopped, by \"operator\"";
-    if (status == TrialStatus::kAborted) outcome.metrics = {};
+    if (status != core::TrialStatus::kComplete) outcome.reason = "stopped, by \"operator\"";
+    if (status == core::TrialStatus::kAborted) outcome.metrics = {};
     db.EndTrial(id, outcome);
     ++key;
   };
   const SessionRecord s1 = MakeSession(db, a.id, 1);
-  trial(s1.id, 1, 1, 1, TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
-  trial(s1.id, 1, 2, 1, TrialStatus::kAborted, DeviceEncoding::kZlibFloat32);
-  trial(s1.id, 1, 2, 2, TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
+  trial(s1.id, 1, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
+  trial(s1.id, 1, 2, 1, core::TrialStatus::kAborted, DeviceEncoding::kZlibFloat32);
+  trial(s1.id, 1, 2, 2, core::TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
   db.EndSession(s1.id, SessionStatus::kComplete, "", {"op", ""});
   const SessionRecord b1 = MakeSession(db, b.id, 1);
-  trial(b1.id, 1, 1, 1, TrialStatus::kIncomplete, DeviceEncoding::kRawFloat32);
+  trial(b1.id, 1, 1, 1, core::TrialStatus::kIncomplete, DeviceEncoding::kRawFloat32);
   db.EndSession(b1.id, SessionStatus::kIncomplete, "robot fault", {"op", ""});
   const SessionRecord b1again = MakeSession(db, b.id, 1);
-  trial(b1again.id, 1, 1, 1, TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
-  trial(b1again.id, 2, 1, 1, TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
+  trial(b1again.id, 1, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
+  trial(b1again.id, 2, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
   db.EndSession(b1again.id, SessionStatus::kComplete, "", {"op", ""});
   db.WithdrawParticipant(b.id, {}, "moved away, \"far\"\nno follow-up", {"op", ""});
   return study;

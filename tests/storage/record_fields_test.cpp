@@ -31,7 +31,9 @@ std::set<std::string> TypesFor() {
                 std::is_same_v<T, std::uint32_t>) {
     return {"integer"};
   }
-  if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, TrialStatus>) return {"text"};
+  if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, core::TrialStatus>) {
+    return {"text"};
+  }
   if constexpr (std::is_same_v<T, UtcTime> || std::is_same_v<T, std::optional<UtcTime>>) {
     return {"datetime"};
   }
@@ -94,7 +96,7 @@ void ExpectColumnsAre(const std::vector<Column>& columns, std::size_t first,
                             std::is_same_v<T, std::optional<bool>> ||
                             std::is_same_v<T, std::optional<UtcTime>>;
       const bool real = std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>>;
-      const bool text = std::is_same_v<T, std::string> || std::is_same_v<T, TrialStatus> ||
+      const bool text = std::is_same_v<T, std::string> || std::is_same_v<T, core::TrialStatus> ||
                         std::is_same_v<T, UtcTime> || std::is_same_v<T, std::optional<UtcTime>>;
       EXPECT_EQ(c.type, real ? "REAL" : text ? "TEXT" : "INTEGER") << f.name;
       // The row id is the one non-optional column sqlite does not mark NOT NULL.
@@ -254,7 +256,7 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   EXPECT_EQ(begun.parameters_json, trial.parameters_json);
   EXPECT_EQ(begun.started_at, trial.started_at);
   EXPECT_FALSE(begun.ended_at);
-  EXPECT_EQ(begun.status, TrialStatus::kRunning);
+  EXPECT_EQ(begun.status, core::TrialStatus::kRunning);
   EXPECT_EQ(begun.status_reason, "");
   EXPECT_FALSE(begun.metrics.success);
   EXPECT_FALSE(begun.timing.ticks);
@@ -275,13 +277,13 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   for (int i = 0; i < 3; ++i) ExpectSameDeviceSample(loaded_device[i], device[i], 1e-7);
 
   TrialOutcome outcome = MakeOutcome(4);
-  outcome.status = TrialStatus::kAborted;
+  outcome.status = core::TrialStatus::kAborted;
   outcome.reason = "e-stop";
   outcome.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'030'500));
   db.EndTrial(id, outcome);
   const TrialRecord ended = db.GetTrial(id);
   EXPECT_EQ(ended.ended_at, outcome.ended_at);
-  EXPECT_EQ(ended.status, TrialStatus::kAborted);
+  EXPECT_EQ(ended.status, core::TrialStatus::kAborted);
   EXPECT_EQ(ended.status_reason, "e-stop");
   ExpectSameOutcome(ended.metrics, ended.timing, outcome);
   EXPECT_EQ(ended.started_at, trial.started_at);

@@ -84,7 +84,7 @@ TEST(RecordSql, BoundFieldsReadBackAsTheyWere) {
   in.parameters_json = R"({"a": 1})";
   in.started_at = UtcTime(std::chrono::milliseconds(1'780'000'000'125));
   in.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'030'250));
-  in.status = TrialStatus::kIncomplete;
+  in.status = core::TrialStatus::kIncomplete;
   in.status_reason = "power cut";
   in.metrics.rms_error = 0.5;
   in.metrics.pra = 0.25;
@@ -112,7 +112,7 @@ TEST(RecordSql, BoundFieldsReadBackAsTheyWere) {
   EXPECT_EQ(out.parameters_json, in.parameters_json);
   EXPECT_EQ(out.started_at, in.started_at);
   EXPECT_EQ(out.ended_at, in.ended_at);
-  EXPECT_EQ(out.status, TrialStatus::kIncomplete);
+  EXPECT_EQ(out.status, core::TrialStatus::kIncomplete);
   EXPECT_EQ(out.status_reason, "power cut");
   EXPECT_EQ(out.metrics.rms_error, 0.5);
   EXPECT_EQ(out.metrics.pra, 0.25);

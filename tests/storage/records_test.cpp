@@ -3,25 +3,23 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <string>
 
 namespace hsc::storage {
 namespace {
 
-TEST(Records, StatusesRoundTripThroughTheirText) {
-  for (TrialStatus s : {TrialStatus::kRunning, TrialStatus::kComplete, TrialStatus::kAborted,
-                        TrialStatus::kIncomplete}) {
-    EXPECT_EQ(ParseTrialStatus(ToString(s)), s);
-  }
+// A trial's status is core's (tests/core/records/trial_status_test.cpp); a session's is here.
+TEST(Records, SessionStatusesRoundTripThroughTheirText) {
   for (SessionStatus s : {SessionStatus::kRunning, SessionStatus::kComplete,
                           SessionStatus::kAborted, SessionStatus::kIncomplete}) {
     EXPECT_EQ(ParseSessionStatus(ToString(s)), s);
   }
-  EXPECT_STREQ(ToString(TrialStatus::kIncomplete), "incomplete");
+  EXPECT_STREQ(ToString(SessionStatus::kIncomplete), "incomplete");
 }
 
-TEST(Records, UnknownStatusIsNamedWithTheAcceptedValues) {
+TEST(Records, UnknownSessionStatusIsNamedWithTheAcceptedValues) {
   try {
-    ParseTrialStatus("done");
+    ParseSessionStatus("done");
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("\"done\""), std::string::npos);

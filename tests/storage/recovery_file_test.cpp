@@ -22,7 +22,7 @@ using hsc::test::TempDir;
 TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   RecoveryData data = MakeData(7, 40, 300);
   TrialOutcome outcome = MakeOutcome(7);
-  outcome.status = TrialStatus::kAborted;
+  outcome.status = core::TrialStatus::kAborted;
   outcome.reason = "participant asked to stop";
   outcome.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'000'250));
   data.outcome = outcome;
@@ -59,7 +59,7 @@ TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   EXPECT_EQ(back.device_samples[299].force_n, MakeDeviceSample(7, 2299).force_n);
   EXPECT_EQ(back.device_samples[299].flags, MakeDeviceSample(7, 2299).flags);
   ASSERT_TRUE(back.outcome);
-  EXPECT_EQ(back.outcome->status, TrialStatus::kAborted);
+  EXPECT_EQ(back.outcome->status, core::TrialStatus::kAborted);
   EXPECT_EQ(back.outcome->reason, outcome.reason);
   EXPECT_EQ(back.outcome->ended_at, outcome.ended_at);
   EXPECT_EQ(back.outcome->metrics.ergodic_metric, outcome.metrics.ergodic_metric);

@@ -55,7 +55,7 @@ TEST(RecoveryFile, FileWithTheTrialRowInsertsItOnceEvenWhenImportedTwice) {
     ASSERT_NE(id, 0);
     const TrialRecord t = db.GetTrial(id);
     EXPECT_EQ(t.started_at, data.row->started_at);
-    EXPECT_EQ(t.status, TrialStatus::kComplete);
+    EXPECT_EQ(t.status, core::TrialStatus::kComplete);
     EXPECT_EQ(db.LoadSamples(id).size(), 30u);
     EXPECT_EQ(db.LoadDeviceSamples(id).size(), 1500u);
   }

@@ -114,7 +114,7 @@ inline DeviceSample MakeDeviceSample(std::int64_t key, std::int64_t i) {
 
 inline TrialOutcome MakeOutcome(std::int64_t key) {
   TrialOutcome o;
-  o.status = TrialStatus::kComplete;
+  o.status = core::TrialStatus::kComplete;
   o.metrics.success = key % 2 == 0 ? 1.0 : 0.0;
   o.metrics.time_to_success_s = 3.25 + static_cast<double>(key);
   o.metrics.balance_time_s = 0.1 * static_cast<double>(key);

@@ -46,7 +46,7 @@ TEST(TrialStore, TrialRowExistsAsRunningFromTheStart) {
   TrialStore store(db.connection());
   const std::int64_t id = store.Begin(MakeTrial(s.id, 2, 7, 3));
   const TrialRecord t = ReadTrials(db.connection(), "trial_id = ?1", id).at(0);
-  EXPECT_EQ(t.status, TrialStatus::kRunning);
+  EXPECT_EQ(t.status, core::TrialStatus::kRunning);
   EXPECT_EQ(t.set_number, 2);
   EXPECT_EQ(t.trial_number, 7);
   EXPECT_EQ(t.attempt, 3);

@@ -51,7 +51,7 @@ TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
   ASSERT_EQ(db.recovery().files.imported.size(), 1u);
   EXPECT_FALSE(std::filesystem::exists(file));
   const TrialRecord t = db.GetTrial(id);
-  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
   const auto samples = db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 300u);
@@ -113,7 +113,7 @@ TEST(TrialWriter, RowNeverWrittenGoesToTheRecoveryFileAndTheNextOpenInsertsIt) {
   EXPECT_EQ(t.set_number, 2);
   EXPECT_EQ(t.trial_number, 3);
   EXPECT_EQ(t.parameters_json, MakeTrial(session, 2, 3).parameters_json);
-  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(7).metrics.shadow_pra);
   const auto samples = db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 120u);

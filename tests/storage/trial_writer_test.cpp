@@ -22,7 +22,7 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
   TrialWriter writer(setup.db, {.device_encoding = DeviceEncoding::kZlibFloat32});
   const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   const std::int64_t id = RowId(writer, trial);
-  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
+  EXPECT_EQ(setup.db.GetTrial(id).status, core::TrialStatus::kRunning);
   for (int i = 0; i < 150; ++i) {
     ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
     for (int d = 0; d < 17; ++d)
@@ -31,7 +31,7 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
   writer.EndTrial(trial, MakeOutcome(id));
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const TrialRecord t = setup.db.GetTrial(id);
-  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
   EXPECT_EQ(t.samples_dropped, 0);
   const auto samples = setup.db.LoadSamples(id);
@@ -160,7 +160,7 @@ TEST(TrialWriter, BeginTrialReturnsAtOnceWhileTheDiskStallsAndTheSamplesLandAfte
   const TrialRow row = writer.row(trial);
   ASSERT_EQ(row.state, TrialRow::State::kWritten) << row.error;
   const TrialRecord t = setup.db.GetTrial(row.id);
-  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(7).metrics.ergodic_metric);
   const auto samples = setup.db.LoadSamples(row.id);
   ASSERT_EQ(samples.size(), 90u);
@@ -185,7 +185,7 @@ TEST(TrialWriter, EndTrialCompletesTheOutcomeOnTheWriterThread) {
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   EXPECT_FALSE(on_caller_thread.load());
   const TrialRecord t = setup.db.GetTrial(writer.row(trial).id);
-  EXPECT_EQ(t.status, TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.rms_error, 0.25);
   EXPECT_EQ(t.timing.ticks, 10.0);
 }

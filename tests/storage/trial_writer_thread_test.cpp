@@ -67,14 +67,14 @@ TEST(TrialWriter, DiskFullKeepsPendingSamplesAndRetriesUntilThereIsRoom) {
   EXPECT_EQ(setup.db.IntegrityCheck(), std::vector<std::string>{"ok"});
   writer.EndTrial(trial, MakeOutcome(id));
   EXPECT_FALSE(writer.Flush(std::chrono::milliseconds(300)));
-  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kRunning);
+  EXPECT_EQ(setup.db.GetTrial(id).status, core::TrialStatus::kRunning);
   // Room again: the kept samples and the trial's end go in.
   writer.SetMaxPageCount(1 << 30);
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const auto samples = setup.db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 900u);
   EXPECT_EQ(samples[899].u_c_m_s2, MakeSample(id, 899).u_c_m_s2);
-  EXPECT_EQ(setup.db.GetTrial(id).status, TrialStatus::kComplete);
+  EXPECT_EQ(setup.db.GetTrial(id).status, core::TrialStatus::kComplete);
 }
 
 // A chunk that finds the disk full is said to the operator at once (not only at the stop), once
@@ -145,7 +145,7 @@ TEST(TrialWriter, RowThatFindsTheDiskFullIsRetriedAndReportedWithNothingLost) {
   ASSERT_EQ(row.state, TrialRow::State::kWritten);
   EXPECT_TRUE(problems.Contains("written after all"));
   EXPECT_EQ(writer.stats().rows_waiting, 0u);
-  EXPECT_EQ(setup.db.GetTrial(row.id).status, TrialStatus::kComplete);
+  EXPECT_EQ(setup.db.GetTrial(row.id).status, core::TrialStatus::kComplete);
   const auto samples = setup.db.LoadSamples(row.id);
   ASSERT_EQ(samples.size(), 300u);
   EXPECT_EQ(samples[299].u_c_m_s2, MakeSample(7, 299).u_c_m_s2);
@@ -192,12 +192,12 @@ TEST(TrialWriter, KilledWriterLosesAtMostOneChunk) {
   EXPECT_EQ(db.IntegrityCheck(), std::vector<std::string>{"ok"});
   EXPECT_EQ(db.recovery().trials_made_incomplete, std::vector<std::int64_t>{trial});
   const TrialRecord interrupted = db.GetTrial(trial);
-  EXPECT_EQ(interrupted.status, TrialStatus::kIncomplete);
+  EXPECT_EQ(interrupted.status, core::TrialStatus::kIncomplete);
   const auto trials = db.ListTrialsOfSession(interrupted.session_id);
   ASSERT_EQ(trials.size(), 4u);
   for (const TrialRecord& t : trials) {
     if (t.id == trial) continue;
-    EXPECT_EQ(t.status, TrialStatus::kComplete);
+    EXPECT_EQ(t.status, core::TrialStatus::kComplete);
     EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(t.id).metrics.ergodic_metric);
     const auto samples = db.LoadSamples(t.id);
     ASSERT_EQ(samples.size(), 120u);

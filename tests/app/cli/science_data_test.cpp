@@ -50,7 +50,7 @@ TEST(ScienceData, LoadsEveryParticipantsCompleteTrialsInSessionSetAndTrialOrder)
       EXPECT_EQ(t.set_number, static_cast<int>(k) + 1);
       EXPECT_EQ(t.trial_number, 1);
       EXPECT_GT(t.trial_id, 0);
-      EXPECT_EQ(db.GetTrial(t.trial_id).status, storage::TrialStatus::kComplete);
+      EXPECT_EQ(db.GetTrial(t.trial_id).status, core::TrialStatus::kComplete);
       EXPECT_TRUE(t.metrics.success.has_value());
     }
     EXPECT_EQ(p.trials[0].assistance, "none");

@@ -51,7 +51,7 @@ TEST(SessionCommand, RunsTheDueSessionAndStoresEveryTrialWithOneSamplePerFilterT
   {
     storage::Database db = OpenStation(station.db, "test");
     for (const storage::TrialRecord& t : trials) {
-      EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+      EXPECT_EQ(t.status, core::TrialStatus::kComplete);
       EXPECT_EQ(t.attempt, 1);
       EXPECT_EQ(db.LoadSamples(t.id).size(), 1800u) << "30 s at 60 Hz";
       EXPECT_EQ(t.samples_dropped, 0);
@@ -164,16 +164,16 @@ TEST(SessionCommand, AnInterruptedSessionResumesWithANewAttemptAndKeepsTheOldSam
   ASSERT_EQ(trials.size(), 10u);
   storage::Database db = OpenStation(station.db, "test");
   const storage::TrialRecord old = db.GetTrial(interrupted_trial);
-  EXPECT_EQ(old.status, storage::TrialStatus::kIncomplete);
+  EXPECT_EQ(old.status, core::TrialStatus::kIncomplete);
   EXPECT_EQ(db.LoadSamples(interrupted_trial).size(), 120u) << "committed samples are kept";
   int reruns = 0;
   int complete = 0;
   for (const storage::TrialRecord& t : trials) {
     if (t.set_number == 1 && t.trial_number == 2 && t.attempt == 2) {
       ++reruns;
-      EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+      EXPECT_EQ(t.status, core::TrialStatus::kComplete);
     }
-    complete += t.status == storage::TrialStatus::kComplete ? 1 : 0;
+    complete += t.status == core::TrialStatus::kComplete ? 1 : 0;
   }
   EXPECT_EQ(reruns, 1);
   EXPECT_EQ(complete, 9) << "trial 1 once, trial 2 as attempt 2, then the other seven";

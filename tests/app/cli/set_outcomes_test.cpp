@@ -5,7 +5,7 @@
 namespace hsc::app {
 namespace {
 
-storage::TrialRecord Trial(storage::TrialStatus status, double success, double balance_s,
+storage::TrialRecord Trial(core::TrialStatus status, double success, double balance_s,
                            double time_to_success_s, std::optional<double> pra,
                            std::optional<double> shadow_pra) {
   storage::TrialRecord t;
@@ -21,10 +21,10 @@ storage::TrialRecord Trial(storage::TrialStatus status, double success, double b
 
 TEST(SetOutcomes, AveragesTheCompleteTrialsOnly) {
   SetOutcomes set;
-  EXPECT_TRUE(set.Add(Trial(storage::TrialStatus::kComplete, 1.0, 4.0, 10.0, 0.25, 0.5)));
-  EXPECT_TRUE(set.Add(Trial(storage::TrialStatus::kComplete, 0.0, 1.0, 30.0, 0.75, 0.1)));
-  EXPECT_FALSE(set.Add(Trial(storage::TrialStatus::kAborted, 1.0, 99.0, 1.0, 1.0, 1.0)));
-  EXPECT_FALSE(set.Add(Trial(storage::TrialStatus::kIncomplete, 1.0, 99.0, 1.0, 1.0, 1.0)));
+  EXPECT_TRUE(set.Add(Trial(core::TrialStatus::kComplete, 1.0, 4.0, 10.0, 0.25, 0.5)));
+  EXPECT_TRUE(set.Add(Trial(core::TrialStatus::kComplete, 0.0, 1.0, 30.0, 0.75, 0.1)));
+  EXPECT_FALSE(set.Add(Trial(core::TrialStatus::kAborted, 1.0, 99.0, 1.0, 1.0, 1.0)));
+  EXPECT_FALSE(set.Add(Trial(core::TrialStatus::kIncomplete, 1.0, 99.0, 1.0, 1.0, 1.0)));
   EXPECT_EQ(set.trials(), 2);
   EXPECT_EQ(set.assistance(), "mig");
   EXPECT_DOUBLE_EQ(set.success_rate(), 0.5);
@@ -38,11 +38,11 @@ TEST(SetOutcomes, AveragesTheCompleteTrialsOnly) {
 
 TEST(SetOutcomes, UsesTheShadowCriterionInUnassistedTrialsAndShowsADashWithoutAny) {
   SetOutcomes unassisted;
-  unassisted.Add(Trial(storage::TrialStatus::kComplete, 0.0, 0.0, 30.0, std::nullopt, 0.625));
+  unassisted.Add(Trial(core::TrialStatus::kComplete, 0.0, 0.0, 30.0, std::nullopt, 0.625));
   EXPECT_EQ(unassisted.PraText(0), "62");  // 62.5 to even
   EXPECT_EQ(unassisted.PraText(2), "62.50");
   SetOutcomes none;
-  none.Add(Trial(storage::TrialStatus::kComplete, 1.0, 0.0, 30.0, std::nullopt, std::nullopt));
+  none.Add(Trial(core::TrialStatus::kComplete, 1.0, 0.0, 30.0, std::nullopt, std::nullopt));
   EXPECT_FALSE(none.pra_percent().has_value());
   EXPECT_EQ(none.PraText(1), "-");
   SetOutcomes empty;

@@ -115,7 +115,7 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
   for (std::size_t i = 0; i < sink.trials.size(); ++i) {
     const RecordingSink::Trial& trial = sink.trials[i];
     EXPECT_TRUE(trial.ended);
-    EXPECT_EQ(trial.end.status, TrialStatus::kComplete);
+    EXPECT_EQ(trial.end.status, core::TrialStatus::kComplete);
     EXPECT_EQ(trial.ticks.size(), 120u) << "2 s at 60 Hz, trial " << i;
     EXPECT_EQ(trial.end.timing.device_ticks, 2000) << "2 s at 1 kHz, trial " << i;
     ASSERT_TRUE(trial.metrics.has_value());
@@ -315,12 +315,12 @@ TEST(SessionRunner, EStopDuringATrialAbortsItAndAfterTheResetTheTrialRunsAgainAs
   EXPECT_EQ(result.final_state, RunnerState::kDone);
   ASSERT_EQ(sink.trials.size(), 5u);
   const RecordingSink::Trial& aborted = sink.trials[1];
-  EXPECT_EQ(aborted.end.status, TrialStatus::kAborted);
+  EXPECT_EQ(aborted.end.status, core::TrialStatus::kAborted);
   EXPECT_NE(aborted.end.reason.find("e-stop"), std::string::npos) << aborted.end.reason;
   EXPECT_LE(aborted.ticks.size(), 32u) << "aborted within a couple of filter ticks";
   EXPECT_EQ(sink.trials[2].begin.plan_index, 1);
   EXPECT_EQ(sink.trials[2].begin.attempt, 2);
-  EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
+  EXPECT_EQ(sink.trials[2].end.status, core::TrialStatus::kComplete);
   ASSERT_FALSE(result.faults.empty());
 }
 
@@ -478,12 +478,12 @@ void ExpectAbortedAndHeldUntilTheOperatorResets(DroppingLink& link,
   EXPECT_EQ(result.final_state, RunnerState::kDone);
   ASSERT_EQ(sink.trials.size(), 3u) << "the aborted trial, its new attempt, the second trial";
   const RecordingSink::Trial& aborted = sink.trials[0];
-  EXPECT_EQ(aborted.end.status, TrialStatus::kAborted);
+  EXPECT_EQ(aborted.end.status, core::TrialStatus::kAborted);
   EXPECT_NE(aborted.end.reason.find(reason_part), std::string::npos) << aborted.end.reason;
   EXPECT_EQ(sink.trials[1].begin.plan_index, 0);
   EXPECT_EQ(sink.trials[1].begin.attempt, 2);
-  EXPECT_EQ(sink.trials[1].end.status, TrialStatus::kComplete);
-  EXPECT_EQ(sink.trials[2].end.status, TrialStatus::kComplete);
+  EXPECT_EQ(sink.trials[1].end.status, core::TrialStatus::kComplete);
+  EXPECT_EQ(sink.trials[2].end.status, core::TrialStatus::kComplete);
   EXPECT_GE(console.held_snapshots.load(), kHeldLooks)
       << "the console saw the device in safe hold with the fault latched, the runner faulted";
   ASSERT_FALSE(result.faults.empty());
@@ -625,7 +625,7 @@ TEST(SessionRunner, TheSetUpRunsEveryStepBeforeTheFirstTrialAndReportsWhatTheDev
   EXPECT_TRUE(std::equal(expected.begin(), expected.end(), link.controls.begin()));
   // The trials run with the set-up the device acknowledged.
   ASSERT_EQ(sink.trials.size(), 2u);
-  EXPECT_EQ(sink.trials[0].end.status, TrialStatus::kComplete);
+  EXPECT_EQ(sink.trials[0].end.status, core::TrialStatus::kComplete);
 }
 
 TEST(SessionRunner, ARefusedSetUpStepStopsBeforeAnyTrialWithTheDevicesReasonAndReportsNothing) {

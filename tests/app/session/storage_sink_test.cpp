@@ -93,7 +93,7 @@ TEST(StorageTrialSink, StoresTheMetricsOfTheHandedOverSamplesAndReleasesTheirBuf
   ASSERT_EQ(row.state, storage::TrialRow::State::kWritten);
   const storage::TrialRecord t = setup.db.GetTrial(row.id);
   const core::TrialMetrics expected = core::ComputeTrialMetrics(samples->samples, setup.metrics);
-  EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_EQ(t.metrics.success, 1.0);
   EXPECT_EQ(t.metrics.time_to_success_s, expected.time_to_success_s);
   EXPECT_EQ(t.metrics.balance_time_s, expected.balance_time_s);
@@ -115,14 +115,14 @@ TEST(StorageTrialSink, ATrialWithoutSamplesIsStoredWithoutMetrics) {
   StorageTrialSink sink(writer, setup.session, setup.timings, setup.setup, "operator:test", false);
   sink.BeginTrial(setup.Begin());
   TrialEnd end;
-  end.status = TrialStatus::kAborted;
+  end.status = core::TrialStatus::kAborted;
   end.reason = "operator abort";
   end.samples = Samples(setup.metrics, 0);
   sink.EndTrial(end);
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   EXPECT_FALSE(end.samples->in_use.load());
   const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
-  EXPECT_EQ(t.status, storage::TrialStatus::kAborted);
+  EXPECT_EQ(t.status, core::TrialStatus::kAborted);
   EXPECT_FALSE(t.metrics.rms_error.has_value());
   EXPECT_FALSE(t.metrics.success.has_value());
 }
@@ -177,7 +177,7 @@ TEST(StorageTrialSink, TrialBoundariesDoNotWaitForAStalledDisk) {
   }
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
-  EXPECT_EQ(t.status, storage::TrialStatus::kComplete);
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
   EXPECT_TRUE(t.metrics.ergodic_metric.has_value());
   EXPECT_EQ(setup.db.LoadSamples(t.id).size(), 30u);
 }

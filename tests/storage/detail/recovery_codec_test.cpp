@@ -72,14 +72,14 @@ TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) 
 
 TEST(RecoveryCodec, OutcomeJsonReadsBackWithAbsentMetrics) {
   TrialOutcome o = MakeOutcome(3);  // no PRA (key divisible by 3)
-  o.status = TrialStatus::kAborted;
+  o.status = core::TrialStatus::kAborted;
   o.reason = "e-stop";
   o.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'000'250));
   o.actor = {"operator:test", "pressed"};
   const nlohmann::json j = OutcomeJson(o);
   EXPECT_TRUE(j.at("metrics").at("pra").is_null());
   const TrialOutcome back = OutcomeFromJson(j);
-  EXPECT_EQ(back.status, TrialStatus::kAborted);
+  EXPECT_EQ(back.status, core::TrialStatus::kAborted);
   EXPECT_EQ(back.reason, "e-stop");
   EXPECT_EQ(back.ended_at, o.ended_at);
   EXPECT_EQ(back.metrics.pra, std::nullopt);
