@@ -1,6 +1,7 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
-# Its records are plain types the app maps core, protocol and device types into; the record core
-# defines for a trial's status it stores as it is, so it uses base's and core's headers. SQLite, zlib and nlohmann-json are PRIVATE.
+# Its records are plain types the app maps protocol and device types into; the records core
+# defines (a trial's status and metrics) it stores as they are, so it uses base's and core's
+# headers. SQLite, zlib and nlohmann-json are PRIVATE.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

@@ -64,6 +64,8 @@ void WriteField(CsvWriter& csv, const Field<Record>& f, const Record& record) {
       csv.Integer(std::int64_t{v ? 1 : 0});
     } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
       csv.Integer(OptionalBool(v));
+    } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+      csv.Integer(v ? std::optional<std::int64_t>(*v) : std::nullopt);
     } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::int64_t> ||
                          std::is_same_v<T, std::uint32_t>) {
       csv.Integer(static_cast<std::int64_t>(v));

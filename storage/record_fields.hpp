@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <array>
+#include <charconv>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
@@ -19,11 +22,28 @@
 /// schema version that adds its column) and every path carries it.
 namespace hsc::storage {
 
-/// A field of a part of a record: `(record.*part).*member`, e.g. TrialRecord::metrics.success.
+/// A field of a part of a record: `(record.*part).*member`, e.g. TrialRecord::timing.ticks.
 template <typename Record, typename Part>
 struct PartMember {
   Part Record::*part;
   std::optional<double> Part::*member;
+};
+
+/// A member of a part that is stored as a number or NULL: a flag as 1 or 0, a count, a value;
+/// an empty optional as NULL.
+template <typename Part>
+using NumberMember = std::variant<bool Part::*, int Part::*, double Part::*,
+                                  std::optional<int> Part::*, std::optional<double> Part::*>;
+
+/// A field of an optional part of a record: `(record.*part)->*member`, e.g.
+/// TrialRecord::metrics->success. Its column is a number, NULL when the part is empty (e.g. metrics
+/// not computed) or the member is; a part is present when any of its columns is not NULL, and
+/// then each of its members that is not optional must have one.
+template <typename Record, typename Part>
+struct OptionalPartMember {
+  using PartType = Part;
+  std::optional<Part> Record::*part;
+  NumberMember<Part> member;
 };
 
 /// Where a field of `Record` is: a pointer to member of one of the value types stored.
@@ -33,7 +53,8 @@ using FieldMember =
                  std::int64_t Record::*, std::uint32_t Record::*, std::string Record::*,
                  UtcTime Record::*, std::optional<UtcTime> Record::*, core::TrialStatus Record::*,
                  std::optional<double> Record::*, std::optional<bool> Record::*,
-                 PartMember<Record, TrialMetrics>, PartMember<Record, TimingQc>>;
+                 std::optional<int> Record::*, OptionalPartMember<Record, core::TrialMetrics>,
+                 PartMember<Record, TimingQc>>;
 
 /// When the database writes a field's column: none (the database assigns it, e.g. the row id), at
 /// the row's insert, at a trial's end (TrialStore::Finish), or both.
@@ -109,29 +130,39 @@ inline constexpr std::array<Field<DeviceSample>, 7> kDeviceSampleFields{{
      &DeviceSample::flags},
 }};
 
-/// TrialMetrics, a trial's metrics: columns of `trials`, `trials.csv`, the recovery file's
-/// `outcome.metrics`.
-inline constexpr std::array<Field<TrialMetrics>, 9> kTrialMetricsFields{{
+/// core::TrialMetrics, a trial's metrics (stored as they are computed, ARCHITECTURE §5): columns
+/// of `trials` (each a number, NULL while the metrics are not computed), `trials.csv`, the
+/// recovery file's `outcome.metrics`. A flag is stored as 1 or 0 and a count as a number.
+inline constexpr std::array<Field<core::TrialMetrics>, 10> kTrialMetricsFields{{
     {"success", "1", "boolean", "1 when the success region was reached at least once",
-     &TrialMetrics::success},
+     &core::TrialMetrics::success},
     {"time_to_success_s", "s", "number",
      "first time in the success region; the trial duration if never",
-     &TrialMetrics::time_to_success_s},
+     &core::TrialMetrics::time_to_success_s},
     {"balance_time_s", "s", "number", "total time in the success region",
-     &TrialMetrics::balance_time_s},
+     &core::TrialMetrics::balance_time_s},
     {"rms_error", "1", "number", "sqrt(mean theta^2) / pi (theta wrapped)",
-     &TrialMetrics::rms_error},
+     &core::TrialMetrics::rms_error},
     {"ergodic_metric", "1", "number",
      "ergodic metric of the (theta, theta_dot) trajectory against the upright goal",
-     &TrialMetrics::ergodic_metric},
+     &core::TrialMetrics::ergodic_metric},
     {"pra", "1", "number",
      "rejected actions / actions of the applied criterion; empty when none ran",
-     &TrialMetrics::pra},
-    {"shadow_pra", "1", "number", "the same for the shadow criterion (never applied)",
-     &TrialMetrics::shadow_pra},
-    {"actions", "1", "number", "samples with |u_user| above the dead-band", &TrialMetrics::actions},
-    {"rejected_actions", "1", "number", "actions the applied criterion rejected",
-     &TrialMetrics::rejected_actions},
+     &core::TrialMetrics::pra},
+    {"shadow_pra", "1", "number",
+     "the same for the shadow criterion (never applied), over the samples it judged; empty when "
+     "none ran",
+     &core::TrialMetrics::shadow_pra},
+    {"actions", "1", "number",
+     "samples the applied criterion judged with |u_user| above the dead-band; 0 when none ran",
+     &core::TrialMetrics::actions},
+    {"rejected_actions", "1", "number",
+     "actions the applied criterion rejected; empty when none ran",
+     &core::TrialMetrics::rejected_actions},
+    {"shadow_rejected_actions", "1", "number",
+     "actions the shadow criterion would have rejected; empty when none ran, and for a trial "
+     "stored before schema version 3 that ran it without an applied criterion (not recorded)",
+     &core::TrialMetrics::shadow_rejected_actions, 3},
 }};
 
 /// TimingQc, a trial's timing quality: columns of `trials`, `trials.csv`, the recovery file's
@@ -149,6 +180,8 @@ inline constexpr std::array<Field<TimingQc>, 6> kTimingQcFields{{
 
 namespace detail {
 
+// The fields of a part as fields of the record that holds it (a field's name, description,
+// version and SQL stay the part's; when the database writes them is the record's).
 template <typename Record, typename Part, std::size_t N>
 constexpr std::array<Field<Record>, N> OfPart(Part Record::*part,
                                               const std::array<Field<Part>, N>& fields,
@@ -167,6 +200,42 @@ constexpr std::array<Field<Record>, N> OfPart(Part Record::*part,
         f.sql_constraint,
         written,
         f.export_name};
+  }
+  return out;
+}
+
+// A member of a part's table as a member stored as a number; any other is a mistake in the table
+// (a compile-time error where the table is built).
+template <typename Part>
+constexpr NumberMember<Part> AsNumberMember(const FieldMember<Part>& member) {
+  return std::visit(
+      [](auto m) -> NumberMember<Part> {
+        if constexpr (std::is_constructible_v<NumberMember<Part>, decltype(m)>) {
+          return NumberMember<Part>(m);
+        } else {
+          throw std::logic_error("a member of an optional part that is not stored as a number");
+        }
+      },
+      member);
+}
+
+template <typename Record, typename Part, std::size_t N>
+constexpr std::array<Field<Record>, N> OfOptionalPart(std::optional<Part> Record::*part,
+                                                      const std::array<Field<Part>, N>& fields,
+                                                      unsigned written) {
+  std::array<Field<Record>, N> out{};
+  for (std::size_t i = 0; i < N; ++i) {
+    const Field<Part>& f = fields[i];
+    out[i] = Field<Record>{f.name,
+                           f.unit,
+                           f.type,
+                           f.description,
+                           OptionalPartMember<Record, Part>{part, AsNumberMember(f.member)},
+                           f.since,
+                           f.sql_default,
+                           f.sql_constraint,
+                           written,
+                           f.export_name};
   }
   return out;
 }
@@ -278,13 +347,19 @@ inline constexpr std::array<Field<TrialRecord>, 2> kTrialTail{{
      kWrittenAtEnd},
 }};
 
+/// The trial's metrics and timing QC as fields of the trial, written at its end.
+inline constexpr auto kTrialMetrics =
+    OfOptionalPart(&TrialRecord::metrics, kTrialMetricsFields, kWrittenAtEnd);
+inline constexpr auto kTrialTiming = OfPart(&TrialRecord::timing, kTimingQcFields, kWrittenAtEnd);
+
 }  // namespace detail
 
-/// TrialRecord with its TrialMetrics and TimingQc, in the column order of table `trials`. The row
-/// is inserted with the kWrittenAtStart fields and ended with the kWrittenAtEnd ones.
-inline constexpr auto kTrialFields = detail::Concat(
-    detail::kTrialHead, detail::OfPart(&TrialRecord::metrics, kTrialMetricsFields, kWrittenAtEnd),
-    detail::OfPart(&TrialRecord::timing, kTimingQcFields, kWrittenAtEnd), detail::kTrialTail);
+/// TrialRecord with its core::TrialMetrics and TimingQc: the columns of table `trials`, and of
+/// `trials.csv`, in this order within each schema version (a later version's columns are appended
+/// to the table the earlier ones made, and go last in the export). The row is inserted with the
+/// kWrittenAtStart fields and ended with the kWrittenAtEnd ones.
+inline constexpr auto kTrialFields = detail::Concat(detail::kTrialHead, detail::kTrialMetrics,
+                                                    detail::kTrialTiming, detail::kTrialTail);
 
 /// SessionSetup, a session's set-up at the robot: the last columns of `sessions` and
 /// `sessions.csv`.
@@ -313,6 +388,11 @@ struct IsPartMember : std::false_type {};
 template <typename Record, typename Part>
 struct IsPartMember<PartMember<Record, Part>> : std::true_type {};
 
+template <typename Member>
+struct IsOptionalPartMember : std::false_type {};
+template <typename Record, typename Part>
+struct IsOptionalPartMember<OptionalPartMember<Record, Part>> : std::true_type {};
+
 template <typename Record, typename Member>
 constexpr decltype(auto) At(Record& record, Member member) {
   if constexpr (IsPartMember<Member>::value) {
@@ -332,8 +412,106 @@ template <typename Record, typename Part>
 struct ValueOf<PartMember<Record, Part>> {
   using type = std::optional<double>;
 };
+template <typename Record, typename Part>
+struct ValueOf<OptionalPartMember<Record, Part>> {
+  using type = std::optional<double>;
+};
 
 }  // namespace detail
+
+/// The number a part's member is stored as: a flag 1 or 0, a count or a value itself; empty when
+/// the member is an empty optional.
+template <typename Part>
+constexpr std::optional<double> StoredNumber(const Part& part, const NumberMember<Part>& member) {
+  return std::visit(
+      [&](auto m) -> std::optional<double> {
+        const auto& v = part.*m;
+        using T = std::remove_cvref_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) {
+          return v ? 1.0 : 0.0;
+        } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+          return v ? std::optional<double>(*v) : std::nullopt;
+        } else {
+          return v;
+        }
+      },
+      member);
+}
+
+/// Whether a part can be without the member (an optional one), so that its stored NULL is no
+/// error.
+template <typename Part>
+constexpr bool IsOptionalMember(const NumberMember<Part>& member) {
+  return std::holds_alternative<std::optional<int> Part::*>(member) ||
+         std::holds_alternative<std::optional<double> Part::*>(member);
+}
+
+/// Sets a part's member from the number it is stored as (field `name`, for the message).
+/// @throws std::invalid_argument for a flag that is not 0 or 1, a count that is not a whole
+/// number of int's range, or a value that is not finite where a flag or count is expected.
+template <typename Part>
+void SetStoredNumber(Part& part, const NumberMember<Part>& member, double number,
+                     std::string_view name) {
+  auto fail = [&](const char* expected) {
+    std::array<char, 32> text{};
+    const auto end = std::to_chars(text.data(), text.data() + text.size(), number).ptr;
+    throw std::invalid_argument("field " + std::string(name) + " = " +
+                                std::string(text.data(), end) + "; expected " + expected);
+  };
+  std::visit(
+      [&](auto m) {
+        auto& v = part.*m;
+        using T = std::remove_cvref_t<decltype(v)>;
+        if constexpr (std::is_same_v<T, bool>) {
+          if (number != 0.0 && number != 1.0) fail("0 or 1");
+          v = number == 1.0;
+        } else if constexpr (std::is_same_v<T, int> || std::is_same_v<T, std::optional<int>>) {
+          // Within int's range and whole (NaN fails both comparisons).
+          if (!(number >= -2147483648.0 && number <= 2147483647.0) ||
+              number != static_cast<double>(static_cast<int>(number))) {
+            fail("a whole number (a count)");
+          }
+          v = static_cast<int>(number);
+        } else {
+          v = number;
+        }
+      },
+      member);
+}
+
+/// What a visit of a field of an optional part gets for a record it may change: the record's
+/// slot for the stored number. Reading a record, set each field whose stored value is not NULL;
+/// then a part that is present must have had a number for each member it cannot be without.
+template <typename Record, typename Part>
+class OptionalPartSlot {
+ public:
+  OptionalPartSlot(Record& record, const OptionalPartMember<Record, Part>& member)
+      : record_(record), member_(member) {}
+
+  /// Sets the member, making the part (every other member at its default) when it is empty.
+  /// @throws std::invalid_argument as SetStoredNumber.
+  void Set(double number, std::string_view name) const {
+    std::optional<Part>& part = record_.*member_.part;
+    if (!part) part.emplace();
+    SetStoredNumber(*part, member_.member, number, name);
+  }
+  /// Empties the part (before a record's fields are set from stored values).
+  void ClearPart() const { (record_.*member_.part).reset(); }
+  /// True when the part is present and cannot be without this member: a NULL stored for it is
+  /// then a record that is not whole.
+  bool NeedsNumber() const {
+    return (record_.*member_.part).has_value() && !IsOptionalMember(member_.member);
+  }
+
+ private:
+  Record& record_;
+  OptionalPartMember<Record, Part> member_;
+};
+
+template <typename T>
+struct IsOptionalPartSlot : std::false_type {};
+template <typename Record, typename Part>
+struct IsOptionalPartSlot<OptionalPartSlot<Record, Part>> : std::true_type {};
 
 /// Calls `fn` with `std::type_identity<T>{}`, T the field's value type, and returns what it
 /// returns.
@@ -347,19 +525,67 @@ constexpr decltype(auto) VisitFieldType(const Field<Record>& field, Fn&& fn) {
 }
 
 /// Calls `fn` with a reference to the field's value in `record` (a const one for a const record)
-/// and returns what it returns (the same type for every value type).
+/// and returns what it returns (the same type for every value type). A field of an optional part
+/// is, for a const record, its stored number (std::optional<double>, empty when the part or the
+/// member is), and otherwise its OptionalPartSlot.
 template <typename Record, typename Fn>
 constexpr decltype(auto) VisitField(const Field<std::remove_const_t<Record>>& field, Record& record,
                                     Fn&& fn) {
-  return std::visit([&](auto member) -> decltype(auto) { return fn(detail::At(record, member)); },
-                    field.member);
+  return std::visit(
+      [&](auto member) -> decltype(auto) {
+        using Member = decltype(member);
+        if constexpr (detail::IsOptionalPartMember<Member>::value) {
+          using Part = typename Member::PartType;
+          if constexpr (std::is_const_v<Record>) {
+            const std::optional<Part>& part = record.*member.part;
+            const std::optional<double> number =
+                part ? StoredNumber(*part, member.member) : std::nullopt;
+            return fn(number);
+          } else {
+            OptionalPartSlot<Record, Part> slot(record, member);
+            return fn(slot);
+          }
+        } else {
+          return fn(detail::At(record, member));
+        }
+      },
+      field.member);
+}
+
+/// Empties the optional parts of `record` whose fields are among `fields`.
+template <typename Record>
+void ClearOptionalParts(std::span<const Field<Record>> fields, Record& record) {
+  for (const Field<Record>& f : fields) {
+    VisitField(f, record, [](auto& v) {
+      if constexpr (IsOptionalPartSlot<std::remove_cvref_t<decltype(v)>>::value) v.ClearPart();
+    });
+  }
+}
+
+/// After the fields of `record` were set from stored values (NULL ones left alone): throws when
+/// a part that is present had a NULL for a member it cannot be without. `is_null(i)` says
+/// whether fields[i] was stored as NULL.
+/// @throws std::invalid_argument naming the field.
+template <typename Record, typename IsNull>
+void CheckOptionalParts(std::span<const Field<Record>> fields, Record& record, IsNull&& is_null) {
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    VisitField(fields[i], record, [&](auto& v) {
+      if constexpr (IsOptionalPartSlot<std::remove_cvref_t<decltype(v)>>::value) {
+        if (v.NeedsNumber() && is_null(i)) {
+          throw std::invalid_argument("field " + std::string(fields[i].name) +
+                                      " is empty where the other fields of its part are stored; "
+                                      "expected a number");
+        }
+      }
+    });
+  }
 }
 
 /// True when the field's value is of type T.
 template <typename T, typename Record>
 constexpr bool Holds(const Field<Record>& field) {
   if constexpr (std::is_same_v<T, std::optional<double>>) {
-    if (std::holds_alternative<PartMember<Record, TrialMetrics>>(field.member) ||
+    if (std::holds_alternative<OptionalPartMember<Record, core::TrialMetrics>>(field.member) ||
         std::holds_alternative<PartMember<Record, TimingQc>>(field.member)) {
       return true;
     }

@@ -35,7 +35,8 @@ constexpr std::string_view SqlType() {
     return "REAL";
   } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, int> ||
                        std::is_same_v<T, std::int64_t> || std::is_same_v<T, std::uint32_t> ||
-                       std::is_same_v<T, std::optional<bool>>) {
+                       std::is_same_v<T, std::optional<bool>> ||
+                       std::is_same_v<T, std::optional<int>>) {
     return "INTEGER";
   } else if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, UtcTime> ||
                        std::is_same_v<T, std::optional<UtcTime>> ||
@@ -145,6 +146,8 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
         statement.Bind(index, static_cast<std::int64_t>(value ? 1 : 0));
       } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
         statement.Bind(index, value ? std::optional<std::int64_t>(*value ? 1 : 0) : std::nullopt);
+      } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+        statement.Bind(index, value ? std::optional<std::int64_t>(*value) : std::nullopt);
       } else if constexpr (std::is_same_v<T, float>) {
         statement.Bind(index, static_cast<double>(value));
       } else if constexpr (std::is_same_v<T, std::uint32_t>) {
@@ -171,6 +174,7 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
 template <typename Record>
 void ReadFields(const Statement& statement, int first_column, std::span<const Field<Record>> fields,
                 Record& record) {
+  ClearOptionalParts(fields, record);
   int column = first_column;
   for (const Field<Record>& f : fields) {
     VisitField(f, record, [&](auto& value) {
@@ -197,12 +201,19 @@ void ReadFields(const Statement& statement, int first_column, std::span<const Fi
         value = statement.OptionalReal(column);
       } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
         if (!statement.IsNull(column)) value = statement.Int(column) != 0;
+      } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+        if (!statement.IsNull(column)) value = static_cast<int>(statement.Int(column));
+      } else if constexpr (IsOptionalPartSlot<T>::value) {
+        if (!statement.IsNull(column)) value.Set(statement.Real(column), f.name);
       } else {
         static_assert(kAlwaysFalse<T>, "a field type that cannot be read");
       }
     });
     ++column;
   }
+  CheckOptionalParts(fields, record, [&](std::size_t i) {
+    return statement.IsNull(first_column + static_cast<int>(i));
+  });
 }
 
 #define HSC_RECORD_SQL(Record)                                                              \

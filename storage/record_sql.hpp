@@ -54,8 +54,11 @@ template <typename Record>
 int BindFields(Statement& statement, int first_index, std::span<const Field<Record>> fields,
                const Record& record, FieldSet which = FieldSet::kAll);
 
-/// Reads every field of `record` from result columns `first_column`, `first_column + 1`, …
-/// @throws std::invalid_argument for a status or time the database should not hold.
+/// Reads every field of `record` from result columns `first_column`, `first_column + 1`, …; an
+/// optional part (the metrics) is empty when all its columns are NULL.
+/// @throws std::invalid_argument for a status or time the database should not hold, or an
+/// optional part that is not whole (a flag not 0 or 1, a count not a whole number, a NULL for a
+/// member it cannot be without beside columns that are not NULL), naming the column.
 template <typename Record>
 void ReadFields(const Statement& statement, int first_column, std::span<const Field<Record>> fields,
                 Record& record);

@@ -6,11 +6,13 @@
 #include <string>
 
 #include "hsc/base/utc_time.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/core/records/trial_status.hpp"
 
-/// Plain records of the clinic's database. A trial's status is core's record (core::TrialStatus),
-/// stored as it is; the app maps the other core and protocol types into these. Units are in the
-/// field names; times are UTC wall-clock instants stored as ISO 8601 text.
+/// Plain records of the clinic's database. A trial's status and metrics are core's records
+/// (core::TrialStatus, core::TrialMetrics), stored as they are; the app maps the other core and
+/// protocol types into these. Units are in the field names; times are UTC wall-clock instants
+/// stored as ISO 8601 text.
 namespace hsc::storage {
 
 /// A UTC wall-clock instant with millisecond resolution (what the database stores).
@@ -99,20 +101,6 @@ struct SessionRecord {
   SessionSetup setup;
 };
 
-/// Metrics of one trial (ARCHITECTURE §3); empty when not computed. PRA is empty, not 0, when no
-/// criterion was evaluated.
-struct TrialMetrics {
-  std::optional<double> success;            ///< 1 when the success region was reached, else 0
-  std::optional<double> time_to_success_s;  ///< the trial duration if never reached
-  std::optional<double> balance_time_s;
-  std::optional<double> rms_error;  ///< sqrt(mean θ²)/π, dimensionless
-  std::optional<double> ergodic_metric;
-  std::optional<double> pra;         ///< rejected actions / actions of the applied criterion
-  std::optional<double> shadow_pra;  ///< the same for the shadow criterion (never applied)
-  std::optional<double> actions;     ///< samples with |u_user| above the dead-band
-  std::optional<double> rejected_actions;
-};
-
 /// Timing quality of one trial, as measured by the session runner.
 struct TimingQc {
   std::optional<double> ticks;  ///< filter ticks run
@@ -138,7 +126,7 @@ struct TrialRecord {
   std::optional<UtcTime> ended_at;
   core::TrialStatus status = core::TrialStatus::kRunning;
   std::string status_reason;
-  TrialMetrics metrics;
+  std::optional<core::TrialMetrics> metrics;  ///< empty until computed at the trial's end
   TimingQc timing;
   std::int64_t samples_dropped = 0;         ///< filter samples lost to a full hand-off queue
   std::int64_t device_samples_dropped = 0;  ///< device samples lost to a full hand-off queue
@@ -149,7 +137,7 @@ struct TrialOutcome {
   core::TrialStatus status = core::TrialStatus::kComplete;  ///< complete, aborted or incomplete
   std::string reason;                                       ///< required for aborted and incomplete
   UtcTime ended_at{};
-  TrialMetrics metrics;
+  std::optional<core::TrialMetrics> metrics;  ///< empty when they were not computed
   TimingQc timing;
   Actor actor;  ///< who ended it (an abort is audited)
 };

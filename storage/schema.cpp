@@ -137,6 +137,23 @@ std::string Version2() {
   return sql;
 }
 
+// Version 3 stores the shadow criterion's rejected actions. A trial stored before had it only
+// where it is derivable: with an applied criterion beside the shadow, both judged every sample
+// of the trial, so the shadow's actions are the trial's `actions` and its rejections
+// shadow_pra × actions (a whole number, rounded off its floating-point quotient). With no
+// applied criterion `actions` is 0 and the shadow's own count of actions was never stored: the
+// column stays NULL there, as it does without a shadow criterion.
+constexpr std::string_view kVersion3Backfill = R"sql(UPDATE trials
+  SET shadow_rejected_actions = round(shadow_pra * actions)
+  WHERE shadow_pra IS NOT NULL AND pra IS NOT NULL AND actions IS NOT NULL;
+)sql";
+
+std::string Version3() {
+  std::string sql = "\n" + AddedColumns<TrialRecord>("trials", kTrialFields, 3);
+  sql += kVersion3Backfill;
+  return sql;
+}
+
 }  // namespace
 
 std::string MigrationSql(int to) {
@@ -145,6 +162,8 @@ std::string MigrationSql(int to) {
       return Version1();
     case 2:
       return Version2();
+    case 3:
+      return Version3();
     default:
       std::fprintf(stderr, "MigrationSql: no migration to schema version %d\n", to);
       std::abort();

@@ -10,7 +10,8 @@ class Connection;
 ///   1: studies, allocations, participants, sessions, trials, samples, events (append-only)
 ///   2: device_samples (1 kHz BLOB chunks), participants.synthetic_skill, trials' dropped-sample
 ///      counts
-inline constexpr int kSchemaVersion = 2;
+///   3: trials.shadow_rejected_actions (filled in for the earlier trials where derivable)
+inline constexpr int kSchemaVersion = 3;
 
 /// The SQL that takes a database from version `to - 1` to version `to` (1 ≤ to ≤ kSchemaVersion).
 /// The columns of sessions' setup, trials and samples come from the field tables

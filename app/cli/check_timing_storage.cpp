@@ -117,15 +117,17 @@ storage::TrialRecord TimingTrial(std::int64_t session_id, int number) {
 storage::TrialOutcome TimingOutcome() {
   storage::TrialOutcome o;
   o.status = core::TrialStatus::kComplete;
-  o.metrics.success = 1.0;
-  o.metrics.time_to_success_s = 12.5;
-  o.metrics.balance_time_s = 0.4;
-  o.metrics.rms_error = 0.6;
-  o.metrics.ergodic_metric = 0.3;
-  o.metrics.pra = 0.25;
-  o.metrics.shadow_pra = 0.3;
-  o.metrics.actions = 1800;
-  o.metrics.rejected_actions = 450;
+  core::TrialMetrics& m = o.metrics.emplace();
+  m.success = true;
+  m.time_to_success_s = 12.5;
+  m.balance_time_s = 0.4;
+  m.rms_error = 0.6;
+  m.ergodic_metric = 0.3;
+  m.pra = 0.25;
+  m.shadow_pra = 0.3;
+  m.actions = 1800;
+  m.rejected_actions = 450;
+  m.shadow_rejected_actions = 540;
   o.timing.ticks = 1800;
   o.timing.tick_period_mean_s = 1.0 / 60.0;
   o.actor = {"hsc check-timing", ""};

@@ -81,17 +81,16 @@ int RunReport(const std::string& db_path, const std::string& study, const std::s
     const char* file;
     const char* title;
     const char* label;
-    std::optional<double> storage::TrialMetrics::*field;
+    double core::TrialMetrics::*field;
   };
   const MetricPick metrics[] = {
-      {"balance-time.png", "Balance time", "balance time (s)",
-       &storage::TrialMetrics::balance_time_s},
+      {"balance-time.png", "Balance time", "balance time (s)", &core::TrialMetrics::balance_time_s},
       {"time-to-success.png", "Time to success", "time to success (s)",
-       &storage::TrialMetrics::time_to_success_s},
+       &core::TrialMetrics::time_to_success_s},
       {"rms-error.png", "RMS error", "RMS error (fraction of hanging down)",
-       &storage::TrialMetrics::rms_error},
+       &core::TrialMetrics::rms_error},
       {"ergodic-metric.png", "Ergodic metric", "ergodic metric (-)",
-       &storage::TrialMetrics::ergodic_metric},
+       &core::TrialMetrics::ergodic_metric},
   };
   int figures = 0;
   for (const MetricPick& pick : metrics) {
@@ -116,9 +115,9 @@ int RunReport(const std::string& db_path, const std::string& study, const std::s
           int n = 0;
           for (std::size_t i = b * kTrialsPerBlock;
                i < std::min(p.trials.size(), (b + 1) * kTrialsPerBlock); ++i) {
-            const std::optional<double>& v = p.trials[i].metrics.*(pick.field);
-            if (v) {
-              sum += *v;
+            // A trial without metrics (not computed) has no value to average.
+            if (const std::optional<core::TrialMetrics>& m = p.trials[i].metrics) {
+              sum += (*m).*(pick.field);
               ++n;
             }
           }
@@ -144,8 +143,8 @@ int RunReport(const std::string& db_path, const std::string& study, const std::s
     for (std::size_t i = 0; i < longest; ++i) {
       std::vector<double> values;
       for (const ParticipantTrials& p : it->second) {
-        if (i < p.trials.size() && p.trials[i].metrics.pra) {
-          values.push_back(100.0 * *p.trials[i].metrics.pra);
+        if (i < p.trials.size() && p.trials[i].metrics && p.trials[i].metrics->pra) {
+          values.push_back(100.0 * *p.trials[i].metrics->pra);
         }
       }
       series.pra_percent.push_back(values.empty() ? std::numeric_limits<double>::quiet_NaN()

@@ -126,8 +126,8 @@ ComparisonTable OcipAssistance(const StudyData& data) {
       if (unassisted == nullptr && AllAssisted(trials, "none")) unassisted = &trials;
     }
     if (assisted == nullptr || unassisted == nullptr) continue;
-    const double ra = MeanOf(*unassisted, kSuccess.field);
-    const double rb = MeanOf(*assisted, kSuccess.field);
+    const double ra = MeanOf(*unassisted, kSuccess);
+    const double rb = MeanOf(*assisted, kSuccess);
     if (std::isfinite(ra) && std::isfinite(rb)) {
       rate_a.push_back(ra);
       rate_b.push_back(rb);
@@ -135,8 +135,8 @@ ComparisonTable OcipAssistance(const StudyData& data) {
     const std::size_t pairs = std::min(assisted->size(), unassisted->size());
     for (std::size_t k = 0; k < pairs; ++k) {
       for (std::size_t m = 0; m < 4; ++m) {
-        const std::optional<double>& a = (*unassisted)[k]->metrics.*(kTrialMeasures[m].field);
-        const std::optional<double>& b = (*assisted)[k]->metrics.*(kTrialMeasures[m].field);
+        const std::optional<double> a = kTrialMeasures[m].Of(*(*unassisted)[k]);
+        const std::optional<double> b = kTrialMeasures[m].Of(*(*assisted)[k]);
         if (a && b) {
           va[m].push_back(*a);
           vb[m].push_back(*b);
@@ -193,11 +193,11 @@ ComparisonTable MigGroups(const StudyData& data, int set_number) {
         set.push_back(&t);
       }
     }
-    const double rate = MeanOf(set, kSuccess.field);
+    const double rate = MeanOf(set, kSuccess);
     if (std::isfinite(rate)) (role == MigRole::kTraining ? rate_b : rate_a).push_back(rate);
     for (const Trial* t : set) {
       for (std::size_t m = 0; m < 4; ++m) {
-        Push(role == MigRole::kTraining ? vb[m] : va[m], t->metrics.*(kTrialMeasures[m].field));
+        Push(role == MigRole::kTraining ? vb[m] : va[m], kTrialMeasures[m].Of(*t));
       }
     }
   }
@@ -245,7 +245,7 @@ std::vector<BlockTable> MigBlocks(const StudyData& data) {
       if (t.set_number != 1 && t.set_number != 3) continue;
       const int block = (t.trial_number - 1) / kTrialsPerBlock + 1;
       for (std::size_t m = 0; m < 4; ++m) {
-        Push(values[m][{t.set_number, block}][g], t.metrics.*(kTrialMeasures[m].field));
+        Push(values[m][{t.set_number, block}][g], kTrialMeasures[m].Of(t));
       }
     }
   }
@@ -269,11 +269,11 @@ PraTable PraByCriterion(const StudyData& data) {
   std::map<std::pair<std::string, std::string>, std::vector<double>> values;
   for (const Participant& p : data.participants) {
     for (const Trial& t : p.trials) {
-      if (t.assistance != "none" && t.metrics.pra) {
-        values[{t.assistance, "applied"}].push_back(*t.metrics.pra * 100.0);
+      if (t.assistance != "none" && t.pra()) {
+        values[{t.assistance, "applied"}].push_back(*t.pra() * 100.0);
       }
-      if (!t.shadow_criterion.empty() && t.metrics.shadow_pra) {
-        values[{t.shadow_criterion, "shadow"}].push_back(*t.metrics.shadow_pra * 100.0);
+      if (!t.shadow_criterion.empty() && t.shadow_pra()) {
+        values[{t.shadow_criterion, "shadow"}].push_back(*t.shadow_pra() * 100.0);
       }
     }
   }
@@ -301,12 +301,12 @@ std::vector<CorrelationTable> InitialSkillCorrelations(const StudyData& data) {
     const std::vector<const Trial*> first = FirstSet(p);
     const bool first_unassisted = AllAssisted(first, "none");
     std::array<double, 5> initial{};
-    initial[0] = MeanOf(first, kSuccess.field);
-    for (std::size_t m = 0; m < 4; ++m) initial[m + 1] = MeanOf(first, kTrialMeasures[m].field);
+    initial[0] = MeanOf(first, kSuccess);
+    for (std::size_t m = 0; m < 4; ++m) initial[m + 1] = MeanOf(first, kTrialMeasures[m]);
     for (const Trial& t : p.trials) {
-      if (t.assistance == "none" || !t.metrics.pra) continue;
+      if (t.assistance == "none" || !t.pra()) continue;
       Columns& c = by_criterion[t.assistance];
-      const double pra = *t.metrics.pra * 100.0;
+      const double pra = *t.pra() * 100.0;
       if (first_unassisted) {
         for (std::size_t m = 0; m < 5; ++m) {
           if (!std::isfinite(initial[m])) continue;
@@ -358,13 +358,13 @@ std::vector<CorrelationTable> CurrentPerformanceCorrelations(const StudyData& da
       by_criterion;
   for (const Participant& p : data.participants) {
     for (const Trial& t : p.trials) {
-      if (t.assistance == "none" || !t.metrics.pra) continue;
+      if (t.assistance == "none" || !t.pra()) continue;
       auto& c = by_criterion[t.assistance];
       for (std::size_t m = 0; m < 4; ++m) {
-        const std::optional<double>& v = t.metrics.*(kTrialMeasures[m].field);
+        const std::optional<double> v = kTrialMeasures[m].Of(t);
         if (!v) continue;
         c[m].first.push_back(*v);
-        c[m].second.push_back(*t.metrics.pra * 100.0);
+        c[m].second.push_back(*t.pra() * 100.0);
       }
     }
   }

@@ -136,7 +136,7 @@ CriteriaComparison CompareCriteria(const StudyData& data,
       }
     }
     if (per_participant[i].empty()) continue;
-    const double skill = synthetic ? *p.synthetic_skill : MeanOf(FirstSet(p), kSuccess.field);
+    const double skill = synthetic ? *p.synthetic_skill : MeanOf(FirstSet(p), kSuccess);
     if (std::isfinite(skill)) entries.push_back({skill, i});
   }
   if (entries.empty()) {

@@ -59,10 +59,10 @@ std::vector<const Trial*> FirstSet(const Participant& p) {
   return first;
 }
 
-double MeanOf(const std::vector<const Trial*>& trials, Field field) {
+double MeanOf(const std::vector<const Trial*>& trials, const Measure& measure) {
   std::vector<double> v;
   for (const Trial* t : trials) {
-    if (const std::optional<double>& value = t->metrics.*field) v.push_back(*value);
+    if (const std::optional<double> value = measure.Of(*t)) v.push_back(*value);
   }
   return Mean(v);
 }

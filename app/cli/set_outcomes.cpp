@@ -8,10 +8,13 @@ bool SetOutcomes::Add(const storage::TrialRecord& trial) {
   if (trial.status != core::TrialStatus::kComplete) return false;
   ++trials_;
   assistance_ = trial.assistance;
-  const storage::TrialMetrics& m = trial.metrics;
-  success_ += m.success.value_or(0.0) > 0.5 ? 1.0 : 0.0;
-  balance_s_ += m.balance_time_s.value_or(0.0);
-  time_to_success_s_ += m.time_to_success_s.value_or(0.0);
+  // A complete trial whose metrics were not computed counts as no success, no balance and no
+  // time (the table's means are over its complete trials), and has no PRA.
+  if (!trial.metrics) return true;
+  const core::TrialMetrics& m = *trial.metrics;
+  success_ += m.success ? 1.0 : 0.0;
+  balance_s_ += m.balance_time_s;
+  time_to_success_s_ += m.time_to_success_s;
   const std::optional<double> pra = m.pra ? m.pra : m.shadow_pra;
   if (pra) {
     pra_sum_ += *pra;

@@ -87,19 +87,6 @@ bool StorageTrialSink::HasRoom(std::uint32_t device_samples) {
 
 namespace {
 
-// The stored form of the core metrics.
-void StoreMetrics(const core::TrialMetrics& m, storage::TrialMetrics* out) {
-  out->success = m.success ? 1.0 : 0.0;
-  out->time_to_success_s = m.time_to_success_s;
-  out->balance_time_s = m.balance_time_s;
-  out->rms_error = m.rms_error;
-  out->ergodic_metric = m.ergodic_metric;
-  out->pra = m.pra;
-  out->shadow_pra = m.shadow_pra;
-  out->actions = m.actions;
-  if (m.pra) out->rejected_actions = m.rejected_actions;
-}
-
 // Retries a hand-off for up to 10 s of waiting when allowed; once otherwise.
 template <typename Push>
 bool HandOver(bool wait, Push&& push) {
@@ -196,15 +183,13 @@ void StorageTrialSink::EndTrial(const TrialEnd& end) {
   // The metrics are computed on the writer's thread, just before the end is written; the
   // samples' buffer goes back to the runner then.
   writer_.EndTrial(trial_, outcome, [samples = end.samples](storage::TrialOutcome& stored) {
-    std::optional<core::TrialMetrics> metrics;
     try {
-      metrics = samples->ComputeMetrics();
+      stored.metrics = samples->ComputeMetrics();
     } catch (...) {
       samples->in_use.store(false, std::memory_order_release);
       throw;  // recorded by the writer; the end is stored without metrics
     }
     samples->in_use.store(false, std::memory_order_release);
-    if (metrics) StoreMetrics(*metrics, &stored.metrics);
   });
 }
 

@@ -45,19 +45,25 @@ struct MetricSample {
   bool shadow_accepted = true;
 };
 
+/// The metrics of one trial, and the record they are stored as, a column each (ARCHITECTURE §5).
+/// The trial's duration is not a member: it is samples × t_s (the ticks and the period stored
+/// with the trial), and time_to_success_s of a trial never in the region.
 struct TrialMetrics {
-  double duration_s = 0.0;         ///< samples × period.
   bool success = false;            ///< The region was reached at least once.
   double time_to_success_s = 0.0;  ///< Time of the first sample in the region; duration if none.
   double balance_time_s = 0.0;     ///< Samples in the region × period (cumulative).
   double rms_error = 0.0;          ///< As rms_variant; 1 = staying hanging down (angle-only).
   double ergodic_metric = 0.0;     ///< ε of the (θ, θ̇) trajectory against δ(0, 0).
-  int actions = 0;                 ///< Samples with |u_user| above the dead-band.
-  std::optional<double> pra;       ///< Rejected actions / actions (fraction); empty without a
-                                   ///< criterion, 0 when there was no action.
-  int rejected_actions = 0;
-  std::optional<double> shadow_pra;  ///< The same for the shadow criterion.
-  int shadow_rejected_actions = 0;
+  int actions = 0;  ///< Samples an applied criterion judged with |u_user| above the dead-band;
+                    ///< 0 without a criterion.
+  std::optional<double> pra;            ///< Rejected actions / actions (fraction); empty without a
+                                        ///< criterion, 0 when there was no action.
+  std::optional<int> rejected_actions;  ///< Actions the applied criterion rejected; empty
+                                        ///< without one.
+  std::optional<double> shadow_pra;     ///< The same for the shadow criterion (never applied), over
+                                        ///< the samples it judged; empty without one.
+  std::optional<int> shadow_rejected_actions;  ///< Actions the shadow criterion would have
+                                               ///< rejected; empty without one.
 };
 
 /// Throws std::invalid_argument on bad parameters or an empty trial.

@@ -70,22 +70,21 @@ TrialMetrics TrialMetricsAccumulator::Result() const {
   const double period = params_.sample_period_s;
   const double n = static_cast<double>(samples_);
   TrialMetrics metrics;
-  metrics.duration_s = n * period;
   metrics.success = success();
   metrics.time_to_success_s =
-      success() ? static_cast<double>(first_in_region_) * period : metrics.duration_s;
+      success() ? static_cast<double>(first_in_region_) * period : n * period;
   metrics.balance_time_s = in_region_ * period;
   metrics.rms_error = std::sqrt(squares_ / n) / std::numbers::pi;
   metrics.ergodic_metric = ergodic_.Metric();
   metrics.actions = actions_;
-  metrics.rejected_actions = rejected_actions_;
-  metrics.shadow_rejected_actions = shadow_rejected_actions_;
   if (criterion_) {
     metrics.pra = actions_ > 0 ? static_cast<double>(rejected_actions_) / actions_ : 0.0;
+    metrics.rejected_actions = rejected_actions_;
   }
   if (shadow_) {
     metrics.shadow_pra =
         shadow_actions_ > 0 ? static_cast<double>(shadow_rejected_actions_) / shadow_actions_ : 0.0;
+    metrics.shadow_rejected_actions = shadow_rejected_actions_;
   }
   return metrics;
 }

@@ -134,48 +134,78 @@ static_assert(OnlyTypes<SampleRecord, kSampleFields.size(), double, bool, std::o
 static_assert(OnlyTypes<DeviceSample, kDeviceSampleFields.size(), double, float, std::uint32_t>(
     kDeviceSampleFields));
 
-nlohmann::json OptionalJson(const std::optional<double>& value) {
-  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
-}
+template <typename T>
+struct IsOptionalValue : std::false_type {};
+template <typename T>
+struct IsOptionalValue<std::optional<T>> : std::true_type {};
 
-std::optional<double> OptionalFrom(const nlohmann::json& object, const char* key) {
-  const auto it = object.find(key);
-  if (it == object.end() || !it->is_number()) return std::nullopt;
-  return it->get<double>();
-}
+}  // namespace
 
-template <typename Part, std::size_t N>
-nlohmann::json PartJson(const std::array<Field<Part>, N>& fields, const Part& part) {
+nlohmann::json TrialFieldsJson(std::span<const Field<TrialRecord>> fields, const TrialRecord& t) {
   nlohmann::json j = nlohmann::json::object();
-  for (const auto& f : fields) {
-    VisitField(f, part, [&](const auto& v) {
-      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
-        j[std::string(f.name)] = OptionalJson(v);
+  for (const Field<TrialRecord>& f : fields) {
+    nlohmann::json& out = j[std::string(f.name)];
+    VisitField(f, t, [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, UtcTime>) {
+        out = base::FormatUtc(v);
+      } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
+        out = v ? nlohmann::json(base::FormatUtc(*v)) : nlohmann::json(nullptr);
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
+        out = std::string(ToString(v));
+      } else if constexpr (IsOptionalValue<T>::value) {
+        out = v ? nlohmann::json(*v) : nlohmann::json(nullptr);
+      } else {
+        out = v;
       }
     });
   }
   return j;
 }
 
-template <typename Part, std::size_t N>
-void PartFromJson(const std::array<Field<Part>, N>& fields, const nlohmann::json& j, Part& part) {
-  for (const auto& f : fields) {
-    VisitField(f, part, [&](auto& v) {
-      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
-        v = OptionalFrom(j, std::string(f.name).c_str());
+void TrialFieldsFromJson(std::span<const Field<TrialRecord>> fields, const nlohmann::json& j,
+                         TrialRecord& t) {
+  ClearOptionalParts(fields, t);
+  auto is_null = [&](std::size_t i) {
+    const auto it = j.find(std::string(fields[i].name));
+    return it == j.end() || it->is_null();
+  };
+  for (std::size_t i = 0; i < fields.size(); ++i) {
+    const Field<TrialRecord>& f = fields[i];
+    const std::string name(f.name);
+    if (f.since > kFormat1Schema && !j.contains(name)) continue;
+    const nlohmann::json& in = j.at(name);
+    VisitField(f, t, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, UtcTime>) {
+        v = base::ParseUtc(in.get<std::string>());
+      } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
+        v.reset();
+        if (!in.is_null()) v = base::ParseUtc(in.get<std::string>());
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
+        v = core::ParseTrialStatus(in.get<std::string>());
+      } else if constexpr (IsOptionalPartSlot<T>::value) {
+        if (!in.is_null()) v.Set(in.get<double>(), f.name);
+      } else if constexpr (IsOptionalValue<T>::value) {
+        v.reset();
+        if (!in.is_null()) v = in.get<typename T::value_type>();
+      } else {
+        v = in.get<T>();
       }
     });
   }
+  CheckOptionalParts(fields, t, is_null);
 }
 
-}  // namespace
-
 nlohmann::json OutcomeJson(const TrialOutcome& o) {
+  TrialRecord end;
+  end.metrics = o.metrics;
+  end.timing = o.timing;
   return {{"status", std::string(ToString(o.status))},
           {"reason", o.reason},
           {"ended_at", base::FormatUtc(o.ended_at == UtcTime{} ? base::NowUtc() : o.ended_at)},
-          {"metrics", PartJson(kTrialMetricsFields, o.metrics)},
-          {"timing", PartJson(kTimingQcFields, o.timing)},
+          {"metrics", TrialFieldsJson(kTrialMetrics, end)},
+          {"timing", TrialFieldsJson(kTrialTiming, end)},
           {"actor", {{"who", o.actor.who}, {"why", o.actor.why}}}};
 }
 
@@ -184,8 +214,11 @@ TrialOutcome OutcomeFromJson(const nlohmann::json& j) {
   o.status = core::ParseTrialStatus(j.at("status").get<std::string>());
   o.reason = j.at("reason").get<std::string>();
   o.ended_at = base::ParseUtc(j.at("ended_at").get<std::string>());
-  PartFromJson(kTrialMetricsFields, j.at("metrics"), o.metrics);
-  PartFromJson(kTimingQcFields, j.at("timing"), o.timing);
+  TrialRecord end;
+  TrialFieldsFromJson(kTrialMetrics, j.at("metrics"), end);
+  TrialFieldsFromJson(kTrialTiming, j.at("timing"), end);
+  o.metrics = end.metrics;
+  o.timing = end.timing;
   o.actor.who = j.at("actor").at("who").get<std::string>();
   o.actor.why = j.at("actor").at("why").get<std::string>();
   return o;

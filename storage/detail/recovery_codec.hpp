@@ -1,8 +1,8 @@
 #pragma once
 
 // The pieces a recovery file is made of (storage/README.md, "Recovery files"): little-endian
-// numbers, the CRC-32, the filter and device sample layouts derived from their field tables, a
-// trial's end as JSON, and the files' names. Internal to storage.
+// numbers, the CRC-32, the filter and device sample layouts derived from their field tables, the
+// trial row's fields and a trial's end as JSON, and the files' names. Internal to storage.
 
 #include <bit>
 #include <cstddef>
@@ -49,6 +49,11 @@ constexpr std::size_t kDeviceBytes = DeviceBytes();
 static_assert(SampleFlagBits() <= 8, "the filter sample's flag bits are one byte");
 static_assert(kSampleBytes == 11 * 8 + 1 && kDeviceBytes == 8 + 5 * 4 + 4,
               "recovery file format version 1 (storage/README.md); a new layout is a new version");
+
+/// The schema version of the programs that first wrote recovery format 1. The metadata names the
+/// trial row's fields by their field tables; a field a later version added may be absent from a
+/// file (it keeps its default then, as the column of an older row is NULL or its DEFAULT).
+constexpr int kFormat1Schema = 2;
 
 constexpr const char* kExtension = ".hscrec";
 constexpr const char* kTempExtension = ".hscrec.tmp";
@@ -115,6 +120,17 @@ SampleRecord GetSample(Reader& r);
 /// One device sample in its layout (kDeviceBytes).
 void PutDeviceSample(Writer& w, const DeviceSample& d);
 DeviceSample GetDeviceSample(Reader& r);
+
+/// Fields of a trial as the metadata holds them: an object with a key per field name, a time as
+/// its ISO 8601 text, a status as its word, a flag or count of the metrics as a number, an empty
+/// value (metrics not computed, no PRA) as null.
+nlohmann::json TrialFieldsJson(std::span<const Field<TrialRecord>> fields, const TrialRecord& t);
+/// Sets the fields of `t` from such an object; a field newer than kFormat1Schema may be absent
+/// and keeps its value.
+/// @throws nlohmann::json::exception for a field absent or not of its type; std::invalid_argument
+/// for a value its field cannot hold (an unknown status or time, metrics not whole).
+void TrialFieldsFromJson(std::span<const Field<TrialRecord>> fields, const nlohmann::json& j,
+                         TrialRecord& t);
 
 /// A trial's end as the recovery file's metadata holds it (an unset end time as now).
 nlohmann::json OutcomeJson(const TrialOutcome& o);

@@ -112,7 +112,8 @@ TEST(Database, OpenImportsARecoveryFileOnceAppliesItsEndAndDeletesIt) {
     EXPECT_TRUE(db.recovery().trials_made_incomplete.empty());
     const TrialRecord t = db.GetTrial(trial.id);
     EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-    EXPECT_EQ(t.metrics.rms_error, MakeOutcome(trial.id).metrics.rms_error);
+    ASSERT_TRUE(t.metrics);
+    EXPECT_EQ(t.metrics->rms_error, MakeOutcome(trial.id).metrics->rms_error);
     EXPECT_EQ(t.samples_dropped, 2);
     ExpectEverySampleOnce(db, trial.id);
     const auto events = db.ListEvents({.trial_id = trial.id, .what = "samples recovered"});

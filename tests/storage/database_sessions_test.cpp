@@ -60,12 +60,13 @@ TEST(Database, SessionsAndTrialsReadBackAsWritten) {
   ASSERT_EQ(trials.size(), 3u);
   EXPECT_EQ(trials[0].id, t1);
   EXPECT_EQ(trials[0].status, core::TrialStatus::kComplete);
-  EXPECT_EQ(trials[0].metrics.ergodic_metric, MakeOutcome(t1).metrics.ergodic_metric);
-  EXPECT_EQ(trials[0].metrics.pra, MakeOutcome(t1).metrics.pra);
+  ASSERT_TRUE(trials[0].metrics);
+  EXPECT_EQ(trials[0].metrics->ergodic_metric, MakeOutcome(t1).metrics->ergodic_metric);
+  EXPECT_EQ(trials[0].metrics->pra, MakeOutcome(t1).metrics->pra);
   EXPECT_EQ(trials[0].timing.tick_jitter_p99_s, 2.5e-4);
   EXPECT_EQ(trials[1].status, core::TrialStatus::kAborted);
   EXPECT_EQ(trials[1].status_reason, "participant asked to stop");
-  EXPECT_FALSE(trials[1].metrics.success);
+  EXPECT_FALSE(trials[1].metrics);
   EXPECT_EQ(trials[2].attempt, 2);
   EXPECT_EQ(db.ListTrialsOfParticipant(sim.id).size(), 3u);
   EXPECT_EQ(db.ListEvents({.trial_id = t2, .what = "trial abort"}).size(), 1u);

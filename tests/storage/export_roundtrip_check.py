@@ -130,8 +130,9 @@ def main():
     header, trials = read_csv(os.path.join(out_dir, "trials.csv"))
     check_header(header, "trials.csv", "trials.csv")
     metric_columns = ["success", "time_to_success_s", "balance_time_s", "rms_error",
-                      "ergodic_metric", "pra", "shadow_pra", "actions", "rejected_actions", "ticks",
-                      "tick_period_mean_s", "tick_jitter_p99_s", "tick_jitter_max_s", "overruns",
+                      "ergodic_metric", "pra", "shadow_pra", "actions", "rejected_actions",
+                      "shadow_rejected_actions", "ticks", "tick_period_mean_s",
+                      "tick_jitter_p99_s", "tick_jitter_max_s", "overruns",
                       "device_round_trip_p99_s"]
     db_trials = {r[0]: r for r in db.execute(
         "SELECT t.trial_id, p.code, p.group_code, s.session_number, t.session_id, t.set_number,"
@@ -156,9 +157,9 @@ def main():
             same_text(row[name], value, f"{where} {name}")
         for i, name in enumerate(metric_columns):
             same_number(row[name], t[14 + i], f"{where} {name}")
-        same_text(row["samples_dropped"], t[29], f"{where} samples_dropped")
-        same_text(row["device_samples_dropped"], t[30], f"{where} device_samples_dropped")
-        same_text(row["parameters_json"], t[31], f"{where} parameters_json")
+        same_text(row["samples_dropped"], t[30], f"{where} samples_dropped")
+        same_text(row["device_samples_dropped"], t[31], f"{where} device_samples_dropped")
+        same_text(row["parameters_json"], t[32], f"{where} parameters_json")
 
         samples_path = os.path.join(out_dir, row["samples_file"])
         header, samples = read_csv(samples_path)

@@ -4,6 +4,8 @@
 
 #include <fstream>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/tests/support/child_process.hpp"
@@ -39,7 +41,7 @@ StudyRecord FillStudy(Database& db) {
     TrialOutcome outcome = MakeOutcome(id);
     outcome.status = status;
     if (status != core::TrialStatus::kComplete) outcome.reason = "stopped, by \"operator\"";
-    if (status == core::TrialStatus::kAborted) outcome.metrics = {};
+    if (status == core::TrialStatus::kAborted) outcome.metrics.reset();
     db.EndTrial(id, outcome);
     ++key;
   };
@@ -115,6 +117,51 @@ TEST(Exporter, RefusesANonEmptyDirectoryAndAnUnknownStudy) {
   EXPECT_THROW(ExportStudy(db, study.id, dir / "out"), std::invalid_argument);
   EXPECT_THROW(ExportStudy(db, study.id + 7, dir / "other"), std::invalid_argument);
   EXPECT_EQ(std::set<fs::path>(fs::directory_iterator(dir / "out"), {}).size(), 1u);
+}
+
+// trials.csv as the program before schema 3 wrote it, then the columns added since: an
+// analysis script that reads columns by position still finds every earlier one.
+TEST(Exporter, TrialsColumnsOfEarlierVersionsKeepTheirPlacesAndLaterOnesComeLast) {
+  const std::vector<std::string> before = {"trial_id",
+                                           "participant",
+                                           "group",
+                                           "session",
+                                           "session_id",
+                                           "set",
+                                           "trial",
+                                           "attempt",
+                                           "assistance",
+                                           "shadow_criterion",
+                                           "status",
+                                           "status_reason",
+                                           "started_at",
+                                           "ended_at",
+                                           "success",
+                                           "time_to_success_s",
+                                           "balance_time_s",
+                                           "rms_error",
+                                           "ergodic_metric",
+                                           "pra",
+                                           "shadow_pra",
+                                           "actions",
+                                           "rejected_actions",
+                                           "ticks",
+                                           "tick_period_mean_s",
+                                           "tick_jitter_p99_s",
+                                           "tick_jitter_max_s",
+                                           "overruns",
+                                           "device_round_trip_p99_s",
+                                           "samples_dropped",
+                                           "device_samples_dropped",
+                                           "n_samples",
+                                           "samples_file",
+                                           "device_file",
+                                           "parameters_json"};
+  std::vector<std::string> names;
+  for (const ColumnSpec& c : TrialsColumns()) names.push_back(c.name);
+  std::vector<std::string> want = before;
+  want.push_back("shadow_rejected_actions");
+  EXPECT_EQ(names, want);
 }
 
 TEST(Exporter, DictionaryNamesEveryColumnOnceWithAUnit) {

@@ -2,8 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <set>
+#include <span>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "hsc/storage/database.hpp"
@@ -40,8 +43,20 @@ std::set<std::string> TypesFor() {
   return {};
 }
 
+// The dictionary types of core::TrialMetrics' members: the flag is boolean, every value and
+// count a number (their columns are REAL, as they always were).
+template <typename T>
+std::set<std::string> MetricTypesFor() {
+  if constexpr (std::is_same_v<T, bool>) return {"boolean"};
+  if constexpr (std::is_same_v<T, double> || std::is_same_v<T, std::optional<double>> ||
+                std::is_same_v<T, int> || std::is_same_v<T, std::optional<int>>) {
+    return {"number"};
+  }
+  return {};
+}
+
 template <typename Record, std::size_t N>
-void ExpectWellDescribed(const std::array<Field<Record>, N>& fields) {
+void ExpectWellDescribed(const std::array<Field<Record>, N>& fields, bool metrics = false) {
   std::set<std::string_view> names;
   for (const Field<Record>& f : fields) {
     EXPECT_TRUE(names.insert(f.name).second) << f.name;
@@ -49,7 +64,8 @@ void ExpectWellDescribed(const std::array<Field<Record>, N>& fields) {
     EXPECT_GE(f.since, 1) << f.name;
     VisitFieldType(f, [&](auto type) {
       using T = typename decltype(type)::type;
-      EXPECT_EQ(TypesFor<T>().count(std::string(f.type)), 1u) << f.name << " is " << f.type;
+      const std::set<std::string> types = metrics ? MetricTypesFor<T>() : TypesFor<T>();
+      EXPECT_EQ(types.count(std::string(f.type)), 1u) << f.name << " is " << f.type;
       if (f.type == "number") {
         EXPECT_FALSE(f.unit.empty()) << f.name;
       }
@@ -60,7 +76,7 @@ void ExpectWellDescribed(const std::array<Field<Record>, N>& fields) {
 TEST(RecordFields, EveryTableNamesEachFieldOnceWithATypeItsValueHas) {
   ExpectWellDescribed(kSampleFields);
   ExpectWellDescribed(kDeviceSampleFields);
-  ExpectWellDescribed(kTrialMetricsFields);
+  ExpectWellDescribed(kTrialMetricsFields, true);
   ExpectWellDescribed(kTimingQcFields);
   ExpectWellDescribed(kTrialFields);
   ExpectWellDescribed(kSessionSetupFields);
@@ -82,11 +98,12 @@ std::vector<Column> TableInfo(Connection& c, const std::string& table) {
 
 // The columns sqlite reports, from `first` on, are the fields in order, each of the SQL type its
 // value type is stored as and NOT NULL exactly when it has no empty value.
-template <typename Record, std::size_t N>
+template <typename Record>
 void ExpectColumnsAre(const std::vector<Column>& columns, std::size_t first,
-                      const std::array<Field<Record>, N>& fields) {
-  ASSERT_EQ(columns.size(), first + N);
-  for (std::size_t i = 0; i < N; ++i) {
+                      std::span<const Field<Record>> fields) {
+  const std::size_t n = fields.size();
+  ASSERT_EQ(columns.size(), first + n);
+  for (std::size_t i = 0; i < n; ++i) {
     const Column& c = columns[first + i];
     const Field<Record>& f = fields[i];
     EXPECT_EQ(c.name, f.name);
@@ -113,12 +130,17 @@ TEST(RecordFields, StoredColumnsAreTheTablesFieldsInOrder) {
   ASSERT_GE(samples.size(), 2u);
   EXPECT_EQ(samples[0].name, "trial_id");
   EXPECT_EQ(samples[1].name, "seq");
-  ExpectColumnsAre(samples, 2, kSampleFields);
-  ExpectColumnsAre(TableInfo(c, "trials"), 0, kTrialFields);
+  ExpectColumnsAre<SampleRecord>(samples, 2, kSampleFields);
+  // A later version's columns are added to the table made before: after the earlier ones.
+  std::vector<Field<TrialRecord>> trials(kTrialFields.begin(), kTrialFields.end());
+  std::stable_sort(trials.begin(), trials.end(),
+                   [](const auto& a, const auto& b) { return a.since < b.since; });
+  EXPECT_EQ(trials.back().name, "shadow_rejected_actions");
+  ExpectColumnsAre<TrialRecord>(TableInfo(c, "trials"), 0, trials);
   const std::vector<Column> sessions = TableInfo(c, "sessions");
   ASSERT_EQ(sessions.size(), 12 + kSessionSetupFields.size());
   EXPECT_EQ(sessions[11].name, "software_version");
-  ExpectColumnsAre(sessions, 12, kSessionSetupFields);
+  ExpectColumnsAre<SessionSetup>(sessions, 12, kSessionSetupFields);
 }
 
 TEST(RecordFields, TrialTableHoldsTheMetricsAndTimingTablesAndReachesTheirMembers) {
@@ -132,10 +154,26 @@ TEST(RecordFields, TrialTableHoldsTheMetricsAndTimingTablesAndReachesTheirMember
     EXPECT_EQ(names.at(static_cast<std::size_t>(at) + kTrialMetricsFields.size() + i),
               kTimingQcFields[i].name);
   }
+  // A const visit gives the stored number (empty while there are no metrics); another visit the
+  // slot that makes the metrics.
   TrialRecord t;
+  auto number = [&](std::string_view name) {
+    std::optional<double> out;
+    VisitField(*FindField(kTrialFields, name), std::as_const(t), [&](const auto& v) {
+      if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
+        out = v;
+      } else {
+        ADD_FAILURE() << name << " is not a number";
+      }
+    });
+    return out;
+  };
+  EXPECT_FALSE(number("success"));
   VisitField(*FindField(kTrialFields, "shadow_pra"), t, [](auto& v) {
-    if constexpr (std::is_same_v<std::remove_cvref_t<decltype(v)>, std::optional<double>>) {
-      v = 0.375;
+    if constexpr (IsOptionalPartSlot<std::remove_cvref_t<decltype(v)>>::value) {
+      v.Set(0.375, "shadow_pra");
+    } else {
+      ADD_FAILURE() << "shadow_pra is not a field of the optional metrics";
     }
   });
   VisitField(*FindField(kTrialFields, "overruns"), t, [](auto& v) {
@@ -143,9 +181,19 @@ TEST(RecordFields, TrialTableHoldsTheMetricsAndTimingTablesAndReachesTheirMember
       v = 4.0;
     }
   });
-  EXPECT_EQ(t.metrics.shadow_pra, 0.375);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->shadow_pra, 0.375);
+  EXPECT_FALSE(t.metrics->pra);
   EXPECT_EQ(t.timing.overruns, 4.0);
-  EXPECT_FALSE(t.metrics.pra);
+  // The flag as 1 or 0, a count as a number, an empty count as empty.
+  EXPECT_EQ(number("success"), 0.0);
+  t.metrics->success = true;
+  t.metrics->actions = 7;
+  EXPECT_EQ(number("success"), 1.0);
+  EXPECT_EQ(number("actions"), 7.0);
+  EXPECT_FALSE(number("rejected_actions"));
+  t.metrics->rejected_actions = 2;
+  EXPECT_EQ(number("rejected_actions"), 2.0);
 }
 
 // A record with a distinct value in every member, written by hand (not from the tables).
@@ -207,16 +255,20 @@ void ExpectSameDeviceSample(const DeviceSample& got, const DeviceSample& want, d
   EXPECT_EQ(got.flags, want.flags);
 }
 
-void ExpectSameOutcome(const TrialMetrics& m, const TimingQc& q, const TrialOutcome& want) {
-  EXPECT_EQ(m.success, want.metrics.success);
-  EXPECT_EQ(m.time_to_success_s, want.metrics.time_to_success_s);
-  EXPECT_EQ(m.balance_time_s, want.metrics.balance_time_s);
-  EXPECT_EQ(m.rms_error, want.metrics.rms_error);
-  EXPECT_EQ(m.ergodic_metric, want.metrics.ergodic_metric);
-  EXPECT_EQ(m.pra, want.metrics.pra);
-  EXPECT_EQ(m.shadow_pra, want.metrics.shadow_pra);
-  EXPECT_EQ(m.actions, want.metrics.actions);
-  EXPECT_EQ(m.rejected_actions, want.metrics.rejected_actions);
+void ExpectSameOutcome(const std::optional<core::TrialMetrics>& m, const TimingQc& q,
+                       const TrialOutcome& want) {
+  ASSERT_TRUE(m);
+  ASSERT_TRUE(want.metrics);
+  EXPECT_EQ(m->success, want.metrics->success);
+  EXPECT_EQ(m->time_to_success_s, want.metrics->time_to_success_s);
+  EXPECT_EQ(m->balance_time_s, want.metrics->balance_time_s);
+  EXPECT_EQ(m->rms_error, want.metrics->rms_error);
+  EXPECT_EQ(m->ergodic_metric, want.metrics->ergodic_metric);
+  EXPECT_EQ(m->actions, want.metrics->actions);
+  EXPECT_EQ(m->pra, want.metrics->pra);
+  EXPECT_EQ(m->rejected_actions, want.metrics->rejected_actions);
+  EXPECT_EQ(m->shadow_pra, want.metrics->shadow_pra);
+  EXPECT_EQ(m->shadow_rejected_actions, want.metrics->shadow_rejected_actions);
   EXPECT_EQ(q.ticks, want.timing.ticks);
   EXPECT_EQ(q.tick_period_mean_s, want.timing.tick_period_mean_s);
   EXPECT_EQ(q.tick_jitter_p99_s, want.timing.tick_jitter_p99_s);
@@ -258,7 +310,7 @@ TEST(RecordFields, EveryFieldOfEveryRecordSurvivesTheDatabaseTheRecoveryFileAndT
   EXPECT_FALSE(begun.ended_at);
   EXPECT_EQ(begun.status, core::TrialStatus::kRunning);
   EXPECT_EQ(begun.status_reason, "");
-  EXPECT_FALSE(begun.metrics.success);
+  EXPECT_FALSE(begun.metrics);
   EXPECT_FALSE(begun.timing.ticks);
   EXPECT_EQ(begun.samples_dropped, 0);
 

@@ -62,8 +62,9 @@ TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   EXPECT_EQ(back.outcome->status, core::TrialStatus::kAborted);
   EXPECT_EQ(back.outcome->reason, outcome.reason);
   EXPECT_EQ(back.outcome->ended_at, outcome.ended_at);
-  EXPECT_EQ(back.outcome->metrics.ergodic_metric, outcome.metrics.ergodic_metric);
-  EXPECT_EQ(back.outcome->metrics.pra, outcome.metrics.pra);
+  ASSERT_TRUE(back.outcome->metrics);
+  EXPECT_EQ(back.outcome->metrics->ergodic_metric, outcome.metrics->ergodic_metric);
+  EXPECT_EQ(back.outcome->metrics->pra, outcome.metrics->pra);
   EXPECT_EQ(back.outcome->timing.tick_jitter_p99_s, outcome.timing.tick_jitter_p99_s);
   EXPECT_EQ(back.outcome->actor.who, "operator:test");
   EXPECT_EQ(back.samples_dropped, 3);

@@ -2,6 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <iterator>
+#include <string>
+#include <vector>
+
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
 #include "hsc/storage/storage_error.hpp"
@@ -174,6 +178,13 @@ CREATE TABLE device_samples (
 ) WITHOUT ROWID;
 )sql";
 
+constexpr std::string_view kFrozenVersion3 = R"sql(
+ALTER TABLE trials ADD COLUMN shadow_rejected_actions REAL;
+UPDATE trials
+  SET shadow_rejected_actions = round(shadow_pra * actions)
+  WHERE shadow_pra IS NOT NULL AND pra IS NOT NULL AND actions IS NOT NULL;
+)sql";
+
 // Every schema object's text as sqlite keeps it, and every column as PRAGMA table_info reports
 // it (cid, name, type, notnull, default, pk), one line each.
 std::vector<std::string> SchemaOf(Connection& c) {
@@ -217,25 +228,86 @@ TEST(Schema, MigrationToVersion2FromVersion1KeepsEveryRowAndAddsTheNewColumns) {
         operator_name, station, software_version)
         VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
       INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
-        parameters_json, started_at, status, rms_error)
-        VALUES (1, 1, 1, 1, 1, 'none', '{}', '2026-01-02T00:01:00.000Z', 'complete', 0.61);
+        parameters_json, started_at, status, success, time_to_success_s, balance_time_s,
+        rms_error, ergodic_metric, pra, shadow_pra, actions, rejected_actions)
+        VALUES (1, 1, 1, 1, 1, 'none', '{}', '2026-01-02T00:01:00.000Z', 'complete', 0.0, 30.0,
+                0.0, 0.61, 0.02, NULL, NULL, 0.0, NULL);
       INSERT INTO samples VALUES (1, 0, 0.0, 0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 1, NULL, NULL, NULL, 2.5);
       INSERT INTO events (at, who, what) VALUES ('2026-01-01T00:00:00.000Z', 'op', 'study creation');
     )sql");
   }
   Database db = Database::Open(dir / "hsc.db");
-  EXPECT_EQ(db.schema_version(), 2);
+  EXPECT_EQ(db.schema_version(), kSchemaVersion);
   Connection& c = db.connection();
   EXPECT_TRUE(Has(Tables(c), "device_samples"));
   EXPECT_TRUE(Has(Columns(c, "participants"), "synthetic_skill"));
   EXPECT_TRUE(Has(Columns(c, "trials"), "samples_dropped"));
   const TrialRecord trial = db.GetTrial(1);
-  EXPECT_EQ(trial.metrics.rms_error, 0.61);
+  ASSERT_TRUE(trial.metrics);
+  EXPECT_EQ(trial.metrics->rms_error, 0.61);
+  EXPECT_FALSE(trial.metrics->rejected_actions);
   EXPECT_EQ(trial.samples_dropped, 0);
   EXPECT_EQ(db.LoadSamples(1).at(0).handle_force_n, 2.5);
   EXPECT_FALSE(db.FindParticipant(1, "P1")->synthetic_skill);
   EXPECT_EQ(db.ListEvents().size(), 1u);
   EXPECT_TRUE(db.LoadDeviceSamples(1).empty());
+}
+
+// The shadow's rejected actions of the trials stored before version 3: derived where an
+// applied criterion judged the same samples (its actions are the shadow's), NULL where they
+// cannot be known (a shadow without an applied criterion), without a shadow, or without metrics.
+TEST(Schema, MigrationToVersion3FromVersion2FillsInTheShadowsRejectedActionsWhereDerivable) {
+  TempDir dir("hsc-storage");
+  {
+    Connection c(dir / "hsc.db", true);
+    Migrate(c, 2);
+    // Trials as a version-2 program stored them: 1 MIG applied with an OCIP shadow (the shadow
+    // rejected 67 of its 180 actions), 2 unassisted with a MIG shadow, 3 MIG without a shadow,
+    // 4 aborted before its metrics.
+    c.Exec(R"sql(
+      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
+      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
+        group_code, consent_version, consent_at, enrolled_at)
+        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
+                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
+      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
+        operator_name, station, software_version)
+        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
+      INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
+        shadow_criterion, parameters_json, started_at, status, success, time_to_success_s,
+        balance_time_s, rms_error, ergodic_metric, pra, shadow_pra, actions, rejected_actions)
+        VALUES
+        (1, 1, 1, 1, 1, 'mig', 'ocip', '{}', '2026-01-02T00:01:00.000Z', 'complete', 1.0, 7.5,
+         3.0, 0.4, 0.01, 0.25, 67.0 / 180.0, 180.0, 45.0),
+        (2, 1, 1, 2, 1, 'none', 'mig', '{}', '2026-01-02T00:02:00.000Z', 'complete', 0.0, 30.0,
+         0.0, 0.7, 0.02, NULL, 0.125, 0.0, NULL),
+        (3, 1, 1, 3, 1, 'mig', '', '{}', '2026-01-02T00:03:00.000Z', 'complete', 1.0, 9.0,
+         2.0, 0.5, 0.01, 0.5, NULL, 10.0, 5.0);
+      INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
+        parameters_json, started_at, ended_at, status, status_reason)
+        VALUES (4, 1, 1, 4, 1, 'mig', '{}', '2026-01-02T00:04:00.000Z',
+                '2026-01-02T00:04:10.000Z', 'aborted', 'e-stop');
+    )sql");
+  }
+  Database db = Database::Open(dir / "hsc.db");
+  EXPECT_EQ(db.schema_version(), 3);
+  Connection& c = db.connection();
+  EXPECT_EQ(c.QueryTexts("SELECT coalesce(shadow_rejected_actions, 'NULL') FROM trials ORDER BY "
+                         "trial_id"),
+            (std::vector<std::string>{"67.0", "NULL", "NULL", "NULL"}));
+  const TrialRecord both = db.GetTrial(1);
+  ASSERT_TRUE(both.metrics);
+  EXPECT_EQ(both.metrics->shadow_rejected_actions, 67);
+  EXPECT_EQ(both.metrics->rejected_actions, 45);
+  EXPECT_EQ(both.metrics->actions, 180);
+  const TrialRecord shadow_only = db.GetTrial(2);
+  ASSERT_TRUE(shadow_only.metrics);
+  EXPECT_EQ(shadow_only.metrics->shadow_pra, 0.125);
+  EXPECT_FALSE(shadow_only.metrics->shadow_rejected_actions) << "not derivable: not recorded";
+  const TrialRecord no_shadow = db.GetTrial(3);
+  ASSERT_TRUE(no_shadow.metrics);
+  EXPECT_FALSE(no_shadow.metrics->shadow_rejected_actions);
+  EXPECT_FALSE(db.GetTrial(4).metrics);
 }
 
 TEST(Schema, EveryStepBumpsTheVersionAndMigrationIsIdempotent) {
@@ -254,20 +326,27 @@ TEST(Schema, GeneratedMigrationsGiveTheHandWrittenSchemaAtEveryVersion) {
   TempDir dir("hsc-storage");
   Connection generated(dir / "generated.db", true);
   Connection frozen(dir / "frozen.db", true);
-  const std::string_view steps[] = {kFrozenVersion1, kFrozenVersion2};
-  for (int to = 1; to <= 2; ++to) {
+  const std::string_view steps[] = {kFrozenVersion1, kFrozenVersion2, kFrozenVersion3};
+  static_assert(std::size(steps) == kSchemaVersion, "a frozen text for every version");
+  for (int to = 1; to <= kSchemaVersion; ++to) {
     Migrate(generated, to);
     frozen.Exec(steps[to - 1]);
     const std::vector<std::string> want = SchemaOf(frozen);
     ASSERT_GT(want.size(), 100u);
     EXPECT_EQ(SchemaOf(generated), want) << "schema version " << to;
   }
-  // A database a version-1 program made migrates to the same schema.
+  // A database a version-1 or a version-2 program made migrates to the same schema.
   Connection old(dir / "old.db", true);
   old.Exec(kFrozenVersion1);
   old.Exec("PRAGMA user_version = 1");
-  Migrate(old, 2);
+  Migrate(old);
   EXPECT_EQ(SchemaOf(old), SchemaOf(frozen));
+  Connection old2(dir / "old2.db", true);
+  old2.Exec(kFrozenVersion1);
+  old2.Exec(kFrozenVersion2);
+  old2.Exec("PRAGMA user_version = 2");
+  Migrate(old2);
+  EXPECT_EQ(SchemaOf(old2), SchemaOf(frozen));
 }
 
 TEST(Schema, MigrationNeverGoesBackwards) {

@@ -115,15 +115,19 @@ inline DeviceSample MakeDeviceSample(std::int64_t key, std::int64_t i) {
 inline TrialOutcome MakeOutcome(std::int64_t key) {
   TrialOutcome o;
   o.status = core::TrialStatus::kComplete;
-  o.metrics.success = key % 2 == 0 ? 1.0 : 0.0;
-  o.metrics.time_to_success_s = 3.25 + static_cast<double>(key);
-  o.metrics.balance_time_s = 0.1 * static_cast<double>(key);
-  o.metrics.rms_error = 0.63 - 1e-3 * static_cast<double>(key);
-  o.metrics.ergodic_metric = 1.0 / (3.0 + static_cast<double>(key));
-  if (key % 3 != 0) o.metrics.pra = 0.25;
-  o.metrics.shadow_pra = 0.125 + 1e-4 * static_cast<double>(key);
-  o.metrics.actions = 900;
-  o.metrics.rejected_actions = 225;
+  core::TrialMetrics& m = o.metrics.emplace();
+  m.success = key % 2 == 0;
+  m.time_to_success_s = 3.25 + static_cast<double>(key);
+  m.balance_time_s = 0.1 * static_cast<double>(key);
+  m.rms_error = 0.63 - 1e-3 * static_cast<double>(key);
+  m.ergodic_metric = 1.0 / (3.0 + static_cast<double>(key));
+  m.actions = 900;
+  if (key % 3 != 0) {
+    m.pra = 0.25;
+    m.rejected_actions = 225;
+  }
+  m.shadow_pra = 0.125 + 1e-4 * static_cast<double>(key);
+  m.shadow_rejected_actions = 112 + static_cast<int>(key % 5);
   o.timing.ticks = 1800;
   o.timing.tick_period_mean_s = 1.0 / 60.0;
   o.timing.tick_jitter_p99_s = 2.5e-4;

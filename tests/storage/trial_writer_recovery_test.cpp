@@ -52,7 +52,8 @@ TEST(TrialWriter, DiskFullAtStopLeavesARecoveryFileThatTheNextOpenImports) {
   EXPECT_FALSE(std::filesystem::exists(file));
   const TrialRecord t = db.GetTrial(id);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->shadow_pra, MakeOutcome(id).metrics->shadow_pra);
   const auto samples = db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 300u);
   for (int i = 0; i < 300; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(id, i).theta_rad) << i;
@@ -114,7 +115,8 @@ TEST(TrialWriter, RowNeverWrittenGoesToTheRecoveryFileAndTheNextOpenInsertsIt) {
   EXPECT_EQ(t.trial_number, 3);
   EXPECT_EQ(t.parameters_json, MakeTrial(session, 2, 3).parameters_json);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(7).metrics.shadow_pra);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->shadow_pra, MakeOutcome(7).metrics->shadow_pra);
   const auto samples = db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 120u);
   for (int i = 0; i < 120; ++i) EXPECT_EQ(samples[i].x_c_m, MakeSample(7, i).x_c_m) << i;

@@ -32,7 +32,8 @@ TEST(TrialWriter, WritesTheWholeTrialRunningFirstThenComplete) {
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const TrialRecord t = setup.db.GetTrial(id);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.shadow_pra, MakeOutcome(id).metrics.shadow_pra);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->shadow_pra, MakeOutcome(id).metrics->shadow_pra);
   EXPECT_EQ(t.samples_dropped, 0);
   const auto samples = setup.db.LoadSamples(id);
   ASSERT_EQ(samples.size(), 150u);
@@ -161,7 +162,8 @@ TEST(TrialWriter, BeginTrialReturnsAtOnceWhileTheDiskStallsAndTheSamplesLandAfte
   ASSERT_EQ(row.state, TrialRow::State::kWritten) << row.error;
   const TrialRecord t = setup.db.GetTrial(row.id);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(7).metrics.ergodic_metric);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->ergodic_metric, MakeOutcome(7).metrics->ergodic_metric);
   const auto samples = setup.db.LoadSamples(row.id);
   ASSERT_EQ(samples.size(), 90u);
   for (int i = 0; i < 90; ++i) EXPECT_EQ(samples[i].theta_rad, MakeSample(7, i).theta_rad) << i;
@@ -180,13 +182,14 @@ TEST(TrialWriter, EndTrialCompletesTheOutcomeOnTheWriterThread) {
   partial.timing.ticks = 10.0;
   writer.EndTrial(trial, partial, [&](TrialOutcome& outcome) {
     on_caller_thread = std::this_thread::get_id() == caller;
-    outcome.metrics.rms_error = 0.25;
+    outcome.metrics.emplace().rms_error = 0.25;
   });
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   EXPECT_FALSE(on_caller_thread.load());
   const TrialRecord t = setup.db.GetTrial(writer.row(trial).id);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.rms_error, 0.25);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->rms_error, 0.25);
   EXPECT_EQ(t.timing.ticks, 10.0);
 }
 

@@ -198,7 +198,8 @@ TEST(TrialWriter, KilledWriterLosesAtMostOneChunk) {
   for (const TrialRecord& t : trials) {
     if (t.id == trial) continue;
     EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-    EXPECT_EQ(t.metrics.ergodic_metric, MakeOutcome(t.id).metrics.ergodic_metric);
+    ASSERT_TRUE(t.metrics);
+    EXPECT_EQ(t.metrics->ergodic_metric, MakeOutcome(t.id).metrics->ergodic_metric);
     const auto samples = db.LoadSamples(t.id);
     ASSERT_EQ(samples.size(), 120u);
     for (int i = 0; i < 120; ++i) EXPECT_EQ(samples[i].x_c_m, MakeSample(t.id, i).x_c_m);

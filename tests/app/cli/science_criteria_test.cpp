@@ -39,8 +39,7 @@ TEST(ScienceCriteria, ReEvaluationReproducesTheLiveDecisionsAndGivesEveryCriteri
         ++checked;
         applied.insert(t.assistance);
         // The stored PRA is the applied or shadow MIG zero's; the re-evaluation agrees.
-        const std::optional<double> stored =
-            t.assistance == "mig" ? t.metrics.pra : t.metrics.shadow_pra;
+        const std::optional<double> stored = t.assistance == "mig" ? t.pra() : t.shadow_pra();
         ASSERT_TRUE(stored.has_value());
         if (c.actions > 0) {
           EXPECT_NEAR(*stored, static_cast<double>(c.rejected[0]) / c.actions, 1e-12);

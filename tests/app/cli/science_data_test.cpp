@@ -17,16 +17,24 @@ using test::RecordedStudy;
 TEST(ScienceData, FirstSetIsTheFirstSetOfTheFirstSessionAndMeanOfSkipsMissingValues) {
   Participant p;
   p.trials = {MakeTrial(1, 1, 1, "none", 1.0, 0.0), MakeTrial(1, 1, 2, "none", 3.0, 1.0),
-              MakeTrial(1, 2, 1, "mig", 9.0, 1.0), MakeTrial(2, 1, 1, "none", 9.0, 1.0)};
-  p.trials[1].metrics.rms_error.reset();
+              MakeTrial(1, 1, 3, "none", 5.0, 1.0), MakeTrial(1, 2, 1, "mig", 9.0, 1.0, 0.25),
+              MakeTrial(2, 1, 1, "none", 9.0, 1.0)};
+  p.trials[2].metrics.reset();  // a complete trial whose metrics were not computed
   const std::vector<const Trial*> first = FirstSet(p);
-  ASSERT_EQ(first.size(), 2u);
+  ASSERT_EQ(first.size(), 3u);
   EXPECT_EQ(first[0], &p.trials[0]);
   EXPECT_EQ(first[1], &p.trials[1]);
-  EXPECT_DOUBLE_EQ(MeanOf(first, kBalance.field), 2.0);
-  EXPECT_DOUBLE_EQ(MeanOf(first, kSuccess.field), 0.5);
-  EXPECT_DOUBLE_EQ(MeanOf(first, kError.field), 0.5) << "only the first trial has an RMS error";
-  EXPECT_TRUE(std::isnan(MeanOf(first, &storage::TrialMetrics::pra)));
+  EXPECT_EQ(first[2], &p.trials[2]);
+  EXPECT_DOUBLE_EQ(MeanOf(first, kBalance), 2.0) << "the trial without metrics adds nothing";
+  EXPECT_DOUBLE_EQ(MeanOf(first, kSuccess), 0.5);
+  EXPECT_DOUBLE_EQ(MeanOf(first, kTimeToSuccess), 28.0);
+  EXPECT_DOUBLE_EQ(MeanOf(first, kError), 0.5);
+  EXPECT_FALSE(kError.Of(p.trials[2]));
+  EXPECT_EQ(kSuccess.Of(p.trials[1]), 1.0);
+  EXPECT_TRUE(std::isnan(MeanOf({&p.trials[2]}, kErgodic)));
+  EXPECT_FALSE(p.trials[0].pra());
+  EXPECT_EQ(p.trials[3].pra(), 0.25);
+  EXPECT_FALSE(p.trials[2].pra());
   EXPECT_TRUE(FirstSet(Participant{}).empty());
 }
 
@@ -51,7 +59,7 @@ TEST(ScienceData, LoadsEveryParticipantsCompleteTrialsInSessionSetAndTrialOrder)
       EXPECT_EQ(t.trial_number, 1);
       EXPECT_GT(t.trial_id, 0);
       EXPECT_EQ(db.GetTrial(t.trial_id).status, core::TrialStatus::kComplete);
-      EXPECT_TRUE(t.metrics.success.has_value());
+      EXPECT_TRUE(t.metrics.has_value());
     }
     EXPECT_EQ(p.trials[0].assistance, "none");
   }

@@ -24,12 +24,13 @@ inline Trial MakeTrial(int session, int set, int number, const std::string& assi
   t.set_number = set;
   t.trial_number = number;
   t.assistance = assistance;
-  t.metrics.balance_time_s = balance;
-  t.metrics.success = success;
-  t.metrics.time_to_success_s = 30.0 - balance;
-  t.metrics.rms_error = 0.5;
-  t.metrics.ergodic_metric = 0.4;
-  t.metrics.pra = pra;
+  core::TrialMetrics& m = t.metrics.emplace();
+  m.balance_time_s = balance;
+  m.success = success != 0.0;
+  m.time_to_success_s = 30.0 - balance;
+  m.rms_error = 0.5;
+  m.ergodic_metric = 0.4;
+  m.pra = pra;
   return t;
 }
 

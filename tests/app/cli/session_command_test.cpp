@@ -55,13 +55,14 @@ TEST(SessionCommand, RunsTheDueSessionAndStoresEveryTrialWithOneSamplePerFilterT
       EXPECT_EQ(t.attempt, 1);
       EXPECT_EQ(db.LoadSamples(t.id).size(), 1800u) << "30 s at 60 Hz";
       EXPECT_EQ(t.samples_dropped, 0);
-      EXPECT_TRUE(t.metrics.balance_time_s.has_value());
+      EXPECT_TRUE(t.metrics.has_value());
       EXPECT_NE(t.parameters_json.find("\"sac\""), std::string::npos);
     }
   }
   // Set 2 of whichever group: the assisted group has a PRA, the other a shadow PRA.
-  EXPECT_TRUE(trials[3].metrics.pra.has_value() || trials[3].metrics.shadow_pra.has_value());
-  EXPECT_FALSE(trials[0].metrics.pra.has_value()) << "set 1 is unassisted";
+  ASSERT_TRUE(trials[3].metrics && trials[0].metrics);
+  EXPECT_TRUE(trials[3].metrics->pra.has_value() || trials[3].metrics->shadow_pra.has_value());
+  EXPECT_FALSE(trials[0].metrics->pra.has_value()) << "set 1 is unassisted";
   // Nothing more is due.
   EXPECT_THROW(RunSession(InProcess(station, "P01"), out), CommandError);
 }

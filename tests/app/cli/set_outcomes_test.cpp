@@ -11,11 +11,12 @@ storage::TrialRecord Trial(core::TrialStatus status, double success, double bala
   storage::TrialRecord t;
   t.status = status;
   t.assistance = "mig";
-  t.metrics.success = success;
-  t.metrics.balance_time_s = balance_s;
-  t.metrics.time_to_success_s = time_to_success_s;
-  t.metrics.pra = pra;
-  t.metrics.shadow_pra = shadow_pra;
+  core::TrialMetrics& m = t.metrics.emplace();
+  m.success = success != 0.0;
+  m.balance_time_s = balance_s;
+  m.time_to_success_s = time_to_success_s;
+  m.pra = pra;
+  m.shadow_pra = shadow_pra;
   return t;
 }
 
@@ -48,6 +49,21 @@ TEST(SetOutcomes, UsesTheShadowCriterionInUnassistedTrialsAndShowsADashWithoutAn
   SetOutcomes empty;
   EXPECT_EQ(empty.trials(), 0);
   EXPECT_DOUBLE_EQ(empty.success_rate(), 0.0);
+}
+
+// A complete trial whose metrics were not computed still counts as a trial of the set: no
+// success, no balance, no time, no PRA.
+TEST(SetOutcomes, ACompleteTrialWithoutMetricsCountsAsNothingAchieved) {
+  SetOutcomes set;
+  set.Add(Trial(core::TrialStatus::kComplete, 1.0, 4.0, 10.0, 0.25, std::nullopt));
+  storage::TrialRecord bare = Trial(core::TrialStatus::kComplete, 1.0, 4.0, 10.0, 0.25, 0.5);
+  bare.metrics.reset();
+  EXPECT_TRUE(set.Add(bare));
+  EXPECT_EQ(set.trials(), 2);
+  EXPECT_DOUBLE_EQ(set.success_rate(), 0.5);
+  EXPECT_DOUBLE_EQ(set.balance_time_s(), 2.0);
+  EXPECT_DOUBLE_EQ(set.time_to_success_s(), 5.0);
+  EXPECT_EQ(set.PraText(1), "25.0");
 }
 
 }  // namespace

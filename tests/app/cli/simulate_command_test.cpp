@@ -67,11 +67,14 @@ Stored Load(const std::string& db_path) {
         std::ostringstream trial;
         trial.precision(17);
         trial << p.code << " " << s.session_number << "." << t.set_number << "." << t.trial_number
-              << "." << t.attempt << " " << t.assistance << " " << static_cast<int>(t.status) << " "
-              << t.metrics.success.value_or(-1) << " " << t.metrics.balance_time_s.value_or(-1)
-              << " " << t.metrics.time_to_success_s.value_or(-1) << " "
-              << t.metrics.rms_error.value_or(-1) << " " << t.metrics.ergodic_metric.value_or(-1)
-              << " " << t.metrics.pra.value_or(-1) << " " << t.metrics.shadow_pra.value_or(-1);
+              << "." << t.attempt << " " << t.assistance << " " << static_cast<int>(t.status);
+        if (const std::optional<core::TrialMetrics>& m = t.metrics) {
+          trial << " " << m->success << " " << m->balance_time_s << " " << m->time_to_success_s
+                << " " << m->rms_error << " " << m->ergodic_metric << " " << m->pra.value_or(-1)
+                << " " << m->shadow_pra.value_or(-1);
+        } else {
+          trial << " no metrics";
+        }
         stored.rows.push_back(trial.str());
         for (const storage::SampleRecord& x : db.LoadSamples(t.id)) {
           std::ostringstream sample;

@@ -28,6 +28,7 @@ class RecordingSink : public TrialSink {
     std::vector<TickRecord> ticks;
     TrialEnd end;
     std::optional<core::TrialMetrics> metrics;  ///< From the samples handed over at the end.
+    std::size_t metric_samples = 0;             ///< How many samples were handed over.
     const TrialSamples* buffer = nullptr;
     bool ended = false;
   };
@@ -46,6 +47,7 @@ class RecordingSink : public TrialSink {
     trial.ended = true;
     trial.buffer = end.samples.get();
     trial.metrics = end.samples->ComputeMetrics();
+    trial.metric_samples = end.samples->samples.size();
     if (release_samples) end.samples->in_use.store(false, std::memory_order_release);
     trial.end.samples.reset();  // as a sink that is done with them
   }
@@ -119,7 +121,7 @@ TEST(SessionRunner, RunsEveryPlannedTrialWithExactlyOneSamplePerFilterPeriod) {
     EXPECT_EQ(trial.ticks.size(), 120u) << "2 s at 60 Hz, trial " << i;
     EXPECT_EQ(trial.end.timing.device_ticks, 2000) << "2 s at 1 kHz, trial " << i;
     ASSERT_TRUE(trial.metrics.has_value());
-    EXPECT_DOUBLE_EQ(trial.metrics->duration_s, 2.0);
+    EXPECT_EQ(trial.metric_samples, 120u) << "the metrics cover the whole 2 s, trial " << i;
     EXPECT_EQ(trial.begin.set_index, static_cast<int>(i / 2));
     EXPECT_EQ(trial.begin.attempt, 1);
     // The trial starts hanging down at rest, with the arm re-homed to the start position.

@@ -47,7 +47,8 @@ struct SinkSetup {
   DeviceSetup setup;
 };
 
-// A swing-up that reaches the success region half way, with some actions.
+// A swing-up that reaches the success region half way, with some actions, judged by an applied
+// and a shadow criterion.
 std::shared_ptr<TrialSamples> Samples(const core::MetricParams& params, int n) {
   auto samples = std::make_shared<TrialSamples>();
   samples->params = params;
@@ -58,6 +59,8 @@ std::shared_ptr<TrialSamples> Samples(const core::MetricParams& params, int n) {
     s.u_user = i % 3 == 0 ? 2.0 : 0.0;
     s.criterion_evaluated = true;
     s.accepted = i % 6 != 0;
+    s.shadow_evaluated = true;
+    s.shadow_accepted = i % 9 != 0;
     samples->samples.push_back(s);
   }
   samples->in_use = true;
@@ -94,15 +97,21 @@ TEST(StorageTrialSink, StoresTheMetricsOfTheHandedOverSamplesAndReleasesTheirBuf
   const storage::TrialRecord t = setup.db.GetTrial(row.id);
   const core::TrialMetrics expected = core::ComputeTrialMetrics(samples->samples, setup.metrics);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_EQ(t.metrics.success, 1.0);
-  EXPECT_EQ(t.metrics.time_to_success_s, expected.time_to_success_s);
-  EXPECT_EQ(t.metrics.balance_time_s, expected.balance_time_s);
-  EXPECT_EQ(t.metrics.rms_error, expected.rms_error);
-  EXPECT_EQ(t.metrics.ergodic_metric, expected.ergodic_metric);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_TRUE(t.metrics->success);
+  EXPECT_EQ(t.metrics->success, expected.success);
+  EXPECT_EQ(t.metrics->time_to_success_s, expected.time_to_success_s);
+  EXPECT_EQ(t.metrics->balance_time_s, expected.balance_time_s);
+  EXPECT_EQ(t.metrics->rms_error, expected.rms_error);
+  EXPECT_EQ(t.metrics->ergodic_metric, expected.ergodic_metric);
   ASSERT_TRUE(expected.pra.has_value());
-  EXPECT_EQ(t.metrics.pra, expected.pra);
-  EXPECT_EQ(t.metrics.rejected_actions, expected.rejected_actions);
-  EXPECT_EQ(t.metrics.actions, expected.actions);
+  EXPECT_EQ(t.metrics->pra, expected.pra);
+  EXPECT_EQ(t.metrics->rejected_actions, expected.rejected_actions);
+  EXPECT_EQ(t.metrics->actions, expected.actions);
+  ASSERT_TRUE(expected.shadow_rejected_actions.has_value());
+  EXPECT_GT(*expected.shadow_rejected_actions, 0);
+  EXPECT_EQ(t.metrics->shadow_pra, expected.shadow_pra);
+  EXPECT_EQ(t.metrics->shadow_rejected_actions, expected.shadow_rejected_actions);
   EXPECT_EQ(t.timing.ticks, 120.0);
   EXPECT_EQ(t.timing.tick_jitter_max_s, 0.002);
   EXPECT_EQ(setup.db.LoadSamples(row.id).size(), 120u);
@@ -123,8 +132,7 @@ TEST(StorageTrialSink, ATrialWithoutSamplesIsStoredWithoutMetrics) {
   EXPECT_FALSE(end.samples->in_use.load());
   const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
   EXPECT_EQ(t.status, core::TrialStatus::kAborted);
-  EXPECT_FALSE(t.metrics.rms_error.has_value());
-  EXPECT_FALSE(t.metrics.success.has_value());
+  EXPECT_FALSE(t.metrics.has_value());
 }
 
 // Each set's parameter JSON is built at SetSession (before the first trial, off the filter loop)
@@ -178,7 +186,7 @@ TEST(StorageTrialSink, TrialBoundariesDoNotWaitForAStalledDisk) {
   ASSERT_TRUE(writer.Flush(std::chrono::seconds(10))) << writer.stats().last_error;
   const storage::TrialRecord t = setup.db.GetTrial(writer.row(sink.trial()).id);
   EXPECT_EQ(t.status, core::TrialStatus::kComplete);
-  EXPECT_TRUE(t.metrics.ergodic_metric.has_value());
+  EXPECT_TRUE(t.metrics.has_value());
   EXPECT_EQ(setup.db.LoadSamples(t.id).size(), 30u);
 }
 

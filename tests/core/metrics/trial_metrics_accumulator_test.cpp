@@ -34,7 +34,6 @@ std::vector<MetricSample> MixedTrial(int n, unsigned seed) {
 }
 
 void ExpectSame(const TrialMetrics& a, const TrialMetrics& b) {
-  EXPECT_EQ(a.duration_s, b.duration_s);
   EXPECT_EQ(a.success, b.success);
   EXPECT_EQ(a.time_to_success_s, b.time_to_success_s);
   EXPECT_EQ(a.balance_time_s, b.balance_time_s);

@@ -26,10 +26,13 @@ TEST(TrialMetrics, ConstantTrajectoryAtTheGoal) {
   EXPECT_TRUE(m.success);
   EXPECT_EQ(m.time_to_success_s, 0.0);
   EXPECT_NEAR(m.balance_time_s, 30.0, 1e-9);
-  EXPECT_NEAR(m.duration_s, 30.0, 1e-9);
   EXPECT_EQ(m.rms_error, 0.0);
   EXPECT_FALSE(m.pra.has_value());
   EXPECT_FALSE(m.shadow_pra.has_value());
+  // No criterion judged a sample: no count of rejections, applied or shadow.
+  EXPECT_EQ(m.actions, 0);
+  EXPECT_FALSE(m.rejected_actions.has_value());
+  EXPECT_FALSE(m.shadow_rejected_actions.has_value());
 }
 
 TEST(TrialMetrics, HangingDownHasRmsOneAndNeverSucceeds) {
@@ -86,6 +89,7 @@ TEST(TrialMetrics, PraCountsRejectedActionsAboveTheDeadBand) {
   EXPECT_EQ(m.rejected_actions, 2);
   EXPECT_DOUBLE_EQ(*m.pra, 2.0 / 6.0);
   EXPECT_FALSE(m.shadow_pra.has_value());
+  EXPECT_FALSE(m.shadow_rejected_actions.has_value());
   // A wider dead-band leaves −3 and 5 (−3 rejected).
   MetricParams wide;
   wide.pra_deadband_mps2 = 2.5;
@@ -103,8 +107,12 @@ TEST(TrialMetrics, PraIsEmptyWithoutACriterionAndShadowPraIsReportedApart) {
   }
   const TrialMetrics m = ComputeTrialMetrics(samples, MetricParams{});
   EXPECT_FALSE(m.pra.has_value());
+  EXPECT_FALSE(m.rejected_actions.has_value());
+  EXPECT_EQ(m.actions, 0) << "actions count the samples an applied criterion judged";
+  // Of the shadow's three actions (2, −2, 3) it would have rejected −2.
   ASSERT_TRUE(m.shadow_pra.has_value());
   EXPECT_DOUBLE_EQ(*m.shadow_pra, 1.0 / 3.0);
+  EXPECT_EQ(m.shadow_rejected_actions, 1);
 }
 
 TEST(TrialMetrics, RejectsBadParametersAndEmptyTrialsNamingThem) {

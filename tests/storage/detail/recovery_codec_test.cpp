@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -78,16 +79,83 @@ TEST(RecoveryCodec, OutcomeJsonReadsBackWithAbsentMetrics) {
   o.actor = {"operator:test", "pressed"};
   const nlohmann::json j = OutcomeJson(o);
   EXPECT_TRUE(j.at("metrics").at("pra").is_null());
+  EXPECT_TRUE(j.at("metrics").at("rejected_actions").is_null());
+  // A flag and a count are numbers, as the columns hold them.
+  EXPECT_TRUE(j.at("metrics").at("success").is_number_float());
+  EXPECT_EQ(j.at("metrics").at("success").get<double>(), 0.0);
+  EXPECT_EQ(j.at("metrics").at("actions").get<double>(), 900.0);
+  EXPECT_EQ(j.at("metrics").at("shadow_rejected_actions").get<double>(), 115.0);
   const TrialOutcome back = OutcomeFromJson(j);
   EXPECT_EQ(back.status, core::TrialStatus::kAborted);
   EXPECT_EQ(back.reason, "e-stop");
   EXPECT_EQ(back.ended_at, o.ended_at);
-  EXPECT_EQ(back.metrics.pra, std::nullopt);
-  EXPECT_EQ(back.metrics.shadow_pra, o.metrics.shadow_pra);
+  ASSERT_TRUE(back.metrics);
+  EXPECT_FALSE(back.metrics->success);
+  EXPECT_EQ(back.metrics->actions, 900);
+  EXPECT_EQ(back.metrics->pra, std::nullopt);
+  EXPECT_EQ(back.metrics->rejected_actions, std::nullopt);
+  EXPECT_EQ(back.metrics->shadow_pra, o.metrics->shadow_pra);
+  EXPECT_EQ(back.metrics->shadow_rejected_actions, 115);
+  EXPECT_EQ(back.metrics->ergodic_metric, o.metrics->ergodic_metric);
   EXPECT_EQ(back.timing.tick_jitter_p99_s, o.timing.tick_jitter_p99_s);
   EXPECT_EQ(back.actor.who, "operator:test");
   EXPECT_EQ(back.actor.why, "pressed");
   EXPECT_THROW(OutcomeFromJson(nlohmann::json::object()), nlohmann::json::exception);
+}
+
+TEST(RecoveryCodec, AnEndWithoutMetricsHasEveryMetricNullAndReadsBackWithout) {
+  TrialOutcome o = MakeOutcome(4);
+  o.metrics.reset();
+  const nlohmann::json j = OutcomeJson(o);
+  ASSERT_EQ(j.at("metrics").size(), kTrialMetricsFields.size());
+  for (const auto& [name, value] : j.at("metrics").items()) EXPECT_TRUE(value.is_null()) << name;
+  EXPECT_FALSE(OutcomeFromJson(j).metrics);
+}
+
+// The end as the program before schema 3 wrote it: no shadow_rejected_actions, which reads as
+// not recorded; everything else as it was.
+TEST(RecoveryCodec, AnEndOfAnEarlierFileReadsWithTheShadowCountEmpty) {
+  const nlohmann::json j = nlohmann::json::parse(R"({
+    "actor": {"who": "hsc session run", "why": ""},
+    "ended_at": "2026-05-28T20:27:10.500Z",
+    "metrics": {"actions": 900.0, "balance_time_s": 0.4, "ergodic_metric": 0.25, "pra": 0.25,
+                "rejected_actions": 225.0, "rms_error": 0.626, "shadow_pra": 0.125,
+                "success": 1.0, "time_to_success_s": 7.25},
+    "reason": "", "status": "complete",
+    "timing": {"device_round_trip_p99_s": null, "overruns": 0.0, "tick_jitter_max_s": 0.0011,
+               "tick_jitter_p99_s": 0.00025, "tick_period_mean_s": 0.016666666666666666,
+               "ticks": 1800.0}})");
+  const TrialOutcome o = OutcomeFromJson(j);
+  EXPECT_EQ(o.status, core::TrialStatus::kComplete);
+  EXPECT_EQ(o.ended_at, base::ParseUtc("2026-05-28T20:27:10.500Z"));
+  ASSERT_TRUE(o.metrics);
+  EXPECT_TRUE(o.metrics->success);
+  EXPECT_EQ(o.metrics->time_to_success_s, 7.25);
+  EXPECT_EQ(o.metrics->balance_time_s, 0.4);
+  EXPECT_EQ(o.metrics->rms_error, 0.626);
+  EXPECT_EQ(o.metrics->ergodic_metric, 0.25);
+  EXPECT_EQ(o.metrics->pra, 0.25);
+  EXPECT_EQ(o.metrics->shadow_pra, 0.125);
+  EXPECT_EQ(o.metrics->actions, 900);
+  EXPECT_EQ(o.metrics->rejected_actions, 225);
+  EXPECT_FALSE(o.metrics->shadow_rejected_actions);
+  EXPECT_EQ(o.timing.ticks, 1800.0);
+  EXPECT_FALSE(o.timing.device_round_trip_p99_s);
+}
+
+TEST(RecoveryCodec, MetricsThatAreNotWholeOrAFieldOfFormatOneThatIsMissingAreRefused) {
+  nlohmann::json j = OutcomeJson(MakeOutcome(4));
+  j["metrics"]["rms_error"] = nullptr;  // the others are there: not a whole record
+  try {
+    OutcomeFromJson(j);
+    ADD_FAILURE() << "accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("field rms_error is empty"), std::string::npos)
+        << e.what();
+  }
+  nlohmann::json missing = OutcomeJson(MakeOutcome(4));
+  missing["timing"].erase("overruns");  // of schema 1: every format-1 file has it
+  EXPECT_THROW(OutcomeFromJson(missing), nlohmann::json::exception);
 }
 
 }  // namespace
