@@ -249,7 +249,7 @@ constexpr std::array<T, (N + ...)> Concat(const std::array<T, N>&... parts) {
   return out;
 }
 
-inline constexpr std::array<Field<TrialRecord>, 12> kTrialHead{{
+inline constexpr std::array<Field<TrialRecord>, 1> kTrialId{{
     {"trial_id",
      "",
      "integer",
@@ -259,6 +259,13 @@ inline constexpr std::array<Field<TrialRecord>, 12> kTrialHead{{
      {},
      "PRIMARY KEY",
      kWrittenByDatabase},
+}};
+
+}  // namespace detail
+
+/// Which trial a TrialRecord is: its session, set, trial and attempt (the UNIQUE key of table
+/// `trials`, and the recovery file's `trial`).
+inline constexpr std::array<Field<TrialRecord>, 4> kTrialKeyFields{{
     {"session_id",
      "",
      "integer",
@@ -289,6 +296,11 @@ inline constexpr std::array<Field<TrialRecord>, 12> kTrialHead{{
      "trial"},
     {"attempt", "", "integer",
      "1 for the first try of this trial, 2 after an abort and repeat, ...", &TrialRecord::attempt},
+}};
+
+namespace detail {
+
+inline constexpr std::array<Field<TrialRecord>, 7> kTrialRow{{
     {"assistance", "", "text", "assistance mode applied: none, mig, ocip, ...",
      &TrialRecord::assistance},
     {"shadow_criterion", "", "text", "criterion evaluated but never applied; empty when none",
@@ -326,7 +338,13 @@ inline constexpr std::array<Field<TrialRecord>, 12> kTrialHead{{
      kWrittenAtEnd},
 }};
 
-inline constexpr std::array<Field<TrialRecord>, 2> kTrialTail{{
+/// The trial's metrics and timing QC as fields of the trial, written at its end.
+inline constexpr auto kTrialMetrics =
+    OfOptionalPart(&TrialRecord::metrics, kTrialMetricsFields, kWrittenAtEnd);
+inline constexpr auto kTrialTiming = OfPart(&TrialRecord::timing, kTimingQcFields, kWrittenAtEnd);
+
+/// The dropped-sample counts, written at the trial's end.
+inline constexpr std::array<Field<TrialRecord>, 2> kTrialDropped{{
     {"samples_dropped",
      "1",
      "integer",
@@ -347,19 +365,15 @@ inline constexpr std::array<Field<TrialRecord>, 2> kTrialTail{{
      kWrittenAtEnd},
 }};
 
-/// The trial's metrics and timing QC as fields of the trial, written at its end.
-inline constexpr auto kTrialMetrics =
-    OfOptionalPart(&TrialRecord::metrics, kTrialMetricsFields, kWrittenAtEnd);
-inline constexpr auto kTrialTiming = OfPart(&TrialRecord::timing, kTimingQcFields, kWrittenAtEnd);
-
 }  // namespace detail
 
 /// TrialRecord with its core::TrialMetrics and TimingQc: the columns of table `trials`, and of
 /// `trials.csv`, in this order within each schema version (a later version's columns are appended
 /// to the table the earlier ones made, and go last in the export). The row is inserted with the
 /// kWrittenAtStart fields and ended with the kWrittenAtEnd ones.
-inline constexpr auto kTrialFields = detail::Concat(detail::kTrialHead, detail::kTrialMetrics,
-                                                    detail::kTrialTiming, detail::kTrialTail);
+inline constexpr auto kTrialFields =
+    detail::Concat(detail::kTrialId, kTrialKeyFields, detail::kTrialRow, detail::kTrialMetrics,
+                   detail::kTrialTiming, detail::kTrialDropped);
 
 /// SessionSetup, a session's set-up at the robot: the last columns of `sessions` and
 /// `sessions.csv`.

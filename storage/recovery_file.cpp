@@ -26,6 +26,7 @@ using detail::GetDeviceSample;
 using detail::GetSample;
 using detail::kDeviceBytes;
 using detail::kExtension;
+using detail::kRowFields;
 using detail::kSampleBytes;
 using detail::OutcomeFromJson;
 using detail::OutcomeJson;
@@ -34,6 +35,8 @@ using detail::PutSample;
 using detail::Reader;
 using detail::SyncDirectory;
 using detail::SystemError;
+using detail::TrialFieldsFromJson;
+using detail::TrialFieldsJson;
 using detail::WriteNewFile;
 using detail::Writer;
 
@@ -47,6 +50,16 @@ constexpr std::size_t kCrcBytes = 4;
 constexpr std::uint32_t kHasOutcome = 1U << 0;
 constexpr std::uint32_t kZlibDevice = 1U << 8;
 
+// The trial a file's data is of, as a trial row with only its key set.
+TrialRecord KeyOf(const RecoveryData& data) {
+  TrialRecord key;
+  key.session_id = data.session_id;
+  key.set_number = data.set_number;
+  key.trial_number = data.trial_number;
+  key.attempt = data.attempt;
+  return key;
+}
+
 }  // namespace
 
 fs::path RecoveryDirectory(const fs::path& database) {
@@ -57,26 +70,20 @@ std::vector<std::uint8_t> EncodeRecoveryFile(const RecoveryData& data) {
   nlohmann::json meta = {{"trial_id", data.trial_id},
                          {"reason", data.reason},
                          {"written_at", base::FormatUtc(base::NowUtc())}};
-  if (data.session_id != 0) {
-    meta["trial"] = {{"session_id", data.session_id},
-                     {"set_number", data.set_number},
-                     {"trial_number", data.trial_number},
-                     {"attempt", data.attempt}};
-  }
+  // The trial row's fields go by their field table (record_fields.hpp): `trial` its key, `row`
+  // the rest of what its insert writes, the dropped counts at the top level beside `outcome`.
   if (data.row) {
-    meta["trial"] = {{"session_id", data.row->session_id},
-                     {"set_number", data.row->set_number},
-                     {"trial_number", data.row->trial_number},
-                     {"attempt", data.row->attempt}};
-    meta["row"] = {{"assistance", data.row->assistance},
-                   {"shadow_criterion", data.row->shadow_criterion},
-                   {"parameters_json", data.row->parameters_json},
-                   {"started_at", base::FormatUtc(data.row->started_at)}};
+    meta["trial"] = TrialFieldsJson(kTrialKeyFields, *data.row);
+    meta["row"] = TrialFieldsJson(kRowFields, *data.row);
+  } else if (data.session_id != 0) {
+    meta["trial"] = TrialFieldsJson(kTrialKeyFields, KeyOf(data));
   }
   if (data.outcome) {
     meta["outcome"] = OutcomeJson(*data.outcome);
-    meta["samples_dropped"] = data.samples_dropped;
-    meta["device_samples_dropped"] = data.device_samples_dropped;
+    TrialRecord dropped;
+    dropped.samples_dropped = data.samples_dropped;
+    dropped.device_samples_dropped = data.device_samples_dropped;
+    meta.update(TrialFieldsJson(detail::kTrialDropped, dropped));
   }
   const std::string meta_text = meta.dump();
   std::vector<std::uint8_t> out;
@@ -157,29 +164,24 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
     }
     data.reason = meta.value("reason", std::string());
     if (meta.contains("trial")) {
-      const auto& trial = meta.at("trial");
-      data.session_id = trial.at("session_id").get<std::int64_t>();
-      data.set_number = trial.at("set_number").get<int>();
-      data.trial_number = trial.at("trial_number").get<int>();
-      data.attempt = trial.at("attempt").get<int>();
+      TrialRecord key;
+      TrialFieldsFromJson(kTrialKeyFields, meta.at("trial"), key);
+      data.session_id = key.session_id;
+      data.set_number = key.set_number;
+      data.trial_number = key.trial_number;
+      data.attempt = key.attempt;
     }
     if (meta.contains("row")) {
-      const auto& row = meta.at("row");
-      TrialRecord& t = data.row.emplace();
-      t.session_id = data.session_id;
-      t.set_number = data.set_number;
-      t.trial_number = data.trial_number;
-      t.attempt = data.attempt;
-      t.assistance = row.at("assistance").get<std::string>();
-      t.shadow_criterion = row.at("shadow_criterion").get<std::string>();
-      t.parameters_json = row.at("parameters_json").get<std::string>();
-      t.started_at = base::ParseUtc(row.at("started_at").get<std::string>());
+      TrialRecord& t = data.row.emplace(KeyOf(data));
+      TrialFieldsFromJson(kRowFields, meta.at("row"), t);
     }
     if (data.trial_id == 0 && !data.row) fail("names no trial and carries no trial row");
     if ((flags & kHasOutcome) != 0) {
       data.outcome = OutcomeFromJson(meta.at("outcome"));
-      data.samples_dropped = meta.value("samples_dropped", std::int64_t{0});
-      data.device_samples_dropped = meta.value("device_samples_dropped", std::int64_t{0});
+      TrialRecord dropped;
+      TrialFieldsFromJson(detail::kTrialDropped, meta, dropped);
+      data.samples_dropped = dropped.samples_dropped;
+      data.device_samples_dropped = dropped.device_samples_dropped;
     }
   } catch (const nlohmann::json::exception& e) {
     fail(std::string("has metadata that is not as expected: ") + e.what());

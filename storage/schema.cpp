@@ -106,7 +106,7 @@ std::string Version1() {
       "\n);\nCREATE INDEX sessions_by_participant ON sessions(participant_id, session_number);\n";
   sql += "CREATE TABLE trials (\n";
   sql += ColumnDefinitions<TrialRecord>(kTrialFields, 1, kTrialsWidth);
-  sql += ",\n  UNIQUE (session_id, set_number, trial_number, attempt)\n);\n";
+  sql += ",\n  UNIQUE (" + ColumnList<TrialRecord>(kTrialKeyFields) + ")\n);\n";
   sql += "CREATE INDEX trials_by_status ON trials(status);\n";
   sql += "CREATE TABLE samples (\n";
   sql += "  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),\n";

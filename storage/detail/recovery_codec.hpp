@@ -55,6 +55,28 @@ static_assert(kSampleBytes == 11 * 8 + 1 && kDeviceBytes == 8 + 5 * 4 + 4,
 /// file (it keeps its default then, as the column of an older row is NULL or its DEFAULT).
 constexpr int kFormat1Schema = 2;
 
+/// The trial row fields that a file's `row` carries, beside the key (kTrialKeyFields) in its
+/// `trial`: those the writer inserts a row with and writes only then (not the status, which is
+/// `running` at the insert), in table order.
+constexpr std::size_t RowFieldCount() {
+  std::size_t n = 0;
+  for (const auto& f : kTrialFields) {
+    n += f.written == kWrittenAtStart && FindField(kTrialKeyFields, f.name) == nullptr ? 1 : 0;
+  }
+  return n;
+}
+constexpr std::array<Field<TrialRecord>, RowFieldCount()> RowFields() {
+  std::array<Field<TrialRecord>, RowFieldCount()> out{};
+  std::size_t at = 0;
+  for (const auto& f : kTrialFields) {
+    if (f.written == kWrittenAtStart && FindField(kTrialKeyFields, f.name) == nullptr) {
+      out[at++] = f;
+    }
+  }
+  return out;
+}
+inline constexpr auto kRowFields = RowFields();
+
 constexpr const char* kExtension = ".hscrec";
 constexpr const char* kTempExtension = ".hscrec.tmp";
 

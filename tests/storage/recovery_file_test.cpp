@@ -130,5 +130,35 @@ TEST(RecoveryFile, FileWithoutTrialIdOrRowIsRefused) {
   EXPECT_THROW(DecodeRecoveryFile(EncodeRecoveryFile(data), "test"), RecoveryFileError);
 }
 
+// Files an earlier program left on disk: format 1 without the shadow's rejected actions.
+TEST(RecoveryFile, AFileOfTheProgramBeforeSchemaThreeReadsWithItsRowItsEndAndItsCounts) {
+  const RecoveryData back = DecodeRecoveryFile(FormatOneFileWithRow(3), "0-1.hscrec");
+  EXPECT_EQ(back.trial_id, 0);
+  EXPECT_EQ(back.session_id, 3);
+  EXPECT_EQ(back.set_number, 2);
+  EXPECT_EQ(back.trial_number, 3);
+  EXPECT_EQ(back.attempt, 4);
+  EXPECT_EQ(back.reason, "database hsc.db: disk full");
+  ASSERT_TRUE(back.row);
+  EXPECT_EQ(back.row->session_id, 3);
+  EXPECT_EQ(back.row->set_number, 2);
+  EXPECT_EQ(back.row->trial_number, 3);
+  EXPECT_EQ(back.row->attempt, 4);
+  EXPECT_EQ(back.row->assistance, "mig");
+  EXPECT_EQ(back.row->shadow_criterion, "mig");
+  EXPECT_EQ(back.row->parameters_json, R"({"t_s": 0.0166667})");
+  EXPECT_EQ(back.row->started_at, base::ParseUtc("2026-05-28T20:26:40.125Z"));
+  ASSERT_EQ(back.samples.size(), 2u);
+  EXPECT_EQ(back.samples[1].theta_rad, MakeSample(9, 1).theta_rad);
+  ASSERT_TRUE(back.outcome);
+  EXPECT_EQ(back.outcome->status, core::TrialStatus::kComplete);
+  ASSERT_TRUE(back.outcome->metrics);
+  EXPECT_EQ(back.outcome->metrics->rejected_actions, 225);
+  EXPECT_EQ(back.outcome->metrics->shadow_pra, 0.125);
+  EXPECT_FALSE(back.outcome->metrics->shadow_rejected_actions);
+  EXPECT_EQ(back.samples_dropped, 5);
+  EXPECT_EQ(back.device_samples_dropped, 6);
+}
+
 }  // namespace
 }  // namespace hsc::storage

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <fstream>
+#include <vector>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/recovery_file.hpp"
@@ -67,6 +69,45 @@ TEST(RecoveryFile, FileWithTheTrialRowInsertsItOnceEvenWhenImportedTwice) {
   EXPECT_EQ(db.recovery().files.imported[0].device_samples_already_stored, 1500);
   EXPECT_EQ(db.connection().QueryInt("SELECT count(*) FROM trials"), 1);
   EXPECT_EQ(db.LoadSamples(id).size(), 30u);
+}
+
+// A file an earlier program left (format 1, before schema 3) imports into today's database: its
+// row, samples and end, with the shadow's rejected actions not recorded (NULL).
+TEST(RecoveryFile, AFileOfTheProgramBeforeSchemaThreeStillImports) {
+  TempDir dir("hsc-storage");
+  const fs::path path = dir / "hsc.db";
+  std::int64_t session = 0;
+  {
+    Database db = Database::Open(path);
+    const StudyRecord study = MakeStudy(db);
+    session = MakeSession(db, MakeParticipant(db, study.id, "P1").id).id;
+  }
+  fs::create_directory(RecoveryDirectory(path));
+  {
+    const std::vector<std::uint8_t> bytes = FormatOneFileWithRow(session);
+    std::ofstream out(RecoveryDirectory(path) / "0-1.hscrec", std::ios::binary);
+    out.write(reinterpret_cast<const char*>(bytes.data()),
+              static_cast<std::streamsize>(bytes.size()));
+  }
+  Database db = Database::Open(path);
+  ASSERT_EQ(db.recovery().files.imported.size(), 1u)
+      << ::testing::PrintToString(db.recovery().problems);
+  const std::int64_t id = db.recovery().files.imported[0].trial_id;
+  ASSERT_NE(id, 0);
+  const TrialRecord t = db.GetTrial(id);
+  EXPECT_EQ(t.session_id, session);
+  EXPECT_EQ(t.set_number, 2);
+  EXPECT_EQ(t.trial_number, 3);
+  EXPECT_EQ(t.attempt, 4);
+  EXPECT_EQ(t.started_at, base::ParseUtc("2026-05-28T20:26:40.125Z"));
+  EXPECT_EQ(t.status, core::TrialStatus::kComplete);
+  EXPECT_EQ(t.samples_dropped, 5);
+  ASSERT_TRUE(t.metrics);
+  EXPECT_EQ(t.metrics->actions, 900);
+  EXPECT_EQ(t.metrics->shadow_pra, 0.125);
+  EXPECT_FALSE(t.metrics->shadow_rejected_actions);
+  EXPECT_EQ(db.LoadSamples(id).size(), 2u);
+  EXPECT_FALSE(fs::exists(RecoveryDirectory(path) / "0-1.hscrec"));
 }
 
 }  // namespace

@@ -158,5 +158,33 @@ TEST(RecoveryCodec, MetricsThatAreNotWholeOrAFieldOfFormatOneThatIsMissingAreRef
   EXPECT_THROW(OutcomeFromJson(missing), nlohmann::json::exception);
 }
 
+// The trial's key and row as the hand-written metadata of format 1 had them: the same keys and
+// value types, so that files of either program read in the other.
+TEST(RecoveryCodec, TheTrialKeyAndRowHaveTheKeysAndTypesFormatOneWrote) {
+  TrialRecord t = MakeTrial(3, 2, 5, 2);
+  t.started_at = UtcTime(std::chrono::milliseconds(1'780'000'000'125));
+  EXPECT_EQ(TrialFieldsJson(kTrialKeyFields, t),
+            nlohmann::json::parse(
+                R"({"session_id": 3, "set_number": 2, "trial_number": 5, "attempt": 2})"));
+  EXPECT_EQ(TrialFieldsJson(kRowFields, t),
+            nlohmann::json::parse(R"({"assistance": "mig", "shadow_criterion": "mig",
+              "parameters_json": "{\"t_s\": 0.0166667, \"duration_s\": 30, \"dead_band_m_s2\": 0.5}",
+              "started_at": "2026-05-28T20:26:40.125Z"})"));
+  TrialRecord back;
+  TrialFieldsFromJson(kTrialKeyFields, TrialFieldsJson(kTrialKeyFields, t), back);
+  TrialFieldsFromJson(kRowFields, TrialFieldsJson(kRowFields, t), back);
+  EXPECT_EQ(back.session_id, 3);
+  EXPECT_EQ(back.set_number, 2);
+  EXPECT_EQ(back.trial_number, 5);
+  EXPECT_EQ(back.attempt, 2);
+  EXPECT_EQ(back.assistance, "mig");
+  EXPECT_EQ(back.shadow_criterion, "mig");
+  EXPECT_EQ(back.parameters_json, t.parameters_json);
+  EXPECT_EQ(back.started_at, t.started_at);
+  EXPECT_THROW(
+      TrialFieldsFromJson(kTrialKeyFields, nlohmann::json::parse(R"({"session_id": 3})"), back),
+      nlohmann::json::exception);
+}
+
 }  // namespace
 }  // namespace hsc::storage::detail
