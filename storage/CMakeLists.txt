@@ -1,7 +1,7 @@
 # hsc_storage: SQLite schema, migrations, writer thread, recovery, CSV export.
-# Its records are plain types the app maps core and protocol types into, and core's records it
-# stores as they are (the device sample); of the other folders it needs base (the shared pieces)
-# and core. SQLite, zlib and nlohmann-json are PRIVATE.
+# Its records are plain types the app maps protocol types into; the records core defines (a
+# trial's status and metrics, the device sample) it stores as they are, so it uses base's and
+# core's headers. SQLite, zlib and nlohmann-json are PRIVATE.
 find_package(SQLite3 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

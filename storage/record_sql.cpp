@@ -35,11 +35,12 @@ constexpr std::string_view SqlType() {
     return "REAL";
   } else if constexpr (std::is_same_v<T, bool> || std::is_same_v<T, int> ||
                        std::is_same_v<T, std::int64_t> || std::is_same_v<T, std::uint32_t> ||
-                       std::is_same_v<T, std::optional<bool>>) {
+                       std::is_same_v<T, std::optional<bool>> ||
+                       std::is_same_v<T, std::optional<int>>) {
     return "INTEGER";
   } else if constexpr (std::is_same_v<T, std::string> || std::is_same_v<T, UtcTime> ||
                        std::is_same_v<T, std::optional<UtcTime>> ||
-                       std::is_same_v<T, TrialStatus>) {
+                       std::is_same_v<T, core::TrialStatus>) {
     return "TEXT";
   } else {
     static_assert(kAlwaysFalse<T>, "a field type without an SQL type");
@@ -95,10 +96,11 @@ std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_inde
     if (!IsOptional<T>::value && field.sql_constraint != "PRIMARY KEY") out += " NOT NULL";
     if (!field.sql_default.empty()) out += " DEFAULT " + std::string(field.sql_default);
     if (!field.sql_constraint.empty()) out += " " + std::string(field.sql_constraint);
-    if constexpr (std::is_same_v<T, TrialStatus>) {
+    if constexpr (std::is_same_v<T, core::TrialStatus>) {
       out += "\n" + std::string(check_indent, ' ') + "CHECK (" + std::string(field.name) + " IN (";
-      for (std::size_t i = 0; i < kTrialStatuses.size(); ++i) {
-        out += std::string(i == 0 ? "'" : ", '") + ToString(kTrialStatuses[i]) + "'";
+      for (std::size_t i = 0; i < core::kTrialStatuses.size(); ++i) {
+        out += std::string(i == 0 ? "'" : ", '") + std::string(ToString(core::kTrialStatuses[i])) +
+               "'";
       }
       out += "))";
     }
@@ -144,6 +146,8 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
         statement.Bind(index, static_cast<std::int64_t>(value ? 1 : 0));
       } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
         statement.Bind(index, value ? std::optional<std::int64_t>(*value ? 1 : 0) : std::nullopt);
+      } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+        statement.Bind(index, value ? std::optional<std::int64_t>(*value) : std::nullopt);
       } else if constexpr (std::is_same_v<T, float>) {
         statement.Bind(index, static_cast<double>(value));
       } else if constexpr (std::is_same_v<T, std::uint32_t>) {
@@ -156,7 +160,7 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
         } else {
           statement.BindNull(index);
         }
-      } else if constexpr (std::is_same_v<T, TrialStatus>) {
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
         statement.Bind(index, ToString(value));
       } else {
         statement.Bind(index, value);
@@ -170,6 +174,7 @@ int BindFields(Statement& statement, int first_index, std::span<const Field<Reco
 template <typename Record>
 void ReadFields(const Statement& statement, int first_column, std::span<const Field<Record>> fields,
                 Record& record) {
+  ClearOptionalParts(fields, record);
   int column = first_column;
   for (const Field<Record>& f : fields) {
     VisitField(f, record, [&](auto& value) {
@@ -190,18 +195,25 @@ void ReadFields(const Statement& statement, int first_column, std::span<const Fi
         value = base::ParseUtc(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<UtcTime>>) {
         if (!statement.IsNull(column)) value = base::ParseUtc(statement.Text(column));
-      } else if constexpr (std::is_same_v<T, TrialStatus>) {
-        value = ParseTrialStatus(statement.Text(column));
+      } else if constexpr (std::is_same_v<T, core::TrialStatus>) {
+        value = core::ParseTrialStatus(statement.Text(column));
       } else if constexpr (std::is_same_v<T, std::optional<double>>) {
         value = statement.OptionalReal(column);
       } else if constexpr (std::is_same_v<T, std::optional<bool>>) {
         if (!statement.IsNull(column)) value = statement.Int(column) != 0;
+      } else if constexpr (std::is_same_v<T, std::optional<int>>) {
+        if (!statement.IsNull(column)) value = static_cast<int>(statement.Int(column));
+      } else if constexpr (IsOptionalPartSlot<T>::value) {
+        if (!statement.IsNull(column)) value.Set(statement.Real(column), f.name);
       } else {
         static_assert(kAlwaysFalse<T>, "a field type that cannot be read");
       }
     });
     ++column;
   }
+  CheckOptionalParts(fields, record, [&](std::size_t i) {
+    return statement.IsNull(first_column + static_cast<int>(i));
+  });
 }
 
 #define HSC_RECORD_SQL(Record)                                                              \

@@ -6,10 +6,13 @@
 #include <string>
 
 #include "hsc/base/utc_time.hpp"
+#include "hsc/core/metrics/trial_metrics.hpp"
+#include "hsc/core/records/trial_status.hpp"
 
-/// Plain records of the clinic's database. The app maps the core and protocol types into these;
-/// storage itself knows nothing of the control science. Units are in the field names; times are
-/// UTC wall-clock instants stored as ISO 8601 text.
+/// Plain records of the clinic's database. A trial's status and metrics are core's records
+/// (core::TrialStatus, core::TrialMetrics), stored as they are; the app maps the other core and
+/// protocol types into these. Units are in the field names; times are UTC wall-clock instants
+/// stored as ISO 8601 text.
 namespace hsc::storage {
 
 /// A UTC wall-clock instant with millisecond resolution (what the database stores).
@@ -98,22 +101,6 @@ struct SessionRecord {
   SessionSetup setup;
 };
 
-enum class TrialStatus { kRunning, kComplete, kAborted, kIncomplete };
-
-/// Metrics of one trial (ARCHITECTURE §3); empty when not computed. PRA is empty, not 0, when no
-/// criterion was evaluated.
-struct TrialMetrics {
-  std::optional<double> success;            ///< 1 when the success region was reached, else 0
-  std::optional<double> time_to_success_s;  ///< the trial duration if never reached
-  std::optional<double> balance_time_s;
-  std::optional<double> rms_error;  ///< sqrt(mean θ²)/π, dimensionless
-  std::optional<double> ergodic_metric;
-  std::optional<double> pra;         ///< rejected actions / actions of the applied criterion
-  std::optional<double> shadow_pra;  ///< the same for the shadow criterion (never applied)
-  std::optional<double> actions;     ///< samples with |u_user| above the dead-band
-  std::optional<double> rejected_actions;
-};
-
 /// Timing quality of one trial, as measured by the session runner.
 struct TimingQc {
   std::optional<double> ticks;  ///< filter ticks run
@@ -137,9 +124,9 @@ struct TrialRecord {
   std::string parameters_json = "{}";  ///< every task, controller and metric parameter
   UtcTime started_at{};
   std::optional<UtcTime> ended_at;
-  TrialStatus status = TrialStatus::kRunning;
+  core::TrialStatus status = core::TrialStatus::kRunning;
   std::string status_reason;
-  TrialMetrics metrics;
+  std::optional<core::TrialMetrics> metrics;  ///< empty until computed at the trial's end
   TimingQc timing;
   std::int64_t samples_dropped = 0;         ///< filter samples lost to a full hand-off queue
   std::int64_t device_samples_dropped = 0;  ///< device samples lost to a full hand-off queue
@@ -147,10 +134,10 @@ struct TrialRecord {
 
 /// How a trial ended.
 struct TrialOutcome {
-  TrialStatus status = TrialStatus::kComplete;  ///< complete, aborted or incomplete
-  std::string reason;                           ///< required for aborted and incomplete
+  core::TrialStatus status = core::TrialStatus::kComplete;  ///< complete, aborted or incomplete
+  std::string reason;                                       ///< required for aborted and incomplete
   UtcTime ended_at{};
-  TrialMetrics metrics;
+  std::optional<core::TrialMetrics> metrics;  ///< empty when they were not computed
   TimingQc timing;
   Actor actor;  ///< who ended it (an abort is audited)
 };
@@ -196,11 +183,9 @@ struct AuditEvent {
   std::string details_json = "{}";
 };
 
-/// "running", "complete", "aborted", "incomplete".
-const char* ToString(TrialStatus status);
+/// "running", "complete", "aborted", "incomplete" (a trial's status has core::ToString).
 const char* ToString(SessionStatus status);
 /// @throws std::invalid_argument naming the text and the accepted values.
-TrialStatus ParseTrialStatus(const std::string& text);
 SessionStatus ParseSessionStatus(const std::string& text);
 
 }  // namespace hsc::storage

@@ -23,7 +23,7 @@ StudyData LoadStudyData(storage::Database& db, const std::string& study_code) {
       // The last complete attempt of each set and trial number.
       std::map<std::pair<int, int>, storage::TrialRecord> latest;
       for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
-        if (t.status != storage::TrialStatus::kComplete) continue;
+        if (t.status != core::TrialStatus::kComplete) continue;
         auto [it, inserted] = latest.try_emplace({t.set_number, t.trial_number}, t);
         if (!inserted && t.attempt > it->second.attempt) it->second = t;
       }
@@ -59,10 +59,10 @@ std::vector<const Trial*> FirstSet(const Participant& p) {
   return first;
 }
 
-double MeanOf(const std::vector<const Trial*>& trials, Field field) {
+double MeanOf(const std::vector<const Trial*>& trials, const Measure& measure) {
   std::vector<double> v;
   for (const Trial* t : trials) {
-    if (const std::optional<double>& value = t->metrics.*field) v.push_back(*value);
+    if (const std::optional<double> value = measure.Of(*t)) v.push_back(*value);
   }
   return Mean(v);
 }

@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <optional>
+#include <string_view>
 #include <thread>
 #include <utility>
 
@@ -85,19 +87,6 @@ bool StorageTrialSink::HasRoom(std::uint32_t device_samples) {
 
 namespace {
 
-// The stored form of the core metrics.
-void StoreMetrics(const core::TrialMetrics& m, storage::TrialMetrics* out) {
-  out->success = m.success ? 1.0 : 0.0;
-  out->time_to_success_s = m.time_to_success_s;
-  out->balance_time_s = m.balance_time_s;
-  out->rms_error = m.rms_error;
-  out->ergodic_metric = m.ergodic_metric;
-  out->pra = m.pra;
-  out->shadow_pra = m.shadow_pra;
-  out->actions = m.actions;
-  if (m.pra) out->rejected_actions = m.rejected_actions;
-}
-
 // Retries a hand-off for up to 10 s of waiting when allowed; once otherwise.
 template <typename Push>
 bool HandOver(bool wait, Push&& push) {
@@ -168,9 +157,17 @@ bool StorageTrialSink::PushDeviceBatch(const device::DeviceSampleBatch& batch) {
 }
 
 void StorageTrialSink::EndTrial(const TrialEnd& end) {
+  // A runner ends a trial complete or aborted (TrialEnd); any other status is a programmer's
+  // error, not an end to store.
+  if (end.status != core::TrialStatus::kComplete && end.status != core::TrialStatus::kAborted) {
+    const std::string_view status = core::ToString(end.status);
+    std::fprintf(stderr,
+                 "StorageTrialSink::EndTrial: a trial ended %.*s; expected complete or aborted\n",
+                 static_cast<int>(status.size()), status.data());
+    std::abort();
+  }
   storage::TrialOutcome outcome;
-  outcome.status = end.status == TrialStatus::kComplete ? storage::TrialStatus::kComplete
-                                                        : storage::TrialStatus::kAborted;
+  outcome.status = end.status;
   outcome.reason = end.reason;
   outcome.ended_at = base::NowUtc();
   outcome.actor = {actor_, end.reason};
@@ -180,15 +177,13 @@ void StorageTrialSink::EndTrial(const TrialEnd& end) {
   // The metrics are computed on the writer's thread, just before the end is written; the
   // samples' buffer goes back to the runner then.
   writer_.EndTrial(trial_, outcome, [samples = end.samples](storage::TrialOutcome& stored) {
-    std::optional<core::TrialMetrics> metrics;
     try {
-      metrics = samples->ComputeMetrics();
+      stored.metrics = samples->ComputeMetrics();
     } catch (...) {
       samples->in_use.store(false, std::memory_order_release);
       throw;  // recorded by the writer; the end is stored without metrics
     }
     samples->in_use.store(false, std::memory_order_release);
-    if (metrics) StoreMetrics(*metrics, &stored.metrics);
   });
 }
 

@@ -4,6 +4,8 @@
 
 #include <fstream>
 #include <set>
+#include <string>
+#include <vector>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/tests/support/child_process.hpp"
@@ -25,7 +27,7 @@ StudyRecord FillStudy(Database& db) {
   ParticipantRecord a = MakeParticipant(db, study.id, "P001");
   ParticipantRecord b = MakeParticipant(db, study.id, "SIM-02", "sex=F");
   int key = 0;
-  auto trial = [&](std::int64_t session, int set, int number, int attempt, TrialStatus status,
+  auto trial = [&](std::int64_t session, int set, int number, int attempt, core::TrialStatus status,
                    DeviceEncoding encoding) {
     const std::int64_t id = db.BeginTrial(MakeTrial(session, set, number, attempt));
     std::vector<SampleRecord> samples;
@@ -38,22 +40,22 @@ StudyRecord FillStudy(Database& db) {
     db.AppendSamples(id, 60, std::span(samples).subspan(60), &second, 1);
     TrialOutcome outcome = MakeOutcome(id);
     outcome.status = status;
-    if (status != TrialStatus::kComplete) outcome.reason = "stopped, by \"operator\"";
-    if (status == TrialStatus::kAborted) outcome.metrics = {};
+    if (status != core::TrialStatus::kComplete) outcome.reason = "stopped, by \"operator\"";
+    if (status == core::TrialStatus::kAborted) outcome.metrics.reset();
     db.EndTrial(id, outcome);
     ++key;
   };
   const SessionRecord s1 = MakeSession(db, a.id, 1);
-  trial(s1.id, 1, 1, 1, TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
-  trial(s1.id, 1, 2, 1, TrialStatus::kAborted, DeviceEncoding::kZlibFloat32);
-  trial(s1.id, 1, 2, 2, TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
+  trial(s1.id, 1, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
+  trial(s1.id, 1, 2, 1, core::TrialStatus::kAborted, DeviceEncoding::kZlibFloat32);
+  trial(s1.id, 1, 2, 2, core::TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
   db.EndSession(s1.id, SessionStatus::kComplete, "", {"op", ""});
   const SessionRecord b1 = MakeSession(db, b.id, 1);
-  trial(b1.id, 1, 1, 1, TrialStatus::kIncomplete, DeviceEncoding::kRawFloat32);
+  trial(b1.id, 1, 1, 1, core::TrialStatus::kIncomplete, DeviceEncoding::kRawFloat32);
   db.EndSession(b1.id, SessionStatus::kIncomplete, "robot fault", {"op", ""});
   const SessionRecord b1again = MakeSession(db, b.id, 1);
-  trial(b1again.id, 1, 1, 1, TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
-  trial(b1again.id, 2, 1, 1, TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
+  trial(b1again.id, 1, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kRawFloat32);
+  trial(b1again.id, 2, 1, 1, core::TrialStatus::kComplete, DeviceEncoding::kZlibFloat32);
   db.EndSession(b1again.id, SessionStatus::kComplete, "", {"op", ""});
   db.WithdrawParticipant(b.id, {}, "moved away, \"far\"\nno follow-up", {"op", ""});
   return study;
@@ -115,6 +117,51 @@ TEST(Exporter, RefusesANonEmptyDirectoryAndAnUnknownStudy) {
   EXPECT_THROW(ExportStudy(db, study.id, dir / "out"), std::invalid_argument);
   EXPECT_THROW(ExportStudy(db, study.id + 7, dir / "other"), std::invalid_argument);
   EXPECT_EQ(std::set<fs::path>(fs::directory_iterator(dir / "out"), {}).size(), 1u);
+}
+
+// trials.csv as the program before schema 3 wrote it, then the columns added since: an
+// analysis script that reads columns by position still finds every earlier one.
+TEST(Exporter, TrialsColumnsOfEarlierVersionsKeepTheirPlacesAndLaterOnesComeLast) {
+  const std::vector<std::string> before = {"trial_id",
+                                           "participant",
+                                           "group",
+                                           "session",
+                                           "session_id",
+                                           "set",
+                                           "trial",
+                                           "attempt",
+                                           "assistance",
+                                           "shadow_criterion",
+                                           "status",
+                                           "status_reason",
+                                           "started_at",
+                                           "ended_at",
+                                           "success",
+                                           "time_to_success_s",
+                                           "balance_time_s",
+                                           "rms_error",
+                                           "ergodic_metric",
+                                           "pra",
+                                           "shadow_pra",
+                                           "actions",
+                                           "rejected_actions",
+                                           "ticks",
+                                           "tick_period_mean_s",
+                                           "tick_jitter_p99_s",
+                                           "tick_jitter_max_s",
+                                           "overruns",
+                                           "device_round_trip_p99_s",
+                                           "samples_dropped",
+                                           "device_samples_dropped",
+                                           "n_samples",
+                                           "samples_file",
+                                           "device_file",
+                                           "parameters_json"};
+  std::vector<std::string> names;
+  for (const ColumnSpec& c : TrialsColumns()) names.push_back(c.name);
+  std::vector<std::string> want = before;
+  want.push_back("shadow_rejected_actions");
+  EXPECT_EQ(names, want);
 }
 
 TEST(Exporter, DictionaryNamesEveryColumnOnceWithAUnit) {

@@ -22,7 +22,7 @@ using hsc::test::TempDir;
 TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   RecoveryData data = MakeData(7, 40, 300);
   TrialOutcome outcome = MakeOutcome(7);
-  outcome.status = TrialStatus::kAborted;
+  outcome.status = core::TrialStatus::kAborted;
   outcome.reason = "participant asked to stop";
   outcome.ended_at = UtcTime(std::chrono::milliseconds(1'780'000'000'250));
   data.outcome = outcome;
@@ -60,11 +60,12 @@ TEST(RecoveryFile, RoundTripsEverySampleTheOutcomeAndTheCounts) {
   EXPECT_EQ(back.device_samples[299].mode, MakeDeviceSample(7, 2299).mode);
   EXPECT_EQ(back.device_samples[299].faults, MakeDeviceSample(7, 2299).faults);
   ASSERT_TRUE(back.outcome);
-  EXPECT_EQ(back.outcome->status, TrialStatus::kAborted);
+  EXPECT_EQ(back.outcome->status, core::TrialStatus::kAborted);
   EXPECT_EQ(back.outcome->reason, outcome.reason);
   EXPECT_EQ(back.outcome->ended_at, outcome.ended_at);
-  EXPECT_EQ(back.outcome->metrics.ergodic_metric, outcome.metrics.ergodic_metric);
-  EXPECT_EQ(back.outcome->metrics.pra, outcome.metrics.pra);
+  ASSERT_TRUE(back.outcome->metrics);
+  EXPECT_EQ(back.outcome->metrics->ergodic_metric, outcome.metrics->ergodic_metric);
+  EXPECT_EQ(back.outcome->metrics->pra, outcome.metrics->pra);
   EXPECT_EQ(back.outcome->timing.tick_jitter_p99_s, outcome.timing.tick_jitter_p99_s);
   EXPECT_EQ(back.outcome->actor.who, "operator:test");
   EXPECT_EQ(back.samples_dropped, 3);
@@ -128,6 +129,36 @@ TEST(RecoveryFile, DirectoryThatCannotBeMadeIsAClearError) {
 TEST(RecoveryFile, FileWithoutTrialIdOrRowIsRefused) {
   const RecoveryData data = MakeData(0, 3, 0);
   EXPECT_THROW(DecodeRecoveryFile(EncodeRecoveryFile(data), "test"), RecoveryFileError);
+}
+
+// Files an earlier program left on disk: format 1 without the shadow's rejected actions.
+TEST(RecoveryFile, AFileOfTheProgramBeforeSchemaThreeReadsWithItsRowItsEndAndItsCounts) {
+  const RecoveryData back = DecodeRecoveryFile(FormatOneFileWithRow(3), "0-1.hscrec");
+  EXPECT_EQ(back.trial_id, 0);
+  EXPECT_EQ(back.session_id, 3);
+  EXPECT_EQ(back.set_number, 2);
+  EXPECT_EQ(back.trial_number, 3);
+  EXPECT_EQ(back.attempt, 4);
+  EXPECT_EQ(back.reason, "database hsc.db: disk full");
+  ASSERT_TRUE(back.row);
+  EXPECT_EQ(back.row->session_id, 3);
+  EXPECT_EQ(back.row->set_number, 2);
+  EXPECT_EQ(back.row->trial_number, 3);
+  EXPECT_EQ(back.row->attempt, 4);
+  EXPECT_EQ(back.row->assistance, "mig");
+  EXPECT_EQ(back.row->shadow_criterion, "mig");
+  EXPECT_EQ(back.row->parameters_json, R"({"t_s": 0.0166667})");
+  EXPECT_EQ(back.row->started_at, base::ParseUtc("2026-05-28T20:26:40.125Z"));
+  ASSERT_EQ(back.samples.size(), 2u);
+  EXPECT_EQ(back.samples[1].theta_rad, MakeSample(9, 1).theta_rad);
+  ASSERT_TRUE(back.outcome);
+  EXPECT_EQ(back.outcome->status, core::TrialStatus::kComplete);
+  ASSERT_TRUE(back.outcome->metrics);
+  EXPECT_EQ(back.outcome->metrics->rejected_actions, 225);
+  EXPECT_EQ(back.outcome->metrics->shadow_pra, 0.125);
+  EXPECT_FALSE(back.outcome->metrics->shadow_rejected_actions);
+  EXPECT_EQ(back.samples_dropped, 5);
+  EXPECT_EQ(back.device_samples_dropped, 6);
 }
 
 }  // namespace
