@@ -4,6 +4,8 @@
 #include <cstddef>
 #include <limits>
 #include <numbers>
+#include <stdexcept>
+#include <string>
 
 namespace hsc::protocols::detail {
 namespace {
@@ -27,6 +29,18 @@ auto Number(const Context& c, const std::string& what, Range range) {
   return [&c, what, range](const Json& v, const std::string& p) {
     return ReadNumber(c, v, p, what, range);
   };
+}
+
+// A section's values must also pass core's own checks, the rules a session applies when it
+// starts (written once, in core): a file they refuse is refused when it is loaded, not at the
+// robot. The file's own ranges above only say what a field can hold.
+template <typename Params>
+void CheckWithCore(const Context& c, const std::string& pointer, const Params& params) {
+  try {
+    core::Validate(params);
+  } catch (const std::invalid_argument& e) {
+    c.Fail(pointer, std::string("expected values core accepts: ") + e.what());
+  }
 }
 
 }  // namespace
@@ -72,6 +86,7 @@ core::CriterionParams ReadCriterion(const Context& c, const Json& value, const s
       break;
     }
   }
+  CheckWithCore(c, pointer, criterion);
   return criterion;
 }
 
@@ -169,6 +184,7 @@ core::NominalControllerParams ReadController(const Context& c, const Json& value
                  FormatNumber(h.exit_theta_dot_radps));
     }
   }
+  CheckWithCore(c, pointer, s);
   return s;
 }
 
@@ -198,6 +214,7 @@ core::MetricParams ReadMetrics(const Context& c, const Json& value, const std::s
              Number(c, "an acceleration (m/s^2)", NonNegative()));
   Optionally(o, "rms_variant", &m.rms_variant,
              [&](const Json& v, const std::string& p) { return ReadRmsVariant(c, v, p); });
+  CheckWithCore(c, pointer, m);
   return m;
 }
 
