@@ -702,4 +702,14 @@ constexpr const Field<Record>* FindField(const std::array<Field<Record>, N>& fie
   return nullptr;
 }
 
+/// Whether a field is called `name`. Unlike comparing FindField's pointer, usable in constant
+/// expressions under the sanitizers too (GCC does not fold a global's address there).
+template <typename Record, std::size_t N>
+constexpr bool HasField(const std::array<Field<Record>, N>& fields, std::string_view name) {
+  for (const Field<Record>& f : fields) {
+    if (f.name == name) return true;
+  }
+  return false;
+}
+
 }  // namespace hsc::storage

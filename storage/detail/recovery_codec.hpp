@@ -61,7 +61,7 @@ constexpr int kFormat1Schema = 2;
 constexpr std::size_t RowFieldCount() {
   std::size_t n = 0;
   for (const auto& f : kTrialFields) {
-    n += f.written == kWrittenAtStart && FindField(kTrialKeyFields, f.name) == nullptr ? 1 : 0;
+    n += f.written == kWrittenAtStart && !HasField(kTrialKeyFields, f.name) ? 1 : 0;
   }
   return n;
 }
@@ -69,7 +69,7 @@ constexpr std::array<Field<TrialRecord>, RowFieldCount()> RowFields() {
   std::array<Field<TrialRecord>, RowFieldCount()> out{};
   std::size_t at = 0;
   for (const auto& f : kTrialFields) {
-    if (f.written == kWrittenAtStart && FindField(kTrialKeyFields, f.name) == nullptr) {
+    if (f.written == kWrittenAtStart && !HasField(kTrialKeyFields, f.name)) {
       out[at++] = f;
     }
   }
