@@ -18,6 +18,7 @@ add_library(hsc_device STATIC
   loop_timing.cpp
   participant_spec.cpp
   period_stats.cpp
+  person_participant.cpp
   real_time.cpp
   replay_participant.cpp
   safety_supervisor.cpp

@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -21,7 +22,6 @@ namespace {
 ParticipantSpec ParseParticipantSpec(std::string_view text) {
   ParticipantSpec spec;
   if (text == "none") return spec;
-  constexpr std::string_view kSynthetic = "synthetic";
   constexpr std::string_view kReplay = "replay:";
   if (text.substr(0, kReplay.size()) == kReplay) {
     spec.kind = ParticipantKind::kReplay;
@@ -29,48 +29,117 @@ ParticipantSpec ParseParticipantSpec(std::string_view text) {
     if (spec.file.empty()) Refuse(text, "expected a file name after \"replay:\"");
     return spec;
   }
-  if (text.substr(0, kSynthetic.size()) == kSynthetic) {
+  std::string_view rest;
+  std::string expected;
+  if (text.substr(0, 9) == "synthetic") {
     spec.kind = ParticipantKind::kSynthetic;
-    std::string_view rest = text.substr(kSynthetic.size());
-    if (rest.empty()) return spec;
-    if (rest.front() != ':') Refuse(text, "expected \"synthetic:skill=S,seed=N\"");
-    rest.remove_prefix(1);
-    while (!rest.empty()) {
-      const std::size_t comma = rest.find(',');
-      const std::string_view item = rest.substr(0, comma);
-      rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-      const std::size_t eq = item.find('=');
-      if (eq == std::string_view::npos) {
-        Refuse(text, "\"" + std::string(item) + "\": expected key=value (skill or seed)");
-      }
-      const std::string_view key = item.substr(0, eq);
-      const std::string value(item.substr(eq + 1));
-      if (key == "skill") {
-        std::size_t used = 0;
-        double skill = std::nan("");
-        try {
-          skill = std::stod(value, &used);
-        } catch (const std::exception&) {
-          used = 0;
-        }
-        if (used != value.size() || value.empty() || !(skill >= 0.0 && skill <= 1.0)) {
-          Refuse(text, "skill=" + value + ": expected a number in [0, 1]");
-        }
-        spec.skill = skill;
-      } else if (key == "seed") {
-        std::uint64_t seed = 0;
-        const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), seed);
-        if (error != std::errc{} || end != value.data() + value.size() || value.empty()) {
-          Refuse(text, "seed=" + value + ": expected an unsigned integer");
-        }
-        spec.seed = seed;
-      } else {
-        Refuse(text, "unknown key \"" + std::string(key) + "\": expected skill or seed");
-      }
-    }
-    return spec;
+    rest = text.substr(9);
+    expected = "skill or seed";
+  } else if (text.substr(0, 6) == "person") {
+    spec.kind = ParticipantKind::kPerson;
+    rest = text.substr(6);
+    expected = "skill, seed, person, fast, slow or intent";
+  } else {
+    Refuse(text,
+           "expected \"none\", \"person:skill=S,seed=N\", \"synthetic:skill=S,seed=N\" or "
+           "\"replay:FILE\"");
   }
-  Refuse(text, "expected \"none\", \"synthetic:skill=S,seed=N\" or \"replay:FILE\"");
+  if (rest.empty()) return spec;
+  if (rest.front() != ':') Refuse(text, "expected a ':' and key=value items (" + expected + ")");
+  rest.remove_prefix(1);
+  const auto number = [&](const std::string& key, const std::string& value, double low,
+                          double high) {
+    std::size_t used = 0;
+    double x = std::nan("");
+    try {
+      x = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != value.size() || value.empty() || !(x >= low && x <= high)) {
+      char range[64];
+      std::snprintf(range, sizeof range, "[%g, %g]", low, high);
+      Refuse(text, key + "=" + value + ": expected a number in " + range);
+    }
+    return x;
+  };
+  const bool person = spec.kind == ParticipantKind::kPerson;
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string_view::npos) {
+      Refuse(text, "\"" + std::string(item) + "\": expected key=value (" + expected + ")");
+    }
+    const std::string key(item.substr(0, eq));
+    const std::string value(item.substr(eq + 1));
+    const auto unsigned_integer = [&] {
+      std::uint64_t seed = 0;
+      const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), seed);
+      if (error != std::errc{} || end != value.data() + value.size() || value.empty()) {
+        Refuse(text, key + "=" + value + ": expected an unsigned integer");
+      }
+      return seed;
+    };
+    if (key == "skill") {
+      spec.skill = number(key, value, 0.0, 1.0);
+    } else if (key == "seed") {
+      spec.seed = unsigned_integer();
+    } else if (person && key == "person") {
+      spec.person_seed = unsigned_integer();
+    } else if (person && key == "fast") {
+      spec.learning.fast = number(key, value, 0.0, 1.0);
+    } else if (person && key == "slow") {
+      spec.learning.slow = number(key, value, 0.0, 1.0);
+    } else if (person && key == "intent") {
+      if (value != "on" && value != "off") Refuse(text, "intent=" + value + ": expected on or off");
+      spec.intent = value == "on";
+    } else {
+      Refuse(text, "unknown key \"" + key + "\": expected " + expected);
+    }
+  }
+  if (person && spec.learning.fast + spec.learning.slow > 1.0) {
+    Refuse(text, "fast + slow = " + std::to_string(spec.learning.fast + spec.learning.slow) +
+                     ": expected at most 1");
+  }
+  return spec;
+}
+
+std::string_view ParticipantModelVersion(ParticipantKind kind) {
+  switch (kind) {
+    case ParticipantKind::kNone:
+      return "none";
+    case ParticipantKind::kSynthetic:
+      return "synthetic/1";
+    case ParticipantKind::kReplay:
+      return "replay/1";
+    case ParticipantKind::kPerson:
+      return kPersonModelVersion;
+  }
+  return "none";
+}
+
+std::string FormatParticipantSpec(const ParticipantSpec& spec) {
+  const auto exact = [](double x) {
+    char text[40];
+    std::snprintf(text, sizeof text, "%.17g", x);
+    return std::string(text);
+  };
+  switch (spec.kind) {
+    case ParticipantKind::kNone:
+      return "none";
+    case ParticipantKind::kReplay:
+      return "replay:" + spec.file;
+    case ParticipantKind::kSynthetic:
+      return "synthetic:skill=" + exact(spec.skill) + ",seed=" + std::to_string(spec.seed);
+    case ParticipantKind::kPerson:
+      return "person:skill=" + exact(spec.skill) + ",seed=" + std::to_string(spec.seed) +
+             ",person=" + std::to_string(spec.person_seed.value_or(spec.seed)) +
+             ",fast=" + exact(spec.learning.fast) + ",slow=" + exact(spec.learning.slow) +
+             ",intent=" + (spec.intent ? "on" : "off");
+  }
+  return "none";
 }
 
 std::unique_ptr<Participant> MakeParticipant(const ParticipantSpec& spec,
@@ -82,6 +151,10 @@ std::unique_ptr<Participant> MakeParticipant(const ParticipantSpec& spec,
       return std::make_unique<SyntheticParticipant>(context, spec.skill, spec.seed);
     case ParticipantKind::kReplay:
       return std::make_unique<ReplayParticipant>(ReplayParticipant::FromCsv(spec.file));
+    case ParticipantKind::kPerson:
+      return std::make_unique<PersonParticipant>(
+          context, PersonSpec{spec.skill, spec.seed, spec.person_seed.value_or(spec.seed),
+                              spec.learning, spec.intent, DefaultPersonLearningRule()});
   }
   return std::make_unique<NoParticipant>();
 }

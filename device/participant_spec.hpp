@@ -5,30 +5,49 @@
 //   "none"                          nobody pushes
 //   "synthetic:skill=S,seed=N"      SyntheticParticipant, S in [0, 1], N an unsigned integer
 //                                   (either key may be left out: skill 0.5, seed 1)
+//   "person:skill=S,seed=N,person=P,fast=F,slow=L,intent=on|off"
+//                                   PersonParticipant (the default of `hsc simulate`): initial
+//                                   skill, the seed of this session's randomness, the seed of
+//                                   the person's own fixed traits (default: seed), the learning
+//                                   carried in from earlier sessions (fast, slow ≥ 0, sum ≤ 1;
+//                                   default 0) and intent (default on; off: the same person's
+//                                   motor noise with no plan at all)
 //   "replay:FILE"                   ReplayParticipant of FILE's handle-force column (an
 //                                   exported trial's `_device.csv`), from each trial's start
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <string_view>
 
 #include "hsc/device/device_config.hpp"
 #include "hsc/device/participant.hpp"
+#include "hsc/device/person_participant.hpp"
 
 namespace hsc::device {
 
-enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay };
+enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay, kPerson };
 
 struct ParticipantSpec {
   ParticipantKind kind = ParticipantKind::kNone;
-  double skill = 0.5;      ///< kSynthetic
-  std::uint64_t seed = 1;  ///< kSynthetic
-  std::string file;        ///< kReplay
+  double skill = 0.5;                        ///< kSynthetic, kPerson
+  std::uint64_t seed = 1;                    ///< kSynthetic, kPerson
+  std::optional<std::uint64_t> person_seed;  ///< kPerson (empty: seed)
+  PersonLearning learning;                   ///< kPerson
+  bool intent = true;                        ///< kPerson
+  std::string file;                          ///< kReplay
 };
 
 /// @throws std::invalid_argument naming the spec, the bad part and what was expected.
 ParticipantSpec ParseParticipantSpec(std::string_view text);
+
+/// The model and its version, recorded with every trial: "none", "synthetic/1", "person/1",
+/// "replay/1".
+std::string_view ParticipantModelVersion(ParticipantKind kind);
+
+/// The spec's canonical text (every key, numbers exact): parses back to an equal spec.
+std::string FormatParticipantSpec(const ParticipantSpec& spec);
 
 /// Builds the model. @throws std::invalid_argument / std::runtime_error (replay file unreadable
 /// or without a force column).

@@ -37,6 +37,22 @@ void Validate(const PopulationParams& params) {
   }
 }
 
+PopulationParams CohortFor(std::string_view protocol_id) {
+  PopulationParams cohort;
+  // Fitted on each study's unassisted data (device/README.md, "Calibration"): the OCIP study's
+  // unassisted column, and the MIG study's control group (whose three sets are all
+  // unassisted), which the paper reports as the more skilled cohort.
+  if (protocol_id == "ocip-study") {
+    cohort.skill_mean = 0.15;
+    cohort.skill_sd = 0.15;
+    cohort.skill_min = 0.0;
+  } else if (protocol_id == "mig-study") {
+    cohort.skill_mean = 0.45;
+    cohort.skill_sd = 0.15;
+  }
+  return cohort;
+}
+
 std::uint64_t DeriveSeed(std::uint64_t seed, std::uint64_t index, std::uint64_t stream) {
   return Mix(Mix(Mix(seed) ^ index) ^ stream);
 }

@@ -6,6 +6,7 @@
 // draws do not depend on how many others there are or in which order they run.
 
 #include <cstdint>
+#include <string_view>
 
 namespace hsc::device {
 
@@ -16,6 +17,11 @@ struct PopulationParams {
   double skill_min = 0.05;
   double skill_max = 0.95;
 };
+
+/// The cohort a simulated study of a shipped protocol draws from (device/README.md,
+/// "Calibration"): fitted per study on its unassisted data; the default population for any
+/// other protocol id.
+PopulationParams CohortFor(std::string_view protocol_id);
 
 /// @throws std::invalid_argument naming the field unless 0 ≤ min < max ≤ 1, sd ≥ 0 and the
 ///         mean lies in [min, max].

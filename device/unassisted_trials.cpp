@@ -53,7 +53,9 @@ struct UnassistedTrials::Impl {
           params.metrics.sample_period_s = opts.filter_period_s;
           return params;
         }()) {
+    if (options.assistance) control.emplace(*options.assistance);
     samples.reserve(static_cast<std::size_t>(options.trial_s / options.filter_period_s) + 4);
+    decisions.reserve(samples.capacity());
     Control(ControlKind::kDisable);
     DeviceControl control;
     control.kind = ControlKind::kSetLimits;
@@ -91,7 +93,8 @@ struct UnassistedTrials::Impl {
     command.seq = ++seq;
     command.mode = mode;
     command.trial_id = mode == FilterMode::kTrial ? trial_id : 0;
-    command.action = core::FilterAction::kAccept;
+    command.action = mode == FilterMode::kTrial ? next_action : core::FilterAction::kAccept;
+    command.u_applied_mps2 = mode == FilterMode::kTrial ? next_u_applied : 0.0;
     command.ticks_to_advance = core::DeviceTicksInPeriod(trial_period >= 0 ? trial_period : period,
                                                          options.filter_period_s, config.period_s);
     ++period;
@@ -138,9 +141,12 @@ struct UnassistedTrials::Impl {
     // The trial, from rest hanging down over the cart where it is, through the same filter
     // tick as a session's, without a controller or criterion.
     ++trial_id;
-    tick.BeginTrial(nullptr, displayed.x);
+    tick.BeginTrial(control ? &*control : nullptr, displayed.x);
+    next_action = core::FilterAction::kAccept;
+    next_u_applied = 0.0;
     displayed.x = tick.state();
     samples.clear();
+    decisions.clear();
     const std::int64_t trial_periods = periods(options.trial_s);
     for (std::int64_t k = 0; k < trial_periods; ++k) {
       Exchange(FilterMode::kTrial, k);
@@ -149,6 +155,9 @@ struct UnassistedTrials::Impl {
         throw std::runtime_error("unassisted trials: the device ran no tick in a trial period");
       }
       samples.push_back(core::ToMetricSample(*result));
+      decisions.push_back(result->decision);
+      next_action = result->decision.action;
+      next_u_applied = result->decision.u_applied;
       displayed.x = result->x;
       displayed.trial_time_s = result->t_s;
     }
@@ -168,7 +177,11 @@ struct UnassistedTrials::Impl {
   DeviceSampleBatch batch;
   core::TaskState displayed;
   core::FilterTick tick;
+  std::optional<core::SharedControl> control;
+  core::FilterAction next_action = core::FilterAction::kAccept;
+  double next_u_applied = 0.0;
   std::vector<core::MetricSample> samples;
+  std::vector<core::Decision> decisions;
 };
 
 UnassistedTrials::UnassistedTrials(const UnassistedTrialsOptions& options,
@@ -179,6 +192,10 @@ UnassistedTrials::~UnassistedTrials() = default;
 
 const std::vector<core::MetricSample>& UnassistedTrials::RunTrial() {
   return impl_->RunTrial();
+}
+
+const std::vector<core::Decision>& UnassistedTrials::decisions() const {
+  return impl_->decisions;
 }
 
 }  // namespace hsc::device

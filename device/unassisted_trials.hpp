@@ -7,12 +7,17 @@
 // core::FilterTick, the filter period the session runner runs (the same device ticks per period,
 // the same pendulum integration), without a controller or criterion; the participant sees only
 // the displayed task state, one filter period late. No nominal controller and no disk, so a
-// trial costs only its device ticks.
+// trial costs only its device ticks. With `assistance` set, the same harness runs assisted
+// trials: every period's decision of that shared control (controller, applied and shadow
+// criterion) reaches the handle on the next period's ticks, as in a session, so the participant
+// models' sanity checks can compare criteria without storage.
 
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <vector>
 
+#include "hsc/core/filter/shared_control.hpp"
 #include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/core/model/cart_pendulum.hpp"
 #include "hsc/device/device_config.hpp"
@@ -26,8 +31,9 @@ struct UnassistedTrialsOptions {
   double trial_s = 30.0;
   double countdown_s = 3.0;
   double rest_s = 5.0;  ///< Between trials (re-homing runs at least this long, until done).
-  double initial_theta_rad = 3.141592653589793;  ///< Every trial starts at rest here.
-  std::uint64_t arm_seed = 1;                    ///< Sensor noise of the simulated arm.
+  double initial_theta_rad = 3.141592653589793;         ///< Every trial starts at rest here.
+  std::uint64_t arm_seed = 1;                           ///< Sensor noise of the simulated arm.
+  std::optional<core::SharedControlParams> assistance;  ///< Empty: every input accepted.
 };
 
 class UnassistedTrials {
@@ -44,6 +50,9 @@ class UnassistedTrials {
   /// Rest (re-home), countdown and one trial; returns its samples, one per filter period
   /// (valid until the next call). @throws std::runtime_error when the device faults.
   const std::vector<core::MetricSample>& RunTrial();
+  /// The decisions of the last trial's periods, one per sample (everything accepted and u_c 0
+  /// without assistance).
+  const std::vector<core::Decision>& decisions() const;
 
  private:
   struct Impl;

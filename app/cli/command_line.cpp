@@ -193,8 +193,9 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_option("--participant-profile", session.participant_profile,
                   "participant profile in --profile (default: the file's default)");
   sub->add_option("--participant-model", session.participant_model,
-                  "simulated device: synthetic:skill=S,seed=N or replay:FILE (an exported "
-                  "trial's _device.csv, replayed from each trial's start)");
+                  "simulated device: person:skill=S,seed=N[,…] (device/participant_spec.hpp), "
+                  "synthetic:skill=S,seed=N or replay:FILE (an exported trial's _device.csv, "
+                  "replayed from each trial's start)");
   sub->add_option("--display", session.display, "window, offscreen or none")
       ->check(CLI::IsMember({"window", "offscreen", "none"}));
   sub->add_option("--participant-window", session.participant_window,
@@ -401,6 +402,12 @@ SubCommand AddSimulateCommand(CLI::App& app, const std::atomic<bool>* interrupte
                            "YYYY-MM-DD the simulated study starts (default today)");
   simulate_cmd->add_flag("--device-samples", simulate.device_samples,
                          "also store the 1 kHz device samples (slow, large)");
+  simulate_cmd->add_option("--participant-model", simulate.participant_model,
+                           "person (default), person-no-intent, synthetic, none or replay:FILE");
+  simulate_cmd->add_option("--skill-mean", simulate.skill_mean,
+                           "mean initial skill of the cohort (default: the protocol's cohort)");
+  simulate_cmd->add_option("--skill-sd", simulate.skill_sd,
+                           "SD of the cohort's initial skill (default: the protocol's cohort)");
   simulate_cmd->add_option("--progress", o->progress, "auto, bar, lines or none")
       ->check(CLI::IsMember({"auto", "bar", "lines", "none"}));
   return {simulate_cmd, [o, interrupted](std::ostream& out) {

@@ -100,7 +100,7 @@ int RunDemo(const DemoOptions& options, std::ostream& out) {
     session.device = "dds";
     session.domain = options.domain;
     session.participant_model =
-        "synthetic:skill=" + std::to_string(p.skill) + ",seed=" + std::to_string(p.seed);
+        "person:skill=" + std::to_string(p.skill) + ",seed=" + std::to_string(p.seed);
     session.display = "offscreen";
     session.clock = "lockstep";
     session.operator_name = "demo";

@@ -19,6 +19,8 @@
 #include "hsc/app/cli/set_outcomes.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
+#include "hsc/device/participant_spec.hpp"
+#include "hsc/device/person_participant.hpp"
 #include "hsc/device/synthetic_population.hpp"
 #include "hsc/protocols/allocation.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
@@ -171,6 +173,43 @@ void PrintOutcomes(storage::Database& db, const std::string& study_code,
   }
 }
 
+// The participant model of a simulated study (SimulateOptions::participant_model).
+struct ModelChoice {
+  std::string name;
+  bool person = false;  // person or person-no-intent: learning carried between sessions
+  bool intent = true;
+};
+
+ModelChoice ParseModelChoice(const std::string& text) {
+  ModelChoice choice;
+  choice.name = text;
+  if (text == "person") {
+    choice.person = true;
+  } else if (text == "person-no-intent") {
+    choice.person = true;
+    choice.intent = false;
+  } else if (text == "synthetic" || text == "none") {
+  } else if (text.rfind("replay:", 0) == 0 && text.size() > 7) {
+  } else {
+    throw CommandError("--participant-model " + text +
+                       ": expected person, person-no-intent, synthetic, none or replay:FILE");
+  }
+  return choice;
+}
+
+// What a person learned in one stored session, applied in trial order (PersonLearning's rule,
+// the same the model applies online after each trial it sees).
+device::PersonLearning LearnedInSession(storage::Database& db, std::int64_t participant_id,
+                                        int session_number, device::PersonLearning learning) {
+  for (const storage::SessionRecord& s : db.ListSessions(participant_id)) {
+    if (s.session_number != session_number) continue;
+    for (const storage::TrialRecord& t : db.ListTrialsOfSession(s.id)) {
+      if (t.metrics) learning = device::AfterTrial(learning, t.metrics->rms_error);
+    }
+  }
+  return learning;
+}
+
 }  // namespace
 
 int RunSimulate(const SimulateOptions& options, std::ostream& out) {
@@ -200,7 +239,23 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
   if (count == 0) {
     for (const protocols::Group& group : protocol.groups) count += group.target;
   }
-  const device::PopulationParams population;
+  device::PopulationParams population = device::CohortFor(protocol.id);
+  if (options.skill_mean) population.skill_mean = *options.skill_mean;
+  if (options.skill_sd) population.skill_sd = *options.skill_sd;
+  try {
+    device::Validate(population);
+  } catch (const std::invalid_argument& e) {
+    throw CommandError(std::string("--skill-mean/--skill-sd: ") + e.what());
+  }
+  const ModelChoice model = ParseModelChoice(options.participant_model);
+  if (model.person && protocol.metrics.rms_variant != core::RmsVariant::kAngleOnly) {
+    throw CommandError("--participant-model " + options.participant_model +
+                       ": the person model learns from each trial's angle-only RMS error, but "
+                       "protocol '" +
+                       protocol.id +
+                       "' stores the full-state variant; use "
+                       "--participant-model synthetic");
+  }
 
   // The station, the statistician's table and the study. What these print goes to `log`.
   std::ostringstream log;
@@ -266,8 +321,10 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
   storage::Database db = OpenStation(options.db_path, "hsc simulate");
   std::mutex db_mutex;
   int total_trials = 0;
+  std::int64_t study_id = 0;
   {
     const StudyContext context = LoadStudy(db, protocol.id);
+    study_id = context.study.id;
     for (Person& person : people) {
       const auto found = db.FindParticipant(context.study.id, person.code);
       if (!found) throw CommandError("enrolled participant '" + person.code + "' not found");
@@ -303,6 +360,9 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
         protocols::BuildSchedule(protocol, person.group);
     std::ostream quiet(nullptr);
     std::optional<base::Date> first_date;
+    std::optional<base::Date> previous_day;
+    int previous_session = 0;
+    device::PersonLearning learning;
     for (const protocols::ScheduledSession& session : schedule.sessions) {
       if (stop.load() || (options.interrupted && options.interrupted->load())) return;
       // Session 1 on the enrolment day; later ones in the middle of their windows.
@@ -325,9 +385,37 @@ int RunSimulate(const SimulateOptions& options, std::ostream& out) {
       run.progress = false;
       run.summary = false;
       run.device_samples = options.device_samples;
-      run.participant_model =
-          "synthetic:skill=" + SkillText(person.skill) + ",seed=" +
-          std::to_string(device::DeriveSeed(options.seed, index, kSessionModelStream + number));
+      const std::uint64_t session_seed =
+          device::DeriveSeed(options.seed, index, kSessionModelStream + number);
+      if (model.person) {
+        // What earlier sessions taught, less what the days since took away.
+        if (previous_session > 0) {
+          std::int64_t participant_id = 0;
+          {
+            const std::lock_guard<std::mutex> lock(db_mutex);
+            const auto found = db.FindParticipant(study_id, person.code);
+            if (!found) throw CommandError("participant '" + person.code + "' not found");
+            participant_id = found->id;
+            learning = LearnedInSession(db, participant_id, previous_session, learning);
+          }
+          learning = device::AfterDays(learning, (day - *previous_day).count());
+        }
+        device::ParticipantSpec spec;
+        spec.kind = device::ParticipantKind::kPerson;
+        spec.skill = person.skill;
+        spec.seed = session_seed;
+        spec.person_seed = device::ParticipantModelSeed(options.seed, index);
+        spec.learning = learning;
+        spec.intent = model.intent;
+        run.participant_model = device::FormatParticipantSpec(spec);
+      } else if (model.name == "synthetic") {
+        run.participant_model =
+            "synthetic:skill=" + SkillText(person.skill) + ",seed=" + std::to_string(session_seed);
+      } else {
+        run.participant_model = model.name;
+      }
+      previous_session = session.number;
+      previous_day = day;
       run.arm_seed = device::DeriveSeed(options.seed, index, kSessionArmStream + number);
       run.now = AtNine(day, person.index % 480);
       // One chunk per trial: lockstep outruns the disk, and each commit waits for it.

@@ -13,6 +13,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <ostream>
 #include <string>
 
@@ -26,6 +27,11 @@ struct SimulateOptions {
   int jobs = 2;                 ///< Participants simulated in parallel.
   std::string start_date;       ///< YYYY-MM-DD the study starts (enrolment); empty: today.
   bool device_samples = false;  ///< Also store the 1 kHz device samples (slow, large).
+  /// The participant model: person (default), person-no-intent, synthetic (the model of
+  /// studies simulated before person existed), none, or replay:FILE.
+  std::string participant_model = "person";
+  std::optional<double> skill_mean;  ///< Overrides the protocol's cohort (CohortFor).
+  std::optional<double> skill_sd;
   /// A progress bar with an ETA (a terminal) or plain progress lines (otherwise).
   enum class Progress { kAuto, kBar, kLines, kNone } progress = Progress::kAuto;
   const std::atomic<bool>* interrupted = nullptr;

@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "hsc/device/participant_spec.hpp"
+
 namespace hsc::app {
 namespace {
 
@@ -85,6 +87,16 @@ std::string TrialParametersJson(const core::SharedControlParams& control,
                  {"max_speed_mps", setup.limits.max_speed_mps},
                  {"max_force_n", setup.limits.max_force_n},
                  {"participant_model", setup.participant_spec}};
+  // The participant model's name and version beside its spec, so a stored trial says which
+  // model (and which revision of it) produced its input.
+  if (!setup.participant_spec.empty()) {
+    try {
+      j["device"]["participant_model_version"] = std::string(device::ParticipantModelVersion(
+          device::ParseParticipantSpec(setup.participant_spec).kind));
+    } catch (const std::invalid_argument&) {
+      j["device"]["participant_model_version"] = "unknown";
+    }
+  }
   return j.dump();
 }
 

@@ -2,7 +2,8 @@
 // DDS; a simulated arm with a participant model stands in for the hardware driver.
 //
 //   nact3d-device [--domain N] [--mode realtime|lockstep]
-//                 [--participant synthetic:skill=S,seed=N | replay:FILE | none]
+//                 [--participant person:skill=S,seed=N[,…] | synthetic:skill=S,seed=N |
+//                                replay:FILE | none]
 //                 [--profile FILE.xml] ...
 //
 // Prints one line per event on stdout ("ready …", "stopped …"); errors on stderr. SIGTERM
@@ -50,7 +51,8 @@ int main(int argc, char** argv) {
   app.add_option("--mode", mode, "clock mode: realtime (free-running 1 kHz) or lockstep")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
   app.add_option("--participant", participant,
-                 "participant model at the handle: synthetic:skill=S,seed=N | replay:FILE | none");
+                 "participant model at the handle: person:skill=S,seed=N[,…] | "
+                 "synthetic:skill=S,seed=N | replay:FILE | none");
   app.add_option("--profile", profile,
                  "Fast DDS XML profile file (default: the shipped loopback-only profile)");
   app.add_option("--participant-profile", participant_profile,

@@ -28,6 +28,13 @@ target_compile_definitions(hsc_device_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOUR
   HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_device_tests nact3d-device)
 
+# The participant models' learning rule and sanity checks (device/README.md, "Participant
+# models"): trials through the lockstep harness, some assisted by the shipped criteria.
+hsc_add_gtest(NAME hsc_participant_tests LABEL participants TIMEOUT 300
+  SOURCES person_participant_test.cpp
+  LIBS hsc_device hsc_protocols hsc_test_support)
+target_compile_definitions(hsc_participant_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+
 # Measured, never asserted: the cost of one tick, and the real-time loop against a bare
 # clock_nanosleep loop in the same run (README: "Measured").
 find_package(benchmark REQUIRED)

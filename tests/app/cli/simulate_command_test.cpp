@@ -10,6 +10,8 @@
 
 #include "hsc/app/cli/station.hpp"
 #include "hsc/base/utc_time.hpp"
+#include "hsc/device/participant_spec.hpp"
+#include "hsc/device/person_participant.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
 
@@ -151,6 +153,92 @@ TEST(SimulateCommand, BadInputIsRefusedByNameBeforeAnythingRuns) {
   options = Tiny(db, 2);
   options.db_path.clear();
   ExpectError(options, "--db");
+  options = Tiny(db, 2);
+  options.participant_model = "robot";
+  ExpectError(options, "--participant-model robot");
+  options = Tiny(db, 2);
+  options.skill_mean = 1.5;
+  ExpectError(options, "skill_mean");
+}
+
+// The demo protocol's one session split into two a week apart (sets 1–2, then set 3), short
+// trials as above.
+std::string TwoSessionProtocol(const std::string& db) {
+  nlohmann::json protocol;
+  {
+    std::ifstream in(ShortDemoProtocol(db));
+    protocol = nlohmann::json::parse(in);
+  }
+  nlohmann::json second = protocol["sessions"][0];
+  second["id"] = "session2";
+  second["day_offset"] = 7;
+  second["window"] = {{"earliest_day", 6}, {"latest_day", 8}};
+  second["sets"] = nlohmann::json::array({protocol["sessions"][0]["sets"][2]});
+  protocol["sessions"][0]["sets"].erase(2);
+  protocol["sessions"].push_back(second);
+  const std::string path = db + ".two-sessions.json";
+  std::ofstream(path) << protocol.dump(2);
+  return path;
+}
+
+TEST(SimulateCommand, ThePersonModelCarriesWhatASessionTaughtIntoTheNextAndRecordsItsVersion) {
+  hsc::test::TempDir dir("hsc-simulate");
+  const std::string db = (dir / "s.db").string();
+  SimulateOptions options = Tiny(db, 1);
+  options.protocol_path = TwoSessionProtocol(db);
+  options.participants = 1;
+  std::ostringstream out;
+  ASSERT_EQ(RunSimulate(options, out), 0) << out.str();
+  storage::Database station = OpenStation(db, "test");
+  const StudyContext context = LoadStudy(station, "");
+  const auto people = station.ListParticipants(context.study.id);
+  ASSERT_EQ(people.size(), 1u);
+  std::vector<device::ParticipantSpec> specs;
+  for (const storage::SessionRecord& s : station.ListSessions(people[0].id)) {
+    const auto trials = station.ListTrialsOfSession(s.id);
+    ASSERT_FALSE(trials.empty());
+    const nlohmann::json device = nlohmann::json::parse(trials[0].parameters_json).at("device");
+    EXPECT_EQ(device.at("participant_model_version"), "person/1");
+    specs.push_back(
+        device::ParseParticipantSpec(device.at("participant_model").get<std::string>()));
+    EXPECT_EQ(specs.back().skill, *people[0].synthetic_skill);
+  }
+  ASSERT_EQ(specs.size(), 2u);
+  // The first session starts unpractised; the second with what the first six trials taught,
+  // less a week's forgetting: exactly the learning rule applied to the stored trials.
+  EXPECT_EQ(specs[0].learning, device::PersonLearning{});
+  device::PersonLearning expected;
+  for (const storage::SessionRecord& s : station.ListSessions(people[0].id)) {
+    if (s.session_number != 1) continue;
+    for (const storage::TrialRecord& t : station.ListTrialsOfSession(s.id)) {
+      expected = device::AfterTrial(expected, t.metrics->rms_error);
+    }
+  }
+  expected = device::AfterDays(expected, 7.0);
+  EXPECT_GT(specs[1].learning.slow, 0.0);
+  EXPECT_DOUBLE_EQ(specs[1].learning.fast, expected.fast);
+  EXPECT_DOUBLE_EQ(specs[1].learning.slow, expected.slow);
+  // The person's own traits are the same person in both sessions; the session's noise is not.
+  EXPECT_EQ(specs[0].person_seed, specs[1].person_seed);
+  EXPECT_NE(specs[0].seed, specs[1].seed);
+}
+
+TEST(SimulateCommand, TheEarlierSyntheticModelStaysSelectableByName) {
+  hsc::test::TempDir dir("hsc-simulate");
+  const std::string db = (dir / "s.db").string();
+  SimulateOptions options = Tiny(db, 1);
+  options.participants = 1;
+  options.participant_model = "synthetic";
+  std::ostringstream out;
+  ASSERT_EQ(RunSimulate(options, out), 0) << out.str();
+  storage::Database station = OpenStation(db, "test");
+  const StudyContext context = LoadStudy(station, "");
+  const auto people = station.ListParticipants(context.study.id);
+  const auto sessions = station.ListSessions(people.at(0).id);
+  const auto trials = station.ListTrialsOfSession(sessions.at(0).id);
+  const nlohmann::json device = nlohmann::json::parse(trials.at(0).parameters_json).at("device");
+  EXPECT_EQ(device.at("participant_model_version"), "synthetic/1");
+  EXPECT_EQ(device.at("participant_model").get<std::string>().rfind("synthetic:skill=", 0), 0u);
 }
 
 TEST(SimulateCommand, ADatabaseThatAlreadyHoldsTheStudyIsRefused) {
