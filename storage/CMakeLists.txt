@@ -8,6 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 
 add_library(hsc_storage STATIC
   audit_log.cpp
+  bids_exporter.cpp
   csv_writer.cpp
   database.cpp
   database_enrolment.cpp

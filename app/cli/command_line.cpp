@@ -250,17 +250,35 @@ SubCommand AddExportCommand(CLI::App& app) {
     std::string db;
     std::string study;
     std::string out_dir;
+    std::string bids_dir;
+    std::vector<std::string> authors;
     bool device_samples = false;
     std::string operator_name = "operator";
   };
   auto o = std::make_shared<Options>();
-  auto* export_cmd = app.add_subcommand("export", "CSV files for analysis");
+  auto* export_cmd =
+      app.add_subcommand("export", "CSV files for analysis, or a BIDS dataset for sharing");
   export_cmd->add_option("--db", o->db, "station database")->required();
   export_cmd->add_option("--study", o->study, "study code (default: every study)");
-  export_cmd->add_option("--out", o->out_dir, "an empty or new folder")->required();
+  auto* out_opt = export_cmd->add_option("--out", o->out_dir, "CSV files: an empty or new folder");
+  export_cmd
+      ->add_option("--bids", o->bids_dir,
+                   "instead of --out: a BIDS 1.9 motion dataset in an empty or new folder")
+      ->excludes(out_opt);
   export_cmd->add_flag("--device-samples", o->device_samples, "also the 1 kHz device samples");
+  export_cmd->add_option("--author", o->authors,
+                         "--bids: an author of the dataset (repeat for each, in order)");
   export_cmd->add_option("--operator", o->operator_name, "who exports");
   return {export_cmd, [o](std::ostream& out) {
+            if (!o->bids_dir.empty()) {
+              return RunBidsExport(o->db, o->study, o->bids_dir, o->device_samples, o->authors,
+                                   o->operator_name, out);
+            }
+            if (o->out_dir.empty()) {
+              throw CommandError(
+                  "hsc export needs --out DIR (CSV files) or --bids DIR (a BIDS "
+                  "dataset)");
+            }
             return RunExport(o->db, o->study, o->out_dir, o->device_samples, o->operator_name, out);
           }};
 }

@@ -10,6 +10,7 @@
 #include "hsc/protocols/eligibility.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 #include "hsc/protocols/schedule.hpp"
+#include "hsc/storage/bids_exporter.hpp"
 #include "hsc/storage/exporter.hpp"
 
 namespace hsc::app {
@@ -212,9 +213,9 @@ int RunNote(const std::string& db_path, const std::string& study, const std::str
   return 0;
 }
 
-int RunExport(const std::string& db_path, const std::string& study, const std::string& out_dir,
-              bool device_samples, const std::string& operator_name, std::ostream& out) {
-  storage::Database db = OpenStation(db_path, "hsc export");
+namespace {
+
+std::vector<storage::StudyRecord> StudiesToExport(storage::Database& db, const std::string& study) {
   std::vector<storage::StudyRecord> studies;
   if (study.empty()) {
     studies = db.ListStudies();
@@ -222,6 +223,15 @@ int RunExport(const std::string& db_path, const std::string& study, const std::s
     studies.push_back(LoadStudy(db, study).study);
   }
   if (studies.empty()) throw CommandError("the station database has no study to export");
+  return studies;
+}
+
+}  // namespace
+
+int RunExport(const std::string& db_path, const std::string& study, const std::string& out_dir,
+              bool device_samples, const std::string& operator_name, std::ostream& out) {
+  storage::Database db = OpenStation(db_path, "hsc export");
+  const std::vector<storage::StudyRecord> studies = StudiesToExport(db, study);
   for (const storage::StudyRecord& s : studies) {
     const std::filesystem::path dir = studies.size() == 1 ? std::filesystem::path(out_dir)
                                                           : std::filesystem::path(out_dir) / s.code;
@@ -233,6 +243,33 @@ int RunExport(const std::string& db_path, const std::string& study, const std::s
         << " participants, " << summary.sessions << " sessions, " << summary.trials << " trials, "
         << summary.samples << " samples, " << summary.files << " files, " << summary.bytes / 1024
         << " KiB\n";
+  }
+  return 0;
+}
+
+int RunBidsExport(const std::string& db_path, const std::string& study, const std::string& out_dir,
+                  bool device_samples, const std::vector<std::string>& authors,
+                  const std::string& operator_name, std::ostream& out) {
+  storage::Database db = OpenStation(db_path, "hsc export");
+  const std::vector<storage::StudyRecord> studies = StudiesToExport(db, study);
+  for (const storage::StudyRecord& s : studies) {
+    const std::filesystem::path dir = studies.size() == 1 ? std::filesystem::path(out_dir)
+                                                          : std::filesystem::path(out_dir) / s.code;
+    storage::BidsExportOptions options;
+    options.device_samples = device_samples;
+    options.authors = authors;
+    options.actor = {"operator:" + operator_name, "BIDS export for sharing"};
+    const storage::BidsExportSummary summary = storage::ExportBids(db, s.id, dir, options);
+    out << "study '" << s.code << "' exported as BIDS to " << dir.string() << ": "
+        << summary.subjects << " subjects, " << summary.sessions << " sessions, " << summary.runs
+        << " runs, " << summary.samples << " samples, " << summary.device_samples
+        << " device samples, " << summary.events << " events, " << summary.files << " files, "
+        << summary.bytes / 1024 << " KiB";
+    if (summary.trials_without_samples > 0) {
+      out << " (" << summary.trials_without_samples
+          << " trial attempts without samples have no run)";
+    }
+    out << "\n";
   }
   return 0;
 }

@@ -68,4 +68,10 @@ int RunNote(const std::string& db_path, const std::string& study, const std::str
 int RunExport(const std::string& db_path, const std::string& study, const std::string& out_dir,
               bool device_samples, const std::string& operator_name, std::ostream& out);
 
+/// `hsc export --bids`: each study as a BIDS motion dataset (storage/bids_exporter.hpp) in
+/// `out_dir`, or in `out_dir/<code>` when the station holds more than one and none is named.
+int RunBidsExport(const std::string& db_path, const std::string& study, const std::string& out_dir,
+                  bool device_samples, const std::vector<std::string>& authors,
+                  const std::string& operator_name, std::ostream& out);
+
 }  // namespace hsc::app

@@ -59,3 +59,15 @@ target_compile_definitions(hsc_check_timing_tests PRIVATE
   HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 target_link_libraries(hsc_check_timing_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(hsc_check_timing_tests hsc nact3d-device)
+
+# hsc export --bids of a short simulated study, checked by the official BIDS validator (label
+# bids). The validator is installed under the build tree by tools/install-bids-validator.sh (npm,
+# needs Debian's nodejs) when the test first runs.
+hsc_add_gtest(NAME hsc_bids_validator_tests LABEL bids
+  SOURCES cli/bids_validator_test.cpp
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json CLI11::CLI11
+  TIMEOUT 300)
+target_compile_definitions(hsc_bids_validator_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_BIDS_VALIDATOR_DIR="${CMAKE_BINARY_DIR}/bids-validator"
+  HSC_BIDS_CHECKER="${CMAKE_SOURCE_DIR}/tests/storage/bids_roundtrip_check.py")

@@ -46,3 +46,11 @@ if(benchmark_FOUND)
   hsc_target_warnings(hsc_storage_benchmark)
   hsc_sanitizer_defaults(hsc_storage_benchmark)
 endif()
+
+# The BIDS export (label bids): its files read back by Python's csv and json modules.
+find_package(nlohmann_json 3 REQUIRED)
+hsc_add_gtest(NAME hsc_bids_tests LABEL bids
+  SOURCES bids_exporter_test.cpp
+  LIBS hsc_storage hsc_test_support nlohmann_json::nlohmann_json)
+target_compile_definitions(hsc_bids_tests PRIVATE
+  HSC_BIDS_CHECKER="${CMAKE_CURRENT_SOURCE_DIR}/bids_roundtrip_check.py")
