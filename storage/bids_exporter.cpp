@@ -217,7 +217,8 @@ std::string ChannelsTsv(const std::vector<BidsChannel>& channels, double samplin
 std::optional<double> FilterPeriod(const json& parameters, const std::vector<SampleRecord>& x) {
   const json* metrics = parameters.contains("metrics") ? &parameters["metrics"] : nullptr;
   if (metrics && metrics->is_object() && metrics->contains("sample_period_s") &&
-      (*metrics)["sample_period_s"].is_number()) {
+      (*metrics)["sample_period_s"].is_number() &&
+      (*metrics)["sample_period_s"].get<double>() > 0) {
     return (*metrics)["sample_period_s"].get<double>();
   }
   if (x.size() >= 2 && x[1].t_s > x[0].t_s) return x[1].t_s - x[0].t_s;
@@ -302,14 +303,15 @@ std::vector<Event> TrialEvents(const TrialRecord& t, const std::vector<SampleRec
   if (t.metrics && t.metrics->success) {
     events.push_back({0.0, std::max(0.0, t.metrics->time_to_success_s - t0_s), "swing_up"});
   }
-  for (const auto& [onset, duration] :
-       Runs(x, t0_s, period_s, [](const SampleRecord& s) { return !s.accepted; })) {
-    events.push_back({onset, duration, "rejection"});
+  const auto rejected = [](const SampleRecord& s) { return !s.accepted; };
+  const auto shadow_rejected = [](const SampleRecord& s) {
+    return s.shadow_accepted.has_value() && !*s.shadow_accepted;
+  };
+  for (const auto& run : Runs(x, t0_s, period_s, rejected)) {
+    events.push_back({run.first, run.second, "rejection"});
   }
-  for (const auto& [onset, duration] : Runs(x, t0_s, period_s, [](const SampleRecord& s) {
-         return s.shadow_accepted.has_value() && !*s.shadow_accepted;
-       })) {
-    events.push_back({onset, duration, "shadow_rejection"});
+  for (const auto& run : Runs(x, t0_s, period_s, shadow_rejected)) {
+    events.push_back({run.first, run.second, "shadow_rejection"});
   }
   std::stable_sort(events.begin(), events.end(),
                    [](const Event& a, const Event& b) { return a.onset_s < b.onset_s; });
@@ -574,11 +576,11 @@ BidsExportSummary ExportBids(Database& database, std::int64_t study_id, const fs
                       {"SoftwareVersions",
                        s.software_version.empty() ? std::string(kNa) : s.software_version},
                       {"SamplingFrequency", frequency_hz},
-                      {"SamplingFrequencyEffective", effective_hz},
                       {"RecordingDuration", duration_s},
                       {"RecordingType", "continuous"},
                       {"MissingValues", std::string(kNa)},
                       {"SoftwareFilters", FilterJson(t, parameters)}};
+            if (effective_hz > 0) j["SamplingFrequencyEffective"] = effective_hz;
             j.update(ChannelCounts(ch));
             return j;
           };
