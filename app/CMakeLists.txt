@@ -22,6 +22,7 @@ add_library(hsc_app STATIC
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/report_command.cpp
+  cli/science_anova.cpp
   cli/science_comparisons.cpp
   cli/science_criteria.cpp
   cli/science_data.cpp

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <iterator>
 #include <map>
+#include <set>
+#include <span>
 #include <utility>
 
 namespace hsc::app::science {
@@ -45,6 +48,58 @@ constexpr TestRow kPaperMigSet1[] = {
     {0.063, 644.23, 0.9497},
     {-0.822, 749.28, 0.411},
     {-0.6631, 711.17, 0.507},
+};
+
+// §"OCIP Study: Short-term Retention": week 2, control μ, SD; trained μ, SD; Student t
+// (trained − control); df; p. Order: balance, time to success, error, ergodicity. Only the
+// error and the ergodic metric have means and SDs.
+struct RetentionRow {
+  std::optional<double> mean_a, sd_a, mean_b, sd_b;
+  double t, df, p;
+};
+const RetentionRow kPaperOcipRetention[] = {
+    {{}, {}, {}, {}, 1.378, 988, 0.1687},
+    {{}, {}, {}, {}, 1.301, 988, 0.1935},
+    {0.629, 0.061, 0.621, 0.058, -1.963, 988, 0.0499},
+    {0.751, 0.207, 0.705, 0.177, -3.701, 988, 2.266e-4},
+};
+
+// §"MIG Study: Skill Acquisition" (group, block, group × block per measure: F, df1, df2, p)
+// and §"OCIP Study: Short-term Retention" (the same with MSE and Cohen's f). Order: balance,
+// time to success, error, ergodicity. Empty where the paper gives only a bound or nothing.
+struct PaperAnovaRow {
+  PaperEffect group, block, interaction;
+};
+PaperEffect P(std::optional<double> f, double df1, double df2, std::optional<double> p,
+              const char* p_text = "", std::optional<double> mse = {},
+              std::optional<double> cohens_f = {}) {
+  PaperEffect e;
+  e.f = f;
+  if (f) {
+    e.df1 = df1;
+    e.df2 = df2;
+  }
+  e.p = p;
+  e.p_text = p_text;
+  e.mse = mse;
+  e.cohens_f = cohens_f;
+  return e;
+}
+const PaperAnovaRow kPaperMigAnova[] = {
+    {P({}, 1, 25, {}, ">0.05"), P(10.775, 11, 286, {}, "<2e-16"), P({}, 11, 286, {}, ">0.05")},
+    {P(0.399, 1, 25, 0.533), P(9.848, 11, 286, 3.81e-15), P(2.222, 11, 286, 0.0135)},
+    {P(1.560, 1, 25, 0.223), P(20.620, 11, 286, {}, "<2e-16"), P(2.575, 11, 286, 0.004)},
+    {P(1.151, 1, 25, 0.294), P(18.311, 11, 286, {}, "<2e-16"), P(1.983, 11, 286, 0.030)},
+};
+const PaperAnovaRow kPaperOcipAnova[] = {
+    {P(1.202, 1, 31, 0.28, "", 1.25, 0.08), P(2.018, 5, 155, 0.079, "", 0.44, 0.11),
+     P(1.05, 5, 155, 0.39, "", 0.23, 0.08)},
+    {P(0.334, 1, 31, 0.567, "", 103.4, 0.05), P(1.34, 5, 155, 0.25, "", 66.32, 0.09),
+     P(1.34, 5, 155, 0.25, "", 66.50, 0.09)},
+    {P(0.76, 1, 31, 0.39, "", 0.035, 0.15), P(4.336, 5, 155, 0.001, "", 0.011, 0.19),
+     P(1.61, 5, 155, 0.16, "", 0.004, 0.12)},
+    {P(1.056, 1, 31, 0.312, "", 0.49, 0.17), P(2.88, 5, 155, 0.0163, "", 0.08, 0.15),
+     P(2.33, 5, 155, 0.045, "", 0.06, 0.14)},
 };
 
 // Table "tab:initskill" (OCIP, PRA against the first session's performance) and table
@@ -105,6 +160,87 @@ MigRole RoleOf(const Participant& p) {
   return MigRole::kNone;
 }
 
+// OCIP study roles by what each participant's first two sessions were: trained (OCIP, then
+// unassisted), control (unassisted in both); the non-training group (unassisted, then OCIP) and
+// anyone else take no part in the retention analyses.
+enum class OcipRole { kNone, kTrained, kControl };
+
+// The trials of the participant's second session (by session number), or empty.
+std::vector<const Trial*> SecondSession(const Participant& p) {
+  const auto sessions = BySession(p);
+  if (sessions.size() < 2) return {};
+  return std::next(sessions.begin())->second;
+}
+
+OcipRole OcipRoleOf(const Participant& p) {
+  const auto sessions = BySession(p);
+  if (sessions.size() < 2) return OcipRole::kNone;
+  const auto& first = sessions.begin()->second;
+  const auto& second = std::next(sessions.begin())->second;
+  if (!AllAssisted(second, "none")) return OcipRole::kNone;
+  if (AllAssisted(first, "ocip")) return OcipRole::kTrained;
+  if (AllAssisted(first, "none")) return OcipRole::kControl;
+  return OcipRole::kNone;
+}
+
+// ---- rows of two-group comparisons: trial-pooled and per participant ----
+
+// One participant's values of each trial measure, in trial order (trials without it skipped).
+using MeasureValues = std::array<std::vector<double>, 4>;
+MeasureValues ValuesOf(const std::vector<const Trial*>& trials) {
+  MeasureValues v;
+  for (const Trial* t : trials) {
+    for (std::size_t m = 0; m < 4; ++m) Push(v[m], kTrialMeasures[m].Of(*t));
+  }
+  return v;
+}
+
+using TestFunction = TTest (*)(std::span<const double>, std::span<const double>);
+
+// The row of measure m between groups a and b (lists of participants' values): the test and d
+// on the pooled trials, and the same on each participant's mean.
+ComparisonRow GroupsRow(const char* name, const std::vector<MeasureValues>& a,
+                        const std::vector<MeasureValues>& b, std::size_t m, TestFunction test) {
+  std::vector<double> pooled_a, pooled_b, means_a, means_b;
+  for (const MeasureValues& v : a) {
+    pooled_a.insert(pooled_a.end(), v[m].begin(), v[m].end());
+    if (!v[m].empty()) means_a.push_back(Mean(v[m]));
+  }
+  for (const MeasureValues& v : b) {
+    pooled_b.insert(pooled_b.end(), v[m].begin(), v[m].end());
+    if (!v[m].empty()) means_b.push_back(Mean(v[m]));
+  }
+  ComparisonRow row;
+  row.measure = name;
+  row.a = Summarize(pooled_a);
+  row.b = Summarize(pooled_b);
+  row.test = test(pooled_b, pooled_a);
+  row.effect = CohensD(pooled_b, pooled_a);
+  ParticipantMeans& pm = row.participant_means.emplace();
+  pm.a = Summarize(means_a);
+  pm.b = Summarize(means_b);
+  pm.test = test(means_b, means_a);
+  pm.effect = CohensD(means_b, means_a);
+  return row;
+}
+
+// The success-rate row: one rate per participant already.
+ComparisonRow RateRow(const std::vector<double>& a, const std::vector<double>& b,
+                      TestFunction test) {
+  ComparisonRow row;
+  row.measure = kSuccess.name;
+  row.a = Summarize(a);
+  row.b = Summarize(b);
+  row.test = test(b, a);
+  row.effect = CohensD(b, a);
+  return row;
+}
+
+constexpr const char* kIndependentEffect =
+    "Cohen's d (pooled SD) of b − a, 95 % CI by inverting the noncentral t of Student's t";
+constexpr const char* kPairedEffect =
+    "Cohen's d_z (mean over SD of the differences b − a), 95 % CI by inverting the noncentral t";
+
 // ---- correlation tables ----
 
 // The one table of a correlation that has no assisted trial to correlate.
@@ -137,10 +273,13 @@ ComparisonTable OcipAssistance(const StudyData& data) {
   table.a_label = "no assistance";
   table.b_label = "assistance (OCIP)";
   table.test_name = "paired t test";
+  table.effect_name = kPairedEffect;
   std::vector<double> rate_a;
   std::vector<double> rate_b;
   std::array<std::vector<double>, 4> va;
   std::array<std::vector<double>, 4> vb;
+  std::array<std::vector<double>, 4> means_a;  // per participant, over the paired trials
+  std::array<std::vector<double>, 4> means_b;
   for (const Participant& p : data.participants) {
     const auto sessions = BySession(p);
     const std::vector<const Trial*>* assisted = nullptr;
@@ -157,14 +296,21 @@ ComparisonTable OcipAssistance(const StudyData& data) {
       rate_b.push_back(rb);
     }
     const std::size_t pairs = std::min(assisted->size(), unassisted->size());
-    for (std::size_t k = 0; k < pairs; ++k) {
-      for (std::size_t m = 0; m < 4; ++m) {
+    for (std::size_t m = 0; m < 4; ++m) {
+      std::vector<double> own_a, own_b;
+      for (std::size_t k = 0; k < pairs; ++k) {
         const std::optional<double> a = kTrialMeasures[m].Of(*(*unassisted)[k]);
         const std::optional<double> b = kTrialMeasures[m].Of(*(*assisted)[k]);
         if (a && b) {
-          va[m].push_back(*a);
-          vb[m].push_back(*b);
+          own_a.push_back(*a);
+          own_b.push_back(*b);
         }
+      }
+      va[m].insert(va[m].end(), own_a.begin(), own_a.end());
+      vb[m].insert(vb[m].end(), own_b.begin(), own_b.end());
+      if (!own_a.empty()) {
+        means_a[m].push_back(Mean(own_a));
+        means_b[m].push_back(Mean(own_b));
       }
     }
   }
@@ -185,11 +331,28 @@ ComparisonTable OcipAssistance(const StudyData& data) {
     v.p = r.p;
     return v;
   };
-  table.rows.push_back({kSuccess.name, Summarize(rate_a), Summarize(rate_b),
-                        PairedTTest(rate_b, rate_a), paper(kPaperOcipAssist[0])});
+  ComparisonRow rate;
+  rate.measure = kSuccess.name;
+  rate.a = Summarize(rate_a);
+  rate.b = Summarize(rate_b);
+  rate.test = PairedTTest(rate_b, rate_a);
+  rate.paper = paper(kPaperOcipAssist[0]);
+  rate.effect = CohensDz(rate_b, rate_a);
+  table.rows.push_back(std::move(rate));
   for (std::size_t m = 0; m < 4; ++m) {
-    table.rows.push_back({kTrialMeasures[m].name, Summarize(va[m]), Summarize(vb[m]),
-                          PairedTTest(vb[m], va[m]), paper(kPaperOcipAssist[m + 1])});
+    ComparisonRow row;
+    row.measure = kTrialMeasures[m].name;
+    row.a = Summarize(va[m]);
+    row.b = Summarize(vb[m]);
+    row.test = PairedTTest(vb[m], va[m]);
+    row.paper = paper(kPaperOcipAssist[m + 1]);
+    row.effect = CohensDz(vb[m], va[m]);
+    ParticipantMeans& pm = row.participant_means.emplace();
+    pm.a = Summarize(means_a[m]);
+    pm.b = Summarize(means_b[m]);
+    pm.test = PairedTTest(means_b[m], means_a[m]);
+    pm.effect = CohensDz(means_b[m], means_a[m]);
+    table.rows.push_back(std::move(row));
   }
   return table;
 }
@@ -201,10 +364,11 @@ ComparisonTable MigGroups(const StudyData& data, int set_number) {
   table.a_label = "control";
   table.b_label = "training";
   table.test_name = "Welch's t test";
+  table.effect_name = kIndependentEffect;
   std::vector<double> rate_a;
   std::vector<double> rate_b;
-  std::array<std::vector<double>, 4> va;
-  std::array<std::vector<double>, 4> vb;
+  std::vector<MeasureValues> va;
+  std::vector<MeasureValues> vb;
   int training = 0;
   int control = 0;
   for (const Participant& p : data.participants) {
@@ -219,11 +383,7 @@ ComparisonTable MigGroups(const StudyData& data, int set_number) {
     }
     const double rate = MeanOf(set, kSuccess);
     if (std::isfinite(rate)) (role == MigRole::kTraining ? rate_b : rate_a).push_back(rate);
-    for (const Trial* t : set) {
-      for (std::size_t m = 0; m < 4; ++m) {
-        Push(role == MigRole::kTraining ? vb[m] : va[m], kTrialMeasures[m].Of(*t));
-      }
-    }
+    (role == MigRole::kTraining ? vb : va).push_back(ValuesOf(set));
   }
   if (training == 0 || control == 0) {
     table.no_data = "needs participants with sets 1–3 whose set 2 was assisted by MIG and " +
@@ -234,23 +394,200 @@ ComparisonTable MigGroups(const StudyData& data, int set_number) {
   table.unit_of_analysis = std::to_string(training) + " training and " + std::to_string(control) +
                            " control participants; success rate per participant, the other "
                            "measures per trial";
-  table.rows.push_back(
-      {kSuccess.name, Summarize(rate_a), Summarize(rate_b), WelchTTest(rate_b, rate_a), {}});
+  table.rows.push_back(RateRow(rate_a, rate_b, &WelchTTest));
   for (std::size_t m = 0; m < 4; ++m) {
-    PaperValue paper;
+    ComparisonRow row = GroupsRow(kTrialMeasures[m].name, va, vb, m, &WelchTTest);
     if (set_number == 2) {
       const AssistRow& r = kPaperMigSet2[m];
-      paper = {r.mean_a, r.sd_a, r.mean_b, r.sd_b, r.t, r.df, r.p, {}};
+      row.paper = {r.mean_a, r.sd_a, r.mean_b, r.sd_b, r.t, r.df, r.p, {}};
     } else if (set_number == 1) {
       const TestRow& r = kPaperMigSet1[m];
-      paper.t = r.t;
-      paper.df = r.df;
-      paper.p = r.p;
+      row.paper.t = r.t;
+      row.paper.df = r.df;
+      row.paper.p = r.p;
     }
-    table.rows.push_back({kTrialMeasures[m].name, Summarize(va[m]), Summarize(vb[m]),
-                          WelchTTest(vb[m], va[m]), paper});
+    table.rows.push_back(std::move(row));
   }
   return table;
+}
+
+ComparisonTable OcipRetention(const StudyData& data) {
+  ComparisonTable table;
+  table.title = "OCIP study: second session (retention), trained (OCIP in session 1) vs control";
+  table.a_label = "control";
+  table.b_label = "trained";
+  table.test_name = "Student's t test (pooled variance)";
+  table.effect_name = kIndependentEffect;
+  std::vector<double> rate_a;
+  std::vector<double> rate_b;
+  std::vector<MeasureValues> va;
+  std::vector<MeasureValues> vb;
+  int trained = 0;
+  int control = 0;
+  for (const Participant& p : data.participants) {
+    const OcipRole role = OcipRoleOf(p);
+    if (role == OcipRole::kNone) continue;
+    const bool is_trained = role == OcipRole::kTrained;
+    (is_trained ? trained : control) += 1;
+    const std::vector<const Trial*> second = SecondSession(p);
+    const double rate = MeanOf(second, kSuccess);
+    if (std::isfinite(rate)) (is_trained ? rate_b : rate_a).push_back(rate);
+    (is_trained ? vb : va).push_back(ValuesOf(second));
+  }
+  if (trained == 0 || control == 0) {
+    table.no_data =
+        "needs participants trained with OCIP in session 1 and unassisted in session 2, and "
+        "participants unassisted in both; found " +
+        std::to_string(trained) + " and " + std::to_string(control);
+    return table;
+  }
+  table.unit_of_analysis = std::to_string(trained) + " trained and " + std::to_string(control) +
+                           " control participants; success rate per participant, the other "
+                           "measures per trial of the second session";
+  table.rows.push_back(RateRow(rate_a, rate_b, &StudentTTest));
+  for (std::size_t m = 0; m < 4; ++m) {
+    ComparisonRow row = GroupsRow(kTrialMeasures[m].name, va, vb, m, &StudentTTest);
+    const RetentionRow& r = kPaperOcipRetention[m];
+    row.paper = {r.mean_a, r.sd_a, r.mean_b, r.sd_b, r.t, r.df, r.p, {}};
+    table.rows.push_back(std::move(row));
+  }
+  return table;
+}
+
+namespace {
+
+// One participant's mean of each block of five trials of each of `sets`, or the first block that
+// is not complete.
+struct BlockMeans {
+  std::vector<double> means;
+  std::string missing;  ///< non-empty: "set 3 block 4 has 4 of 5 trials"
+};
+BlockMeans MeansOfBlocks(const std::vector<const Trial*>& trials, const std::vector<int>& sets,
+                         const std::map<int, int>& blocks_of_set, const Measure& measure) {
+  BlockMeans out;
+  for (int set : sets) {
+    const int blocks = blocks_of_set.at(set);
+    std::vector<std::vector<double>> in(static_cast<std::size_t>(blocks));
+    for (const Trial* t : trials) {
+      const int b = (t->trial_number - 1) / kTrialsPerBlock;
+      if (t->set_number != set || b >= blocks) continue;
+      Push(in[static_cast<std::size_t>(b)], measure.Of(*t));
+    }
+    for (int b = 0; b < blocks; ++b) {
+      const std::vector<double>& v = in[static_cast<std::size_t>(b)];
+      if (v.size() != static_cast<std::size_t>(kTrialsPerBlock)) {
+        out.missing = "set " + std::to_string(set) + " block " + std::to_string(b + 1) + " has " +
+                      std::to_string(v.size()) + " of " + std::to_string(kTrialsPerBlock) +
+                      " trials with the measure";
+        return out;
+      }
+      out.means.push_back(Mean(v));
+    }
+  }
+  return out;
+}
+
+// A participant in a block ANOVA: code, group (0 control, 1 training) and the trials.
+struct AnovaMember {
+  const Participant* participant;
+  int group;
+  std::vector<const Trial*> trials;
+};
+
+// The ANOVA tables of `members` over the blocks of five of `sets`: the number of blocks of a set
+// is the largest trial number of that set among the members over five (a partial last block is
+// left out), and a member without every block complete is dropped.
+std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::vector<AnovaMember>& members,
+                                    const std::vector<int>& sets, const PaperAnovaRow* paper) {
+  std::map<int, int> last_trial;
+  for (int set : sets) last_trial[set] = 0;
+  for (const AnovaMember& m : members) {
+    for (const Trial* t : m.trials) {
+      if (last_trial.count(t->set_number) != 0) {
+        last_trial[t->set_number] = std::max(last_trial[t->set_number], t->trial_number);
+      }
+    }
+  }
+  std::map<int, int> blocks_of_set;
+  std::vector<std::string> levels;
+  std::string left_out;
+  for (int set : sets) {
+    blocks_of_set[set] = last_trial[set] / kTrialsPerBlock;
+    for (int b = 1; b <= blocks_of_set[set]; ++b) {
+      levels.push_back("set " + std::to_string(set) + " block " + std::to_string(b));
+    }
+    if (last_trial[set] % kTrialsPerBlock != 0) {
+      left_out += "; set " + std::to_string(set) + " trials " +
+                  std::to_string(blocks_of_set[set] * kTrialsPerBlock + 1) + "–" +
+                  std::to_string(last_trial[set]) + " (a partial block) left out";
+    }
+  }
+  std::vector<AnovaTable> tables;
+  for (std::size_t m = 0; m < 4; ++m) {
+    AnovaTable table;
+    table.title = title;
+    table.measure = kTrialMeasures[m].name;
+    table.levels = levels;
+    table.design = std::to_string(levels.size()) + " blocks of " +
+                   std::to_string(kTrialsPerBlock) + " trials within participants" + left_out;
+    table.paper_group = paper[m].group;
+    table.paper_block = paper[m].block;
+    table.paper_interaction = paper[m].interaction;
+    std::vector<std::vector<double>> values;
+    std::vector<int> groups;
+    for (const AnovaMember& member : members) {
+      BlockMeans means = MeansOfBlocks(member.trials, sets, blocks_of_set, kTrialMeasures[m]);
+      if (!means.missing.empty()) {
+        table.dropped.push_back(member.participant->code + ": " + means.missing);
+        continue;
+      }
+      (member.group == 1 ? table.training : table.control) += 1;
+      values.push_back(std::move(means.means));
+      groups.push_back(member.group);
+    }
+    if (levels.size() < 2) {
+      table.no_data = "needs two or more complete blocks of five trials";
+    } else if (table.training == 0 || table.control == 0) {
+      table.no_data = "needs training and control participants with every block complete; found " +
+                      std::to_string(table.training) + " and " + std::to_string(table.control);
+    } else {
+      table.result = FitMixedAnova(values, groups, 2);
+      if (!table.result.valid) table.no_data = table.result.invalid_reason;
+    }
+    tables.push_back(std::move(table));
+  }
+  return tables;
+}
+
+}  // namespace
+
+std::vector<AnovaTable> MigAnova(const StudyData& data) {
+  std::vector<AnovaMember> members;
+  for (const Participant& p : data.participants) {
+    const MigRole role = RoleOf(p);
+    if (role == MigRole::kNone) continue;
+    AnovaMember member{&p, role == MigRole::kTraining ? 1 : 0, {}};
+    for (const Trial& t : p.trials) {
+      if (t.session_number == p.trials.front().session_number) member.trials.push_back(&t);
+    }
+    members.push_back(std::move(member));
+  }
+  return BlockAnovas("MIG study: group (training, control) × block, sets 1 and 3", members,
+                     {1, 3}, kPaperMigAnova);
+}
+
+std::vector<AnovaTable> OcipAnova(const StudyData& data) {
+  std::vector<AnovaMember> members;
+  std::set<int> sets;
+  for (const Participant& p : data.participants) {
+    const OcipRole role = OcipRoleOf(p);
+    if (role == OcipRole::kNone) continue;
+    AnovaMember member{&p, role == OcipRole::kTrained ? 1 : 0, SecondSession(p)};
+    for (const Trial* t : member.trials) sets.insert(t->set_number);
+    members.push_back(std::move(member));
+  }
+  return BlockAnovas("OCIP study: group (trained, control) × block, second session", members,
+                     std::vector<int>(sets.begin(), sets.end()), kPaperOcipAnova);
 }
 
 std::vector<BlockTable> MigBlocks(const StudyData& data) {
@@ -310,6 +647,7 @@ PraTable PraByCriterion(const StudyData& data) {
   const auto ocip = values.find({"ocip", "applied"});
   if (mig != values.end() && ocip != values.end()) {
     table.mig_minus_ocip = WelchTTest(mig->second, ocip->second);
+    table.mig_minus_ocip_d = CohensD(mig->second, ocip->second);
   }
   return table;
 }

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/app/cli/science_anova.hpp"
 #include "hsc/app/cli/science_data.hpp"
 #include "hsc/app/cli/science_statistics.hpp"
 
@@ -18,18 +19,30 @@ struct PaperValue {
   std::string p_text;  ///< as printed when only a bound is given, e.g. "<2.2e-16"
 };
 
+/// A comparison made on one mean per participant (each participant's mean of the measure over
+/// the trials the trial-pooled comparison uses), with the same test and effect size.
+struct ParticipantMeans {
+  Summary a, b;
+  TTest test;
+  EffectSize effect;
+};
+
 /// One measure compared between a reference condition a and a condition b (difference b − a).
 struct ComparisonRow {
   std::string measure;
   Summary a, b;
   TTest test;
   PaperValue paper;
+  EffectSize effect;  ///< of b − a on the same values as the test
+  /// The participant-level comparison; empty where the row is per participant already.
+  std::optional<ParticipantMeans> participant_means;
 };
 
 struct ComparisonTable {
   std::string title;
   std::string a_label, b_label;
   std::string test_name;         ///< e.g. "paired t test"
+  std::string effect_name;       ///< the effect size and its interval's method
   std::string unit_of_analysis;  ///< what n counts
   std::string no_data;           ///< non-empty: why the table could not be computed
   std::vector<ComparisonRow> rows;
@@ -42,8 +55,40 @@ ComparisonTable OcipAssistance(const StudyData& data);
 
 /// MIG study, set `set_number` of the first session: participants whose set 2 was assisted by
 /// MIG (training) against those whose set 2 was unassisted (control), trial by trial, Welch's
-/// t test. Set 2 carries the paper's means, SDs and tests; set 1 the paper's baseline tests.
+/// t test. Set 2 carries the paper's means, SDs and tests; set 1 the paper's baseline tests; set
+/// 3 (post-training) has none (the paper tests it only in its ANOVA).
 ComparisonTable MigGroups(const StudyData& data, int set_number);
+
+/// OCIP study, short-term retention: the second session of the trained participants (first
+/// session assisted by OCIP, second unassisted) against that of the control participants (both
+/// unassisted), trial by trial, Student's t test with the pooled variance as the paper's
+/// t(988) shows, beside the paper's numbers.
+ComparisonTable OcipRetention(const StudyData& data);
+
+/// A mixed-design ANOVA of one measure: the group (training or control) between participants,
+/// blocks of five trials within, on each participant's mean of each block. A participant without
+/// every block complete (five trials with the measure) is left out and named in `dropped`.
+struct PaperEffect {
+  std::optional<double> f, df1, df2, p, mse, cohens_f;
+  std::string p_text;  ///< as printed when only a bound is given
+};
+struct AnovaTable {
+  std::string title;
+  std::string measure;
+  std::string design;   ///< the levels of the within factor and what was left out
+  std::string no_data;  ///< non-empty: why the analysis could not be made
+  std::size_t training = 0;
+  std::size_t control = 0;
+  std::vector<std::string> levels;   ///< e.g. "set 1 block 1"
+  std::vector<std::string> dropped;  ///< "code: why"
+  MixedAnova result;
+  PaperEffect paper_group, paper_block, paper_interaction;
+};
+/// The MIG study's group × block ANOVAs: the blocks of sets 1 and 3 of the first session (set 2,
+/// the assisted one, left out as the paper does), per trial measure.
+std::vector<AnovaTable> MigAnova(const StudyData& data);
+/// The OCIP study's 2 (trained, control) × blocks of the second session ANOVAs, per measure.
+std::vector<AnovaTable> OcipAnova(const StudyData& data);
 
 /// Blocks of five trials of one set per MIG group: the mean and SD over the group's trials in
 /// each block.
@@ -68,7 +113,8 @@ struct PraRow {
 struct PraTable {
   std::string no_data;
   std::vector<PraRow> rows;
-  TTest mig_minus_ocip;  ///< applied PRA, Welch, when both were applied
+  TTest mig_minus_ocip;      ///< applied PRA, Welch, when both were applied
+  EffectSize mig_minus_ocip_d;  ///< its Cohen's d with the noncentral-t interval
 };
 PraTable PraByCriterion(const StudyData& data);
 

@@ -72,6 +72,42 @@ nlohmann::json ToJson(const std::optional<double>& v) {
   if (!v) return nullptr;
   return *v;
 }
+nlohmann::json ToJson(const EffectSize& e) {
+  if (!e.valid) return nullptr;
+  return {{"d", e.d}, {"ci_low", e.ci_low}, {"ci_high", e.ci_high}};
+}
+// A number, or null when it is not finite (JSON has no NaN).
+nlohmann::json Finite(double v) {
+  if (!std::isfinite(v)) return nullptr;
+  return v;
+}
+nlohmann::json ToJson(const AnovaEffect& e, bool within) {
+  nlohmann::json j = {{"df1", e.df1},
+                      {"df2", e.df2},
+                      {"ss", e.ss},
+                      {"mse", e.mse},
+                      {"F", e.f},
+                      {"p", e.p},
+                      {"partial_eta2", e.partial_eta2},
+                      {"cohens_f", e.cohens_f},
+                      {"generalized_eta2", e.generalized_eta2}};
+  if (within) {
+    j["p_gg"] = Finite(e.p_gg);
+    j["p_hf"] = Finite(e.p_hf);
+  }
+  return j;
+}
+nlohmann::json ToJson(const PaperEffect& e) {
+  return {{"F", ToJson(e.f)},          {"df1", ToJson(e.df1)},
+          {"df2", ToJson(e.df2)},      {"p", ToJson(e.p)},
+          {"p_text", e.p_text.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.p_text)},
+          {"mse", ToJson(e.mse)},      {"cohens_f", ToJson(e.cohens_f)}};
+}
+
+std::string EffectText(const EffectSize& e) {
+  if (!e.valid) return "–";
+  return Num(e.d, 3) + " [" + Num(e.ci_low, 3) + ", " + Num(e.ci_high, 3) + "]";
+}
 
 void WriteComparison(std::ostringstream& md, const ComparisonTable& table,
                      const std::string& paper_source) {
@@ -124,6 +160,99 @@ void WriteCorrelations(std::ostringstream& md, const std::vector<CorrelationTabl
     }
     md << "\n";
   }
+}
+
+std::string PaperF(const PaperEffect& e) {
+  if (!e.f) return "–";
+  return Num(*e.f) + " (" + Df(*e.df1) + ", " + Df(*e.df2) + ")";
+}
+
+std::string PaperP(const PaperEffect& e) {
+  if (e.p) return Pval(*e.p);
+  return e.p_text.empty() ? "–" : e.p_text;
+}
+
+void WriteAnova(std::ostringstream& md, const AnovaTable& table) {
+  md << "**" << table.measure << "**";
+  if (!table.no_data.empty()) {
+    md << ": no data: " << table.no_data << ".\n\n";
+    if (!table.dropped.empty()) {
+      md << "Left out (incomplete blocks): ";
+      for (std::size_t i = 0; i < table.dropped.size(); ++i) {
+        md << (i ? "; " : "") << table.dropped[i];
+      }
+      md << ".\n\n";
+    }
+    return;
+  }
+  const MixedAnova& a = table.result;
+  md << " (" << table.training << " training, " << table.control << " control participants; "
+     << table.design << ")\n\n";
+  md << "| effect | df | F | p | MSE | partial η² | Cohen's f | generalised η² | p (GG) | p (HF) "
+        "| paper F (df) | paper p | paper MSE | paper f |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  const struct {
+    const char* name;
+    const AnovaEffect& e;
+    const PaperEffect& paper;
+    bool within;
+  } rows[] = {{"group", a.group, table.paper_group, false},
+              {"block", a.block, table.paper_block, true},
+              {"group × block", a.interaction, table.paper_interaction, true}};
+  for (const auto& r : rows) {
+    md << "| " << r.name << " | " << Df(r.e.df1) << ", " << Df(r.e.df2) << " | " << Num(r.e.f)
+       << " | " << Pval(r.e.p) << Stars(r.e.p) << " | " << Num(r.e.mse) << " | "
+       << Num(r.e.partial_eta2) << " | " << Num(r.e.cohens_f) << " | "
+       << Num(r.e.generalized_eta2) << " | " << (r.within ? Pval(r.e.p_gg) : "–") << " | "
+       << (r.within ? Pval(r.e.p_hf) : "–") << " | " << PaperF(r.paper) << " | "
+       << PaperP(r.paper) << " | " << (r.paper.mse ? Num(*r.paper.mse) : "–") << " | "
+       << (r.paper.cohens_f ? Num(*r.paper.cohens_f, 2) : "–") << " |\n";
+  }
+  const Sphericity& s = a.sphericity;
+  md << "\nSphericity of the " << a.levels << " blocks: ";
+  if (s.valid) {
+    md << "Mauchly's W = " << Num(s.w) << ", χ²(" << Df(s.df) << ") = " << Num(s.chi2)
+       << ", p = " << Pval(s.p) << "; ";
+  } else {
+    md << "Mauchly's test needs at least as many participants beyond the groups as contrasts ("
+       << a.levels - 1 << "); ";
+  }
+  md << "Greenhouse–Geisser ε = " << Num(s.gg_epsilon) << ", Huynh–Feldt ε = "
+     << Num(s.hf_epsilon) << ".";
+  if (!table.dropped.empty()) {
+    md << " Left out (incomplete blocks): ";
+    for (std::size_t i = 0; i < table.dropped.size(); ++i) {
+      md << (i ? "; " : "") << table.dropped[i];
+    }
+    md << ".";
+  }
+  md << "\n\n";
+}
+
+void WriteParticipantLevel(std::ostringstream& md, const ComparisonTable& table) {
+  md << "### " << table.title << "\n\n";
+  if (!table.no_data.empty()) {
+    md << "No data: " << table.no_data << ".\n\n";
+    return;
+  }
+  md << "Effect size: " << table.effect_name << ". Participant means: " << table.test_name
+     << " of one mean per participant.\n\n";
+  md << "| Measure | unit of the test above | d [95 % CI] | participants | " << table.a_label
+     << " μ (SD) | " << table.b_label << " μ (SD) | t | df | p | d [95 % CI] |\n";
+  md << "|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const ComparisonRow& r : table.rows) {
+    md << "| " << r.measure << " | " << (r.participant_means ? "trials (pooled)" : "participants")
+       << " | " << EffectText(r.effect) << " | ";
+    if (!r.participant_means) {
+      md << "(the row above is per participant) | – | – | – | – | – | – |\n";
+      continue;
+    }
+    const ParticipantMeans& pm = *r.participant_means;
+    md << pm.a.n << " / " << pm.b.n << " | " << MeanSd(pm.a) << " | " << MeanSd(pm.b) << " | "
+       << TestText(pm.test) << (pm.test.valid ? Stars(pm.test.p) : "") << " | "
+       << EffectText(pm.effect) << " |\n";
+  }
+  md << "\n";
 }
 
 }  // namespace
@@ -237,6 +366,67 @@ std::string FormatMarkdown(const ScienceReport& report) {
     }
     md << "\n";
   }
+
+  md << "## 6. Training effect: MIG study (skill acquisition)\n\n";
+  WriteComparison(md, report.mig_set3,
+                  "no t tests of set 3 (the paper tests it in its ANOVAs below); Welch as for sets "
+                  "1 and 2");
+  md << "### MIG study: group × block ANOVAs (sets 1 and 3)\n\n";
+  md << "Mixed design: group between participants, the blocks of five trials of sets 1 and 3 "
+        "within (set 2, the assisted set, left out as the paper does), on each participant's mean "
+        "of each block (aov(y ~ group * block + Error(participant / block)) in R). MSE is the "
+        "error mean square of the effect's stratum; Cohen's f = √(η²_p / (1 − η²_p)); p (GG) and p "
+        "(HF) are the block effects' p with the Greenhouse–Geisser and Huynh–Feldt corrections. A "
+        "participant without every block complete is left out and named. Paper: §\"MIG Study: "
+        "Skill Acquisition\"; its df are not consistent with one analysis of its n = 28 (10 control, "
+        "18 training): F(11,286) for the block effects means 11 × (N − 2) = 286, N = 28, while "
+        "F(1,25) for the group means N − 2 = 25, N = 27.\n\n";
+  for (const AnovaTable& table : report.mig_anova) WriteAnova(md, table);
+
+  md << "## 7. Training effect: OCIP study (short-term retention)\n\n";
+  WriteComparison(md, report.ocip_retention,
+                  "§\"OCIP Study: Short-term Retention\" (Student's t, trials pooled per group: "
+                  "t(988) = 33 participants × 30 trials − 2)");
+  md << "### OCIP study: group × block ANOVAs (second session)\n\n";
+  md << "Mixed design: trained vs control between participants, the blocks of five trials of "
+        "the second session within; as in section 6. Paper: §\"OCIP Study: Short-term "
+        "Retention\", its 2 × 6 ANOVAs (df consistent with 20 trained + 13 control). The "
+        "paper's MSE differs between the block effect and the interaction, which share one error "
+        "term, and its Cohen's f is smaller than √(F · df1 / df2) (0.08 against 0.20 for its "
+        "F(1,31) = 1.202): neither can be derived from its F and df, so compare F and p.\n\n";
+  for (const AnovaTable& table : report.ocip_anova) WriteAnova(md, table);
+
+  md << "## 8. Effect sizes and participant-level analyses\n\n";
+  md << "The paper's trial tests treat every trial as independent, which overstates "
+        "significance: the trials of one participant are not independent. Beside each trial-pooled "
+        "comparison (its effect size in the third column), the same comparison on one mean per "
+        "participant. Success rates are per participant already. No mixed model is fitted: every "
+        "statistic here is one R's base package stats computes, and is checked against it; R's "
+        "mixed-model packages are not part of Debian's r-base-core.\n\n";
+  for (const ComparisonTable* table :
+       {&report.ocip_assistance, &report.mig_set1, &report.mig_set2, &report.mig_set3,
+        &report.ocip_retention}) {
+    WriteParticipantLevel(md, *table);
+  }
+  md << "### PRA and correlations\n\n";
+  if (report.pra.mig_minus_ocip_d.valid) {
+    md << "Applied PRA, MIG − OCIP: Cohen's d = " << EffectText(report.pra.mig_minus_ocip_d)
+       << " (trials).\n\n";
+  }
+  md << "Pearson's r with its 95 % CI (Fisher's z), trials pooled:\n\n";
+  md << "| table | measure | n | r [95 % CI] |\n|---|---|---|---|\n";
+  for (const std::vector<CorrelationTable>* tables :
+       {&report.initial_skill, &report.current_performance}) {
+    for (const CorrelationTable& t : *tables) {
+      for (const CorrelationRow& row : t.rows) {
+        if (!row.result.valid) continue;
+        md << "| " << t.title << " | " << row.measure << " | " << row.result.n << " | "
+           << Num(row.result.r) << " [" << Num(row.result.ci_low) << ", "
+           << Num(row.result.ci_high) << "] |\n";
+      }
+    }
+  }
+  md << "\n";
   return md.str();
 }
 
@@ -263,9 +453,51 @@ std::string FormatJson(const ScienceReport& report) {
                              {"sd_b", ToJson(r.paper.sd_b)},
                              {"t", ToJson(r.paper.t)},
                              {"df", ToJson(r.paper.df)},
-                             {"p", ToJson(r.paper.p)}}}});
+                             {"p", ToJson(r.paper.p)}}},
+                           {"effect_size", ToJson(r.effect)},
+                           {"participant_means", nullptr}});
+      if (r.participant_means) {
+        const ParticipantMeans& pm = *r.participant_means;
+        j["rows"].back()["participant_means"] = {{"a", ToJson(pm.a)},
+                                                 {"b", ToJson(pm.b)},
+                                                 {"test", ToJson(pm.test)},
+                                                 {"effect_size", ToJson(pm.effect)}};
+      }
     }
+    j["effect_size_method"] = t.effect_name;
     return j;
+  };
+  auto anovas = [](const std::vector<AnovaTable>& tables) {
+    json list = json::array();
+    for (const AnovaTable& t : tables) {
+      json j = {{"title", t.title},
+                {"measure", t.measure},
+                {"design", t.design},
+                {"levels", t.levels},
+                {"dropped", t.dropped},
+                {"participants", {{"training", t.training}, {"control", t.control}}},
+                {"paper",
+                 {{"group", ToJson(t.paper_group)},
+                  {"block", ToJson(t.paper_block)},
+                  {"group_x_block", ToJson(t.paper_interaction)}}}};
+      if (!t.no_data.empty()) {
+        j["no_data"] = t.no_data;
+      } else {
+        const MixedAnova& a = t.result;
+        j["effects"] = {{"group", ToJson(a.group, false)},
+                        {"block", ToJson(a.block, true)},
+                        {"group_x_block", ToJson(a.interaction, true)}};
+        const Sphericity& s = a.sphericity;
+        j["sphericity"] = {{"W", s.valid ? json(s.w) : json(nullptr)},
+                           {"chi2", s.valid ? json(s.chi2) : json(nullptr)},
+                           {"df", s.df},
+                           {"p", s.valid ? json(s.p) : json(nullptr)},
+                           {"gg_epsilon", s.gg_epsilon},
+                           {"hf_epsilon", s.hf_epsilon}};
+      }
+      list.push_back(std::move(j));
+    }
+    return list;
   };
   auto correlations = [](const std::vector<CorrelationTable>& tables) {
     json list = json::array();
@@ -279,6 +511,8 @@ std::string FormatJson(const ScienceReport& report) {
                              {"n", r.result.n},
                              {"r", r.result.valid ? json(r.result.r) : json(nullptr)},
                              {"p", r.result.valid ? json(r.result.p) : json(nullptr)},
+                             {"ci_low", r.result.valid ? Finite(r.result.ci_low) : json(nullptr)},
+                             {"ci_high", r.result.valid ? Finite(r.result.ci_high) : json(nullptr)},
                              {"paper_r", ToJson(r.paper_r)},
                              {"paper_p", r.paper_p.empty() ? json(nullptr) : json(r.paper_p)}});
       }
@@ -306,12 +540,18 @@ std::string FormatJson(const ScienceReport& report) {
     }
     j["mig_blocks"].push_back(std::move(b));
   }
-  j["pra"] = {{"rows", json::array()}, {"mig_minus_ocip", ToJson(report.pra.mig_minus_ocip)}};
+  j["pra"] = {{"rows", json::array()},
+              {"mig_minus_ocip", ToJson(report.pra.mig_minus_ocip)},
+              {"mig_minus_ocip_effect_size", ToJson(report.pra.mig_minus_ocip_d)}};
   if (!report.pra.no_data.empty()) j["pra"]["no_data"] = report.pra.no_data;
   for (const PraRow& r : report.pra.rows) {
     j["pra"]["rows"].push_back(
         {{"criterion", r.criterion}, {"source", r.source}, {"pra_percent", ToJson(r.pra_percent)}});
   }
+  j["mig_set3"] = comparison(report.mig_set3);
+  j["ocip_retention"] = comparison(report.ocip_retention);
+  j["mig_anova"] = anovas(report.mig_anova);
+  j["ocip_anova"] = anovas(report.ocip_anova);
   j["initial_skill"] = correlations(report.initial_skill);
   j["current_performance"] = correlations(report.current_performance);
   if (report.criteria) {

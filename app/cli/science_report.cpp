@@ -15,6 +15,10 @@ ScienceReport ComputeScienceReport(const StudyData& data) {
   report.mig_set1 = MigGroups(data, 1);
   report.mig_set2 = MigGroups(data, 2);
   report.mig_blocks = MigBlocks(data);
+  report.mig_set3 = MigGroups(data, 3);
+  report.ocip_retention = OcipRetention(data);
+  report.mig_anova = MigAnova(data);
+  report.ocip_anova = OcipAnova(data);
   report.pra = PraByCriterion(data);
   report.initial_skill = InitialSkillCorrelations(data);
   report.current_performance = CurrentPerformanceCorrelations(data);

@@ -3,8 +3,8 @@
 // `hsc report --science`: the paper's comparisons computed on a study database (simulated or
 // real), next to the paper's own numbers, and the acceptance criteria compared on identical
 // inputs by offline re-evaluation of the recorded trials (ARCHITECTURE §3). The parts: the study
-// data (science_data), the statistics (science_statistics), the paper's comparisons
-// (science_comparisons), the criteria compared (science_criteria), the Markdown and JSON
+// data (science_data), the statistics (science_statistics, science_anova), the paper's
+// comparisons and analyses of variance (science_comparisons), the criteria compared (science_criteria), the Markdown and JSON
 // (science_format); this header is the whole report and the command.
 
 #include <filesystem>
@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/app/cli/science_anova.hpp"
 #include "hsc/app/cli/science_comparisons.hpp"
 #include "hsc/app/cli/science_criteria.hpp"
 #include "hsc/app/cli/science_data.hpp"
@@ -28,6 +29,10 @@ struct ScienceReport {
   ComparisonTable ocip_assistance;
   ComparisonTable mig_set1, mig_set2;
   std::vector<BlockTable> mig_blocks;
+  ComparisonTable mig_set3;            ///< post-training, training vs control
+  ComparisonTable ocip_retention;      ///< second session, trained vs control
+  std::vector<AnovaTable> mig_anova;   ///< group × block, sets 1 and 3, per measure
+  std::vector<AnovaTable> ocip_anova;  ///< group × block, second session, per measure
   PraTable pra;
   std::vector<CorrelationTable> initial_skill, current_performance;
   std::optional<CriteriaComparison> criteria;  ///< empty when not computed

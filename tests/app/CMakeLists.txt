@@ -4,12 +4,10 @@ find_package(CLI11 REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
     cli/command_line_test.cpp
-    cli/science_comparisons_test.cpp
     cli/science_criteria_test.cpp
     cli/science_data_test.cpp
     cli/science_format_test.cpp
     cli/science_report_test.cpp
-    cli/science_statistics_test.cpp
     cli/session_command_test.cpp
     cli/simulate_command_test.cpp
     cli/session_display_test.cpp
@@ -59,3 +57,15 @@ target_compile_definitions(hsc_check_timing_tests PRIVATE
   HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 target_link_libraries(hsc_check_timing_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(hsc_check_timing_tests hsc nact3d-device)
+
+# The science report's statistics (label statistics): the tests, the comparisons, the ANOVAs, and
+# the whole report against R (tools/science-report.R run by Rscript, skipped without it).
+hsc_add_gtest(NAME hsc_statistics_tests LABEL statistics
+  SOURCES
+    cli/science_anova_test.cpp
+    cli/science_comparisons_test.cpp
+    cli/science_statistics_test.cpp
+    ../tools/science_report_r_test.cpp
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
+  TIMEOUT 120)
+target_compile_definitions(hsc_statistics_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
