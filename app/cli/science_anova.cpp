@@ -12,8 +12,10 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
+// NaN where the degrees of freedom are not positive (a Huynh–Feldt ε below zero, which its
+// formula gives for very few participants).
 double UpperF(double f, double df1, double df2) {
-  if (!std::isfinite(f)) return kNaN;
+  if (!std::isfinite(f) || !(df1 > 0.0) || !(df2 > 0.0)) return kNaN;
   return boost::math::cdf(boost::math::complement(boost::math::fisher_f(df1, df2), f));
 }
 
@@ -151,7 +153,7 @@ MixedAnova FitMixedAnova(const std::vector<std::vector<double>>& values,
   const double df_interaction = df_group * df_block;
   const double df_residual = df_persons * df_block;
   if (!(ss_persons > 0.0) || !(ss_residual > 0.0)) {
-    a.invalid_reason = "no variance within the groups (every participant the same)";
+    a.invalid_reason = "no variance within the groups to test the effects against";
     return a;
   }
   const double errors = ss_persons + ss_residual;

@@ -29,7 +29,8 @@ struct AnovaEffect {
   double cohens_f = 0.0;
   double generalized_eta2 = 0.0;
   /// Within-participant effects only: p with both degrees of freedom times the Greenhouse–Geisser
-  /// ε, and times min(1, Huynh–Feldt ε); NaN for the group effect.
+  /// ε, and times min(1, Huynh–Feldt ε) (R's anova.mlm); NaN for the group effect, and where the
+  /// Huynh–Feldt ε is not positive (very few participants).
   double p_gg = 0.0;
   double p_hf = 0.0;
 };

@@ -497,7 +497,8 @@ struct AnovaMember {
 // The ANOVA tables of `members` over the blocks of five of `sets`: the number of blocks of a set
 // is the largest trial number of that set among the members over five (a partial last block is
 // left out), and a member without every block complete is dropped.
-std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::vector<AnovaMember>& members,
+std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string& without_members,
+                                    const std::vector<AnovaMember>& members,
                                     const std::vector<int>& sets, const PaperAnovaRow* paper) {
   std::map<int, int> last_trial;
   for (int set : sets) last_trial[set] = 0;
@@ -516,10 +517,13 @@ std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::vector<
     for (int b = 1; b <= blocks_of_set[set]; ++b) {
       levels.push_back("set " + std::to_string(set) + " block " + std::to_string(b));
     }
-    if (last_trial[set] % kTrialsPerBlock != 0) {
-      left_out += "; set " + std::to_string(set) + " trials " +
-                  std::to_string(blocks_of_set[set] * kTrialsPerBlock + 1) + "–" +
-                  std::to_string(last_trial[set]) + " (a partial block) left out";
+    const int first_left_out = blocks_of_set[set] * kTrialsPerBlock + 1;
+    if (first_left_out < last_trial[set]) {
+      left_out += "; set " + std::to_string(set) + " trials " + std::to_string(first_left_out) +
+                  "–" + std::to_string(last_trial[set]) + " (a partial block) left out";
+    } else if (first_left_out == last_trial[set]) {
+      left_out += "; set " + std::to_string(set) + " trial " + std::to_string(first_left_out) +
+                  " (a partial block) left out";
     }
   }
   std::vector<AnovaTable> tables;
@@ -545,7 +549,9 @@ std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::vector<
       values.push_back(std::move(means.means));
       groups.push_back(member.group);
     }
-    if (levels.size() < 2) {
+    if (members.empty()) {
+      table.no_data = without_members;
+    } else if (levels.size() < 2) {
       table.no_data = "needs two or more complete blocks of five trials";
     } else if (table.training == 0 || table.control == 0) {
       table.no_data = "needs training and control participants with every block complete; found " +
@@ -572,8 +578,10 @@ std::vector<AnovaTable> MigAnova(const StudyData& data) {
     }
     members.push_back(std::move(member));
   }
-  return BlockAnovas("MIG study: group (training, control) × block, sets 1 and 3", members,
-                     {1, 3}, kPaperMigAnova);
+  return BlockAnovas("MIG study: group (training, control) × block, sets 1 and 3",
+                     "needs participants with sets 1–3 whose set 2 was assisted by MIG and "
+                     "participants whose set 2 was unassisted",
+                     members, {1, 3}, kPaperMigAnova);
 }
 
 std::vector<AnovaTable> OcipAnova(const StudyData& data) {
@@ -586,8 +594,10 @@ std::vector<AnovaTable> OcipAnova(const StudyData& data) {
     for (const Trial* t : member.trials) sets.insert(t->set_number);
     members.push_back(std::move(member));
   }
-  return BlockAnovas("OCIP study: group (trained, control) × block, second session", members,
-                     std::vector<int>(sets.begin(), sets.end()), kPaperOcipAnova);
+  return BlockAnovas("OCIP study: group (trained, control) × block, second session",
+                     "needs participants trained with OCIP in session 1 and unassisted in "
+                     "session 2, and participants unassisted in both",
+                     members, std::vector<int>(sets.begin(), sets.end()), kPaperOcipAnova);
 }
 
 std::vector<BlockTable> MigBlocks(const StudyData& data) {

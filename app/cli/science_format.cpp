@@ -162,9 +162,16 @@ void WriteCorrelations(std::ostringstream& md, const std::vector<CorrelationTabl
   }
 }
 
+// A transcribed number as the paper prints it (no padding to three decimals).
+std::string AsPrinted(double v) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%g", v);
+  return buffer;
+}
+
 std::string PaperF(const PaperEffect& e) {
   if (!e.f) return "–";
-  return Num(*e.f) + " (" + Df(*e.df1) + ", " + Df(*e.df2) + ")";
+  return AsPrinted(*e.f) + " (" + Df(*e.df1) + ", " + Df(*e.df2) + ")";
 }
 
 std::string PaperP(const PaperEffect& e) {
@@ -205,8 +212,8 @@ void WriteAnova(std::ostringstream& md, const AnovaTable& table) {
        << Num(r.e.partial_eta2) << " | " << Num(r.e.cohens_f) << " | "
        << Num(r.e.generalized_eta2) << " | " << (r.within ? Pval(r.e.p_gg) : "–") << " | "
        << (r.within ? Pval(r.e.p_hf) : "–") << " | " << PaperF(r.paper) << " | "
-       << PaperP(r.paper) << " | " << (r.paper.mse ? Num(*r.paper.mse) : "–") << " | "
-       << (r.paper.cohens_f ? Num(*r.paper.cohens_f, 2) : "–") << " |\n";
+       << PaperP(r.paper) << " | " << (r.paper.mse ? AsPrinted(*r.paper.mse) : "–") << " | "
+       << (r.paper.cohens_f ? AsPrinted(*r.paper.cohens_f) : "–") << " |\n";
   }
   const Sphericity& s = a.sphericity;
   md << "\nSphericity of the " << a.levels << " blocks: ";
