@@ -532,8 +532,8 @@ std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string&
     table.title = title;
     table.measure = kTrialMeasures[m].name;
     table.levels = levels;
-    table.design = std::to_string(levels.size()) + " blocks of " +
-                   std::to_string(kTrialsPerBlock) + " trials within participants" + left_out;
+    table.design = std::to_string(levels.size()) + " blocks of " + std::to_string(kTrialsPerBlock) +
+                   " trials within participants" + left_out;
     table.paper_group = paper[m].group;
     table.paper_block = paper[m].block;
     table.paper_interaction = paper[m].interaction;

@@ -113,7 +113,7 @@ struct PraRow {
 struct PraTable {
   std::string no_data;
   std::vector<PraRow> rows;
-  TTest mig_minus_ocip;      ///< applied PRA, Welch, when both were applied
+  TTest mig_minus_ocip;         ///< applied PRA, Welch, when both were applied
   EffectSize mig_minus_ocip_d;  ///< its Cohen's d with the noncentral-t interval
 };
 PraTable PraByCriterion(const StudyData& data);

@@ -98,10 +98,13 @@ nlohmann::json ToJson(const AnovaEffect& e, bool within) {
   return j;
 }
 nlohmann::json ToJson(const PaperEffect& e) {
-  return {{"F", ToJson(e.f)},          {"df1", ToJson(e.df1)},
-          {"df2", ToJson(e.df2)},      {"p", ToJson(e.p)},
+  return {{"F", ToJson(e.f)},
+          {"df1", ToJson(e.df1)},
+          {"df2", ToJson(e.df2)},
+          {"p", ToJson(e.p)},
           {"p_text", e.p_text.empty() ? nlohmann::json(nullptr) : nlohmann::json(e.p_text)},
-          {"mse", ToJson(e.mse)},      {"cohens_f", ToJson(e.cohens_f)}};
+          {"mse", ToJson(e.mse)},
+          {"cohens_f", ToJson(e.cohens_f)}};
 }
 
 std::string EffectText(const EffectSize& e) {
@@ -209,10 +212,10 @@ void WriteAnova(std::ostringstream& md, const AnovaTable& table) {
   for (const auto& r : rows) {
     md << "| " << r.name << " | " << Df(r.e.df1) << ", " << Df(r.e.df2) << " | " << Num(r.e.f)
        << " | " << Pval(r.e.p) << Stars(r.e.p) << " | " << Num(r.e.mse) << " | "
-       << Num(r.e.partial_eta2) << " | " << Num(r.e.cohens_f) << " | "
-       << Num(r.e.generalized_eta2) << " | " << (r.within ? Pval(r.e.p_gg) : "–") << " | "
-       << (r.within ? Pval(r.e.p_hf) : "–") << " | " << PaperF(r.paper) << " | "
-       << PaperP(r.paper) << " | " << (r.paper.mse ? AsPrinted(*r.paper.mse) : "–") << " | "
+       << Num(r.e.partial_eta2) << " | " << Num(r.e.cohens_f) << " | " << Num(r.e.generalized_eta2)
+       << " | " << (r.within ? Pval(r.e.p_gg) : "–") << " | " << (r.within ? Pval(r.e.p_hf) : "–")
+       << " | " << PaperF(r.paper) << " | " << PaperP(r.paper) << " | "
+       << (r.paper.mse ? AsPrinted(*r.paper.mse) : "–") << " | "
        << (r.paper.cohens_f ? AsPrinted(*r.paper.cohens_f) : "–") << " |\n";
   }
   const Sphericity& s = a.sphericity;
@@ -224,8 +227,8 @@ void WriteAnova(std::ostringstream& md, const AnovaTable& table) {
     md << "Mauchly's test needs at least as many participants beyond the groups as contrasts ("
        << a.levels - 1 << "); ";
   }
-  md << "Greenhouse–Geisser ε = " << Num(s.gg_epsilon) << ", Huynh–Feldt ε = "
-     << Num(s.hf_epsilon) << ".";
+  md << "Greenhouse–Geisser ε = " << Num(s.gg_epsilon) << ", Huynh–Feldt ε = " << Num(s.hf_epsilon)
+     << ".";
   if (!table.dropped.empty()) {
     md << " Left out (incomplete blocks): ";
     for (std::size_t i = 0; i < table.dropped.size(); ++i) {
@@ -385,7 +388,8 @@ std::string FormatMarkdown(const ScienceReport& report) {
         "error mean square of the effect's stratum; Cohen's f = √(η²_p / (1 − η²_p)); p (GG) and p "
         "(HF) are the block effects' p with the Greenhouse–Geisser and Huynh–Feldt corrections. A "
         "participant without every block complete is left out and named. Paper: §\"MIG Study: "
-        "Skill Acquisition\"; its df are not consistent with one analysis of its n = 28 (10 control, "
+        "Skill Acquisition\"; its df are not consistent with one analysis of its n = 28 (10 "
+        "control, "
         "18 training): F(11,286) for the block effects means 11 × (N − 2) = 286, N = 28, while "
         "F(1,25) for the group means N − 2 = 25, N = 27.\n\n";
   for (const AnovaTable& table : report.mig_anova) WriteAnova(md, table);
@@ -410,9 +414,8 @@ std::string FormatMarkdown(const ScienceReport& report) {
         "participant. Success rates are per participant already. No mixed model is fitted: every "
         "statistic here is one R's base package stats computes, and is checked against it; R's "
         "mixed-model packages are not part of Debian's r-base-core.\n\n";
-  for (const ComparisonTable* table :
-       {&report.ocip_assistance, &report.mig_set1, &report.mig_set2, &report.mig_set3,
-        &report.ocip_retention}) {
+  for (const ComparisonTable* table : {&report.ocip_assistance, &report.mig_set1, &report.mig_set2,
+                                       &report.mig_set3, &report.ocip_retention}) {
     WriteParticipantLevel(md, *table);
   }
   md << "### PRA and correlations\n\n";
@@ -428,8 +431,8 @@ std::string FormatMarkdown(const ScienceReport& report) {
       for (const CorrelationRow& row : t.rows) {
         if (!row.result.valid) continue;
         md << "| " << t.title << " | " << row.measure << " | " << row.result.n << " | "
-           << Num(row.result.r) << " [" << Num(row.result.ci_low) << ", "
-           << Num(row.result.ci_high) << "] |\n";
+           << Num(row.result.r) << " [" << Num(row.result.ci_low) << ", " << Num(row.result.ci_high)
+           << "] |\n";
       }
     }
   }

@@ -4,8 +4,9 @@
 // real), next to the paper's own numbers, and the acceptance criteria compared on identical
 // inputs by offline re-evaluation of the recorded trials (ARCHITECTURE §3). The parts: the study
 // data (science_data), the statistics (science_statistics, science_anova), the paper's
-// comparisons and analyses of variance (science_comparisons), the criteria compared (science_criteria), the Markdown and JSON
-// (science_format); this header is the whole report and the command.
+// comparisons and analyses of variance (science_comparisons), the criteria compared
+// (science_criteria), the Markdown and JSON (science_format); this header is the whole report and
+// the command.
 
 #include <filesystem>
 #include <optional>

@@ -118,8 +118,8 @@ TTest StudentTTest(std::span<const double> a, std::span<const double> b) {
   if (a.size() < 2 || b.size() < 2) return test;
   const Summary sa = Summarize(a);
   const Summary sb = Summarize(b);
-  const double se = std::sqrt(PooledVariance(sa, sb) * (1.0 / static_cast<double>(sa.n) +
-                                                         1.0 / static_cast<double>(sb.n)));
+  const double se = std::sqrt(PooledVariance(sa, sb) *
+                              (1.0 / static_cast<double>(sa.n) + 1.0 / static_cast<double>(sb.n)));
   if (!(se > 1e-12 * std::max(1.0, std::abs(sa.mean - sb.mean)))) return test;
   test.t = (sa.mean - sb.mean) / se;
   test.df = static_cast<double>(sa.n + sb.n - 2);
@@ -131,8 +131,9 @@ TTest StudentTTest(std::span<const double> a, std::span<const double> b) {
 EffectSize CohensD(std::span<const double> a, std::span<const double> b) {
   const TTest t = StudentTTest(a, b);
   if (!t.valid) return {};
-  return FromT(t.t, t.df,
-               std::sqrt(1.0 / static_cast<double>(a.size()) + 1.0 / static_cast<double>(b.size())));
+  return FromT(
+      t.t, t.df,
+      std::sqrt(1.0 / static_cast<double>(a.size()) + 1.0 / static_cast<double>(b.size())));
 }
 
 EffectSize CohensDz(std::span<const double> a, std::span<const double> b) {

@@ -106,10 +106,9 @@ Comparison CompareWithR(const std::vector<test::PlannedParticipant>& plan, const
   report = nlohmann::json::parse(in);
 
   const std::filesystem::path values_file = dir / "r-values.csv";
-  auto r = hsc::test::ChildProcess::Start({rscript,
-                                           std::string(HSC_SOURCE_DIR) + "/tools/science-report.R",
-                                           (dir / "export").string(), "--values",
-                                           values_file.string()});
+  auto r = hsc::test::ChildProcess::Start(
+      {rscript, std::string(HSC_SOURCE_DIR) + "/tools/science-report.R", (dir / "export").string(),
+       "--values", values_file.string()});
   const auto status = r->WaitForExit(std::chrono::seconds(120));
   if (!(status && status->Succeeded())) {
     ADD_FAILURE() << "Rscript " << (status ? status->Describe() : "did not end") << ":\n"

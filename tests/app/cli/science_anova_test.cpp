@@ -70,8 +70,8 @@ TEST(ScienceAnova, ResidualsAlongOneContrastPutGreenhouseGeisserAtItsLowerBound)
 
 // The result does not depend on the order of the blocks (the contrasts' basis is arbitrary).
 TEST(ScienceAnova, PermutingTheBlocksChangesNothing) {
-  const std::vector<std::vector<double>> y = {
-      {1, 2, 4}, {2, 2, 5}, {0, 3, 3}, {3, 1, 6}, {2, 4, 4}, {1, 5, 7}, {4, 3, 9}};
+  const std::vector<std::vector<double>> y = {{1, 2, 4}, {2, 2, 5}, {0, 3, 3}, {3, 1, 6},
+                                              {2, 4, 4}, {1, 5, 7}, {4, 3, 9}};
   const std::vector<int> g = {0, 0, 0, 1, 1, 1, 1};
   std::vector<std::vector<double>> permuted;
   for (const auto& row : y) permuted.push_back({row[2], row[0], row[1]});

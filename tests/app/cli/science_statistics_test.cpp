@@ -128,8 +128,7 @@ TEST(ScienceStatistics, PearsonsIntervalIsFishersZ) {
   ASSERT_TRUE(c.valid);
   EXPECT_NEAR(c.ci_low, std::tanh(std::atanh(0.8) - 1.959963984540054), 1e-12);
   EXPECT_NEAR(c.ci_high, std::tanh(std::atanh(0.8) + 1.959963984540054), 1e-12);
-  const Correlation three =
-      Pearson(std::vector<double>{1, 2, 3}, std::vector<double>{1, 3, 2});
+  const Correlation three = Pearson(std::vector<double>{1, 2, 3}, std::vector<double>{1, 3, 2});
   EXPECT_TRUE(std::isnan(three.ci_low)) << "n − 3 = 0: no interval";
 }
 

@@ -27,8 +27,8 @@ struct PlannedTrial {
   int set = 1;
   int trial = 1;
   std::string assistance = "none";
-  std::string shadow;       ///< empty: no shadow criterion
-  bool aborted_first = false;  ///< an aborted attempt 1 before the complete attempt 2
+  std::string shadow;           ///< empty: no shadow criterion
+  bool aborted_first = false;   ///< an aborted attempt 1 before the complete attempt 2
   bool never_complete = false;  ///< only an aborted attempt
 };
 
@@ -46,8 +46,8 @@ inline double Uniform(std::mt19937_64& rng) {
 
 // A trial's metrics from the participant's skill, the trial's place in the study (practice) and
 // its assistance, with noise.
-inline core::TrialMetrics MetricsOf(std::mt19937_64& rng, double skill, int practice,
-                                    bool assisted, bool has_shadow) {
+inline core::TrialMetrics MetricsOf(std::mt19937_64& rng, double skill, int practice, bool assisted,
+                                    bool has_shadow) {
   auto noise = [&] { return Uniform(rng) + Uniform(rng) + Uniform(rng) - 1.5; };
   core::TrialMetrics m;
   const double p = static_cast<double>(practice);
@@ -98,12 +98,14 @@ inline void WriteStudy(storage::Database& db, const std::string& code, const std
     p.stratum = "all";
     p.consent_version = "v1";
     p.synthetic_skill = planned.skill;
-    const storage::ParticipantRecord enrolled = db.EnrolParticipant(p, {"operator:test", "eligible"});
+    const storage::ParticipantRecord enrolled =
+        db.EnrolParticipant(p, {"operator:test", "eligible"});
     std::optional<storage::SessionRecord> session;
     int practice = 0;
     for (const PlannedTrial& t : planned.trials) {
       if (!session || session->session_number != t.session) {
-        if (session) db.EndSession(session->id, storage::SessionStatus::kComplete, "", {"test", ""});
+        if (session)
+          db.EndSession(session->id, storage::SessionStatus::kComplete, "", {"test", ""});
         storage::SessionRecord s;
         s.participant_id = enrolled.id;
         s.session_number = t.session;
