@@ -85,9 +85,18 @@ put_test <- function(ptr, tt) {
   put(paste0(ptr, "/df"), unname(tt$parameter))
   put(paste0(ptr, "/p"), tt$p.value)
 }
+# The noncentral t's cumulative probability: pt, which ?pt documents as accurate for
+# |ncp| <= 37.62 only; beyond (trial-pooled paired tests reach t = 36 on a full study), the
+# definition P(T <= q) = E[pnorm(q sqrt(V/df) - ncp)], V ~ chi-squared(df), integrated.
+pnt <- function(q, df, ncp) {
+  if (abs(ncp) <= 37.62) return(pt(q, df, ncp))
+  w <- 25 * sqrt(2 * df)
+  integrate(function(v) pnorm(q * sqrt(v / df) - ncp) * dchisq(v, df), max(0, df - w), df + w,
+            rel.tol = 1e-13, subdivisions = 2000L)$value
+}
 # The ncp at which the noncentral t puts tval at `prob`, as the report inverts it.
 ncp_at <- function(tval, df, prob) {
-  uniroot(function(x) pt(tval, df, x) - prob, c(tval - 2, tval + 2), extendInt = "downX",
+  uniroot(function(x) pnt(tval, df, x) - prob, c(tval - 2, tval + 2), extendInt = "downX",
           tol = 1e-15, maxiter = 2000)$root
 }
 # Cohen's d of b - a over the pooled SD (independent) or d_z (paired), with the noncentral-t CI.

@@ -504,9 +504,8 @@ std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string&
   for (int set : sets) last_trial[set] = 0;
   for (const AnovaMember& m : members) {
     for (const Trial* t : m.trials) {
-      if (last_trial.count(t->set_number) != 0) {
-        last_trial[t->set_number] = std::max(last_trial[t->set_number], t->trial_number);
-      }
+      const auto it = last_trial.find(t->set_number);
+      if (it != last_trial.end()) it->second = std::max(it->second, t->trial_number);
     }
   }
   std::map<int, int> blocks_of_set;

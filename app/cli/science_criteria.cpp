@@ -177,6 +177,7 @@ CriteriaComparison CompareCriteria(const StudyData& data,
     for (std::size_t m = 0; m < 2; ++m) {
       for (std::size_t o = 0; o < 2; ++o) {
         bin.mig_minus_ocip[m][o] = PairedTTest(pra[m], pra[2 + o]);
+        bin.mig_minus_ocip_dz[m][o] = CohensDz(pra[m], pra[2 + o]);
         bin.mean_difference[m][o] = bin.pra_percent[m].mean - bin.pra_percent[2 + o].mean;
       }
     }

@@ -51,6 +51,7 @@ struct CriteriaBin {
   /// MIG (zero, controller) minus OCIP (strict, dead-band), paired over the same trials:
   /// [mig][ocip].
   std::array<std::array<TTest, 2>, 2> mig_minus_ocip;
+  std::array<std::array<EffectSize, 2>, 2> mig_minus_ocip_dz;  ///< Cohen's d_z of the same pairs
   std::array<std::array<double, 2>, 2> mean_difference{};
 };
 struct CriteriaComparison {

@@ -423,6 +423,20 @@ std::string FormatMarkdown(const ScienceReport& report) {
     md << "Applied PRA, MIG − OCIP: Cohen's d = " << EffectText(report.pra.mig_minus_ocip_d)
        << " (trials).\n\n";
   }
+  if (report.criteria && report.criteria->no_data.empty()) {
+    md << "Criteria on identical inputs (section 5), MIG − OCIP paired over the same trials: "
+          "Cohen's d_z [95 % CI, noncentral t]:\n\n";
+    md << "| skill bin | comparison | d_z [95 % CI] |\n|---|---|---|\n";
+    for (const CriteriaBin& b : report.criteria->bins) {
+      for (std::size_t m = 0; m < 2; ++m) {
+        for (std::size_t o = 0; o < 2; ++o) {
+          md << "| " << b.label << " | " << kCriterionNames[m] << " vs " << kCriterionNames[2 + o]
+             << " | " << EffectText(b.mig_minus_ocip_dz[m][o]) << " |\n";
+        }
+      }
+    }
+    md << "\n";
+  }
   md << "Pearson's r with its 95 % CI (Fisher's z), trials pooled:\n\n";
   md << "| table | measure | n | r [95 % CI] |\n|---|---|---|---|\n";
   for (const std::vector<CorrelationTable>* tables :
@@ -583,6 +597,7 @@ std::string FormatJson(const ScienceReport& report) {
           const std::string name = std::string(kCriterionNames[m]) + " - " + kCriterionNames[2 + o];
           bin["mig_minus_ocip"][name] = {{"mean_difference_pp", b.mean_difference[m][o]},
                                          {"test", ToJson(b.mig_minus_ocip[m][o])},
+                                         {"effect_size", ToJson(b.mig_minus_ocip_dz[m][o])},
                                          {"mig_rejects_less", b.mean_difference[m][o] < 0.0}};
         }
       }
