@@ -497,7 +497,8 @@ struct AnovaMember {
 // The ANOVA tables of `members` over the blocks of five of `sets`: the number of blocks of a set
 // is the largest trial number of that set among the members over five (a partial last block is
 // left out), and a member without every block complete is dropped.
-std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string& without_members,
+std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string& training_label,
+                                    const std::string& without_members,
                                     const std::vector<AnovaMember>& members,
                                     const std::vector<int>& sets, const PaperAnovaRow* paper) {
   std::map<int, int> last_trial;
@@ -530,6 +531,7 @@ std::vector<AnovaTable> BlockAnovas(const std::string& title, const std::string&
     AnovaTable table;
     table.title = title;
     table.measure = kTrialMeasures[m].name;
+    table.training_label = training_label;
     table.levels = levels;
     table.design = std::to_string(levels.size()) + " blocks of " + std::to_string(kTrialsPerBlock) +
                    " trials within participants" + left_out;
@@ -577,7 +579,7 @@ std::vector<AnovaTable> MigAnova(const StudyData& data) {
     }
     members.push_back(std::move(member));
   }
-  return BlockAnovas("MIG study: group (training, control) × block, sets 1 and 3",
+  return BlockAnovas("MIG study: group (training, control) × block, sets 1 and 3", "training",
                      "needs participants with sets 1–3 whose set 2 was assisted by MIG and "
                      "participants whose set 2 was unassisted",
                      members, {1, 3}, kPaperMigAnova);
@@ -593,7 +595,7 @@ std::vector<AnovaTable> OcipAnova(const StudyData& data) {
     for (const Trial* t : member.trials) sets.insert(t->set_number);
     members.push_back(std::move(member));
   }
-  return BlockAnovas("OCIP study: group (trained, control) × block, second session",
+  return BlockAnovas("OCIP study: group (trained, control) × block, second session", "trained",
                      "needs participants trained with OCIP in session 1 and unassisted in "
                      "session 2, and participants unassisted in both",
                      members, std::vector<int>(sets.begin(), sets.end()), kPaperOcipAnova);

@@ -75,8 +75,9 @@ struct PaperEffect {
 struct AnovaTable {
   std::string title;
   std::string measure;
-  std::string design;   ///< the levels of the within factor and what was left out
-  std::string no_data;  ///< non-empty: why the analysis could not be made
+  std::string design;          ///< the levels of the within factor and what was left out
+  std::string no_data;         ///< non-empty: why the analysis could not be made
+  std::string training_label;  ///< what the study calls its trained group
   std::size_t training = 0;
   std::size_t control = 0;
   std::vector<std::string> levels;   ///< e.g. "set 1 block 1"

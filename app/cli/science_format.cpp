@@ -196,8 +196,8 @@ void WriteAnova(std::ostringstream& md, const AnovaTable& table) {
     return;
   }
   const MixedAnova& a = table.result;
-  md << " (" << table.training << " training, " << table.control << " control participants; "
-     << table.design << ")\n\n";
+  md << " (" << table.training << " " << table.training_label << ", " << table.control
+     << " control participants; " << table.design << ")\n\n";
   md << "| effect | df | F | p | MSE | partial η² | Cohen's f | generalised η² | p (GG) | p (HF) "
         "| paper F (df) | paper p | paper MSE | paper f |\n";
   md << "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
