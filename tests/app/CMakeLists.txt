@@ -4,12 +4,10 @@ find_package(CLI11 REQUIRED)
 hsc_add_gtest(NAME hsc_app_tests LABEL app
   SOURCES
     cli/command_line_test.cpp
-    cli/science_comparisons_test.cpp
     cli/science_criteria_test.cpp
     cli/science_data_test.cpp
     cli/science_format_test.cpp
     cli/science_report_test.cpp
-    cli/science_statistics_test.cpp
     cli/session_command_test.cpp
     cli/simulate_command_test.cpp
     cli/session_display_test.cpp
@@ -71,3 +69,15 @@ target_compile_definitions(hsc_bids_validator_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   HSC_BIDS_VALIDATOR_DIR="${CMAKE_BINARY_DIR}/bids-validator"
   HSC_BIDS_CHECKER="${CMAKE_SOURCE_DIR}/tests/storage/bids_roundtrip_check.py")
+
+# The science report's statistics (label statistics): the tests, the comparisons, the ANOVAs, and
+# the whole report against R (tools/science-report.R run by Rscript, skipped without it).
+hsc_add_gtest(NAME hsc_statistics_tests LABEL statistics
+  SOURCES
+    cli/science_anova_test.cpp
+    cli/science_comparisons_test.cpp
+    cli/science_statistics_test.cpp
+    ../tools/science_report_r_test.cpp
+  LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
+  TIMEOUT 120)
+target_compile_definitions(hsc_statistics_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
