@@ -14,6 +14,7 @@ add_library(hsc_device STATIC
   device_loop_status.cpp
   device_loop_tick.cpp
   fault_text.cpp
+  human_input.cpp
   in_process_device_link.cpp
   loop_timing.cpp
   participant_spec.cpp

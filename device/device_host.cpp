@@ -33,20 +33,29 @@ SimulatedArmParams ArmParams(const DeviceHostOptions& options) {
   return params;
 }
 
+// The model the arm starts with; a person's input device needs the loop's input slot, so it is
+// handed over once the loop exists (DeviceHost's constructor).
+std::unique_ptr<Participant> InitialParticipant(const ParticipantSpec& spec,
+                                                const DeviceConfig& config) {
+  if (spec.kind == ParticipantKind::kHumanInput) return nullptr;
+  return MakeParticipant(spec, ParticipantContextFor(config));
+}
+
 }  // namespace
 
 struct DeviceHost::Impl {
   Impl(const DeviceHostOptions& options, std::uint64_t incarnation)
       : lockstep(options.config.clock_mode == ClockMode::kLockstep),
         incarnation_id(incarnation),
-        arm(ArmParams(options),
-            MakeParticipant(options.participant_spec.empty() ? "none" : options.participant_spec,
-                            ParticipantContextFor(options.config))),
+        spec(ParseParticipantSpec(options.participant_spec.empty() ? "none"
+                                                                   : options.participant_spec)),
+        arm(ArmParams(options), InitialParticipant(spec, options.config)),
         loop(options.config, incarnation, arm, lockstep ? static_cast<Clock&>(simulated) : steady,
              steady, &arm) {}
 
   bool lockstep;
   std::uint64_t incarnation_id;
+  ParticipantSpec spec;
   SteadyClock steady;
   SimulatedClock simulated;
   SimulatedArm arm;
@@ -56,7 +65,12 @@ struct DeviceHost::Impl {
 };
 
 DeviceHost::DeviceHost(const DeviceHostOptions& options, std::uint64_t incarnation_id)
-    : impl_(std::make_unique<Impl>(options, incarnation_id)) {}
+    : impl_(std::make_unique<Impl>(options, incarnation_id)) {
+  if (impl_->spec.kind == ParticipantKind::kHumanInput) {
+    impl_->arm.ReplaceParticipant(
+        MakeParticipant(impl_->spec, impl_->loop.MakeParticipantContext()));
+  }
+}
 
 DeviceHost::~DeviceHost() {
   Stop();
@@ -103,6 +117,10 @@ bool DeviceHost::PostFilterCommand(const FilterCommand& command) {
 
 void DeviceHost::PostTaskState(const core::TaskState& state) {
   impl_->loop.PostTaskState(state);
+}
+
+void DeviceHost::PostHandleInput(const HandleInput& input) {
+  impl_->loop.PostHandleInput(input);
 }
 
 std::uint32_t DeviceHost::CollectSamples(DeviceSampleBatch* batch) {

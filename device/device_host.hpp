@@ -19,7 +19,8 @@ namespace hsc::device {
 
 struct DeviceHostOptions {
   DeviceConfig config;  ///< config.clock_mode: lockstep or real time.
-  /// The participant model at start: "synthetic:skill=S,seed=N", "replay:FILE" or "none".
+  /// The participant model at start: "synthetic:skill=S,seed=N", "replay:FILE", "none", or a
+  /// person's input device, "mouse:…" or "gamepad:…" (device/participant_spec.hpp).
   std::string participant_spec = "none";
   std::uint64_t arm_seed = 1;  ///< Sensor noise of the simulated arm.
 };
@@ -60,6 +61,9 @@ class DeviceHost {
   void PostTaskState(const core::TaskState& state);
   std::uint32_t CollectSamples(DeviceSampleBatch* batch);
 
+  /// Both modes: see DeviceLoop::PostHandleInput (one thread only: the one that reads the
+  /// person's input device).
+  void PostHandleInput(const HandleInput& input);
   /// Both modes: see DeviceLoop::PostControl. In lockstep the control is applied at once.
   bool PostControl(const DeviceControl& control);
   /// The newest status.

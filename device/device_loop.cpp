@@ -47,6 +47,12 @@ DeviceLoop::DeviceLoop(const DeviceConfig& config, std::uint64_t incarnation_id,
 
 // --- host side ------------------------------------------------------------------------------
 
+ParticipantContext DeviceLoop::MakeParticipantContext() {
+  ParticipantContext context = ParticipantContextFor(config_);
+  context.handle_input = &handle_input_;
+  return context;
+}
+
 bool DeviceLoop::PostFilterCommand(const FilterCommand& command) {
   if (commands_.TryPush(command)) return true;
   commands_dropped_.fetch_add(1, std::memory_order_relaxed);
@@ -68,7 +74,7 @@ bool DeviceLoop::PostControl(const DeviceControl& control) {
       CopyText(&queued.reason, "set participant model: only while disabled (disable first)");
     } else {
       try {
-        participants_->ReplaceParticipant(MakeParticipant(spec, ParticipantContextFor(config_)));
+        participants_->ReplaceParticipant(MakeParticipant(spec, MakeParticipantContext()));
       } catch (const std::exception& error) {
         queued.refused_by_host = true;
         CopyText(&queued.reason, error.what());

@@ -31,6 +31,7 @@
 #include "hsc/device/arm_hardware.hpp"
 #include "hsc/device/clock.hpp"
 #include "hsc/device/device_config.hpp"
+#include "hsc/device/human_input.hpp"
 #include "hsc/device/messages.hpp"
 #include "hsc/device/participant.hpp"
 #include "hsc/device/period_stats.hpp"
@@ -83,6 +84,12 @@ class DeviceLoop {
   /// Real time: the task state the app displays now (the participant model sees it from the
   /// next tick). In lockstep it comes inside each FilterCommand instead. Real-time safe.
   void PostTaskState(const core::TaskState& state);
+  /// The newest reading of a person's input device (mouse, gamepad: device/human_input.hpp),
+  /// for a human input participant from the next tick. One host thread only. Real-time safe.
+  void PostHandleInput(const HandleInput& input) { handle_input_.Publish(input); }
+  /// What a participant model built for this loop knows (ParticipantContextFor the
+  /// configuration, with this loop's input slot).
+  ParticipantContext MakeParticipantContext();
   /// Moves the samples produced since the previous call (at most kMaxSamplesPerBatch; the
   /// rest wait for the next call) into *batch: count, samples, incarnation id, and seq = the
   /// seq of the newest FilterCommand applied. Returns the count. Real-time safe.
@@ -164,6 +171,7 @@ class DeviceLoop {
   Clock& clock_;
   Clock& wall_clock_;
   ParticipantPort* participants_;
+  HandleInputSlot handle_input_;
   SafetySupervisor supervisor_;
 
   // Admittance model state (arm frame).

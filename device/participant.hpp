@@ -10,7 +10,14 @@
 #include "hsc/core/model/task_state.hpp"
 #include "hsc/device/arm_hardware.hpp"
 
+namespace hsc::base {
+template <typename T>
+class TripleBuffer;
+}  // namespace hsc::base
+
 namespace hsc::device {
+
+struct HandleInput;
 
 /// The handle as felt, once per device tick.
 struct HandleState {
@@ -27,6 +34,9 @@ struct ParticipantContext {
   double k_cart = 10.0;            ///< Cart metres per handle metre.
   double max_force_n = 60.0;       ///< Strongest push the person makes.
   core::CartPendulumParams task;   ///< The task's physics as the person has learned it.
+  /// The device's newest reading of a person's input device (device/human_input.hpp), read on
+  /// the loop thread; null where the host has none.
+  base::TripleBuffer<HandleInput>* handle_input = nullptr;
 };
 
 class Participant {

@@ -7,6 +7,8 @@
 //                                   (either key may be left out: skill 0.5, seed 1)
 //   "replay:FILE"                   ReplayParticipant of FILE's handle-force column (an
 //                                   exported trial's `_device.csv`), from each trial's start
+//   "mouse[:spring=K,damping=C]"    a person through the mouse pointer (device/human_input.hpp)
+//   "gamepad[:force=F,deadzone=Z]"  a person through a gamepad's analog axis
 
 #include <cstdint>
 #include <memory>
@@ -14,17 +16,19 @@
 #include <string_view>
 
 #include "hsc/device/device_config.hpp"
+#include "hsc/device/human_input.hpp"
 #include "hsc/device/participant.hpp"
 
 namespace hsc::device {
 
-enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay };
+enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay, kHumanInput };
 
 struct ParticipantSpec {
   ParticipantKind kind = ParticipantKind::kNone;
   double skill = 0.5;      ///< kSynthetic
   std::uint64_t seed = 1;  ///< kSynthetic
   std::string file;        ///< kReplay
+  HumanInputParams human;  ///< kHumanInput
 };
 
 /// @throws std::invalid_argument naming the spec, the bad part and what was expected.

@@ -28,6 +28,11 @@ target_compile_definitions(hsc_device_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOUR
   HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_device_tests nact3d-device)
 
+# A person's mouse or gamepad as the participant at the simulated arm (device/human_input).
+hsc_add_gtest(NAME hsc_device_human_input_tests LABEL human-input
+  SOURCES human_input_test.cpp
+  LIBS hsc_device hsc_test_support)
+
 # Measured, never asserted: the cost of one tick, and the real-time loop against a bare
 # clock_nanosleep loop in the same run (README: "Measured").
 find_package(benchmark REQUIRED)
