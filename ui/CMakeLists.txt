@@ -6,6 +6,7 @@ add_library(hsc_ui STATIC
   detail/plot.cpp
   figures.cpp
   frame_pacer.cpp
+  gamepad_input.cpp
   image.cpp
   offscreen_sinks.cpp
   operator_console.cpp
@@ -20,3 +21,9 @@ hsc_include_root(hsc_ui ui PUBLIC)
 hsc_target_warnings(hsc_ui)
 target_link_libraries(hsc_ui PUBLIC hsc_core PRIVATE ${OpenCV_LIBS})
 target_include_directories(hsc_ui SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The participant's gamepad (ui/gamepad_input): SDL2's game-controller API, no window.
+find_package(SDL2 REQUIRED)
+target_link_libraries(hsc_ui PRIVATE SDL2::SDL2)
+# The participant's mouse over the participant window (WindowSink::Pointer): Xlib.
+find_package(X11 REQUIRED)
+target_link_libraries(hsc_ui PRIVATE X11::X11)

@@ -133,6 +133,10 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
     line("Balance", buf, status.balanced_now ? kGood : kValue);
   }
   line("Device", status.device_mode.empty() ? "-" : status.device_mode.c_str(), kValue);
+  if (!status.input_device.empty()) {
+    const bool trouble = status.input_device.find(" - ") != std::string::npos;
+    line("Input", status.input_device.c_str(), trouble ? kWarn : kValue);
+  }
   line("Fault", status.fault_text.empty() ? "none" : status.fault_text.c_str(),
        status.fault_text.empty() ? kGood : kBad);
   if (std::isnan(status.loop_jitter_p99_ms)) {

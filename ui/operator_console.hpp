@@ -27,7 +27,10 @@ struct ConsoleStatus {
   bool balanced_now = false;  ///< Inside the balance region now.
   double balance_time_s = 0.0;
   std::string device_mode;  ///< e.g. "admittance", "homing", "simulated".
-  std::string fault_text;   ///< Empty: no fault.
+  /// The participant's input device when it is not the robot's handle (a mouse or a gamepad,
+  /// with its parameters and state); empty: the robot, and no line is drawn.
+  std::string input_device;
+  std::string fault_text;  ///< Empty: no fault.
   double loop_jitter_p99_ms = std::numeric_limits<double>::quiet_NaN();
   RunnerState runner_state = RunnerState::kReady;
   std::string last_note;

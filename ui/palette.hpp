@@ -17,5 +17,7 @@ inline constexpr Bgr kGoal{70, 110, 70};  ///< Faint green ring.
 inline constexpr Bgr kText{255, 255, 255};
 inline constexpr Bgr kTextDim{170, 170, 170};
 inline constexpr Bgr kClockBar{120, 200, 120};
+/// The mouse arm's spring from the cart to the hand (the pointer), and the hand. Magenta.
+inline constexpr Bgr kSpring{220, 60, 220};
 
 }  // namespace hsc::ui::palette

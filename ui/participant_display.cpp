@@ -1,6 +1,7 @@
 #include "hsc/ui/participant_display.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -144,6 +145,36 @@ Image ParticipantDisplay::MakeFrame() const {
   return Image(config_.width_px, config_.height_px, palette::kBackground);
 }
 
+void ParticipantDisplay::DrawSpring(const core::TaskState& task, double hand_cart_m,
+                                    Image* frame) const {
+  if (!std::isfinite(hand_cart_m)) return;
+  cv::Mat mat = AsMat(*frame);
+  const SceneGeometry& g = geometry_;
+  const int cart_x = CartPixelX(g, task.x[core::kCartPos]);
+  const int hand_x = std::clamp(CartPixelX(g, hand_cart_m), 0, mat.cols - 1);
+  // Below the track, so it never hides the cart or the pendulum: a zig-zag of a fixed number
+  // of coils between the cart's centre and the hand, which stretches as they part.
+  const int y = g.track_y_px + 2 * g.cart_half_height_px + g.bob_radius_px;
+  const int amplitude = std::max(3, g.cart_half_height_px / 2);
+  constexpr int kCoils = 10;
+  std::array<cv::Point, 2 * kCoils + 3> points;
+  points.front() = cv::Point(cart_x, y);
+  for (int i = 0; i < 2 * kCoils + 1; ++i) {
+    const double along = (i + 0.5) / (2 * kCoils + 1);
+    const int x = cart_x + static_cast<int>(std::lround(along * (hand_x - cart_x)));
+    points[static_cast<std::size_t>(i) + 1] =
+        cv::Point(x, y + (i % 2 == 0 ? -amplitude : amplitude));
+  }
+  points.back() = cv::Point(hand_x, y);
+  const cv::Scalar colour = ToScalar(palette::kSpring);
+  cv::line(mat, cv::Point(cart_x, g.track_y_px), cv::Point(cart_x, y), colour, 2, cv::LINE_8);
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    cv::line(mat, points[i - 1], points[i], colour, 2, cv::LINE_8);
+  }
+  cv::circle(mat, cv::Point(hand_x, y), std::max(4, g.bob_radius_px / 2), colour, cv::FILLED,
+             cv::LINE_8);
+}
+
 void ParticipantDisplay::DrawScene(const core::TaskState& task, bool show_clock,
                                    Image* frame) const {
   std::memcpy(frame->data(), background_.data(), background_.stride_bytes() * background_.height());
@@ -197,9 +228,11 @@ void ParticipantDisplay::Draw(const ParticipantScreen& screen, Image* frame) con
   switch (screen.kind) {
     case ScreenKind::kTrial:
       DrawScene(screen.task, true, frame);
+      if (screen.hand_cart_m) DrawSpring(screen.task, *screen.hand_cart_m, frame);
       return;
     case ScreenKind::kCountdown: {
       DrawScene(screen.task, false, frame);
+      if (screen.hand_cart_m) DrawSpring(screen.task, *screen.hand_cart_m, frame);
       cv::Mat mat = AsMat(*frame);
       char digit[16];
       std::snprintf(digit, sizeof digit, "%d", std::clamp(screen.countdown, 0, 9));

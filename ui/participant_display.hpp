@@ -6,6 +6,7 @@
 // input was accepted or rejected: for the same description the frame is the same.
 
 #include <array>
+#include <optional>
 
 #include "hsc/core/model/task_state.hpp"
 #include "hsc/ui/image.hpp"
@@ -30,6 +31,11 @@ struct ParticipantScreen {
   int sets_done = 0;                ///< kSetBreak: "Set <sets_done> of <set_count> done".
   int set_count = 0;                ///< 0 hides the "of N".
   double break_remaining_s = -1.0;  ///< kSetBreak: time left; negative hides it.
+  /// The mouse arm (device/human_input.hpp): the participant's hand, the pointer, along the
+  /// track in cart metres. kTrial and kCountdown then draw the virtual spring from the cart to
+  /// it, so a refused push shows as the spring stretching while the cart stays. Empty: no spring
+  /// (the robot, a gamepad, the pointer outside the window).
+  std::optional<double> hand_cart_m;
 };
 
 /// Draws participant frames of one fixed size. Construction pre-renders the static track; Draw
@@ -60,6 +66,7 @@ class ParticipantDisplay {
   };
 
   void DrawScene(const core::TaskState& task, bool show_clock, Image* frame) const;
+  void DrawSpring(const core::TaskState& task, double hand_cart_m, Image* frame) const;
   void DrawClockText(int seconds_left, Image* frame) const;
 
   DisplayConfig config_;

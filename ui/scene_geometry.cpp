@@ -62,6 +62,10 @@ int CartPixelX(const SceneGeometry& g, double cart_position_m) {
   return g.centre_x_px + Round(cart_position_m * g.px_per_m);
 }
 
+double CartPositionAtPixelX(const SceneGeometry& g, double x_px) {
+  return (x_px - g.centre_x_px) / g.px_per_m;
+}
+
 PixelPoint CartPixel(const SceneGeometry& g, const core::State& x) {
   return PixelPoint{CartPixelX(g, x[core::kCartPos]), g.track_y_px};
 }

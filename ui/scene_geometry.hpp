@@ -41,6 +41,8 @@ SceneGeometry MakeSceneGeometry(const DisplayConfig& config);
 
 /// Pixel column of a cart position x_c (m). Real-time safe.
 int CartPixelX(const SceneGeometry& g, double cart_position_m);
+/// The cart position x_c (m) drawn at pixel column `x_px` (CartPixelX's inverse). Real-time safe.
+double CartPositionAtPixelX(const SceneGeometry& g, double x_px);
 /// Centre of the cart's body (the pivot is at its centre). Real-time safe.
 PixelPoint CartPixel(const SceneGeometry& g, const core::State& x);
 /// Centre of the bob: (x_c + BobOffsetX(θ), l cos θ) above the pivot. Real-time safe.

@@ -18,6 +18,9 @@
 
 #include "hsc/ui/detail/cv_image.hpp"
 
+// Last: Xlib defines macros (None, Status, Bool) other headers use as names.
+#include <X11/Xlib.h>
+
 namespace hsc::ui {
 
 namespace {
@@ -108,6 +111,7 @@ WindowSink::WindowSink(std::string title, std::optional<PixelPoint> top_left)
 }
 
 WindowSink::~WindowSink() {
+  if (x_display_ != nullptr) XCloseDisplay(static_cast<Display*>(x_display_));
   try {
     cv::destroyWindow(title_);
   } catch (const cv::Exception&) {
@@ -126,6 +130,41 @@ void WindowSink::Show(const Image& frame) {
 
 int WindowSink::PollKey(int wait_ms) {
   return cv::waitKey(std::max(1, wait_ms));
+}
+
+}  // namespace hsc::ui
+
+namespace hsc::ui {
+
+std::optional<PixelPoint> WindowSink::Pointer() {
+  if (x_display_ == nullptr) {
+    x_display_ = XOpenDisplay(nullptr);
+    if (x_display_ == nullptr) return std::nullopt;
+  }
+  Display* display = static_cast<Display*>(x_display_);
+  Window root = 0;
+  Window child = 0;
+  int root_x = 0;
+  int root_y = 0;
+  int window_x = 0;
+  int window_y = 0;
+  unsigned int mask = 0;
+  if (!XQueryPointer(display, DefaultRootWindow(display), &root, &child, &root_x, &root_y,
+                     &window_x, &window_y, &mask)) {
+    return std::nullopt;  // on another screen
+  }
+  cv::Rect frame;
+  try {
+    frame = cv::getWindowImageRect(title_);
+  } catch (const cv::Exception&) {
+    return std::nullopt;
+  }
+  const int x = root_x - frame.x;
+  const int y = root_y - frame.y;
+  if (frame.width <= 0 || x < 0 || y < 0 || x >= frame.width || y >= frame.height) {
+    return std::nullopt;
+  }
+  return PixelPoint{x, y};
 }
 
 }  // namespace hsc::ui

@@ -38,8 +38,15 @@ class WindowSink final : public FrameSink {
 
   const std::string& title() const { return title_; }
 
+  /// Where the mouse pointer is over the window's frame (frame pixels, 1:1: the window is
+  /// auto-sized), or nothing while it is outside the frame or the window is not placed yet.
+  /// Asks the X server (XQueryPointer on a connection of its own) and highgui for the frame's
+  /// place on the desktop: a poll, without waiting for the window's events.
+  std::optional<PixelPoint> Pointer();
+
  private:
   std::string title_;
+  void* x_display_ = nullptr;  // Display*, opened by the first Pointer()
   long frames_ = 0;
 };
 

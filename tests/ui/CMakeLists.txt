@@ -31,6 +31,12 @@ target_compile_definitions(hsc_ui_tests PRIVATE
   HSC_UI_PROBE_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/window_probe.lsan.supp")
 add_dependencies(hsc_ui_tests hsc_ui_window_probe)
 
+# The gamepad through SDL's virtual joystick (label human-input).
+find_package(SDL2 REQUIRED)
+hsc_add_gtest(NAME hsc_ui_human_input_tests LABEL human-input
+  SOURCES gamepad_input_test.cpp
+  LIBS hsc_ui SDL2::SDL2)
+
 # Draw times and video throughput (run by hand; figures in ui/README.md).
 add_executable(hsc_ui_benchmarks ui_benchmark.cpp)
 hsc_target_warnings(hsc_ui_benchmarks)
