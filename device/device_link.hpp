@@ -15,6 +15,7 @@
 #include <cstdint>
 
 #include "hsc/core/model/task_state.hpp"
+#include "hsc/device/human_input.hpp"
 #include "hsc/device/messages.hpp"
 
 namespace hsc::device {
@@ -85,6 +86,10 @@ class DeviceLink {
   /// The task state the participant sees now (best effort; in lockstep it also travels in
   /// each FilterCommand). Never blocks; in real time never allocates.
   virtual void SendTaskState(const core::TaskState& state) = 0;
+  /// The newest reading of the person's input device (a mouse or gamepad arm,
+  /// device/human_input.hpp), from the one thread that reads it (the display loop). False when
+  /// this link carries no input (the default). Never blocks; never allocates.
+  virtual bool SendHandleInput(const HandleInput& /*input*/) { return false; }
   /// Real time: moves the samples received since the previous call into *batch (at most
   /// kMaxSamplesPerBatch; the rest stay for the next call); returns their count (0 when none
   /// or when a receiving thread holds the buffer at this instant). Never blocks.

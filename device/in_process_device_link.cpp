@@ -75,4 +75,9 @@ LinkHealth InProcessDeviceLink::Health() const {
   return health_;
 }
 
+bool InProcessDeviceLink::SendHandleInput(const HandleInput& input) {
+  host_->PostHandleInput(input);
+  return true;
+}
+
 }  // namespace hsc::device

@@ -27,6 +27,7 @@ class InProcessDeviceLink final : public DeviceLink {
                   std::chrono::milliseconds timeout) override;
   LinkResult SendCommand(const FilterCommand& command) override;
   void SendTaskState(const core::TaskState& state) override;
+  bool SendHandleInput(const HandleInput& input) override;
   std::uint32_t TakeSamples(DeviceSampleBatch* batch) override;
   DeviceStatus Status() const override;
   LinkHealth Health() const override;

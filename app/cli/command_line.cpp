@@ -195,6 +195,11 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_option("--participant-model", session.participant_model,
                   "simulated device: synthetic:skill=S,seed=N or replay:FILE (an exported "
                   "trial's _device.csv, replayed from each trial's start)");
+  sub->add_option("--arm", session.arm,
+                  "who moves the handle: robot (default), or a person with mouse or gamepad on the "
+                  "simulated arm (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F); "
+                  "needs --display window")
+      ->capture_default_str();
   sub->add_option("--display", session.display, "window, offscreen or none")
       ->check(CLI::IsMember({"window", "offscreen", "none"}));
   sub->add_option("--participant-window", session.participant_window,

@@ -15,6 +15,7 @@
 #include <utility>
 
 #include "hsc/app/cli/device_process.hpp"
+#include "hsc/app/cli/participant_input.hpp"
 #include "hsc/app/cli/session_display.hpp"
 #include "hsc/app/cli/set_outcomes.hpp"
 #include "hsc/app/cli/station.hpp"
@@ -117,6 +118,9 @@ DeviceSetup DeviceSetupFrom(const SessionRunOptions& options) {
     throw CommandError(e.what());
   }
   device_setup.participant_spec = options.participant_model;
+  if (const auto human = ParseArm(options.arm)) {
+    device_setup.participant_spec = device::HumanInputSpec(*human);
+  }
   return device_setup;
 }
 
@@ -132,6 +136,21 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
   }
   if (options.force && options.force_reason.empty()) {
     throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
+  }
+  if (ParseArm(options.arm)) {
+    if (!options.participant_model.empty()) {
+      throw CommandError("--arm " + options.arm + " and --participant-model " +
+                         options.participant_model +
+                         ": both say who is at the handle; give one of them");
+    }
+    if (options.device != "inprocess") {
+      throw CommandError("--arm " + options.arm + ": runs on the simulated arm in this process; " +
+                         "add --device inprocess");
+    }
+    if (display_mode != DisplayMode::kWindow) {
+      throw CommandError("--arm " + options.arm + ": needs --display window (the participant " +
+                         "sees the task in the participant window and moves the arm there)");
+    }
   }
   DeviceSetupFrom(options);
   if (display_mode == DisplayMode::kWindow) {
@@ -295,6 +314,14 @@ DeviceConnection ConnectDevice(const SessionRunOptions& options,
     link = std::make_unique<device::DdsDeviceLink>(dds);
   }
   return device;
+}
+
+// The participant's mouse or gamepad (`--arm`), or null for the robot.
+std::unique_ptr<ParticipantInput> OpenParticipantInput(const SessionRunOptions& options,
+                                                       const protocols::Protocol& protocol) {
+  const auto human = ParseArm(options.arm);
+  if (!human) return nullptr;
+  return std::make_unique<ParticipantInput>(*human, protocol.task.cart_per_arm);
 }
 
 // The session's row as it is started once the device acknowledged the set-up.
@@ -689,6 +716,9 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
 
   SessionRunner runner(plan, *device.link, sink, runner_options);
   DisplayLoopOptions display = DisplayOptionsFor(options, protocol, due, display_mode, out);
+  std::unique_ptr<ParticipantInput> input = OpenParticipantInput(options, protocol);
+  display.input = input.get();
+  display.input_link = device.link.get();
   display.on_note = [&records](const std::string& text) { records.OnNote(text); };
   const RunResult run = RunWithDisplay(runner, display, options);
   const bool flushed = writer.Flush(std::chrono::milliseconds(30000));

@@ -24,9 +24,13 @@ struct SessionRunOptions {
   std::string profile;              ///< DDS XML profile; empty: the loopback-only default
   std::string participant_profile;  ///< participant profile in it; empty: the file's default
   std::string participant_model;    ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
-  std::string display = "window";   ///< window | offscreen | none
-  std::string participant_window;   ///< window: "X,Y" of the participant window; empty: default
-  std::string clock = "realtime";   ///< realtime | lockstep
+  /// Who is at the handle: "robot" (the NACT-3D, or --participant-model on a simulated arm), or
+  /// a person through "mouse[:spring=K,damping=C]" / "gamepad[:force=F,deadzone=Z]" on the
+  /// simulated arm (device/human_input.hpp; needs --display window).
+  std::string arm = "robot";
+  std::string display = "window";  ///< window | offscreen | none
+  std::string participant_window;  ///< window: "X,Y" of the participant window; empty: default
+  std::string clock = "realtime";  ///< realtime | lockstep
   std::string operator_name = "operator";
   std::string station;
   bool force = false;  ///< run a session outside its window (needs force_reason; audited)

@@ -232,7 +232,19 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
   ui::Image console_frame = console.MakeFrame();
   std::set<ui::ScreenKind> saved;
   bool quit_posted = false;
+  bool input_loss_reported = false;
   while (true) {
+    std::optional<double> hand_cart_m;
+    if (options.input != nullptr) {
+      const ParticipantInputReading reading =
+          options.input->Read(participant_window.get(), display.geometry());
+      if (options.input_link != nullptr) options.input_link->SendHandleInput(reading.input);
+      hand_cart_m = reading.hand_cart_m;
+      if (const auto lost = options.input->lost(); lost && !input_loss_reported) {
+        runner.ReportInputLost(*lost);
+        input_loss_reported = true;
+      }
+    }
     const bool last = runner_done.load();
     if (interrupted.load() && !quit_posted) {
       runner.Post(OperatorIntent::kQuit);
@@ -241,11 +253,14 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     RunnerSnapshot snapshot;
     if (runner.ReadSnapshot(&snapshot)) {
       progress.Update(snapshot);
-      const ui::ParticipantScreen screen = ParticipantScreenFor(snapshot);
+      ui::ParticipantScreen screen = ParticipantScreenFor(snapshot);
+      screen.hand_cart_m = hand_cart_m;
       display.Draw(screen, &frame);
-      console.Draw(ConsoleStatusFor(snapshot, options.participant_code, options.session_number,
-                                    options.display.trial_duration_s),
-                   frame, &console_frame);
+      ui::ConsoleStatus status =
+          ConsoleStatusFor(snapshot, options.participant_code, options.session_number,
+                           options.display.trial_duration_s);
+      if (options.input != nullptr) status.input_device = options.input->Describe();
+      console.Draw(status, frame, &console_frame);
       ++result.frames_drawn;
       if (options.mode == DisplayMode::kWindow) {
         participant_window->Show(frame);

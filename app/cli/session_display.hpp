@@ -12,6 +12,7 @@
 #include <ostream>
 #include <string>
 
+#include "hsc/app/cli/participant_input.hpp"
 #include "hsc/app/session/session_runner.hpp"
 #include "hsc/ui/image.hpp"
 #include "hsc/ui/operator_console.hpp"
@@ -64,6 +65,11 @@ struct DisplayLoopOptions {
   /// When set, the runner's plan position (trials of the plan behind it) is stored here as
   /// the session goes (e.g. for a study-wide progress bar).
   std::atomic<int>* plan_index = nullptr;
+  /// The participant's mouse or gamepad (`--arm`), read once per loop and sent through
+  /// `input_link` to the device; a pad pulled out is reported to the runner as a fault. Null:
+  /// the robot (nothing read here).
+  ParticipantInput* input = nullptr;
+  device::DeviceLink* input_link = nullptr;
 };
 
 struct DisplayLoopResult {

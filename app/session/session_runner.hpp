@@ -141,6 +141,13 @@ class SessionRunner {
   /// nothing for the runner (the display loop writes notes) and are ignored.
   bool Post(OperatorIntent intent);
 
+  /// Any one thread (the display loop, which reads the participant's input device): the input
+  /// device is gone (`reason`, e.g. "gamepad 'X' was disconnected"). The runner takes it as a
+  /// fault at its next period: a running trial is aborted with the reason, the device holds the
+  /// arm, and the operator resets (the input back) or quits (the session stays resumable).
+  /// Never blocks.
+  void ReportInputLost(const std::string& reason);
+
   /// The newest snapshot; false before the first. One reader thread (the display loop).
   bool ReadSnapshot(RunnerSnapshot* out) const { return snapshot_.ReadNewest(out); }
 
@@ -185,6 +192,7 @@ class SessionRunner {
   SessionStateMachine machine_;
   core::FilterTick tick_;
   base::SpscRing<OperatorIntent> requests_{64};
+  base::TripleBuffer<std::array<char, 160>> input_lost_;  ///< display loop → filter thread
   // Mutable: ReadSnapshot takes the newest value (the display loop is its one reader).
   mutable base::TripleBuffer<RunnerSnapshot> snapshot_;
   RunnerSnapshot shown_;

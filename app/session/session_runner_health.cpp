@@ -12,7 +12,18 @@ namespace hsc::app {
 using detail::Clock;
 using detail::Text;
 
+void SessionRunner::ReportInputLost(const std::string& reason) {
+  std::array<char, 160> text{};
+  reason.copy(text.data(), text.size() - 1);
+  input_lost_.Publish(text);
+}
+
 void SessionRunner::CheckDeviceHealth() {
+  std::array<char, 160> input_lost{};
+  if (input_lost_.TryReadNew(&input_lost)) {
+    Fault("input device lost: " + Text(input_lost));
+    return;
+  }
   const device::LinkHealth health = link_.Health();
   if (!device_lost_ && !health.connected) {
     device_lost_ = true;

@@ -59,3 +59,15 @@ target_compile_definitions(hsc_check_timing_tests PRIVATE
   HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 target_link_libraries(hsc_check_timing_tests PRIVATE nlohmann_json::nlohmann_json)
 add_dependencies(hsc_check_timing_tests hsc nact3d-device)
+
+# A person at the mouse (`hsc session run --arm mouse`) under xvfb-run, moved by xdotool.
+hsc_add_gtest(NAME hsc_human_input_program_tests LABEL human-input
+  SOURCES cli/participant_input_test.cpp
+  LIBS hsc_protocols hsc_ui hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  TIMEOUT 300)
+target_compile_definitions(hsc_human_input_program_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
+add_dependencies(hsc_human_input_program_tests hsc)
