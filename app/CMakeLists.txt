@@ -22,6 +22,7 @@ add_library(hsc_app STATIC
   cli/demo_command.cpp
   cli/device_process.cpp
   cli/participant_input.cpp
+  cli/play_command.cpp
   cli/report_command.cpp
   cli/science_comparisons.cpp
   cli/science_criteria.cpp

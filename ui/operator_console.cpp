@@ -92,7 +92,8 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
   const int col_x = mirror_.x + mirror_.width + layout_.width_px / 40;
   const int value_x = col_x + static_cast<int>(190 * s);
   int y = mirror_.y + static_cast<int>(20 * s);
-  const int step = static_cast<int>(34 * s);
+  // One line more with the input device's: the lines close up to keep clear of the keys.
+  const int step = static_cast<int>((status.input_device.empty() ? 34 : 31) * s);
   char buf[160];
   auto line = [&](const char* label, const char* value, Bgr colour) {
     PutText(mat, label, col_x, y, 0.65 * s, kLabel, thin);

@@ -10,6 +10,7 @@
 
 #include "hsc/app/cli/check_timing_command.hpp"
 #include "hsc/app/cli/demo_command.hpp"
+#include "hsc/app/cli/play_command.hpp"
 #include "hsc/app/cli/report_command.hpp"
 #include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
@@ -325,6 +326,18 @@ SubCommand AddTaskDemoCommand(CLI::App& app) {
           }};
 }
 
+SubCommand AddPlayCommand(CLI::App& app, const std::atomic<bool>* interrupted) {
+  auto o = std::make_shared<PlayOptions>();
+  o->interrupted = interrupted;
+  auto* play = app.add_subcommand(
+      "play", "try the task: one practice trial with the mouse or a gamepad, nothing stored");
+  play->add_option("--arm", o->arm,
+                   "mouse or gamepad (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F)")
+      ->capture_default_str();
+  play->add_option("--protocol", o->protocol_path, "protocol (default: the demo protocol)");
+  return {play, [o](std::ostream& out) { return RunPlay(*o, out); }};
+}
+
 SubCommand AddDemoCommand(CLI::App& app, const std::atomic<bool>* interrupted) {
   struct Options {
     DemoOptions demo;
@@ -431,6 +444,7 @@ std::vector<SubCommand> AddSubCommands(CLI::App& app, const std::atomic<bool>* i
           AddExportCommand(app),
           AddReportCommand(app),
           AddTaskDemoCommand(app),
+          AddPlayCommand(app, interrupted),
           AddDemoCommand(app, interrupted),
           AddCheckTimingCommand(app, interrupted),
           AddDdsEchoCommand(app, interrupted),

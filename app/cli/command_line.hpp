@@ -34,6 +34,7 @@ SubCommand AddExportCommand(CLI::App& app);
 /// `report`, and `report --science`.
 SubCommand AddReportCommand(CLI::App& app);
 SubCommand AddTaskDemoCommand(CLI::App& app);
+SubCommand AddPlayCommand(CLI::App& app, const std::atomic<bool>* interrupted);
 SubCommand AddDemoCommand(CLI::App& app, const std::atomic<bool>* interrupted);
 SubCommand AddCheckTimingCommand(CLI::App& app, const std::atomic<bool>* interrupted);
 /// `dds-echo`, not listed in --help: check-timing starts it.

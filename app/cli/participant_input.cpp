@@ -67,18 +67,32 @@ ParticipantInputReading ParticipantInput::Read(ui::WindowSink* participant_windo
   }
   reading.input.read_ns = MonotonicNs();
   present_ = reading.input.present;
+  read_ = true;
   return reading;
 }
 
 std::string ParticipantInput::Describe() const {
-  char text[160];
+  char text[96];
   if (gamepad_) {
-    std::snprintf(text, sizeof text, "gamepad '%s' (%.0f N full scale)%s", gamepad_->name().c_str(),
-                  params_.full_force_n, present_ ? "" : " - DISCONNECTED");
+    std::snprintf(text, sizeof text, "gamepad (%.0f N)%s", params_.full_force_n,
+                  present_ ? "" : " - UNPLUGGED");
   } else {
-    std::snprintf(text, sizeof text, "mouse (spring %.0f N/m, damping %.0f N s/m)%s",
-                  params_.spring_npm, params_.damping_nspm,
-                  present_ ? "" : " - pointer outside the window");
+    std::snprintf(text, sizeof text, "mouse (%.0f N/m)%s", params_.spring_npm,
+                  read_ && !present_ ? " - pointer out" : "");
+  }
+  return text;
+}
+
+std::string ParticipantInput::DescribeInFull() const {
+  char text[256];
+  if (gamepad_) {
+    std::snprintf(text, sizeof text,
+                  "gamepad '%s' (left stick, %.0f N at full deflection, dead zone %.2f)",
+                  gamepad_->name().c_str(), params_.full_force_n, params_.dead_zone);
+  } else {
+    std::snprintf(text, sizeof text,
+                  "mouse over the participant window (spring %.0f N/m, damping %.0f N s/m)",
+                  params_.spring_npm, params_.damping_nspm);
   }
   return text;
 }

@@ -43,9 +43,11 @@ class ParticipantInput {
   ParticipantInputReading Read(ui::WindowSink* participant_window,
                                const ui::SceneGeometry& geometry);
 
-  /// What the console shows: "mouse (spring 200 N/m, damping 40 N s/m)" or
-  /// "gamepad 'NAME' (12 N full scale)", with "pointer outside the window" or "DISCONNECTED".
+  /// What the console shows, short: "mouse (200 N/m)" or "gamepad (12 N)", with " - pointer
+  /// out" (outside the participant window) or " - UNPLUGGED".
   std::string Describe() const;
+  /// The device and all its parameters, for the terminal: the pad's name, the spring.
+  std::string DescribeInFull() const;
   /// Why the device is gone (a pad pulled out), once it is.
   std::optional<std::string> lost() const;
   const device::HumanInputParams& params() const { return params_; }
@@ -55,7 +57,8 @@ class ParticipantInput {
   double k_cart_;
   std::unique_ptr<ui::GamepadInput> gamepad_;
   std::uint64_t seq_ = 0;
-  bool present_ = false;
+  bool present_ = true;  // a pad opened is there; a pointer until read otherwise
+  bool read_ = false;
 };
 
 }  // namespace hsc::app

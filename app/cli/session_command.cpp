@@ -718,6 +718,7 @@ SessionRunOutcome RunSessionOn(storage::Database& db, const SessionRunOptions& o
   DisplayLoopOptions display = DisplayOptionsFor(options, protocol, due, display_mode, out);
   std::unique_ptr<ParticipantInput> input = OpenParticipantInput(options, protocol);
   display.input = input.get();
+  if (input) out << "input device: " << input->DescribeInFull() << "\n";
   display.input_link = device.link.get();
   display.on_note = [&records](const std::string& text) { records.OnNote(text); };
   const RunResult run = RunWithDisplay(runner, display, options);
