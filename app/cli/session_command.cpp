@@ -143,10 +143,6 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
                          options.participant_model +
                          ": both say who is at the handle; give one of them");
     }
-    if (options.device != "inprocess") {
-      throw CommandError("--arm " + options.arm + ": runs on the simulated arm in this process; " +
-                         "add --device inprocess");
-    }
     if (display_mode != DisplayMode::kWindow) {
       throw CommandError("--arm " + options.arm + ": needs --display window (the participant " +
                          "sees the task in the participant window and moves the arm there)");

@@ -90,6 +90,7 @@ struct DdsDeviceLink::Impl {
     const TopicTiming& t = options.timing;
     command_writer = MakeWriter(publisher, *topics.command, FilterCommandWriterQos(publisher, t));
     task_writer = MakeWriter(publisher, *topics.task_state, TaskStateWriterQos(publisher));
+    input_writer = MakeWriter(publisher, *topics.handle_input, TaskStateWriterQos(publisher));
     control_writer = MakeWriter(publisher, *topics.control, DeviceControlWriterQos(publisher, t));
     samples_reader = MakeReader(subscriber, *topics.samples, DeviceSamplesReaderQos(subscriber, t),
                                 &samples_listener, fdds::StatusMask::data_available());
@@ -183,6 +184,8 @@ struct DdsDeviceLink::Impl {
     idl::TaskState task_out;
     FilterCommand command;
     core::TaskState task;
+    idl::HandleInput input_out;
+    HandleInput input;
     while (!stopping.load()) {
       wake.try_acquire_for(std::chrono::milliseconds(50));
       while (outbox.TryPop(&command)) {
@@ -192,6 +195,10 @@ struct DdsDeviceLink::Impl {
       if (task_outbox.TryReadNew(&task)) {
         ToIdl(task, task_out);
         task_writer->write(&task_out);
+      }
+      if (input_outbox.TryReadNew(&input)) {
+        ToIdl(input, input_out);
+        input_writer->write(&input_out);
       }
     }
   }
@@ -223,6 +230,7 @@ struct DdsDeviceLink::Impl {
   ParticipantPtr participant;
   fdds::DataWriter* command_writer = nullptr;
   fdds::DataWriter* task_writer = nullptr;
+  fdds::DataWriter* input_writer = nullptr;
   fdds::DataWriter* control_writer = nullptr;
   fdds::DataReader* samples_reader = nullptr;
   fdds::DataReader* status_reader = nullptr;
@@ -242,6 +250,7 @@ struct DdsDeviceLink::Impl {
   std::atomic<std::uint64_t> commands_dropped{0};
   base::SpscRing<FilterCommand> outbox{64};
   base::TripleBuffer<core::TaskState> task_outbox;
+  base::TripleBuffer<HandleInput> input_outbox;  // the input's thread -> sender thread
   std::counting_semaphore<> wake{0};
   std::atomic<bool> stopping{false};
   std::thread sender;
@@ -252,6 +261,9 @@ struct DdsDeviceLink::Impl {
   idl::FilterCommand command_wire;
   idl::TaskState task_wire;
   idl::DeviceControl control_wire;
+
+  // The input's thread only (lockstep).
+  idl::HandleInput input_wire;
 };
 
 DdsDeviceLink::DdsDeviceLink(const DdsDeviceLinkOptions& options)
@@ -342,6 +354,18 @@ LinkResult DdsDeviceLink::SendCommand(const FilterCommand& command) {
   }
   impl_->wake.release();
   return LinkResult::kOk;
+}
+
+bool DdsDeviceLink::SendHandleInput(const HandleInput& input) {
+  if (impl_->options.lockstep) {
+    // No sender thread in lockstep: the input's own thread writes (its own wire sample).
+    ToIdl(input, impl_->input_wire);
+    impl_->input_writer->write(&impl_->input_wire);
+    return true;
+  }
+  impl_->input_outbox.Publish(input);
+  impl_->wake.release();
+  return true;
 }
 
 void DdsDeviceLink::SendTaskState(const core::TaskState& state) {

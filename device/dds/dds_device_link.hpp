@@ -32,6 +32,8 @@ class DdsDeviceLink final : public DeviceLink {
                   std::chrono::milliseconds timeout) override;
   LinkResult SendCommand(const FilterCommand& command) override;
   void SendTaskState(const core::TaskState& state) override;
+  /// Real time: handed to the sender thread (newest only); lockstep: written at once.
+  bool SendHandleInput(const HandleInput& input) override;
   std::uint32_t TakeSamples(DeviceSampleBatch* batch) override;
   DeviceStatus Status() const override;
   LinkHealth Health() const override;

@@ -23,6 +23,8 @@ DeviceTopics MakeDeviceTopics(fdds::DomainParticipant& p, const std::string& sid
   t.control =
       MakeTopic(p, fdds::TypeSupport(new idl::DeviceControlPubSubType()), kDeviceControlTopic);
   t.status = MakeTopic(p, fdds::TypeSupport(new idl::DeviceStatusPubSubType()), kDeviceStatusTopic);
+  t.handle_input =
+      MakeTopic(p, fdds::TypeSupport(new idl::HandleInputPubSubType()), kHandleInputTopic);
   t.publisher = p.create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   t.subscriber = p.create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
   if (t.publisher == nullptr || t.subscriber == nullptr) {

@@ -17,11 +17,12 @@ namespace fdds = eprosima::fastdds::dds;
 /// The five topics of the device (ARCHITECTURE §4, "DDS") on one participant, with the
 /// publisher and subscriber their writers and readers are made from.
 struct DeviceTopics {
-  fdds::Topic* samples = nullptr;     ///< hsc_DeviceSamples (device → app)
-  fdds::Topic* command = nullptr;     ///< hsc_FilterCommand (app → device)
-  fdds::Topic* task_state = nullptr;  ///< hsc_TaskState (app → device)
-  fdds::Topic* control = nullptr;     ///< hsc_DeviceControl (app → device)
-  fdds::Topic* status = nullptr;      ///< hsc_DeviceStatus (device → app)
+  fdds::Topic* samples = nullptr;       ///< hsc_DeviceSamples (device → app)
+  fdds::Topic* command = nullptr;       ///< hsc_FilterCommand (app → device)
+  fdds::Topic* task_state = nullptr;    ///< hsc_TaskState (app → device)
+  fdds::Topic* control = nullptr;       ///< hsc_DeviceControl (app → device)
+  fdds::Topic* status = nullptr;        ///< hsc_DeviceStatus (device → app)
+  fdds::Topic* handle_input = nullptr;  ///< hsc_HandleInput (app → device)
   fdds::Publisher* publisher = nullptr;
   fdds::Subscriber* subscriber = nullptr;
 };

@@ -64,7 +64,8 @@ struct DeviceNode::Impl {
         fdds::StatusMask::requested_deadline_missed() << fdds::StatusMask::liveliness_changed());
     task_reader = MakeReader(subscriber, *topics.task_state, TaskStateReaderQos(subscriber));
     control_reader = MakeReader(subscriber, *topics.control, DeviceControlReaderQos(subscriber, t));
-    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader}) {
+    input_reader = MakeReader(subscriber, *topics.handle_input, TaskStateReaderQos(subscriber));
+    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader, input_reader}) {
       reader->get_statuscondition().set_enabled_statuses(fdds::StatusMask::data_available());
       waitset.attach_condition(reader->get_statuscondition());
     }
@@ -72,7 +73,7 @@ struct DeviceNode::Impl {
 
   ~Impl() {
     command_reader->set_listener(nullptr);
-    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader}) {
+    for (fdds::DataReader* reader : {command_reader, task_reader, control_reader, input_reader}) {
       waitset.detach_condition(reader->get_statuscondition());
     }
     participant.reset();
@@ -87,6 +88,20 @@ struct DeviceNode::Impl {
       FromIdl(control_wire, control);
       host.PostControl(control);
     }
+  }
+
+  // The person's input device (a mouse or gamepad arm): the newest reading to the loop's slot,
+  // from this thread only (the slot's one writer).
+  void ServeHandleInput() {
+    fdds::SampleInfo info;
+    bool have_input = false;
+    while (input_reader->take_next_sample(&input_wire, &info) == ReturnCode_t::RETCODE_OK) {
+      have_input = have_input || info.valid_data;
+    }
+    if (!have_input) return;
+    HandleInput input;
+    FromIdl(input_wire, input);
+    host.PostHandleInput(input);
   }
 
   // Lockstep: every command runs its ticks and is answered at once. Returns commands taken.
@@ -170,12 +185,14 @@ struct DeviceNode::Impl {
   fdds::DataReader* command_reader = nullptr;
   fdds::DataReader* task_reader = nullptr;
   fdds::DataReader* control_reader = nullptr;
+  fdds::DataReader* input_reader = nullptr;
   fdds::WaitSet waitset;
 
   // Host thread only.
   DeviceNodeCounters counters;
   idl::FilterCommand command_wire;
   idl::TaskState task_wire;
+  idl::HandleInput input_wire;
   idl::DeviceControl control_wire;
   idl::DeviceSamples samples_wire;
   idl::DeviceStatus status_wire;
@@ -206,6 +223,7 @@ void DeviceNode::Run(const std::atomic<bool>& stop) {
   while (!stop.load()) {
     n.waitset.wait(active, eprosima::fastrtps::Duration_t(0, 5'000'000));
     n.ServeControls();
+    n.ServeHandleInput();
     if (lockstep) {
       if (n.ServeCommandsLockstep() == 0) n.host.Service();
     } else {

@@ -233,4 +233,20 @@ WireError FromIdl(const idl::DeviceStatus& in, DeviceStatus& out) {
   return WireError::kOk;
 }
 
+void ToIdl(const HandleInput& in, idl::HandleInput& out) {
+  out.seq(in.seq);
+  out.present(in.present);
+  out.pointer_m(in.pointer_m);
+  out.axis(in.axis);
+  out.read_ns(in.read_ns);
+}
+
+void FromIdl(const idl::HandleInput& in, HandleInput& out) {
+  out.seq = in.seq();
+  out.present = in.present();
+  out.pointer_m = in.pointer_m();
+  out.axis = in.axis();
+  out.read_ns = in.read_ns();
+}
+
 }  // namespace hsc::device

@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "device_topics.h"
+#include "hsc/device/human_input.hpp"
 #include "hsc/device/messages.hpp"
 
 namespace hsc::device {
@@ -29,6 +30,7 @@ void ToIdl(const DeviceSampleBatch& in, idl::DeviceSamples& out);
 void ToIdl(const FilterCommand& in, idl::FilterCommand& out);
 void ToIdl(const DeviceControl& in, idl::DeviceControl& out);
 void ToIdl(const DeviceStatus& in, idl::DeviceStatus& out);
+void ToIdl(const HandleInput& in, idl::HandleInput& out);
 
 void FromIdl(const idl::TaskState& in, core::TaskState& out);
 WireError FromIdl(const idl::DeviceSample& in, DeviceSample& out);
@@ -38,6 +40,8 @@ WireError FromIdl(const idl::FilterCommand& in, FilterCommand& out);
 /// that the device refuses it with a reason and acknowledges its id (see IsKnownControlKind).
 WireError FromIdl(const idl::DeviceControl& in, DeviceControl& out);
 WireError FromIdl(const idl::DeviceStatus& in, DeviceStatus& out);
+/// Any value passes: the participant model judges what it reads (a non-finite value is no push).
+void FromIdl(const idl::HandleInput& in, HandleInput& out);
 
 /// Whether `kind` is one of the ControlKind values.
 bool IsKnownControlKind(std::uint8_t kind);

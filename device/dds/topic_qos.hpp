@@ -21,6 +21,7 @@ inline constexpr const char* kFilterCommandTopic = "hsc_FilterCommand";
 inline constexpr const char* kTaskStateTopic = "hsc_TaskState";
 inline constexpr const char* kDeviceControlTopic = "hsc_DeviceControl";
 inline constexpr const char* kDeviceStatusTopic = "hsc_DeviceStatus";
+inline constexpr const char* kHandleInputTopic = "hsc_HandleInput";
 
 /// The history depth of the reliable keep-last sample and command topics.
 inline constexpr int kKeepLastDepth = 16;
@@ -35,7 +36,8 @@ fdds::DataWriterQos FilterCommandWriterQos(const fdds::Publisher& publisher,
                                            const TopicTiming& timing);
 fdds::DataReaderQos FilterCommandReaderQos(const fdds::Subscriber& subscriber,
                                            const TopicTiming& timing);
-/// TaskState: best effort, keep last 1.
+/// TaskState, and HandleInput (the person's mouse or gamepad): best effort, keep last 1 (only
+/// the newest matters; a lost one is superseded by the next, one display frame later).
 fdds::DataWriterQos TaskStateWriterQos(const fdds::Publisher& publisher);
 fdds::DataReaderQos TaskStateReaderQos(const fdds::Subscriber& subscriber);
 /// DeviceControl: reliable, volatile (a restarted device never sees an old command), keep

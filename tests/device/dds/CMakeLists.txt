@@ -44,3 +44,11 @@ target_compile_definitions(hsc_lockstep_latency PRIVATE
   HSC_DDS_PINGPONG="$<TARGET_FILE:hsc_dds_pingpong>")
 add_dependencies(hsc_lockstep_latency nact3d-device hsc_dds_pingpong)
 hsc_sanitizer_defaults(hsc_lockstep_latency FAST_DDS)
+
+# The person's input device over DDS to the real nact3d-device (label human-input).
+hsc_add_gtest(NAME hsc_device_dds_human_input_tests LABEL human-input USES_FAST_DDS TIMEOUT 60
+  SOURCES handle_input_over_dds_test.cpp
+  LIBS hsc_device_dds hsc_test_support_dds)
+target_compile_definitions(hsc_device_dds_human_input_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_device_dds_human_input_tests nact3d-device)
