@@ -37,18 +37,7 @@ class PracticeSink final : public TrialSink {
 
 }  // namespace
 
-int RunPlay(const PlayOptions& options, std::ostream& out) {
-  const std::optional<device::HumanInputParams> human = ParseArm(options.arm);
-  if (!human) throw CommandError("hsc play: --arm must be mouse or gamepad (a person plays)");
-  if (const auto problem = ui::XDisplayProblem()) {
-    throw CommandError("hsc play: " + *problem + " (it needs a screen: run it at the station)");
-  }
-  const std::string path = options.protocol_path.empty()
-                               ? (AssetsDir() / "protocols" / "demo.json").string()
-                               : options.protocol_path;
-  const protocols::Protocol protocol = protocols::LoadProtocolFile(path);
-  // The first trial of the first session as the protocol's first group has it, unassisted: a
-  // practice trial is the person's own try at the task.
+SessionPlan PracticePlan(const protocols::Protocol& protocol) {
   const protocols::ParticipantSchedule schedule =
       protocols::BuildSchedule(protocol, protocol.groups.front().id);
   SessionPlan plan = BuildSessionPlan(protocol, schedule, 1);
@@ -59,6 +48,20 @@ int RunPlay(const PlayOptions& options, std::ostream& out) {
     control.shadow.kind = core::CriterionKind::kNone;
   }
   plan.participant_code = "practice";
+  return plan;
+}
+
+int RunPlay(const PlayOptions& options, std::ostream& out) {
+  const std::optional<device::HumanInputParams> human = ParseArm(options.arm);
+  if (!human) throw CommandError("hsc play: --arm must be mouse or gamepad (a person plays)");
+  if (const auto problem = ui::XDisplayProblem()) {
+    throw CommandError("hsc play: " + *problem + " (it needs a screen: run it at the station)");
+  }
+  const std::string path = options.protocol_path.empty()
+                               ? (AssetsDir() / "protocols" / "demo.json").string()
+                               : options.protocol_path;
+  const protocols::Protocol protocol = protocols::LoadProtocolFile(path);
+  const SessionPlan plan = PracticePlan(protocol);
   ParticipantInput input(*human, protocol.task.cart_per_arm);
 
   device::DeviceHostOptions host;

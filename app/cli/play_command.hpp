@@ -9,6 +9,9 @@
 #include <ostream>
 #include <string>
 
+#include "hsc/app/session/session_plan.hpp"
+#include "hsc/protocols/protocol.hpp"
+
 namespace hsc::app {
 
 struct PlayOptions {
@@ -16,6 +19,10 @@ struct PlayOptions {
   std::string arm = "mouse";  ///< ParseArm: mouse or gamepad, with optional parameters.
   const std::atomic<bool>* interrupted = nullptr;
 };
+
+/// The practice trial's plan: the first trial of the first session as the protocol's first group
+/// has it, with no criterion applied or shadowed (a practice trial is the person's own try).
+SessionPlan PracticePlan(const protocols::Protocol& protocol);
 
 /// Runs the practice trial; prints its outcome. Returns 0 when it ran to its end, 3 when it was
 /// stopped early. @throws CommandError for a bad option, no display or no gamepad.

@@ -71,3 +71,9 @@ target_compile_definitions(hsc_human_input_program_tests PRIVATE
   HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
   HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
 add_dependencies(hsc_human_input_program_tests hsc)
+
+# Measured, never asserted: a pointer change to the cart moving on the participant frame.
+add_executable(hsc_human_input_latency cli/participant_input_latency_main.cpp)
+hsc_target_warnings(hsc_human_input_latency)
+target_link_libraries(hsc_human_input_latency PRIVATE hsc_app)
+hsc_sanitizer_defaults(hsc_human_input_latency)

@@ -1,0 +1,154 @@
+// Measured, never asserted: from a change of the person's input to the cart moving on the
+// participant frame (app/README.md, "Human input latency"). The same chain `hsc play` and
+// `hsc session run --arm mouse --device inprocess` run in real time — SessionRunner on its
+// thread with the in-process device loop at 1 kHz, the display loop on this thread sending
+// each reading through the link and drawing the participant frame from the runner's newest
+// snapshot at 60 frames/s — with the pointer scripted instead of read from X: it rests at the
+// handle until the cart is still, then jumps 5 cm (arm) to one side. For each jump: the frames
+// and the milliseconds from the frame that read the new pointer to the first drawn frame whose
+// cart has moved by ≥ 1 mm (one pixel is 8.6 mm at 1280×720).
+//
+//   hsc_human_input_latency [JUMPS]      (default 40; about 1.6 s a jump)
+
+#include <time.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "hsc/app/cli/demo_command.hpp"
+#include "hsc/app/cli/play_command.hpp"
+#include "hsc/app/session/session_runner.hpp"
+#include "hsc/device/in_process_device_link.hpp"
+#include "hsc/protocols/protocol_loader.hpp"
+#include "hsc/ui/frame_pacer.hpp"
+#include "hsc/ui/participant_display.hpp"
+
+namespace {
+
+using namespace hsc;
+
+class NullSink final : public app::TrialSink {
+ public:
+  void BeginTrial(const app::TrialBegin&) override {}
+  bool Push(const app::TickRecord&) override { return true; }
+  void EndTrial(const app::TrialEnd& end) override { end.samples->in_use = false; }
+};
+
+double Percentile(std::vector<double> values, double p) {
+  std::sort(values.begin(), values.end());
+  const std::size_t i =
+      std::min(values.size() - 1, static_cast<std::size_t>(std::ceil(p * values.size())) - 1);
+  return values[i];
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const int jumps = argc > 1 ? std::atoi(argv[1]) : 40;
+  protocols::Protocol protocol =
+      protocols::LoadProtocolFile((app::AssetsDir() / "protocols" / "demo.json").string());
+  protocol.timing.trial_duration_s = std::min(600.0, 1.7 * jumps + 5.0);
+  app::SessionPlan plan = app::PracticePlan(protocol);
+  device::HumanInputParams mouse;
+  device::DeviceHostOptions host;
+  host.config.task = protocol.controller.model;
+  host.config.k_cart = protocol.task.cart_per_arm;
+  host.participant_spec = device::HumanInputSpec(mouse);
+  device::InProcessDeviceLink link(host);
+  NullSink sink;
+  app::RunnerOptions options;
+  options.scripted = true;
+  options.setup.participant_spec = host.participant_spec;
+  plan.timings.trial_s = protocol.timing.trial_duration_s;
+  app::SessionRunner runner(plan, link, sink, options);
+
+  std::atomic<bool> done{false};
+  std::thread filter([&] {
+    try {
+      runner.Run();
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "runner: %s\n", e.what());
+    }
+    done = true;
+  });
+  ui::DisplayConfig config;
+  config.params = protocol.controller.model;
+  config.track_half_length_m = protocol.task.track_half_length_m;
+  const ui::ParticipantDisplay display(config);
+  ui::Image frame = display.MakeFrame();
+  ui::FramePacer pacer(60.0);
+  const double k_cart = protocol.task.cart_per_arm;
+
+  std::vector<double> frames_late;
+  std::vector<double> ms_late;
+  std::uint64_t seq = 0;
+  double pointer_m = 0.0;
+  double at_jump_x_c = 0.0;
+  std::int64_t jump_frame = -1;
+  std::int64_t jump_ns = 0;
+  std::int64_t still_since = -1;
+  double last_x_c = 0.0;
+  int side = 1;
+  std::int64_t frame_index = 0;
+  while (!done.load() && static_cast<int>(ms_late.size()) < jumps) {
+    frame_index += 1 + pacer.WaitForNextFrame();  // the slots missed count as frames
+    timespec now{};
+    clock_gettime(CLOCK_MONOTONIC, &now);
+    const std::int64_t now_ns = static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
+    app::RunnerSnapshot s;
+    if (!runner.ReadSnapshot(&s)) continue;
+    const double x_c = s.x[2];
+    const bool in_trial = s.state == app::RunnerState::kTrial;
+    if (in_trial && jump_frame < 0) {
+      // Rest at the handle until the cart has been still for 30 frames, then jump.
+      pointer_m = x_c / k_cart;
+      still_since =
+          std::abs(x_c - last_x_c) < 1e-4 ? (still_since < 0 ? frame_index : still_since) : -1;
+      if (still_since >= 0 && frame_index - still_since >= 30) {
+        pointer_m = x_c / k_cart + side * 0.05;
+        side = -side;
+        at_jump_x_c = x_c;
+        jump_frame = frame_index;
+        jump_ns = now_ns;
+        still_since = -1;
+      }
+    }
+    device::HandleInput input;
+    input.seq = ++seq;
+    input.present = true;
+    input.pointer_m = pointer_m;
+    input.read_ns = now_ns;
+    link.SendHandleInput(input);
+    ui::ParticipantScreen screen;
+    screen.task.x = core::State(s.x[0], s.x[1], s.x[2], s.x[3]);
+    screen.hand_cart_m = pointer_m * k_cart;
+    display.Draw(screen, &frame);
+    if (jump_frame >= 0 && frame_index > jump_frame && std::abs(x_c - at_jump_x_c) >= 1e-3) {
+      frames_late.push_back(static_cast<double>(frame_index - jump_frame));
+      ms_late.push_back(1e-6 * static_cast<double>(now_ns - jump_ns));
+      jump_frame = -1;
+    }
+    last_x_c = x_c;
+  }
+  runner.Post(app::OperatorIntent::kQuit);
+  filter.join();
+  if (ms_late.empty()) {
+    std::printf("no jump measured\n");
+    return 1;
+  }
+  std::printf(
+      "pointer change -> cart moving on the participant frame, %zu jumps at 60 frames/s:\n"
+      "  frames p50 %.0f, p99 %.0f, max %.0f;  ms p50 %.1f, p99 %.1f, max %.1f  (budget p99 <= 2 "
+      "frames)\n",
+      ms_late.size(), Percentile(frames_late, 0.5), Percentile(frames_late, 0.99),
+      Percentile(frames_late, 1.0), Percentile(ms_late, 0.5), Percentile(ms_late, 0.99),
+      Percentile(ms_late, 1.0));
+  return 0;
+}
