@@ -77,3 +77,10 @@ add_executable(hsc_human_input_latency cli/participant_input_latency_main.cpp)
 hsc_target_warnings(hsc_human_input_latency)
 target_link_libraries(hsc_human_input_latency PRIVATE hsc_app)
 hsc_sanitizer_defaults(hsc_human_input_latency)
+
+# The display loop with a gamepad through SDL's virtual joystick (label human-input).
+find_package(SDL2 REQUIRED)
+hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
+  SOURCES cli/session_display_input_test.cpp
+  LIBS hsc_app hsc_test_support SDL2::SDL2
+  TIMEOUT 120)

@@ -206,8 +206,8 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   XwdImage shot;
   for (int i = 0; i < 11; ++i) {
     ASSERT_TRUE(pointer_at(i % 2 == 0 ? 3.0 : -3.0));
-    std::this_thread::sleep_for(milliseconds(400));
     if (i == 4) {
+      // At once after a jump of 6 m: the cart cannot have followed far yet.
       auto xwd = ChildProcess::Start({"xwd", "-name", "HSC Trainer - participant", "-out",
                                       (shots / "participant.xwd").string()},
                                      x_client);
@@ -215,6 +215,14 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
       ASSERT_TRUE(xwd_status.has_value() && xwd_status->Succeeded()) << xwd->Output();
       shot = ReadXwd(shots / "participant.xwd");
     }
+    std::this_thread::sleep_for(milliseconds(400));
+  }
+  // Set 3: the pointer leaves the participant window (onto the other monitor) before the
+  // trial starts: the hand has let go, so the spring pulls no more.
+  {
+    auto away = ChildProcess::Start({"xdotool", "mousemove", "200", "300"}, x_client);
+    const auto moved = away->WaitForExit(seconds(30));
+    ASSERT_TRUE(moved.has_value() && moved->Succeeded());
   }
   const auto status = hsc->WaitForExit(seconds(180));
   ASSERT_TRUE(status.has_value()) << hsc->Output();
@@ -263,6 +271,13 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   }
   EXPECT_GT(held, 5) << "the filter refused pushes";
   EXPECT_GT(pulling, 3) << "with the spring stretched";
+
+  // Set 3, the pointer outside the window: no force beyond the sensor's noise.
+  const std::vector<Tick> set3 = ReadTicks(db, assisted, 3);
+  ASSERT_GT(set3.size(), 270u);
+  double strongest = 0.0;
+  for (const Tick& t : set3) strongest = std::max(strongest, std::abs(t.force));
+  EXPECT_LT(strongest, 0.5) << "N: the hand let go when the pointer left the window";
 
   // The screenshot: the spring is drawn (magenta, below the track) between the cart and the
   // hand. Kept beside the build for a person to look at.
