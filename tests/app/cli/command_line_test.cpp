@@ -36,10 +36,10 @@ TEST(CommandLine, TheSubCommandsAreListedInTheOrderOfHelp) {
   for (const CLI::App* sub :
        std::as_const(line.app).get_subcommands([](const CLI::App*) { return true; }))
     names.push_back(sub->get_name());
-  EXPECT_EQ(names,
-            (std::vector<std::string>{
-                "init", "allocation", "study", "enroll", "withdraw", "schedule", "note", "session",
-                "export", "report", "task-demo", "demo", "check-timing", "dds-echo", "simulate"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"init", "allocation", "study", "enroll", "withdraw",
+                                             "schedule", "note", "session", "export", "report",
+                                             "task-demo", "play", "demo", "check-timing",
+                                             "dds-echo", "simulate"}));
   EXPECT_EQ(line.app.get_subcommand("dds-echo")->get_group(), "") << "not listed in --help";
 }
 

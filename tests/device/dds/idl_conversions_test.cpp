@@ -282,7 +282,7 @@ TEST(IdlFile, EveryStructIsMarkedFinal) {
     }
     previous = line;
   }
-  EXPECT_EQ(structs, 7);
+  EXPECT_EQ(structs, 8);
 }
 
 TEST(IdlConversions, UnknownModeOctetsAreRefused) {
