@@ -157,19 +157,19 @@ void ParticipantDisplay::DrawSpring(const core::TaskState& task, double hand_car
   const int y = g.track_y_px + 2 * g.cart_half_height_px + g.bob_radius_px;
   const int amplitude = std::max(3, g.cart_half_height_px / 2);
   constexpr int kCoils = 10;
-  std::array<cv::Point, 2 * kCoils + 3> points;
-  points.front() = cv::Point(cart_x, y);
-  for (int i = 0; i < 2 * kCoils + 1; ++i) {
-    const double along = (i + 0.5) / (2 * kCoils + 1);
-    const int x = cart_x + static_cast<int>(std::lround(along * (hand_x - cart_x)));
-    points[static_cast<std::size_t>(i) + 1] =
-        cv::Point(x, y + (i % 2 == 0 ? -amplitude : amplitude));
-  }
-  points.back() = cv::Point(hand_x, y);
+  constexpr int kCorners = 2 * kCoils + 1;
   const cv::Scalar colour = ToScalar(palette::kSpring);
   cv::line(mat, cv::Point(cart_x, g.track_y_px), cv::Point(cart_x, y), colour, 2, cv::LINE_8);
-  for (std::size_t i = 1; i < points.size(); ++i) {
-    cv::line(mat, points[i - 1], points[i], colour, 2, cv::LINE_8);
+  cv::Point previous(cart_x, y);
+  for (int i = 0; i <= kCorners; ++i) {
+    // The corners alternate above and below the axis; the last point is the hand.
+    const double along = (i + 0.5) / kCorners;
+    const cv::Point next =
+        i == kCorners ? cv::Point(hand_x, y)
+                      : cv::Point(cart_x + static_cast<int>(std::lround(along * (hand_x - cart_x))),
+                                  y + (i % 2 == 0 ? -amplitude : amplitude));
+    cv::line(mat, previous, next, colour, 2, cv::LINE_8);
+    previous = next;
   }
   cv::circle(mat, cv::Point(hand_x, y), std::max(4, g.bob_radius_px / 2), colour, cv::FILLED,
              cv::LINE_8);
