@@ -17,11 +17,62 @@ namespace {
   throw std::invalid_argument("participant spec \"" + std::string(text) + "\": " + what);
 }
 
+// "KEY=NUMBER,…" into the human input parameters the keys name.
+void ParseHumanInput(std::string_view text, std::string_view rest, HumanInputParams* params) {
+  const bool mouse = params->kind == HumanInputKind::kMouse;
+  const char* keys = mouse ? "spring or damping" : "force or deadzone";
+  while (!rest.empty()) {
+    const std::size_t comma = rest.find(',');
+    const std::string_view item = rest.substr(0, comma);
+    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+    const std::size_t eq = item.find('=');
+    if (eq == std::string_view::npos) {
+      Refuse(text, "\"" + std::string(item) + "\": expected key=value (" + keys + ")");
+    }
+    const std::string_view key = item.substr(0, eq);
+    const std::string value(item.substr(eq + 1));
+    std::size_t used = 0;
+    double number = std::nan("");
+    try {
+      number = std::stod(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != value.size() || value.empty()) {
+      Refuse(text, std::string(key) + "=" + value + ": expected a number");
+    }
+    if (mouse && key == "spring") {
+      params->spring_npm = number;
+    } else if (mouse && key == "damping") {
+      params->damping_nspm = number;
+    } else if (!mouse && key == "force") {
+      params->full_force_n = number;
+    } else if (!mouse && key == "deadzone") {
+      params->dead_zone = number;
+    } else {
+      Refuse(text, "unknown key \"" + std::string(key) + "\": expected " + keys);
+    }
+  }
+  const std::string problem = CheckHumanInputParams(*params);
+  if (!problem.empty()) Refuse(text, problem);
+}
+
 }  // namespace
 
 ParticipantSpec ParseParticipantSpec(std::string_view text) {
   ParticipantSpec spec;
   if (text == "none") return spec;
+  for (const HumanInputKind kind : {HumanInputKind::kMouse, HumanInputKind::kGamepad}) {
+    const std::string_view name = HumanInputKindName(kind);
+    if (text.substr(0, name.size()) != name) continue;
+    std::string_view rest = text.substr(name.size());
+    if (!rest.empty() && rest.front() != ':') break;
+    spec.kind = ParticipantKind::kHumanInput;
+    spec.human.kind = kind;
+    if (!rest.empty()) rest.remove_prefix(1);
+    ParseHumanInput(text, rest, &spec.human);
+    return spec;
+  }
   constexpr std::string_view kReplay = "replay:";
   if (text.substr(0, kReplay.size()) == kReplay) {
     spec.kind = ParticipantKind::kReplay;
@@ -41,8 +92,8 @@ ParticipantSpec ParseParticipantSpec(std::string_view text) {
     expected = "skill, seed, person, fast, slow or intent";
   } else {
     Refuse(text,
-           "expected \"none\", \"person:skill=S,seed=N\", \"synthetic:skill=S,seed=N\" or "
-           "\"replay:FILE\"");
+           "expected \"none\", \"person:skill=S,seed=N\", \"synthetic:skill=S,seed=N\", "
+           "\"replay:FILE\", \"mouse:spring=K,damping=C\" or \"gamepad:force=F,deadzone=Z\"");
   }
   if (rest.empty()) return spec;
   if (rest.front() != ':') Refuse(text, "expected a ':' and key=value items (" + expected + ")");
@@ -116,6 +167,8 @@ std::string_view ParticipantModelVersion(ParticipantKind kind) {
       return "replay/1";
     case ParticipantKind::kPerson:
       return kPersonModelVersion;
+    case ParticipantKind::kHumanInput:
+      return "human-input/1";
   }
   return "none";
 }
@@ -138,6 +191,8 @@ std::string FormatParticipantSpec(const ParticipantSpec& spec) {
              ",person=" + std::to_string(spec.person_seed.value_or(spec.seed)) +
              ",fast=" + exact(spec.learning.fast) + ",slow=" + exact(spec.learning.slow) +
              ",intent=" + (spec.intent ? "on" : "off");
+    case ParticipantKind::kHumanInput:
+      return HumanInputSpec(spec.human);
   }
   return "none";
 }
@@ -155,6 +210,8 @@ std::unique_ptr<Participant> MakeParticipant(const ParticipantSpec& spec,
       return std::make_unique<PersonParticipant>(
           context, PersonSpec{spec.skill, spec.seed, spec.person_seed.value_or(spec.seed),
                               spec.learning, spec.intent, DefaultPersonLearningRule()});
+    case ParticipantKind::kHumanInput:
+      return std::make_unique<HumanInputParticipant>(spec.human, context.handle_input);
   }
   return std::make_unique<NoParticipant>();
 }

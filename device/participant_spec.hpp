@@ -14,6 +14,8 @@
 //                                   motor noise with no plan at all)
 //   "replay:FILE"                   ReplayParticipant of FILE's handle-force column (an
 //                                   exported trial's `_device.csv`), from each trial's start
+//   "mouse[:spring=K,damping=C]"    a person through the mouse pointer (device/human_input.hpp)
+//   "gamepad[:force=F,deadzone=Z]"  a person through a gamepad's analog axis
 
 #include <cstdint>
 #include <memory>
@@ -22,12 +24,13 @@
 #include <string_view>
 
 #include "hsc/device/device_config.hpp"
+#include "hsc/device/human_input.hpp"
 #include "hsc/device/participant.hpp"
 #include "hsc/device/person_participant.hpp"
 
 namespace hsc::device {
 
-enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay, kPerson };
+enum class ParticipantKind : std::uint8_t { kNone, kSynthetic, kReplay, kPerson, kHumanInput };
 
 struct ParticipantSpec {
   ParticipantKind kind = ParticipantKind::kNone;
@@ -37,13 +40,14 @@ struct ParticipantSpec {
   PersonLearning learning;                   ///< kPerson
   bool intent = true;                        ///< kPerson
   std::string file;                          ///< kReplay
+  HumanInputParams human;                    ///< kHumanInput
 };
 
 /// @throws std::invalid_argument naming the spec, the bad part and what was expected.
 ParticipantSpec ParseParticipantSpec(std::string_view text);
 
 /// The model and its version, recorded with every trial: "none", "synthetic/1", "person/1",
-/// "replay/1".
+/// "replay/1", "human-input/1".
 std::string_view ParticipantModelVersion(ParticipantKind kind);
 
 /// The spec's canonical text (every key, numbers exact): parses back to an equal spec.

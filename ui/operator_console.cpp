@@ -92,7 +92,8 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
   const int col_x = mirror_.x + mirror_.width + layout_.width_px / 40;
   const int value_x = col_x + static_cast<int>(190 * s);
   int y = mirror_.y + static_cast<int>(20 * s);
-  const int step = static_cast<int>(34 * s);
+  // One line more with the input device's: the lines close up to keep clear of the keys.
+  const int step = static_cast<int>((status.input_device.empty() ? 34 : 31) * s);
   char buf[160];
   auto line = [&](const char* label, const char* value, Bgr colour) {
     PutText(mat, label, col_x, y, 0.65 * s, kLabel, thin);
@@ -133,6 +134,10 @@ void OperatorConsole::Draw(const ConsoleStatus& status, const Image& participant
     line("Balance", buf, status.balanced_now ? kGood : kValue);
   }
   line("Device", status.device_mode.empty() ? "-" : status.device_mode.c_str(), kValue);
+  if (!status.input_device.empty()) {
+    const bool trouble = status.input_device.find(" - ") != std::string::npos;
+    line("Input", status.input_device.c_str(), trouble ? kWarn : kValue);
+  }
   line("Fault", status.fault_text.empty() ? "none" : status.fault_text.c_str(),
        status.fault_text.empty() ? kGood : kBad);
   if (std::isnan(status.loop_jitter_p99_ms)) {

@@ -10,6 +10,7 @@
 
 #include "hsc/app/cli/check_timing_command.hpp"
 #include "hsc/app/cli/demo_command.hpp"
+#include "hsc/app/cli/play_command.hpp"
 #include "hsc/app/cli/report_command.hpp"
 #include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
@@ -196,6 +197,11 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
                   "simulated device: person:skill=S,seed=N[,…] (device/participant_spec.hpp), "
                   "synthetic:skill=S,seed=N or replay:FILE (an exported trial's _device.csv, "
                   "replayed from each trial's start)");
+  sub->add_option("--arm", session.arm,
+                  "who moves the handle: robot (default), or a person with mouse or gamepad on the "
+                  "simulated arm (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F); "
+                  "needs --display window")
+      ->capture_default_str();
   sub->add_option("--display", session.display, "window, offscreen or none")
       ->check(CLI::IsMember({"window", "offscreen", "none"}));
   sub->add_option("--participant-window", session.participant_window,
@@ -339,6 +345,18 @@ SubCommand AddTaskDemoCommand(CLI::App& app) {
           }};
 }
 
+SubCommand AddPlayCommand(CLI::App& app, const std::atomic<bool>* interrupted) {
+  auto o = std::make_shared<PlayOptions>();
+  o->interrupted = interrupted;
+  auto* play = app.add_subcommand(
+      "play", "try the task: one practice trial with the mouse or a gamepad, nothing stored");
+  play->add_option("--arm", o->arm,
+                   "mouse or gamepad (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F)")
+      ->capture_default_str();
+  play->add_option("--protocol", o->protocol_path, "protocol (default: the demo protocol)");
+  return {play, [o](std::ostream& out) { return RunPlay(*o, out); }};
+}
+
 SubCommand AddDemoCommand(CLI::App& app, const std::atomic<bool>* interrupted) {
   struct Options {
     DemoOptions demo;
@@ -451,6 +469,7 @@ std::vector<SubCommand> AddSubCommands(CLI::App& app, const std::atomic<bool>* i
           AddExportCommand(app),
           AddReportCommand(app),
           AddTaskDemoCommand(app),
+          AddPlayCommand(app, interrupted),
           AddDemoCommand(app, interrupted),
           AddCheckTimingCommand(app, interrupted),
           AddDdsEchoCommand(app, interrupted),

@@ -81,3 +81,28 @@ hsc_add_gtest(NAME hsc_statistics_tests LABEL statistics
   LIBS hsc_app hsc_test_support nlohmann_json::nlohmann_json
   TIMEOUT 120)
 target_compile_definitions(hsc_statistics_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+# A person at the mouse (`hsc session run --arm mouse`) under xvfb-run, moved by xdotool.
+hsc_add_gtest(NAME hsc_human_input_program_tests LABEL human-input
+  SOURCES cli/participant_input_test.cpp
+  LIBS hsc_protocols hsc_ui hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  TIMEOUT 300)
+target_compile_definitions(hsc_human_input_program_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
+  HSC_WINDOW_LSAN_SUPPRESSIONS="${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
+add_dependencies(hsc_human_input_program_tests hsc)
+
+# Measured, never asserted: a pointer change to the cart moving on the participant frame.
+add_executable(hsc_human_input_latency cli/participant_input_latency_main.cpp)
+hsc_target_warnings(hsc_human_input_latency)
+target_link_libraries(hsc_human_input_latency PRIVATE hsc_app)
+hsc_sanitizer_defaults(hsc_human_input_latency)
+
+# The display loop with a gamepad through SDL's virtual joystick (label human-input).
+find_package(SDL2 REQUIRED)
+hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
+  SOURCES cli/session_display_input_test.cpp
+  LIBS hsc_app hsc_test_support SDL2::SDL2
+  TIMEOUT 120)

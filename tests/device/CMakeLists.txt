@@ -35,6 +35,11 @@ hsc_add_gtest(NAME hsc_participant_tests LABEL participants TIMEOUT 300
   LIBS hsc_device hsc_protocols hsc_test_support)
 target_compile_definitions(hsc_participant_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
 
+# A person's mouse or gamepad as the participant at the simulated arm (device/human_input).
+hsc_add_gtest(NAME hsc_device_human_input_tests LABEL human-input
+  SOURCES human_input_test.cpp
+  LIBS hsc_device hsc_test_support)
+
 # Measured, never asserted: the cost of one tick, and the real-time loop against a bare
 # clock_nanosleep loop in the same run (README: "Measured").
 find_package(benchmark REQUIRED)
