@@ -24,9 +24,8 @@ constexpr double kEnergyGain = 0.5;  // 1/(rad²/s²): full push at 2 units of m
 // halved). A person who lets the cart wander fights the track's ends instead of the pendulum.
 constexpr double kCartCentringGain = 3.0;
 constexpr double kEnergyAimRedrawS = 15.0;
-constexpr double kPumpRateRadps = 1.0;
-constexpr double kRefusalLatencyS = 0.08;  // a held handle is felt and the push given up  // |θ̇ cos
-                                           // θ| from which a pumping push is full
+constexpr double kPumpRateRadps = 1.0;     // |θ̇ cos θ| from which a pumping push is full
+constexpr double kRefusalLatencyS = 0.08;  // a held handle is felt and the push given up
 // Trial-to-trial strategy (log-normal σ of each factor; the aim's offset in rad²/s²).
 constexpr double kVigourSd = 0.25;
 constexpr double kAimOffsetSd = 0.4;
@@ -104,6 +103,7 @@ PersonTraits PersonTraitsFor(double skill) {
   t.energy_aim_mean = 0.2 - 1.5 * k;
   t.energy_aim_sd = 0.4 + 0.4 * k;
   t.balance_gain = 0.4 + 0.6 * skill;
+  t.cart_balance_weight = skill;
   t.balance_gain_sd = 0.05 + 0.2 * k;
   t.wrong_push_probability = 0.2 * k;
   t.timing_error_sd_s = 0.05 + 0.2 * k;
@@ -197,6 +197,10 @@ double PersonParticipant::Plan(const core::State& seen) const {
   if (balancing_) {
     core::State error = seen;
     error(core::kTheta) = core::WrapAngle(seen(core::kTheta));
+    // The cart's part of the law (non-minimum phase: to bring the cart back the pendulum must
+    // first be tipped the other way) is what a person learns last: it is weighted by skill.
+    error(core::kCartPos) *= traits_.cart_balance_weight;
+    error(core::kCartVel) *= traits_.cart_balance_weight;
     u = -traits_.balance_gain * balance_gain_ * (balance_gains_ * error)(0);
   } else {
     // The swing as the person times it: off by this trial's timing error.

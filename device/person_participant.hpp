@@ -101,7 +101,9 @@ struct PersonTraits {
   /// How hard the person corrects near upright, as a fraction of the balance law's gains: the
   /// unskilled react too weakly (and too late) rather than flail.
   double balance_gain = 1.0;
-  double balance_gain_sd = 0.0;         ///< σ of the person's own factor about 1.
+  double balance_gain_sd = 0.0;  ///< σ of the person's own factor about 1.
+  /// How much of the balance law's cart terms the person uses (0: the pendulum only).
+  double cart_balance_weight = 1.0;
   double wrong_push_probability = 0.0;  ///< Per re-plan.
   double timing_error_sd_s = 0.0;       ///< σ of a trial's error in timing the swing.
   double hesitation_probability = 0.0;  ///< Per re-plan that starts a push.

@@ -94,6 +94,7 @@ TEST(PersonParticipant, TraitsImproveWithSkill) {
   EXPECT_LT(novice.prediction_fraction, expert.prediction_fraction);
   EXPECT_GT(novice.wrong_push_probability, expert.wrong_push_probability);
   EXPECT_GT(novice.noise_fraction, expert.noise_fraction);
+  EXPECT_LT(novice.cart_balance_weight, expert.cart_balance_weight);
   EXPECT_THROW(PersonTraitsFor(-0.1), std::invalid_argument);
 }
 

@@ -83,6 +83,23 @@ int main(int argc, char** argv) {
     total.outcomes.insert(total.outcomes.end(), one.outcomes.begin(), one.outcomes.end());
   }
   print("cohort (" + std::to_string(participants) + ")", Mean(total));
+  // Trial-to-trial spread (what the per-trial strategy is fitted to: the paper's unassisted SDs).
+  const auto sd_of = [&](auto get) {
+    double mean = 0.0;
+    const double n = static_cast<double>(total.outcomes.size());
+    for (const TrialOutcome& o : total.outcomes) mean += get(o) / n;
+    double var = 0.0;
+    for (const TrialOutcome& o : total.outcomes) var += (get(o) - mean) * (get(o) - mean);
+    return n > 1 ? std::sqrt(var / (n - 1)) : 0.0;
+  };
+  if (total.outcomes.size() > 1) {
+    std::printf(
+        "  trial SD: balance %.3f s, time to success %.2f s, RMS error %.3f "
+        "(paper unassisted: 0.411, 7.648, 0.062)\n",
+        sd_of([](const TrialOutcome& o) { return o.metrics.balance_time_s; }),
+        sd_of([](const TrialOutcome& o) { return o.metrics.time_to_success_s; }),
+        sd_of([](const TrialOutcome& o) { return o.metrics.rms_error; }));
+  }
   // Practice: the cohort's first and last fifth of trials.
   const int fifth = std::max(1, trials / 5);
   Measured early;
