@@ -385,10 +385,11 @@ TEST(SessionCommand, AnExportedTrialReplayedThroughTheWholeRunnerReproducesItsDe
   ASSERT_GT(rejected, 20) << "the trial has rejections";
   ASSERT_LT(rejected, 1780) << "and acceptances";
 
-  // Every parameter but the participant model is the stored trial's.
+  // Every parameter but the participant model (its spec and version) is the stored trial's.
   auto parameters = [](const storage::TrialRecord& trial) {
     nlohmann::json j = nlohmann::json::parse(trial.parameters_json);
     j["device"].erase("participant_model");
+    j["device"].erase("participant_model_version");
     return j;
   };
   ASSERT_EQ(replay_trials.size(), 2u);
