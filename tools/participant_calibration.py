@@ -124,10 +124,22 @@ def main():
         if not block:
             continue
         paper = (analysis.get("paper") or {}).get("block") or {}
+        paper_p = paper.get("p") if paper.get("p") is not None else paper.get("p_text")
         print(f"| MIG block effect (sets 1, 3; ANOVA) | {analysis['measure']} | "
-              f"F = {fmt(paper.get('F'))}, p = {fmt(paper.get('p'))} | F({block['df1']}, "
-              f"{block['df2']}) = {fmt(block['F'])}, p = {fmt(block['p'])} | "
+              f"F = {fmt(paper.get('F'))}, p = {fmt(paper_p)} | F({block['df1']:.0f}, "
+              f"{block['df2']:.0f}) = {fmt(block['F'])}, p = {fmt(block['p'])} | "
               f"{'yes' if block['p'] < 0.05 else 'no'} |")
+        interaction = (analysis.get("effects") or {}).get("group_x_block")
+        paper_x = (analysis.get("paper") or {}).get("group_x_block") or {}
+        if interaction:
+            px = paper_x.get("p") if paper_x.get("p") is not None else paper_x.get("p_text")
+            paper_significant = (paper_x.get("p") is not None and paper_x["p"] < 0.05)
+            sim_significant = interaction["p"] < 0.05
+            print(f"| MIG group × block (sets 1, 3; ANOVA) | {analysis['measure']} | "
+                  f"F = {fmt(paper_x.get('F'))}, p = {fmt(px)} | F({interaction['df1']:.0f}, "
+                  f"{interaction['df2']:.0f}) = {fmt(interaction['F'])}, "
+                  f"p = {fmt(interaction['p'])} | "
+                  f"{'yes' if paper_significant == sim_significant else 'no'} |")
     retention = ocip.get("ocip_retention", {}).get("rows", [])
     for m in ["RMS error", "Ergodic metric"]:
         r = row(retention, m)
