@@ -17,30 +17,51 @@ namespace {
   throw std::invalid_argument("participant spec \"" + std::string(text) + "\": " + what);
 }
 
-// "KEY=NUMBER,…" into the human input parameters the keys name.
-void ParseHumanInput(std::string_view text, std::string_view rest, HumanInputParams* params) {
-  const bool mouse = params->kind == HumanInputKind::kMouse;
-  const char* keys = mouse ? "spring or damping" : "force or deadzone";
-  while (!rest.empty()) {
-    const std::size_t comma = rest.find(',');
-    const std::string_view item = rest.substr(0, comma);
-    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
+// Calls take(key, value) for each "KEY=VALUE" of the comma-separated `items`; an item without
+// '=' is refused, naming the keys expected.
+template <class Take>
+void ForEachKeyValue(std::string_view text, std::string_view items, const std::string& keys,
+                     Take take) {
+  while (!items.empty()) {
+    const std::size_t comma = items.find(',');
+    const std::string_view item = items.substr(0, comma);
+    items = comma == std::string_view::npos ? std::string_view{} : items.substr(comma + 1);
     const std::size_t eq = item.find('=');
     if (eq == std::string_view::npos) {
       Refuse(text, "\"" + std::string(item) + "\": expected key=value (" + keys + ")");
     }
-    const std::string_view key = item.substr(0, eq);
-    const std::string value(item.substr(eq + 1));
-    std::size_t used = 0;
-    double number = std::nan("");
-    try {
-      number = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
+    take(std::string(item.substr(0, eq)), std::string(item.substr(eq + 1)));
+  }
+}
+
+// KEY's VALUE as a number, within [low, high] when those are finite.
+double Number(std::string_view text, const std::string& key, const std::string& value,
+              double low = -HUGE_VAL, double high = HUGE_VAL) {
+  std::size_t used = 0;
+  double x = std::nan("");
+  try {
+    x = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used != value.size() || value.empty() || !(x >= low && x <= high)) {
+    std::string expected = "a number";
+    if (std::isfinite(low) || std::isfinite(high)) {
+      char range[64];
+      std::snprintf(range, sizeof range, " in [%g, %g]", low, high);
+      expected += range;
     }
-    if (used != value.size() || value.empty()) {
-      Refuse(text, std::string(key) + "=" + value + ": expected a number");
-    }
+    Refuse(text, key + "=" + value + ": expected " + expected);
+  }
+  return x;
+}
+
+// "KEY=NUMBER,…" into the human input parameters the keys name.
+void ParseHumanInput(std::string_view text, std::string_view rest, HumanInputParams* params) {
+  const bool mouse = params->kind == HumanInputKind::kMouse;
+  const std::string keys = mouse ? "spring or damping" : "force or deadzone";
+  ForEachKeyValue(text, rest, keys, [&](const std::string& key, const std::string& value) {
+    const double number = Number(text, key, value);
     if (mouse && key == "spring") {
       params->spring_npm = number;
     } else if (mouse && key == "damping") {
@@ -50,9 +71,9 @@ void ParseHumanInput(std::string_view text, std::string_view rest, HumanInputPar
     } else if (!mouse && key == "deadzone") {
       params->dead_zone = number;
     } else {
-      Refuse(text, "unknown key \"" + std::string(key) + "\": expected " + keys);
+      Refuse(text, "unknown key \"" + key + "\": expected " + keys);
     }
-  }
+  });
   const std::string problem = CheckHumanInputParams(*params);
   if (!problem.empty()) Refuse(text, problem);
 }
@@ -98,33 +119,8 @@ ParticipantSpec ParseParticipantSpec(std::string_view text) {
   if (rest.empty()) return spec;
   if (rest.front() != ':') Refuse(text, "expected a ':' and key=value items (" + expected + ")");
   rest.remove_prefix(1);
-  const auto number = [&](const std::string& key, const std::string& value, double low,
-                          double high) {
-    std::size_t used = 0;
-    double x = std::nan("");
-    try {
-      x = std::stod(value, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != value.size() || value.empty() || !(x >= low && x <= high)) {
-      char range[64];
-      std::snprintf(range, sizeof range, "[%g, %g]", low, high);
-      Refuse(text, key + "=" + value + ": expected a number in " + range);
-    }
-    return x;
-  };
   const bool person = spec.kind == ParticipantKind::kPerson;
-  while (!rest.empty()) {
-    const std::size_t comma = rest.find(',');
-    const std::string_view item = rest.substr(0, comma);
-    rest = comma == std::string_view::npos ? std::string_view{} : rest.substr(comma + 1);
-    const std::size_t eq = item.find('=');
-    if (eq == std::string_view::npos) {
-      Refuse(text, "\"" + std::string(item) + "\": expected key=value (" + expected + ")");
-    }
-    const std::string key(item.substr(0, eq));
-    const std::string value(item.substr(eq + 1));
+  ForEachKeyValue(text, rest, expected, [&](const std::string& key, const std::string& value) {
     const auto unsigned_integer = [&] {
       std::uint64_t seed = 0;
       const auto [end, error] = std::from_chars(value.data(), value.data() + value.size(), seed);
@@ -134,22 +130,22 @@ ParticipantSpec ParseParticipantSpec(std::string_view text) {
       return seed;
     };
     if (key == "skill") {
-      spec.skill = number(key, value, 0.0, 1.0);
+      spec.skill = Number(text, key, value, 0.0, 1.0);
     } else if (key == "seed") {
       spec.seed = unsigned_integer();
     } else if (person && key == "person") {
       spec.person_seed = unsigned_integer();
     } else if (person && key == "fast") {
-      spec.learning.fast = number(key, value, 0.0, 1.0);
+      spec.learning.fast = Number(text, key, value, 0.0, 1.0);
     } else if (person && key == "slow") {
-      spec.learning.slow = number(key, value, 0.0, 1.0);
+      spec.learning.slow = Number(text, key, value, 0.0, 1.0);
     } else if (person && key == "intent") {
       if (value != "on" && value != "off") Refuse(text, "intent=" + value + ": expected on or off");
       spec.intent = value == "on";
     } else {
       Refuse(text, "unknown key \"" + key + "\": expected " + expected);
     }
-  }
+  });
   if (person && spec.learning.fast + spec.learning.slow > 1.0) {
     Refuse(text, "fast + slow = " + std::to_string(spec.learning.fast + spec.learning.slow) +
                      ": expected at most 1");

@@ -131,7 +131,8 @@ TEST(BidsValidator, ExportNeedsEitherOutOrBidsAndRefusesBoth) {
     EXPECT_NE(std::string(e.what()).find("--bids DIR"), std::string::npos) << e.what();
   }
   CLI::App both;
-  AddExportCommand(both);
+  // The sub-command owns the option values CLI11 writes into: it must outlive the parse.
+  const SubCommand both_command = AddExportCommand(both);
   EXPECT_THROW(
       both.parse(std::vector<std::string>{"b", "--bids", "o", "--out", "st.db", "--db", "export"}),
       CLI::ExcludesError);
