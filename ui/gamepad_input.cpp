@@ -32,12 +32,7 @@ GamepadInput::GamepadInput() {
                   (joystick != nullptr ? joystick : "unnamed") + "'";
       continue;
     }
-    SDL_GameController* controller = SDL_GameControllerOpen(i);
-    if (controller == nullptr) continue;
-    controller_ = controller;
-    instance_id_ = SDL_JoystickInstanceID(SDL_GameControllerGetJoystick(controller));
-    const char* name = SDL_GameControllerName(controller);
-    name_ = name != nullptr ? name : "unnamed gamepad";
+    Open(i);
   }
   if (controller_ == nullptr) {
     SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER);
@@ -48,9 +43,21 @@ GamepadInput::GamepadInput() {
                          " joystick(s) its game-controller database does not map (" + unmapped +
                          "); add a mapping with SDL_GAMECONTROLLERCONFIG or use --arm mouse");
   }
+}
+
+bool GamepadInput::Open(int device_index) {
+  SDL_GameController* controller = SDL_GameControllerOpen(device_index);
+  if (controller == nullptr) return false;
+  if (controller_ != nullptr)
+    SDL_GameControllerClose(static_cast<SDL_GameController*>(controller_));
+  controller_ = controller;
+  instance_id_ = SDL_JoystickInstanceID(SDL_GameControllerGetJoystick(controller));
+  const char* name = SDL_GameControllerName(controller);
+  name_ = name != nullptr ? name : "unnamed gamepad";
   reading_.connected = true;
-  reading_.axis = AxisFraction(SDL_GameControllerGetAxis(
-      static_cast<SDL_GameController*>(controller_), SDL_CONTROLLER_AXIS_LEFTX));
+  reading_.axis = AxisFraction(SDL_GameControllerGetAxis(controller, SDL_CONTROLLER_AXIS_LEFTX));
+  lost_.reset();
+  return true;
 }
 
 GamepadInput::~GamepadInput() {
@@ -66,6 +73,15 @@ GamepadReading GamepadInput::Poll() {
       case SDL_CONTROLLERAXISMOTION:
         if (event.caxis.which == instance_id_ && event.caxis.axis == SDL_CONTROLLER_AXIS_LEFTX) {
           reading_.axis = AxisFraction(event.caxis.value);
+          ++reading_.events;
+        }
+        break;
+      case SDL_CONTROLLERDEVICEADDED:
+        // A pad plugged in while none is: the participant's again (for `which`, SDL gives the
+        // device index here, the instance id in the other events). SDL also announces the pads
+        // present at start; with one open, those and any second pad are left alone.
+        if (!reading_.connected && SDL_IsGameController(event.cdevice.which) &&
+            Open(event.cdevice.which)) {
           ++reading_.events;
         }
         break;

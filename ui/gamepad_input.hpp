@@ -6,7 +6,9 @@
 // knows; SDL_GAMECONTROLLERCONFIG (or SDL_GAMECONTROLLERCONFIG_FILE) adds a pad it does not.
 // Only SDL's game-controller subsystem is started (SDL_INIT_GAMECONTROLLER): no window, and
 // events are delivered without window focus. SDL's events (axis motion, a pad plugged or
-// pulled) are handled on the thread that calls Poll, the display loop's.
+// pulled) are handled on the thread that calls Poll, the display loop's. A pad plugged in after
+// the participant's was pulled out is opened in its place: the reading is connected again and
+// lost() is cleared (what to do about the trial the loss aborted is the operator's call).
 
 #include <cstdint>
 #include <optional>
@@ -35,10 +37,14 @@ class GamepadInput {
   GamepadReading Poll();
   /// The pad's name as SDL's database gives it (e.g. "Xbox One Controller").
   const std::string& name() const { return name_; }
-  /// Why the pad is gone ("gamepad '<name>' was disconnected"), once it is.
+  /// Why the pad is gone ("gamepad '<name>' was disconnected"), while it is (empty again once
+  /// a pad is plugged back in).
   const std::optional<std::string>& lost() const { return lost_; }
 
  private:
+  /// Opens the pad at SDL's `device_index` as the participant's; false if SDL cannot.
+  bool Open(int device_index);
+
   void* controller_ = nullptr;  // SDL_GameController*
   std::int32_t instance_id_ = -1;
   std::string name_;

@@ -6,6 +6,7 @@
 #include <SDL.h>
 #include <gtest/gtest.h>
 
+#include <memory>
 #include <stdexcept>
 #include <string>
 
@@ -84,6 +85,36 @@ TEST(GamepadInputFaults, APadPulledOutIsReportedAsLostAndReadsNoPush) {
   ASSERT_TRUE(pad.lost().has_value());
   EXPECT_NE(pad.lost()->find("was disconnected"), std::string::npos) << *pad.lost();
   EXPECT_NE(pad.lost()->find(pad.name()), std::string::npos);
+}
+
+TEST(GamepadInputFaults, APadPluggedInAfterTheLossIsTheParticipantsAgain) {
+  auto first = std::make_unique<VirtualPad>();
+  GamepadInput pad;
+  first->Unplug();
+  PollUntil(pad, [](const GamepadReading& r) { return !r.connected; });
+  ASSERT_TRUE(pad.lost().has_value());
+  VirtualPad second;
+  second.SetLeftX(-20000);
+  const GamepadReading reading =
+      PollUntil(pad, [](const GamepadReading& r) { return r.connected && r.axis < -0.1; });
+  EXPECT_TRUE(reading.connected);
+  EXPECT_NEAR(reading.axis, -20000.0 / 32767.0, 1e-9) << "the new pad's stick";
+  EXPECT_FALSE(pad.lost().has_value()) << *pad.lost();
+}
+
+TEST(GamepadInput, ASecondPadPluggedInBesideTheParticipantsIsLeftAlone) {
+  VirtualPad participants;
+  GamepadInput pad;
+  participants.SetLeftX(10000);
+  PollUntil(pad, [](const GamepadReading& r) { return r.axis > 0.1; });
+  VirtualPad other;
+  other.SetLeftX(-30000);
+  // Long enough for SDL to deliver the second pad's arrival and stick (PollUntil's bound).
+  const GamepadReading reading = PollUntil(pad, [](const GamepadReading& r) { return r.axis < 0; });
+  EXPECT_NEAR(reading.axis, 10000.0 / 32767.0, 1e-9) << "still the participant's stick";
+  participants.SetLeftX(-5000);
+  EXPECT_NEAR(PollUntil(pad, [](const GamepadReading& r) { return r.axis < 0; }).axis,
+              -5000.0 / 32767.0, 1e-9);
 }
 
 TEST(GamepadInputFaults, NoPadIsRefusedSayingWhatToDo) {
