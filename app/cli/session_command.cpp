@@ -86,21 +86,6 @@ void PrintSummary(storage::Database& db, const std::vector<std::int64_t>& sessio
          "criterion in unassisted sets)\n";
 }
 
-// "X,Y" (desktop pixels, ≥ 0) → the participant window's top-left corner; "" → none.
-std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text) {
-  if (text.empty()) return std::nullopt;
-  ui::PixelPoint at;
-  char comma = 0;
-  std::istringstream in(text);
-  if (!(in >> at.x >> comma >> at.y) || comma != ',' || !(in >> std::ws).eof() || at.x < 0 ||
-      at.y < 0) {
-    throw CommandError("--participant-window '" + text +
-                       "': expected X,Y in desktop pixels, both >= 0 (e.g. 1920,0 for a "
-                       "participant monitor right of a 1920-pixel-wide operator monitor)");
-  }
-  return at;
-}
-
 // The operator's set-up values from the options. @throws CommandError naming a bad value.
 DeviceSetup DeviceSetupFrom(const SessionRunOptions& options) {
   DeviceSetup device_setup;

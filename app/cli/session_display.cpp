@@ -5,6 +5,7 @@
 #include <cstring>
 #include <memory>
 #include <set>
+#include <sstream>
 #include <thread>
 
 #include "hsc/app/cli/station.hpp"
@@ -176,6 +177,20 @@ void PostIntent(SessionRunner& runner, OperatorIntent intent, const RunnerSnapsh
 
 }  // namespace
 
+std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text) {
+  if (text.empty()) return std::nullopt;
+  ui::PixelPoint at;
+  char comma = 0;
+  std::istringstream in(text);
+  if (!(in >> at.x >> comma >> at.y) || comma != ',' || !(in >> std::ws).eof() || at.x < 0 ||
+      at.y < 0) {
+    throw CommandError("--participant-window '" + text +
+                       "': expected X,Y in desktop pixels, both >= 0 (e.g. 1920,0 for a "
+                       "participant monitor right of a 1920-pixel-wide operator monitor)");
+  }
+  return at;
+}
+
 void ProgressPrinter::Update(const RunnerSnapshot& s) {
   if (out_ == nullptr) return;
   const bool in_trial = s.state == RunnerState::kTrial;
@@ -233,6 +248,16 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
   std::set<ui::ScreenKind> saved;
   bool quit_posted = false;
   bool input_loss_reported = false;
+  // Window mode draws each new state of the runner once, as soon as it is published (once a
+  // filter period), and between them reads the person's input about every millisecond
+  // (PollKey(1) waits for keys meanwhile): a pointer change reaches the device within a
+  // millisecond or two instead of up to a frame later, and the loop no longer redraws the same
+  // state as fast as it can (app/README.md, "Human input latency"). A state seen unchanged is
+  // still redrawn every kRedrawEvery, so the windows never look frozen.
+  constexpr auto kRedrawEvery = std::chrono::milliseconds(100);
+  double drawn_session_time_s = -1.0;
+  std::uint32_t drawn_message_count = 0;
+  auto drawn_at = std::chrono::steady_clock::now() - kRedrawEvery;
   while (true) {
     std::optional<double> hand_cart_m;
     if (options.input != nullptr) {
@@ -240,10 +265,10 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
           options.input->Read(participant_window.get(), display.geometry());
       if (options.input_link != nullptr) options.input_link->SendHandleInput(reading.input);
       hand_cart_m = reading.hand_cart_m;
-      if (const auto lost = options.input->lost(); lost && !input_loss_reported) {
-        runner.ReportInputLost(*lost);
-        input_loss_reported = true;
-      }
+      // Once per loss: a pad plugged back in clears it, and a second loss is reported again.
+      const std::optional<std::string>& lost = options.input->lost();
+      if (lost && !input_loss_reported) runner.ReportInputLost(*lost);
+      input_loss_reported = lost.has_value();
     }
     const bool last = runner_done.load();
     if (interrupted.load() && !quit_posted) {
@@ -253,6 +278,19 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     RunnerSnapshot snapshot;
     if (runner.ReadSnapshot(&snapshot)) {
       progress.Update(snapshot);
+      if (options.mode == DisplayMode::kWindow && !last) {
+        const auto now = std::chrono::steady_clock::now();
+        if (snapshot.session_time_s == drawn_session_time_s &&
+            snapshot.message_count == drawn_message_count && now - drawn_at < kRedrawEvery) {
+          const int key = console_window->PollKey(1);
+          if (key >= 0)
+            PostIntent(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
+          continue;
+        }
+        drawn_session_time_s = snapshot.session_time_s;
+        drawn_message_count = snapshot.message_count;
+        drawn_at = now;
+      }
       ui::ParticipantScreen screen = ParticipantScreenFor(snapshot);
       screen.hand_cart_m = hand_cart_m;
       display.Draw(screen, &frame);
@@ -276,6 +314,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
         ui::WritePng(console_frame, options.frames_dir / ("console-" + name + ".png"));
         result.pngs_written += 2;
       }
+      if (options.on_frame) options.on_frame(snapshot, status);
     }
     if (last) break;
     if (options.mode != DisplayMode::kWindow) {

@@ -70,7 +70,16 @@ struct DisplayLoopOptions {
   /// the robot (nothing read here).
   ParticipantInput* input = nullptr;
   device::DeviceLink* input_link = nullptr;
+  /// Called on the display loop's thread after each frame is drawn and shown (window mode) or
+  /// saved (offscreen), with what it showed: the runner's snapshot and the console's status
+  /// (e.g. for a console shown elsewhere, a log, or a latency measurement).
+  std::function<void(const RunnerSnapshot&, const ui::ConsoleStatus&)> on_frame;
 };
+
+/// `--participant-window X,Y` (desktop pixels, both ≥ 0) → the participant window's top-left
+/// corner; "" → none (where the window system puts it). @throws CommandError naming the text and
+/// what was expected.
+std::optional<ui::PixelPoint> ParseWindowPosition(const std::string& text);
 
 struct DisplayLoopResult {
   long frames_drawn = 0;
