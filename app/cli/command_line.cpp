@@ -354,6 +354,8 @@ SubCommand AddPlayCommand(CLI::App& app, const std::atomic<bool>* interrupted) {
                    "mouse or gamepad (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F)")
       ->capture_default_str();
   play->add_option("--protocol", o->protocol_path, "protocol (default: the demo protocol)");
+  play->add_option("--participant-window", o->participant_window,
+                   "X,Y of the participant window on the desktop (its monitor)");
   return {play, [o](std::ostream& out) { return RunPlay(*o, out); }};
 }
 

@@ -60,6 +60,7 @@ int RunPlay(const PlayOptions& options, std::ostream& out) {
   const std::string path = options.protocol_path.empty()
                                ? (AssetsDir() / "protocols" / "demo.json").string()
                                : options.protocol_path;
+  const std::optional<ui::PixelPoint> window_at = ParseWindowPosition(options.participant_window);
   const protocols::Protocol protocol = protocols::LoadProtocolFile(path);
   const SessionPlan plan = PracticePlan(protocol);
   ParticipantInput input(*human, protocol.task.cart_per_arm);
@@ -81,6 +82,7 @@ int RunPlay(const PlayOptions& options, std::ostream& out) {
   display.display.track_half_length_m = protocol.task.track_half_length_m;
   display.display.trial_duration_s = protocol.timing.trial_duration_s;
   display.participant_code = "practice";
+  display.participant_window_at = window_at;
   display.input = &input;
   display.input_link = &link;
   out << "practice trial (" << protocol.timing.trial_duration_s << " s, nothing stored) with "

@@ -15,8 +15,9 @@
 namespace hsc::app {
 
 struct PlayOptions {
-  std::string protocol_path;  ///< Empty: assets/protocols/demo.json.
-  std::string arm = "mouse";  ///< ParseArm: mouse or gamepad, with optional parameters.
+  std::string protocol_path;       ///< Empty: assets/protocols/demo.json.
+  std::string arm = "mouse";       ///< ParseArm: mouse or gamepad, with optional parameters.
+  std::string participant_window;  ///< "X,Y" (ParseWindowPosition); empty: the default place.
   const std::atomic<bool>* interrupted = nullptr;
 };
 

@@ -85,7 +85,7 @@ target_compile_definitions(hsc_statistics_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_
 # A person at the mouse (`hsc session run --arm mouse`) under xvfb-run, moved by xdotool.
 hsc_add_gtest(NAME hsc_human_input_program_tests LABEL human-input
   SOURCES cli/participant_input_test.cpp
-  LIBS hsc_protocols hsc_ui hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  LIBS hsc_app hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 300)
 target_compile_definitions(hsc_human_input_program_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -97,7 +97,8 @@ add_dependencies(hsc_human_input_program_tests hsc)
 # Measured, never asserted: a pointer change to the cart moving on the participant frame.
 add_executable(hsc_human_input_latency cli/participant_input_latency_main.cpp)
 hsc_target_warnings(hsc_human_input_latency)
-target_link_libraries(hsc_human_input_latency PRIVATE hsc_app)
+find_package(X11 REQUIRED)
+target_link_libraries(hsc_human_input_latency PRIVATE hsc_app X11::X11)
 hsc_sanitizer_defaults(hsc_human_input_latency)
 
 # The display loop with a gamepad through SDL's virtual joystick (label human-input).

@@ -11,14 +11,20 @@
 
 #include <chrono>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "hsc/app/cli/participant_input.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 #include "hsc/tests/support/child_process.hpp"
+#include "hsc/tests/support/dds_domain.hpp"
+#include "hsc/tests/support/dds_test_profile.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
 #include "hsc/tests/support/xwd_image.hpp"
 #include "hsc/ui/image.hpp"
@@ -112,20 +118,23 @@ ui::SceneGeometry DemoGeometry() {
   return ui::MakeSceneGeometry(config);
 }
 
-TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt) {
-  TempDir dir{"hsc-mouse-arm"};
-  const std::string db = (dir / "hsc.db").string();
+// A short copy of the demo protocol in `dir`: one trial of `trial_s` a set, short pauses.
+std::string ShortProtocol(const TempDir& dir, double trial_s) {
   const std::string protocol = (dir / "short.json").string();
-  {
-    std::ifstream in(kDemoProtocol);
-    nlohmann::json json = nlohmann::json::parse(in);
-    json["timing"]["trial_duration_s"] = 5.0;
-    json["timing"]["countdown_s"] = 1.0;
-    json["timing"]["rest_between_trials_s"] = 1.0;
-    json["timing"]["rest_between_sets_s"] = 1.0;
-    for (auto& set : json["sessions"][0]["sets"]) set["trials"] = 1;
-    std::ofstream(protocol) << json.dump(2);
-  }
+  std::ifstream in(kDemoProtocol);
+  nlohmann::json json = nlohmann::json::parse(in);
+  json["timing"]["trial_duration_s"] = trial_s;
+  json["timing"]["countdown_s"] = 1.0;
+  json["timing"]["rest_between_trials_s"] = 1.0;
+  json["timing"]["rest_between_sets_s"] = 1.0;
+  for (auto& set : json["sessions"][0]["sets"]) set["trials"] = 1;
+  std::ofstream(protocol) << json.dump(2);
+  return protocol;
+}
+
+// A station database with `protocol`'s study and two participants, one of each group, made
+// with the hsc commands; returns the assisted one's code.
+std::string MakeStation(const TempDir& dir, const std::string& db, const std::string& protocol) {
   const std::string table = (dir / "table.csv").string();
   RunHsc({"init", "--db", db});
   RunHsc({"allocation", "generate", "--protocol", protocol, "--seed", "5", "--size", "2",
@@ -138,61 +147,114 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
                 "right", "--consent-version", "demo-consent-1.0"});
     if (out.find("group assisted") != std::string::npos) assisted = code;
   }
+  return assisted;
+}
+
+// `hsc ARGS` under its own X server (xvfb-run -a, a 2600×800 desktop), with X clients (xdotool,
+// xwd) for the same display; hsc is killed by its pid if the test ends before it does.
+class HscUnderXvfb {
+ public:
+  explicit HscUnderXvfb(const std::string& hsc_args, const std::string& working_dir = {}) {
+    const std::string command =
+        "echo \"hsc pid $$\"; echo \"display $DISPLAY\"; echo "
+        "\"xauthority $XAUTHORITY\"; " +
+        (working_dir.empty() ? "" : "cd '" + working_dir + "' && ") + "exec " + kHsc + " " +
+        hsc_args;
+    ChildOptions sanitizer_waivers;
+    sanitizer_waivers.environment = {
+        "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:"
+        "intercept_strndup=0",
+        std::string("LSAN_OPTIONS=suppressions=") + HSC_WINDOW_LSAN_SUPPRESSIONS};
+    wrapper_ = ChildProcess::Start(
+        {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", command}, sanitizer_waivers);
+    const auto pid_line = wrapper_->WaitForLine("hsc pid ", seconds(30));
+    if (!pid_line) return;
+    pid_ = static_cast<pid_t>(std::stol(pid_line->substr(pid_line->find("hsc pid ") + 8)));
+    const auto display_line = wrapper_->WaitForLine("display ", seconds(30));
+    const auto xauthority_line = wrapper_->WaitForLine("xauthority ", seconds(30));
+    if (!display_line || !xauthority_line) return;
+    x_client_.environment = {
+        "DISPLAY=" + display_line->substr(display_line->find("display ") + 8),
+        "XAUTHORITY=" + xauthority_line->substr(xauthority_line->find("xauthority ") + 11)};
+    started_ = true;
+  }
+  ~HscUnderXvfb() {
+    if (pid_ <= 0) return;
+    kill(pid_, SIGKILL);
+    wrapper_->WaitForExit(seconds(10));
+  }
+  HscUnderXvfb(const HscUnderXvfb&) = delete;
+  HscUnderXvfb& operator=(const HscUnderXvfb&) = delete;
+
+  bool started() const { return started_; }
+  ChildProcess& hsc() { return *wrapper_; }
+  const ChildOptions& x_client() const { return x_client_; }
+
+  /// Runs an X client (xdotool, xwd) on hsc's display; whether it succeeded.
+  bool X(const std::vector<std::string>& argv) {
+    auto client = ChildProcess::Start(argv, x_client_);
+    const auto status = client->WaitForExit(seconds(60));
+    return status.has_value() && status->Succeeded();
+  }
+  /// Waits for the participant window (Xvfb resets, pointer and all, whenever its last client
+  /// leaves: move the pointer only once the window is up).
+  bool WaitForParticipantWindow() {
+    return X(
+        {"xdotool", "search", "--sync", "--onlyvisible", "--name", "HSC Trainer - participant"});
+  }
+  bool PointerAt(int x, int y) {
+    return X({"xdotool", "mousemove", std::to_string(x), std::to_string(y)});
+  }
+  /// Waits for hsc to end by itself; its exit status (nothing after `timeout`).
+  std::optional<hsc::test::ExitStatus> WaitForExit(std::chrono::milliseconds timeout) {
+    auto status = wrapper_->WaitForExit(timeout);
+    if (status) pid_ = 0;
+    return status;
+  }
+
+ private:
+  std::unique_ptr<ChildProcess> wrapper_;
+  ChildOptions x_client_;
+  pid_t pid_ = 0;
+  bool started_ = false;
+};
+
+TEST(MouseArmConsole, ThePointerOutsideTheParticipantWindowIsShownAsPointerOut) {
+  const std::optional<device::HumanInputParams> params = ParseArm("mouse:spring=150");
+  ASSERT_TRUE(params.has_value());
+  ParticipantInput input(*params, 10.0);
+  EXPECT_EQ(input.Describe(), "mouse (150 N/m)") << "nothing read yet: no warning";
+  // No window to read the pointer over, as when the pointer is on another screen.
+  const ParticipantInputReading reading = input.Read(nullptr, DemoGeometry());
+  EXPECT_FALSE(reading.input.present);
+  EXPECT_FALSE(reading.hand_cart_m.has_value());
+  EXPECT_EQ(input.Describe(), "mouse (150 N/m) - pointer out");
+  EXPECT_FALSE(input.lost().has_value()) << "a pointer out is no fault: the hand let go";
+  EXPECT_NE(input.DescribeInFull().find("spring 150 N/m"), std::string::npos)
+      << input.DescribeInFull();
+}
+
+TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt) {
+  TempDir dir{"hsc-mouse-arm"};
+  const std::string db = (dir / "hsc.db").string();
+  const std::string assisted = MakeStation(dir, db, ShortProtocol(dir, 5.0));
   ASSERT_FALSE(assisted.empty()) << "blocks of two: one of each group";
 
-  const std::string hsc_command =
-      "echo \"hsc pid $$\"; echo \"display $DISPLAY\"; echo \"xauthority $XAUTHORITY\"; exec " +
-      kHsc + " session run --db " + db + " --code " + assisted +
-      " --device inprocess --display window --arm mouse:spring=200,damping=40 --auto-start"
-      " --participant-window " +
-      std::to_string(kParticipantLeft) + ",0";
-  ChildOptions sanitizer_waivers;
-  sanitizer_waivers.environment = {
-      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:"
-      "intercept_strndup=0",
-      std::string("LSAN_OPTIONS=suppressions=") + HSC_WINDOW_LSAN_SUPPRESSIONS};
-  auto hsc = ChildProcess::Start(
-      {"xvfb-run", "-a", "-s", "-screen 0 2600x800x24", "sh", "-c", hsc_command},
-      sanitizer_waivers);
-  const auto pid_line = hsc->WaitForLine("hsc pid ", seconds(30));
-  ASSERT_TRUE(pid_line) << hsc->Output();
-  struct KillOnExit {
-    pid_t pid;
-    ChildProcess* wrapper;
-    ~KillOnExit() {
-      if (pid <= 0) return;
-      kill(pid, SIGKILL);
-      wrapper->WaitForExit(seconds(10));
-    }
-  } hsc_guard{static_cast<pid_t>(std::stol(pid_line->substr(pid_line->find("hsc pid ") + 8))),
-              hsc.get()};
-  const auto display_line = hsc->WaitForLine("display ", seconds(30));
-  const auto xauthority_line = hsc->WaitForLine("xauthority ", seconds(30));
-  ASSERT_TRUE(display_line && xauthority_line) << hsc->Output();
-  ChildOptions x_client;
-  x_client.environment = {
-      "DISPLAY=" + display_line->substr(display_line->find("display ") + 8),
-      "XAUTHORITY=" + xauthority_line->substr(xauthority_line->find("xauthority ") + 11)};
+  HscUnderXvfb run("session run --db " + db + " --code " + assisted +
+                   " --device inprocess --display window --arm mouse:spring=200,damping=40"
+                   " --auto-start --participant-window " +
+                   std::to_string(kParticipantLeft) + ",0");
+  ASSERT_TRUE(run.started()) << run.hsc().Output();
+  ChildProcess* hsc = &run.hsc();
   const ui::SceneGeometry geometry = DemoGeometry();
   const double k_cart = 10.0;  // demo.json's cart_per_arm
   // The pointer at a cart position (m) on the participant window's track.
   const auto pointer_at = [&](double cart_m) {
-    const int x = kParticipantLeft + ui::CartPixelX(geometry, cart_m);
-    auto xdotool = ChildProcess::Start(
-        {"xdotool", "mousemove", std::to_string(x), std::to_string(geometry.track_y_px)}, x_client);
-    const auto status = xdotool->WaitForExit(seconds(30));
-    return status.has_value() && status->Succeeded();
+    return run.PointerAt(kParticipantLeft + ui::CartPixelX(geometry, cart_m), geometry.track_y_px);
   };
 
-  // Set 1 (no criterion): the pointer right of the start, held; then left of it, held. (Once
-  // the window is up: Xvfb resets, pointer and all, whenever its last client leaves.)
-  {
-    auto search = ChildProcess::Start(
-        {"xdotool", "search", "--sync", "--onlyvisible", "--name", "HSC Trainer - participant"},
-        x_client);
-    const auto found = search->WaitForExit(seconds(60));
-    ASSERT_TRUE(found.has_value() && found->Succeeded()) << search->Output();
-  }
+  // Set 1 (no criterion): the pointer right of the start, held; then left of it, held.
+  ASSERT_TRUE(run.WaitForParticipantWindow()) << hsc->Output();
   const double right_m = 1.5;
   const double left_m = -1.0;
   ASSERT_TRUE(pointer_at(right_m));
@@ -208,25 +270,17 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
     ASSERT_TRUE(pointer_at(i % 2 == 0 ? 3.0 : -3.0));
     if (i == 4) {
       // At once after a jump of 6 m: the cart cannot have followed far yet.
-      auto xwd = ChildProcess::Start({"xwd", "-name", "HSC Trainer - participant", "-out",
-                                      (shots / "participant.xwd").string()},
-                                     x_client);
-      const auto xwd_status = xwd->WaitForExit(seconds(30));
-      ASSERT_TRUE(xwd_status.has_value() && xwd_status->Succeeded()) << xwd->Output();
+      ASSERT_TRUE(run.X({"xwd", "-name", "HSC Trainer - participant", "-out",
+                         (shots / "participant.xwd").string()}));
       shot = ReadXwd(shots / "participant.xwd");
     }
     std::this_thread::sleep_for(milliseconds(400));
   }
   // Set 3: the pointer leaves the participant window (onto the other monitor) before the
   // trial starts: the hand has let go, so the spring pulls no more.
-  {
-    auto away = ChildProcess::Start({"xdotool", "mousemove", "200", "300"}, x_client);
-    const auto moved = away->WaitForExit(seconds(30));
-    ASSERT_TRUE(moved.has_value() && moved->Succeeded());
-  }
-  const auto status = hsc->WaitForExit(seconds(180));
+  ASSERT_TRUE(run.PointerAt(200, 300));
+  const auto status = run.WaitForExit(seconds(180));
   ASSERT_TRUE(status.has_value()) << hsc->Output();
-  hsc_guard.pid = 0;
   EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
 
   // The input device and its parameters are stored with every trial.
@@ -303,6 +357,76 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   }
   EXPECT_GT(spring_pixels, 200);
   EXPECT_GT(spring_right - spring_left, 100) << "stretched between the cart and the hand";
+}
+
+// The same person over DDS as on the robot: the session starts its own nact3d-device
+// (--spawn-device, the UDP-loopback test profile, a domain of its own), the pointer goes to the
+// device process on its topic, and the stored forces are still the spring's towards it.
+TEST(MouseArm, OverDdsTheDeviceProcessGetsThePointerAndTheSessionIsStored) {
+  TempDir dir{"hsc-mouse-dds"};
+  const std::string db = (dir / "hsc.db").string();
+  const std::string assisted = MakeStation(dir, db, ShortProtocol(dir, 3.0));
+  ASSERT_FALSE(assisted.empty());
+  const hsc::test::DomainLease domain;
+  HscUnderXvfb run("session run --db " + db + " --code " + assisted +
+                   " --device dds --spawn-device --domain " + std::to_string(domain.id()) +
+                   " --profile " + hsc::test::TestDdsProfile().xml_file +
+                   " --liveliness-lease-ms 500 --display window"
+                   " --arm mouse:spring=200,damping=40 --auto-start --confirm-enable"
+                   " --participant-window " +
+                   std::to_string(kParticipantLeft) + ",0");
+  ASSERT_TRUE(run.started()) << run.hsc().Output();
+  ASSERT_TRUE(run.WaitForParticipantWindow()) << run.hsc().Output();
+  const ui::SceneGeometry geometry = DemoGeometry();
+  const double right_m = 1.5;
+  ASSERT_TRUE(
+      run.PointerAt(kParticipantLeft + ui::CartPixelX(geometry, right_m), geometry.track_y_px));
+  const auto status = run.WaitForExit(seconds(180));
+  ASSERT_TRUE(status.has_value()) << run.hsc().Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << run.hsc().Output();
+  const std::string output = run.hsc().Output();
+  EXPECT_NE(output.find("started nact3d-device (pid "), std::string::npos) << output;
+  EXPECT_NE(output.find("nact3d-device stopped"), std::string::npos) << output;
+  EXPECT_EQ(StoredSpec(db), "mouse:spring=200,damping=40");
+
+  // Set 1: the forces the device process measured are the spring's towards the pointer, and
+  // the cart went there.
+  const std::vector<Tick> set1 = ReadTicks(db, assisted, 1);
+  ASSERT_GT(set1.size(), 150u) << "3 s at 60 Hz, less what a loaded machine misses";
+  const double k_cart = 10.0;
+  int at_pointer = 0;
+  for (const Tick& t : set1) {
+    const double implied = t.x_c / k_cart + (t.force + kDamping * t.x_c_dot / k_cart) / kSpring;
+    at_pointer += std::abs(implied - right_m / k_cart) < 0.004 ? 1 : 0;
+  }
+  EXPECT_GT(at_pointer, static_cast<int>(set1.size()) - 20) << "nearly every force the spring's";
+  EXPECT_NEAR(set1.back().x_c, right_m, 0.1);
+  EXPECT_FALSE(ReadTicks(db, assisted, 3).empty()) << "the whole session ran";
+}
+
+// `hsc play`: a newcomer's one practice trial of the demo protocol in a window, stored nowhere.
+TEST(Play, ANewcomerPlaysOnePracticeTrialWithTheMouseAndNothingIsStored) {
+  TempDir dir{"hsc-play"};
+  const std::string protocol = ShortProtocol(dir, 3.0);
+  const std::filesystem::path cwd = dir / "cwd";
+  std::filesystem::create_directories(cwd);
+  HscUnderXvfb run("play --arm mouse --protocol " + protocol + " --participant-window " +
+                       std::to_string(kParticipantLeft) + ",0",
+                   cwd.string());
+  ASSERT_TRUE(run.started()) << run.hsc().Output();
+  ASSERT_TRUE(run.WaitForParticipantWindow()) << run.hsc().Output();
+  const ui::SceneGeometry geometry = DemoGeometry();
+  ASSERT_TRUE(run.PointerAt(kParticipantLeft + ui::CartPixelX(geometry, 1.0), geometry.track_y_px));
+  const auto status = run.WaitForExit(seconds(120));
+  ASSERT_TRUE(status.has_value()) << run.hsc().Output();
+  EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << run.hsc().Output();
+  const std::string output = run.hsc().Output();
+  EXPECT_NE(output.find("practice trial (3 s, nothing stored) with mouse over the participant "
+                        "window (spring 200 N/m"),
+            std::string::npos)
+      << output;
+  EXPECT_NE(output.find("practice trial done: "), std::string::npos) << output;
+  EXPECT_TRUE(std::filesystem::is_empty(cwd)) << "nothing written where it ran";
 }
 
 }  // namespace
