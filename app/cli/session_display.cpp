@@ -252,7 +252,7 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
   // filter period), and between them reads the person's input about every millisecond
   // (PollKey(1) waits for keys meanwhile): a pointer change reaches the device within a
   // millisecond or two instead of up to a frame later, and the loop no longer redraws the same
-  // state as fast as it can (app/README.md, "Human input latency"). A state seen unchanged is
+  // state as fast as it can (device/README.md, "Human input"). A state seen unchanged is
   // still redrawn every kRedrawEvery, so the windows never look frozen.
   constexpr auto kRedrawEvery = std::chrono::milliseconds(100);
   double drawn_session_time_s = -1.0;

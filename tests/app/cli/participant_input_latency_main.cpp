@@ -1,5 +1,5 @@
 // Measured, never asserted: from a change of the person's input to the cart moving on the
-// participant frame (app/README.md, "Human input latency"). The same chain `hsc play` and
+// participant frame (device/README.md, "Human input"). The same chain `hsc play` and
 // `hsc session run --arm mouse --device inprocess` run in real time — SessionRunner on its
 // thread with the in-process device loop at 1 kHz, the display loop on this thread sending
 // each reading through the link and drawing the participant frame from the runner's newest
