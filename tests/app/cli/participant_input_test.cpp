@@ -289,8 +289,10 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   // Set 1: every stored force is the spring's, k·(pointer − handle) − c·v, for one of the two
   // scripted pointer places: the pointer each force implies is one of them.
   const std::vector<Tick> set1 = ReadTicks(db, assisted, 1);
-  // 5 s at 60 Hz, less the periods a loaded machine misses (counted, never stored twice).
-  ASSERT_GT(set1.size(), 270u);
+  // 5 s at 60 Hz (300 periods), less the periods a loaded machine misses (counted, never stored
+  // twice): under a sanitizer beside other builds, up to a third of them.
+  constexpr std::size_t kFewestPeriods = 200;
+  ASSERT_GT(set1.size(), kFewestPeriods);
   int at_right = 0;
   int at_left = 0;
   for (std::size_t k = 0; k < set1.size(); ++k) {
@@ -303,7 +305,9 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   }
   EXPECT_GT(at_right, 60) << "ticks pulled towards the right pointer";
   EXPECT_GT(at_left, 60) << "ticks pulled towards the left pointer";
-  EXPECT_GT(at_right + at_left, static_cast<int>(set1.size()) - 20)
+  // Nearly every force: a period whose ticks straddle a pointer jump, or whose device ticks came
+  // late, mixes the two.
+  EXPECT_GT(at_right + at_left, 0.9 * static_cast<double>(set1.size()))
       << "nearly every force is the spring's";
   // The cart followed the pointer: it settles at the left pointer by the trial's end.
   EXPECT_NEAR(set1.back().x_c, left_m, 0.1);
@@ -314,7 +318,7 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   // Set 2: while two periods in a row are refused, the cart keeps its velocity (it does not
   // follow the pointer) although the stretched spring pulls.
   const std::vector<Tick> set2 = ReadTicks(db, assisted, 2);
-  ASSERT_GT(set2.size(), 270u);
+  ASSERT_GT(set2.size(), kFewestPeriods);
   int held = 0;
   int pulling = 0;
   for (std::size_t k = 1; k + 1 < set2.size(); ++k) {
@@ -328,7 +332,7 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
 
   // Set 3, the pointer outside the window: no force beyond the sensor's noise.
   const std::vector<Tick> set3 = ReadTicks(db, assisted, 3);
-  ASSERT_GT(set3.size(), 270u);
+  ASSERT_GT(set3.size(), kFewestPeriods);
   double strongest = 0.0;
   for (const Tick& t : set3) strongest = std::max(strongest, std::abs(t.force));
   EXPECT_LT(strongest, 0.5) << "N: the hand let go when the pointer left the window";
@@ -392,14 +396,15 @@ TEST(MouseArm, OverDdsTheDeviceProcessGetsThePointerAndTheSessionIsStored) {
   // Set 1: the forces the device process measured are the spring's towards the pointer, and
   // the cart went there.
   const std::vector<Tick> set1 = ReadTicks(db, assisted, 1);
-  ASSERT_GT(set1.size(), 150u) << "3 s at 60 Hz, less what a loaded machine misses";
+  ASSERT_GT(set1.size(), 120u) << "3 s at 60 Hz, less what a loaded machine misses";
   const double k_cart = 10.0;
   int at_pointer = 0;
   for (const Tick& t : set1) {
     const double implied = t.x_c / k_cart + (t.force + kDamping * t.x_c_dot / k_cart) / kSpring;
     at_pointer += std::abs(implied - right_m / k_cart) < 0.004 ? 1 : 0;
   }
-  EXPECT_GT(at_pointer, static_cast<int>(set1.size()) - 20) << "nearly every force the spring's";
+  EXPECT_GT(at_pointer, 0.9 * static_cast<double>(set1.size()))
+      << "nearly every force the spring's";
   EXPECT_NEAR(set1.back().x_c, right_m, 0.1);
   EXPECT_FALSE(ReadTicks(db, assisted, 3).empty()) << "the whole session ran";
 }

@@ -204,6 +204,7 @@ TEST(SessionDisplayInputFaults,
     quit = true;
     wait_for([&] { return runner_done.load(); }, std::chrono::seconds(10));
     pad = std::move(second);  // unplugged once the loop is done
+    SDL_TLSCleanup();         // SDL's per-thread state of this (non-SDL) thread
   });
   RunDisplayLoop(runner, display, runner_done, quit);
   person.join();
