@@ -35,6 +35,7 @@ add_library(hsc_app STATIC
   cli/session_display.cpp
   cli/set_outcomes.cpp
   cli/simulate_command.cpp
+  cli/site_command.cpp
   cli/station.cpp
   cli/station_commands.cpp
   session/parameter_mapping.cpp
@@ -47,6 +48,7 @@ add_library(hsc_app STATIC
   session/session_state_machine.cpp
   session/storage_sink.cpp
   session/trial_parameters.cpp
+  site/site_credentials.cpp
   timing/decision_timing.cpp)
 hsc_include_root(hsc_app app PUBLIC)
 hsc_target_warnings(hsc_app)
@@ -59,6 +61,8 @@ target_link_libraries(hsc_app PUBLIC hsc_allocation_counter)  # check-timing's d
 find_package(Boost 1.74 REQUIRED)
 target_link_libraries(hsc_app PRIVATE Boost::headers)
 target_link_libraries(hsc_app PRIVATE CLI11::CLI11)  # cli/command_line
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+target_link_libraries(hsc_app PRIVATE OpenSSL::Crypto)  # site/site_credentials
 
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)

@@ -16,7 +16,11 @@ std::vector<std::string> DeviceArguments(const DeviceCommandLine& line) {
       {"--command-deadline-ms", number(line.command_deadline_ms)},
       {"--watchdog-lease-ms", number(line.watchdog_lease_ms)},
       {"--lockstep-wall-lease-ms", number(line.lockstep_wall_lease_ms)}};
-  std::vector<std::string> args = {"--domain", std::to_string(line.domain), "--mode", line.mode};
+  // A site folder names the domain itself (nact3d-device refuses both).
+  std::vector<std::string> args =
+      line.site.empty()
+          ? std::vector<std::string>{"--domain", std::to_string(line.domain), "--mode", line.mode}
+          : std::vector<std::string>{"--site", line.site, "--mode", line.mode};
   for (const auto& [option, value] : optional) {
     if (value.empty()) continue;
     args.emplace_back(option);

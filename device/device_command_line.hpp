@@ -19,6 +19,7 @@ struct DeviceCommandLine {
   std::string participant{};          ///< --participant: "none", "synthetic:…", "replay:FILE"
   std::string profile{};              ///< --profile: Fast DDS XML profile file
   std::string participant_profile{};  ///< --participant-profile: a profile name in that file
+  std::string site{};  ///< --site: the robot's site folder, instead of --domain and --profile
   std::optional<int> liveliness_lease_ms{};     ///< --liveliness-lease-ms
   std::optional<int> command_deadline_ms{};     ///< --command-deadline-ms
   std::optional<int> watchdog_lease_ms{};       ///< --watchdog-lease-ms

@@ -15,6 +15,7 @@
 #include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
 #include "hsc/app/cli/simulate_command.hpp"
+#include "hsc/app/cli/site_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
 
@@ -191,8 +192,16 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_flag("--spawn-device", session.spawn_device, "start and stop a local nact3d-device");
   sub->add_option("--domain", session.domain, "DDS domain id")->check(CLI::Range(0, 232));
   sub->add_option("--profile", session.profile, "DDS XML profile (default: loopback only)");
-  sub->add_option("--participant-profile", session.participant_profile,
-                  "participant profile in --profile (default: the file's default)");
+  auto* participant_profile =
+      sub->add_option("--participant-profile", session.participant_profile,
+                      "participant profile in --profile (default: the file's default)");
+  sub->add_option("--site", session.site,
+                  "the station's site folder (hsc site init): DDS Security to the robot PC on the "
+                  "site network, in the site's domain")
+      ->excludes("--profile")
+      ->excludes(participant_profile)
+      ->excludes("--domain")
+      ->excludes("--spawn-device");
   sub->add_option("--participant-model", session.participant_model,
                   "simulated device: person:skill=S,seed=N[,…] (device/participant_spec.hpp), "
                   "synthetic:skill=S,seed=N or replay:FILE (an exported trial's _device.csv, "
@@ -473,7 +482,8 @@ std::vector<SubCommand> AddSubCommands(CLI::App& app, const std::atomic<bool>* i
           AddDemoCommand(app, interrupted),
           AddCheckTimingCommand(app, interrupted),
           AddDdsEchoCommand(app, interrupted),
-          AddSimulateCommand(app, interrupted)};
+          AddSimulateCommand(app, interrupted),
+          AddSiteCommand(app)};
 }
 
 }  // namespace hsc::app

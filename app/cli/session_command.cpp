@@ -24,6 +24,7 @@
 #include "hsc/app/session/storage_sink.hpp"
 #include "hsc/base/utc_time.hpp"
 #include "hsc/device/dds/dds_device_link.hpp"
+#include "hsc/device/dds/site_profile.hpp"
 #include "hsc/device/device_command_line.hpp"
 #include "hsc/device/in_process_device_link.hpp"
 #include "hsc/protocols/schedule.hpp"
@@ -298,7 +299,20 @@ DeviceConnection ConnectDevice(const SessionRunOptions& options,
   } else {
     device::DdsDeviceLinkOptions dds;
     dds.domain_id = options.domain;
-    if (!options.profile.empty()) dds.profile = {options.profile, options.participant_profile};
+    if (!options.site.empty()) {
+      const device::SiteProfile site = device::LoadSiteProfile(options.site);
+      if (site.config.role != device::SiteRole::kStation) {
+        throw CommandError("--site '" + options.site + "': a " +
+                           device::ToString(site.config.role) +
+                           "'s folder; a session runs with the station's");
+      }
+      dds.domain_id = site.config.domain_id;
+      dds.profile = site.profile;
+      out << "site '" << site.config.site << "': DDS Security as '" << site.config.host << "' on "
+          << site.config.address << ", domain " << site.config.domain_id << "\n";
+    } else if (!options.profile.empty()) {
+      dds.profile = {options.profile, options.participant_profile};
+    }
     dds.timing.liveliness_lease_s = options.liveliness_lease_ms / 1000.0;
     dds.timing.filter_command_deadline_s = options.liveliness_lease_ms / 1000.0;
     dds.lockstep = options.clock == "lockstep";

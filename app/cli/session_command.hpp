@@ -23,7 +23,8 @@ struct SessionRunOptions {
   int domain = 0;
   std::string profile;              ///< DDS XML profile; empty: the loopback-only default
   std::string participant_profile;  ///< participant profile in it; empty: the file's default
-  std::string participant_model;    ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
+  std::string site;  ///< the station's site folder (DDS Security, the site's domain); or empty
+  std::string participant_model;  ///< synthetic:skill=S,seed=N | replay:FILE (simulated devices)
   /// Who is at the handle: "robot" (the NACT-3D, or --participant-model on a simulated arm), or
   /// a person through "mouse[:spring=K,damping=C]" / "gamepad[:force=F,deadzone=Z]" on the
   /// simulated arm (device/human_input.hpp; needs --display window).

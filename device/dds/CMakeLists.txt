@@ -35,6 +35,7 @@ add_library(hsc_device_dds STATIC
   idl_conversions.cpp
   participant_factory.cpp
   round_trip_timing.cpp
+  site_profile.cpp
   topic_qos.cpp)
 hsc_target_warnings(hsc_device_dds)
 target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)

@@ -8,7 +8,9 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 
+#include <cstdio>
 #include <cstring>
+#include <sstream>
 #include <stdexcept>
 
 #include "device_topicsPubSubTypes.h"
@@ -48,11 +50,29 @@ class CommandEvents final : public fdds::DataReaderListener {
   std::atomic<std::uint64_t> liveliness_lost{0};
 };
 
+// Counts (and reports on stderr, from Fast DDS's thread, never the loop's) the participants DDS
+// Security refused: a certificate not from the site's CA, expired, or without a valid grant.
+class ParticipantEvents final : public fdds::DomainParticipantListener {
+ public:
+  void onParticipantAuthentication(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
+    if (info.status != Info::UNAUTHORIZED_PARTICIPANT) return;
+    refused.fetch_add(1, std::memory_order_relaxed);
+    std::ostringstream guid;
+    guid << info.guid.guidPrefix;
+    std::fprintf(stderr, "nact3d-device: refused participant %s: not authenticated for this site\n",
+                 guid.str().c_str());
+  }
+  std::atomic<std::uint64_t> refused{0};
+};
+
 }  // namespace
 
 struct DeviceNode::Impl {
   Impl(const DeviceNodeOptions& o, DeviceHost& h) : options(o), host(h) {
-    participant = CreateParticipant(options.profile, options.domain_id);
+    participant = CreateParticipant(options.profile, options.domain_id, &participant_events);
     const DeviceTopics topics = MakeDeviceTopics(*participant, "the device");
     fdds::Publisher& publisher = *topics.publisher;
     fdds::Subscriber& subscriber = *topics.subscriber;
@@ -179,6 +199,7 @@ struct DeviceNode::Impl {
   DeviceNodeOptions options;
   DeviceHost& host;
   CommandEvents command_events;
+  ParticipantEvents participant_events;
   ParticipantPtr participant;
   fdds::DataWriter* samples_writer = nullptr;
   fdds::DataWriter* status_writer = nullptr;
@@ -243,6 +264,7 @@ DeviceNodeCounters DeviceNode::counters() const {
   DeviceNodeCounters c = impl_->counters;
   c.command_deadlines_missed = impl_->command_events.deadlines_missed.load();
   c.app_liveliness_lost = impl_->command_events.liveliness_lost.load();
+  c.participants_refused = impl_->participant_events.refused.load();
   return c;
 }
 

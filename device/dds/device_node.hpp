@@ -35,6 +35,7 @@ struct DeviceNodeCounters {
   std::uint64_t statuses_sent = 0;
   std::uint64_t command_deadlines_missed = 0;  ///< FilterCommand deadline QoS events.
   std::uint64_t app_liveliness_lost = 0;       ///< The app's command writer stopped being alive.
+  std::uint64_t participants_refused = 0;      ///< Refused by DDS Security (a site profile only).
 };
 
 class DeviceNode {

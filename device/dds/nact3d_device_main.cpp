@@ -4,7 +4,7 @@
 //   nact3d-device [--domain N] [--mode realtime|lockstep]
 //                 [--participant person:skill=S,seed=N[,…] | synthetic:skill=S,seed=N |
 //                                replay:FILE | none]
-//                 [--profile FILE.xml] ...
+//                 [--profile FILE.xml | --site DIR] ...
 //
 // Prints one line per event on stdout ("ready …", "stopped …"); errors on stderr. SIGTERM
 // and SIGINT stop it cleanly: the device is brought to a safe hold first.
@@ -16,9 +16,11 @@
 #include <cstdio>
 #include <exception>
 #include <optional>
+#include <stdexcept>
 #include <string>
 
 #include "hsc/device/dds/device_node.hpp"
+#include "hsc/device/dds/site_profile.hpp"
 #include "hsc/device/device_host.hpp"
 #include "hsc/device/fault_text.hpp"
 #include "hsc/device/real_time.hpp"
@@ -40,6 +42,7 @@ int main(int argc, char** argv) {
   std::string participant = "none";
   std::string profile;
   std::string participant_profile;
+  std::string site;
   double liveliness_lease_ms = 100.0;
   double command_deadline_ms = 100.0;
   double watchdog_lease_ms = -1.0;
@@ -55,8 +58,15 @@ int main(int argc, char** argv) {
                  "synthetic:skill=S,seed=N | replay:FILE | none");
   app.add_option("--profile", profile,
                  "Fast DDS XML profile file (default: the shipped loopback-only profile)");
-  app.add_option("--participant-profile", participant_profile,
-                 "participant profile name in --profile (default: the file's default profile)");
+  auto* profile_option =
+      app.add_option("--participant-profile", participant_profile,
+                     "participant profile name in --profile (default: the file's default profile)");
+  app.add_option("--site", site,
+                 "the robot PC's site folder (hsc site init): DDS Security on the site network; "
+                 "the domain is the site's")
+      ->excludes("--profile")
+      ->excludes(profile_option)
+      ->excludes("--domain");
   app.add_option("--liveliness-lease-ms", liveliness_lease_ms,
                  "DDS liveliness lease of every writer; the app's link must use the same")
       ->check(CLI::Range(10.0, 60000.0));
@@ -99,8 +109,18 @@ int main(int argc, char** argv) {
     DeviceHost host(host_options, incarnation);
 
     DeviceNodeOptions node_options;
+    if (!site.empty()) {
+      const SiteProfile site_profile = LoadSiteProfile(site);
+      if (site_profile.config.role != SiteRole::kRobot) {
+        throw std::runtime_error("--site '" + site + "': a " + ToString(site_profile.config.role) +
+                                 "'s folder; nact3d-device runs with the robot's");
+      }
+      domain = site_profile.config.domain_id;
+      node_options.profile = site_profile.profile;
+    } else if (!profile.empty()) {
+      node_options.profile = {profile, participant_profile};
+    }
     node_options.domain_id = domain;
-    if (!profile.empty()) node_options.profile = {profile, participant_profile};
     node_options.timing.liveliness_lease_s = liveliness_lease_ms * 1e-3;
     node_options.timing.filter_command_deadline_s = command_deadline_ms * 1e-3;
     // Real time: this thread serves the filter commands into the loop (DeviceNode::Run), and
@@ -111,23 +131,25 @@ int main(int argc, char** argv) {
     if (mode == "realtime") real_time.emplace(kDeviceDdsPriority);
     DeviceNode node(node_options, host);
 
-    std::printf("ready incarnation=%llu mode=%s domain=%d participant=%s\n",
+    std::printf("ready incarnation=%llu mode=%s domain=%d participant=%s%s\n",
                 static_cast<unsigned long long>(incarnation), mode.c_str(), domain,
-                participant.c_str());
+                participant.c_str(), site.empty() ? "" : " security=site");
     std::fflush(stdout);
     node.Run(g_stop);
     const DeviceStatus status = host.Status();
     const DeviceNodeCounters counters = node.counters();
     std::printf(
         "stopped mode=%d latched_faults=0x%x ticks=%llu overruns=%llu sched_fifo=%d mlockall=%d "
-        "commands=%llu ignored=%llu controls=%llu command_gap_max_ms=%.1f\n",
+        "commands=%llu ignored=%llu controls=%llu command_gap_max_ms=%.1f "
+        "participants_refused=%llu\n",
         static_cast<int>(status.mode), status.latched_faults,
         static_cast<unsigned long long>(status.ticks),
         static_cast<unsigned long long>(status.overruns), status.sched_fifo_granted ? 1 : 0,
         status.mlockall_granted ? 1 : 0,
         static_cast<unsigned long long>(counters.commands_received),
         static_cast<unsigned long long>(status.commands_ignored),
-        static_cast<unsigned long long>(counters.controls_received), host.CommandGapMaxS() * 1e3);
+        static_cast<unsigned long long>(counters.controls_received), host.CommandGapMaxS() * 1e3,
+        static_cast<unsigned long long>(counters.participants_refused));
     if (status.latched_faults != kFaultNone) {
       std::printf("latched: %s (%s)\n", DescribeFaults(status.latched_faults).c_str(),
                   status.fault_reason.data());

@@ -23,9 +23,6 @@ namespace {
 using eprosima::fastrtps::types::ReturnCode_t;
 using WallClock = std::chrono::steady_clock;
 
-constexpr const char* kPingTopic = "hsc_bench_Ping";
-constexpr const char* kPongTopic = "hsc_bench_Pong";
-
 /// Echo side: every command is answered from the listener with a batch of the same seq.
 class EchoListener : public fdds::DataReaderListener {
  public:

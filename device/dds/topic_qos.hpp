@@ -22,6 +22,10 @@ inline constexpr const char* kTaskStateTopic = "hsc_TaskState";
 inline constexpr const char* kDeviceControlTopic = "hsc_DeviceControl";
 inline constexpr const char* kDeviceStatusTopic = "hsc_DeviceStatus";
 inline constexpr const char* kHandleInputTopic = "hsc_HandleInput";
+/// The bare ping-pong of hsc check-timing (round_trip_timing): FilterCommand out, DeviceSamples
+/// back.
+inline constexpr const char* kPingTopic = "hsc_bench_Ping";
+inline constexpr const char* kPongTopic = "hsc_bench_Pong";
 
 /// The history depth of the reliable keep-last sample and command topics.
 inline constexpr int kKeepLastDepth = 16;

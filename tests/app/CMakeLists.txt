@@ -106,3 +106,11 @@ hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
   SOURCES cli/session_display_input_test.cpp
   LIBS hsc_app hsc_test_support SDL2::SDL2
   TIMEOUT 120)
+
+# The site's credentials and its DDS Security profile (label site; the two-host test needs root
+# for its network namespaces).
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
+hsc_add_gtest(NAME hsc_site_tests LABEL site
+  SOURCES site/site_credentials_test.cpp
+  LIBS hsc_app hsc_test_support OpenSSL::Crypto
+  TIMEOUT 120)

@@ -39,7 +39,7 @@ TEST(CommandLine, TheSubCommandsAreListedInTheOrderOfHelp) {
   EXPECT_EQ(names, (std::vector<std::string>{"init", "allocation", "study", "enroll", "withdraw",
                                              "schedule", "note", "session", "export", "report",
                                              "task-demo", "play", "demo", "check-timing",
-                                             "dds-echo", "simulate"}));
+                                             "dds-echo", "simulate", "site"}));
   EXPECT_EQ(line.app.get_subcommand("dds-echo")->get_group(), "") << "not listed in --help";
 }
 

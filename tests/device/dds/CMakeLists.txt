@@ -52,3 +52,12 @@ hsc_add_gtest(NAME hsc_device_dds_human_input_tests LABEL human-input USES_FAST_
 target_compile_definitions(hsc_device_dds_human_input_tests PRIVATE
   HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_device_dds_human_input_tests nact3d-device)
+
+# The site profile: a host folder's config and DDS Security between the real nact3d-device and
+# the link on loopback (label site; the credentials come from hsc_app's site init).
+hsc_add_gtest(NAME hsc_site_profile_tests LABEL site USES_FAST_DDS TIMEOUT 120
+  SOURCES site_profile_test.cpp
+  LIBS hsc_device_dds hsc_app hsc_test_support_dds)
+target_compile_definitions(hsc_site_profile_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_site_profile_tests nact3d-device)
