@@ -114,3 +114,18 @@ hsc_add_gtest(NAME hsc_site_tests LABEL site
   SOURCES site/site_credentials_test.cpp
   LIBS hsc_app hsc_test_support OpenSSL::Crypto
   TIMEOUT 120)
+
+# Two hosts: network namespaces and a veth pair made by the test (root), nact3d-device in one,
+# hsc and the intruders (the device tests' app probe) in the other.
+hsc_add_gtest(NAME hsc_site_network_tests LABEL site USES_FAST_DDS
+  SOURCES site/site_network_test.cpp
+  LIBS hsc_app hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
+  TIMEOUT 240)
+target_compile_definitions(hsc_site_network_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>"
+  HSC_DEVICE_APP_PROBE="$<TARGET_FILE:hsc_device_app_probe>"
+  HSC_SITE_STATUS_WATCH="$<TARGET_FILE:hsc_site_status_watch>")
+add_dependencies(hsc_site_network_tests hsc nact3d-device hsc_device_app_probe
+  hsc_site_status_watch)

@@ -61,3 +61,10 @@ hsc_add_gtest(NAME hsc_site_profile_tests LABEL site USES_FAST_DDS TIMEOUT 120
 target_compile_definitions(hsc_site_profile_tests PRIVATE
   HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_site_profile_tests nact3d-device)
+
+# A site observer printing the device's mode as it changes (the two-host test's robot-side eye).
+add_executable(hsc_site_status_watch site_status_watch_main.cpp)
+hsc_target_warnings(hsc_site_status_watch)
+target_link_libraries(hsc_site_status_watch PRIVATE hsc_device_dds hsc_device_idl fastrtps
+  CLI11::CLI11)
+hsc_sanitizer_defaults(hsc_site_status_watch FAST_DDS)
