@@ -15,6 +15,7 @@
 #include "hsc/app/cli/check_timing_measurements.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/device/dds/round_trip_timing.hpp"
+#include "hsc/device/dds/site_profile.hpp"
 
 namespace hsc::app {
 namespace {
@@ -122,6 +123,7 @@ const std::vector<std::pair<std::string, TimingBudget>>& DefaultTimingBudgets() 
       {"chunk_commit", {"p99", 20.0}},
       {"trial_close", {"p99", 50.0}},
       {"dds_step_round_trip", {"ratio", 1.5}},
+      {"dds_step_round_trip_site", {"ratio", 1.5}},  // only with --site
       {"device_loop_period_error", {"ratio", 1.2}},
   };
   return budgets;
@@ -184,7 +186,9 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out) {
   step("filter decisions (SAC + MIG, SAC + OCIP)", check_timing::MeasureDecisionFigures);
   step("participant frame draw", check_timing::MeasureFrameFigure);
   step("chunk commit and trial close", check_timing::MeasureStorageFigures);
-  step("DDS step round trip and bare ping-pong", check_timing::MeasureDdsFigure);
+  step(options.site.empty() ? "DDS step round trip and bare ping-pong"
+                            : "DDS step round trip and bare ping-pong, unsecured and secured",
+       check_timing::MeasureDdsFigure);
   step("device loop and bare 1 kHz loop", check_timing::MeasureLoopFigure);
   if (Interrupted(options)) throw CommandError("interrupted before every figure was measured");
   for (Figure& f : figures) Judge(&f);
@@ -212,11 +216,16 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out) {
   return failed == 0 ? 0 : 1;
 }
 
-int RunDdsEcho(int domain, const std::string& profile, int samples,
+int RunDdsEcho(int domain, const std::string& profile, const std::string& site, int samples,
                const std::atomic<bool>* interrupted) {
-  const device::BareEcho echo(
-      profile.empty() ? device::DefaultDdsProfile() : device::DdsProfile{profile, ""}, domain,
-      samples);
+  device::DdsProfile chosen =
+      profile.empty() ? device::DefaultDdsProfile() : device::DdsProfile{profile, ""};
+  if (!site.empty()) {
+    const device::SiteProfile secured = device::LoadSiteProfile(site);
+    chosen = secured.profile;
+    domain = secured.config.domain_id;
+  }
+  const device::BareEcho echo(chosen, domain, samples);
   while (interrupted == nullptr || !interrupted->load()) {
     std::this_thread::sleep_for(milliseconds(20));
   }

@@ -23,9 +23,12 @@ struct CheckTimingOptions {
   int trial_closes = 30;             ///< Trials closed.
   int domain = 40;                   ///< DDS domain of the device; the bare echo uses domain + 1.
   std::string profile;               ///< DDS XML profile (empty: the loopback default).
-  std::string device_binary;         ///< nact3d-device (empty: FindDeviceBinary()).
-  std::string echo_binary;           ///< The program whose `dds-echo` is the bare echo (empty:
-                                     ///< this executable).
+  /// A site folder (hsc site init) whose robot and station are this host: the step round trip
+  /// again with DDS Security, against a secured bare ping-pong (empty: not measured).
+  std::string site;
+  std::string device_binary;  ///< nact3d-device (empty: FindDeviceBinary()).
+  std::string echo_binary;    ///< The program whose `dds-echo` is the bare echo (empty:
+                              ///< this executable).
   const std::atomic<bool>* interrupted = nullptr;  ///< Set by SIGINT/SIGTERM: stop early.
 };
 
@@ -49,8 +52,9 @@ std::map<std::string, TimingBudget> ParseTimingBudgets(const std::vector<std::st
 int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out);
 
 /// `hsc dds-echo` (not listed in --help): the echo side of check-timing's bare Fast DDS
-/// ping-pong, as a process of its own, until `interrupted` is set.
-int RunDdsEcho(int domain, const std::string& profile, int samples,
+/// ping-pong, as a process of its own, until `interrupted` is set. With `site` (a host folder)
+/// it uses that folder's secured profile and domain instead of `domain` and `profile`.
+int RunDdsEcho(int domain, const std::string& profile, const std::string& site, int samples,
                const std::atomic<bool>* interrupted);
 
 }  // namespace hsc::app

@@ -403,6 +403,9 @@ SubCommand AddCheckTimingCommand(CLI::App& app, const std::atomic<bool>* interru
                            "DDS domain of the device (default 40); the bare echo uses the next");
   check_timing->add_option("--profile", timing->profile,
                            "DDS XML profile (default: loopback only)");
+  check_timing->add_option("--site", timing->site,
+                           "also with DDS Security: a site folder (hsc site init) whose robot and "
+                           "station addresses are this host's");
   return {check_timing, [timing, interrupted](std::ostream& out) {
             timing->interrupted = interrupted;
             return RunCheckTiming(*timing, out);
@@ -414,6 +417,7 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
     int echo_domain = 0;
     int echo_samples = 17;
     std::string echo_profile;
+    std::string echo_site;
   };
   auto o = std::make_shared<Options>();
   auto* dds_echo = app.add_subcommand("dds-echo", "the echo side of check-timing's ping-pong");
@@ -421,8 +425,10 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
   dds_echo->add_option("--domain", o->echo_domain, "DDS domain id")->check(CLI::Range(0, 232));
   dds_echo->add_option("--samples", o->echo_samples, "samples per reply")->check(CLI::Range(1, 64));
   dds_echo->add_option("--profile", o->echo_profile, "DDS XML profile (default: loopback only)");
+  dds_echo->add_option("--site", o->echo_site, "a site host folder: its secured profile, domain");
   return {dds_echo, [o, interrupted](std::ostream&) {
-            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_samples, interrupted);
+            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_site, o->echo_samples,
+                              interrupted);
           }};
 }
 

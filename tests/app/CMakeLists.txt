@@ -110,10 +110,16 @@ hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
 # The site's credentials and its DDS Security profile (label site; the two-host test needs root
 # for its network namespaces).
 find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
-hsc_add_gtest(NAME hsc_site_tests LABEL site
-  SOURCES site/site_credentials_test.cpp
+hsc_add_gtest(NAME hsc_site_tests LABEL site USES_FAST_DDS
+  SOURCES
+    cli/check_timing_dds_site_test.cpp
+    site/site_credentials_test.cpp
   LIBS hsc_app hsc_test_support OpenSSL::Crypto
   TIMEOUT 120)
+target_compile_definitions(hsc_site_tests PRIVATE
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_site_tests hsc nact3d-device)
 
 # Two hosts: network namespaces and a veth pair made by the test (root), nact3d-device in one,
 # hsc and the intruders (the device tests' app probe) in the other.

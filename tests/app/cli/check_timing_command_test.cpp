@@ -141,6 +141,7 @@ TEST(CheckTiming, JsonHasOneObjectPerFigureWithItsStatisticsBudgetAndVerdict) {
   }
   std::set<std::string> expected;
   for (const auto& [name, budget] : DefaultTimingBudgets()) expected.insert(name);
+  expected.erase("dds_step_round_trip_site");  // measured only with --site
   EXPECT_EQ(names, expected);
 
   for (const json& f : figures) {
