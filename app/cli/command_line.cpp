@@ -15,6 +15,7 @@
 #include "hsc/app/cli/science_report.hpp"
 #include "hsc/app/cli/session_command.hpp"
 #include "hsc/app/cli/simulate_command.hpp"
+#include "hsc/app/cli/site_command.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
 
@@ -191,8 +192,16 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_flag("--spawn-device", session.spawn_device, "start and stop a local nact3d-device");
   sub->add_option("--domain", session.domain, "DDS domain id")->check(CLI::Range(0, 232));
   sub->add_option("--profile", session.profile, "DDS XML profile (default: loopback only)");
-  sub->add_option("--participant-profile", session.participant_profile,
-                  "participant profile in --profile (default: the file's default)");
+  auto* participant_profile =
+      sub->add_option("--participant-profile", session.participant_profile,
+                      "participant profile in --profile (default: the file's default)");
+  sub->add_option("--site", session.site,
+                  "the station's site folder (hsc site init): DDS Security to the robot PC on the "
+                  "site network, in the site's domain")
+      ->excludes("--profile")
+      ->excludes(participant_profile)
+      ->excludes("--domain")
+      ->excludes("--spawn-device");
   sub->add_option("--participant-model", session.participant_model,
                   "simulated device: person:skill=S,seed=N[,…] (device/participant_spec.hpp), "
                   "synthetic:skill=S,seed=N or replay:FILE (an exported trial's _device.csv, "
@@ -396,6 +405,9 @@ SubCommand AddCheckTimingCommand(CLI::App& app, const std::atomic<bool>* interru
                            "DDS domain of the device (default 40); the bare echo uses the next");
   check_timing->add_option("--profile", timing->profile,
                            "DDS XML profile (default: loopback only)");
+  check_timing->add_option("--site", timing->site,
+                           "also with DDS Security: a site folder (hsc site init) whose robot and "
+                           "station addresses are this host's");
   return {check_timing, [timing, interrupted](std::ostream& out) {
             timing->interrupted = interrupted;
             return RunCheckTiming(*timing, out);
@@ -407,6 +419,7 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
     int echo_domain = 0;
     int echo_samples = 17;
     std::string echo_profile;
+    std::string echo_site;
   };
   auto o = std::make_shared<Options>();
   auto* dds_echo = app.add_subcommand("dds-echo", "the echo side of check-timing's ping-pong");
@@ -414,8 +427,10 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
   dds_echo->add_option("--domain", o->echo_domain, "DDS domain id")->check(CLI::Range(0, 232));
   dds_echo->add_option("--samples", o->echo_samples, "samples per reply")->check(CLI::Range(1, 64));
   dds_echo->add_option("--profile", o->echo_profile, "DDS XML profile (default: loopback only)");
+  dds_echo->add_option("--site", o->echo_site, "a site host folder: its secured profile, domain");
   return {dds_echo, [o, interrupted](std::ostream&) {
-            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_samples, interrupted);
+            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_site, o->echo_samples,
+                              interrupted);
           }};
 }
 
@@ -475,7 +490,8 @@ std::vector<SubCommand> AddSubCommands(CLI::App& app, const std::atomic<bool>* i
           AddDemoCommand(app, interrupted),
           AddCheckTimingCommand(app, interrupted),
           AddDdsEchoCommand(app, interrupted),
-          AddSimulateCommand(app, interrupted)};
+          AddSimulateCommand(app, interrupted),
+          AddSiteCommand(app)};
 }
 
 }  // namespace hsc::app

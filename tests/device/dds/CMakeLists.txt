@@ -52,3 +52,19 @@ hsc_add_gtest(NAME hsc_device_dds_human_input_tests LABEL human-input USES_FAST_
 target_compile_definitions(hsc_device_dds_human_input_tests PRIVATE
   HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_device_dds_human_input_tests nact3d-device)
+
+# The site profile: a host folder's config and DDS Security between the real nact3d-device and
+# the link on loopback (label site; the credentials come from hsc_app's site init).
+hsc_add_gtest(NAME hsc_site_profile_tests LABEL site USES_FAST_DDS TIMEOUT 120
+  SOURCES site_profile_test.cpp
+  LIBS hsc_device_dds hsc_app hsc_test_support_dds)
+target_compile_definitions(hsc_site_profile_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_site_profile_tests nact3d-device)
+
+# A site observer printing the device's mode as it changes (the two-host test's robot-side eye).
+add_executable(hsc_site_status_watch site_status_watch_main.cpp)
+hsc_target_warnings(hsc_site_status_watch)
+target_link_libraries(hsc_site_status_watch PRIVATE hsc_device_dds hsc_device_idl fastrtps
+  CLI11::CLI11)
+hsc_sanitizer_defaults(hsc_site_status_watch FAST_DDS)
