@@ -126,7 +126,9 @@ DeviceSetup DeviceSetupFrom(const SessionRunOptions& options) {
 
 // Every option checked before the database is opened; returns the display mode.
 DisplayMode CheckRunOptions(const SessionRunOptions& options) {
-  const DisplayMode display_mode = ParseDisplayMode(options.display);
+  // A view (the station's window) is given by the program, never by name on a command line.
+  const DisplayMode display_mode =
+      options.view != nullptr ? DisplayMode::kView : ParseDisplayMode(options.display);
   ParseWindowPosition(options.participant_window);
   if (options.device != "dds" && options.device != "inprocess") {
     throw CommandError("--device '" + options.device + "': expected dds or inprocess");
@@ -483,6 +485,7 @@ DisplayLoopOptions DisplayOptionsFor(const SessionRunOptions& options,
   display.progress = options.progress ? &out : nullptr;
   display.session_number = due.number;
   display.plan_index = options.plan_index;
+  display.view = options.view;
   return display;
 }
 

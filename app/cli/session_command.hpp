@@ -14,6 +14,8 @@
 
 namespace hsc::app {
 
+class SessionView;
+
 struct SessionRunOptions {
   std::string db_path;
   std::string code;
@@ -28,7 +30,10 @@ struct SessionRunOptions {
   /// a person through "mouse[:spring=K,damping=C]" / "gamepad[:force=F,deadzone=Z]" on the
   /// simulated arm (device/human_input.hpp; needs --display window).
   std::string arm = "robot";
-  std::string display = "window";  ///< window | offscreen | none
+  std::string display = "window";  ///< window | offscreen | none (with `view`: stored as given)
+  /// The operator station's window (session_display.hpp): the screens go there and the
+  /// operator's intents and notes come from it instead of a console window's keys.
+  SessionView* view = nullptr;
   std::string participant_window;  ///< window: "X,Y" of the participant window; empty: default
   std::string clock = "realtime";  ///< realtime | lockstep
   std::string operator_name = "operator";

@@ -135,6 +135,13 @@ const char* KindName(ui::ScreenKind kind) {
   return "screen";
 }
 
+// Where the session is, for a note: "set S, trial T, attempt A, trial time t s".
+std::string Moment(const RunnerSnapshot& s) {
+  return "set " + std::to_string(s.set_index + 1) + ", trial " +
+         std::to_string(s.trial_in_set + 1) + ", attempt " + std::to_string(s.attempt) +
+         ", trial time " + std::to_string(s.trial_time_s) + " s";
+}
+
 // The key's intent as the runner takes it: the start key confirms what waits for a confirmation
 // (a set-up step, a restarted device), the reset key re-enables a restarted device too, and a
 // note is written here.
@@ -154,12 +161,7 @@ void PostIntent(SessionRunner& runner, OperatorIntent intent, const RunnerSnapsh
       runner.Post(OperatorIntent::kConfirmEnable);
       break;
     case OperatorIntent::kAddNote:
-      if (options.on_note) {
-        options.on_note("operator marker at set " + std::to_string(s.set_index + 1) + ", trial " +
-                        std::to_string(s.trial_in_set + 1) + ", attempt " +
-                        std::to_string(s.attempt) + ", trial time " +
-                        std::to_string(s.trial_time_s) + " s");
-      }
+      if (options.on_note) options.on_note("operator marker at " + Moment(s));
       break;
     case OperatorIntent::kNone:
       break;
@@ -223,6 +225,8 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     participant_window = std::make_unique<ui::WindowSink>("HSC Trainer - participant",
                                                           options.participant_window_at);
     console_window = std::make_unique<ui::WindowSink>("HSC Trainer - operator console");
+  } else if (options.mode == DisplayMode::kView) {
+    if (options.view == nullptr) throw std::invalid_argument("a view display needs its view");
   } else {
     std::filesystem::create_directories(options.frames_dir);
   }
@@ -262,7 +266,15 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
       if (options.input != nullptr) status.input_device = options.input->Describe();
       console.Draw(status, frame, &console_frame);
       ++result.frames_drawn;
-      if (options.mode == DisplayMode::kWindow) {
+      if (options.mode == DisplayMode::kView) {
+        options.view->Show(status, frame, console_frame);
+        for (const OperatorIntent intent : options.view->TakeIntents()) {
+          PostIntent(runner, intent, snapshot, options);
+        }
+        for (const std::string& note : options.view->TakeNotes()) {
+          if (options.on_note) options.on_note(note + " (at " + Moment(snapshot) + ")");
+        }
+      } else if (options.mode == DisplayMode::kWindow) {
         participant_window->Show(frame);
         console_window->Show(console_frame);
         const int key = console_window->PollKey(1);

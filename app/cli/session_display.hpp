@@ -11,6 +11,7 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "hsc/app/cli/participant_input.hpp"
 #include "hsc/app/session/session_runner.hpp"
@@ -20,7 +21,24 @@
 
 namespace hsc::app {
 
-enum class DisplayMode { kWindow, kOffscreen, kNone };
+/// kView: the screens go to a SessionView (the operator station's window); never parsed from a
+/// command line.
+enum class DisplayMode { kWindow, kOffscreen, kNone, kView };
+
+/// A display the session does not own (`hsc station`'s window): the display loop hands it each
+/// frame it draws and takes from it what the operator asked, on the display loop's thread, so
+/// the station's buttons reach the runner exactly as the console's keys do.
+class SessionView {
+ public:
+  virtual ~SessionView() = default;
+  /// Each frame: what the console shows, the participant's screen and the console's screen.
+  virtual void Show(const ui::ConsoleStatus& status, const ui::Image& participant,
+                    const ui::Image& console) = 0;
+  /// The intents asked for since the last call, in order (as the keys' `ui::MapKey` gives them).
+  virtual std::vector<OperatorIntent> TakeIntents() = 0;
+  /// The notes typed since the last call; each is written with the moment it was taken at.
+  virtual std::vector<std::string> TakeNotes() = 0;
+};
 
 /// "window", "offscreen" or "none". @throws CommandError otherwise.
 DisplayMode ParseDisplayMode(const std::string& text);
@@ -70,6 +88,8 @@ struct DisplayLoopOptions {
   /// the robot (nothing read here).
   ParticipantInput* input = nullptr;
   device::DeviceLink* input_link = nullptr;
+  /// kView: where the frames go and the operator's intents and notes come from.
+  SessionView* view = nullptr;
 };
 
 struct DisplayLoopResult {

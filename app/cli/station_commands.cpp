@@ -1,7 +1,9 @@
 #include "hsc/app/cli/station_commands.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
@@ -158,11 +160,8 @@ int RunWithdraw(const std::string& db_path, const std::string& study, const std:
   return 0;
 }
 
-int RunSchedule(const std::string& db_path, const std::string& date, std::ostream& out) {
-  storage::Database db = OpenStation(db_path, "hsc schedule");
-  const base::Date day = date.empty() ? Today() : base::ParseDate(date);
-  out << "due on " << base::FormatDate(day) << ":\n";
-  int due = 0;
+std::vector<ScheduleEntry> ListSchedule(storage::Database& db, base::Date day) {
+  std::vector<ScheduleEntry> entries;
   for (const storage::StudyRecord& study : db.ListStudies()) {
     const StudyContext context = LoadStudy(db, study.code);
     for (const storage::ParticipantRecord& p : db.ListParticipants(study.id)) {
@@ -174,22 +173,44 @@ int RunSchedule(const std::string& db_path, const std::string& date, std::ostrea
       while (std::find(done.begin(), done.end(), next) != done.end()) ++next;
       if (next > static_cast<int>(schedule.sessions.size())) continue;
       std::optional<base::Date> first;
+      bool interrupted = false;
       for (const storage::SessionRecord& s : db.ListSessions(p.id)) {
         if (s.session_number == 1 && (!first || DateOf(s.started_at) < *first)) {
           first = DateOf(s.started_at);
         }
+        interrupted = interrupted || s.session_number == next;
       }
       const auto window = protocols::SessionWindow(schedule, next, DateOf(p.enrolled_at), first);
       if (!window) continue;
-      const bool open = day >= window->earliest && (!window->latest || day <= *window->latest);
-      const bool overdue = window->latest && day > *window->latest;
-      if (!open && !overdue) continue;
-      ++due;
-      out << "  " << study.code << "  " << p.code << "  session " << next << "  window "
-          << base::FormatDate(window->earliest) << " .. "
-          << (window->latest ? base::FormatDate(*window->latest) : std::string("open"))
-          << (overdue ? "  OVERDUE" : "") << "\n";
+      ScheduleEntry entry;
+      entry.study_code = study.code;
+      entry.participant_code = p.code;
+      entry.session_number = next;
+      entry.session_count = static_cast<int>(schedule.sessions.size());
+      entry.window = *window;
+      entry.interrupted = interrupted;
+      entry.status = day < window->earliest                    ? DueStatus::kNotYet
+                     : window->latest && day > *window->latest ? DueStatus::kOverdue
+                                                               : DueStatus::kDue;
+      entries.push_back(entry);
     }
+  }
+  return entries;
+}
+
+int RunSchedule(const std::string& db_path, const std::string& date, std::ostream& out) {
+  storage::Database db = OpenStation(db_path, "hsc schedule");
+  const base::Date day = date.empty() ? Today() : base::ParseDate(date);
+  out << "due on " << base::FormatDate(day) << ":\n";
+  int due = 0;
+  for (const ScheduleEntry& entry : ListSchedule(db, day)) {
+    if (entry.status == DueStatus::kNotYet) continue;
+    ++due;
+    const protocols::DueWindow& window = entry.window;
+    out << "  " << entry.study_code << "  " << entry.participant_code << "  session "
+        << entry.session_number << "  window " << base::FormatDate(window.earliest) << " .. "
+        << (window.latest ? base::FormatDate(*window.latest) : std::string("open"))
+        << (entry.status == DueStatus::kOverdue ? "  OVERDUE" : "") << "\n";
   }
   if (due == 0) out << "  nobody\n";
   return 0;

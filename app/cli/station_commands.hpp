@@ -12,6 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "hsc/base/utc_time.hpp"
+#include "hsc/protocols/schedule.hpp"
+#include "hsc/storage/database.hpp"
 #include "hsc/storage/records.hpp"
 
 namespace hsc::app {
@@ -60,6 +63,30 @@ int RunEnroll(const EnrollOptions& options, std::ostream& out);
 int RunWithdraw(const std::string& db_path, const std::string& study, const std::string& code,
                 const std::string& reason, const std::string& operator_name, std::ostream& out);
 
+/// Where a participant's next session stands on a day (`hsc schedule`, the station's Today).
+enum class DueStatus {
+  kDue,      ///< The day is inside the session's window.
+  kOverdue,  ///< The window closed before the day: the session was missed (it runs only forced).
+  kNotYet,   ///< The window opens after the day.
+};
+
+/// A participant's next session: the one after their last complete session.
+struct ScheduleEntry {
+  std::string study_code;
+  std::string participant_code;
+  int session_number = 1;
+  int session_count = 1;
+  protocols::DueWindow window;
+  DueStatus status = DueStatus::kDue;
+  /// An earlier attempt at this session was interrupted: it continues with `session resume`.
+  bool interrupted = false;
+};
+
+/// Every enrolled participant who has not withdrawn and has a session left whose window is
+/// known, study by study in enrolment order.
+std::vector<ScheduleEntry> ListSchedule(storage::Database& db, base::Date day);
+
+/// Prints the entries of `ListSchedule` that are due or overdue on `date` (empty: today).
 int RunSchedule(const std::string& db_path, const std::string& date, std::ostream& out);
 
 int RunNote(const std::string& db_path, const std::string& study, const std::string& code,

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -112,6 +113,29 @@ TEST(StationCommands, TheScheduleListsAFreshParticipantsFirstSessionAsDue) {
   std::ostringstream schedule;
   RunSchedule(station.db, "", schedule);
   EXPECT_NE(schedule.str().find("P01  session 1"), std::string::npos) << schedule.str();
+}
+
+TEST(StationCommands, TheScheduleSaysOfEachNextSessionWhetherItsWindowIsOpenOnTheDay) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  RunEnroll(station.Candidate("P02"), out);
+  RunWithdraw(station.db, "", "P02", "moved away", "op", out);
+  storage::Database db = OpenStation(station.db, "test");
+  const base::Date today = Today();
+  const std::vector<ScheduleEntry> entries = ListSchedule(db, today);
+  ASSERT_EQ(entries.size(), 1u) << "a withdrawn participant has nothing to come";
+  EXPECT_EQ(entries[0].participant_code, "P01");
+  EXPECT_EQ(entries[0].study_code, "demo");
+  EXPECT_EQ(entries[0].session_number, 1);
+  EXPECT_EQ(entries[0].session_count, 1);
+  EXPECT_EQ(entries[0].status, DueStatus::kDue);
+  EXPECT_FALSE(entries[0].interrupted);
+  EXPECT_EQ(entries[0].window.earliest, today) << "the first session is due from enrolment on";
+  EXPECT_FALSE(entries[0].window.latest.has_value());
+  const std::vector<ScheduleEntry> before = ListSchedule(db, today - std::chrono::days(1));
+  ASSERT_EQ(before.size(), 1u);
+  EXPECT_EQ(before[0].status, DueStatus::kNotYet);
 }
 
 TEST(StationCommands, AStudyFromABadAllocationTableIsRefusedAndNothingIsWritten) {
