@@ -60,8 +60,21 @@ find_package(Boost 1.74 REQUIRED)
 target_link_libraries(hsc_app PRIVATE Boost::headers)
 target_link_libraries(hsc_app PRIVATE CLI11::CLI11)  # cli/command_line
 
+# The operator station's window (`hsc station`, station/): Qt 5 Widgets, the Qt major version
+# Debian 12's OpenCV highgui links (libopencv_highgui.so.406 → libQt5Widgets), since one process
+# holds one Qt (app/README.md, "hsc station").
+find_package(Qt5 5.15 REQUIRED COMPONENTS Widgets)
+add_library(hsc_station STATIC
+  station/participant_window.cpp
+  station/session_page.cpp
+  station/station_command.cpp
+  station/station_window.cpp)
+hsc_target_warnings(hsc_station)
+target_compile_definitions(hsc_station PUBLIC QT_NO_KEYWORDS)
+target_link_libraries(hsc_station PUBLIC hsc_app Qt5::Widgets PRIVATE CLI11::CLI11)
+
 add_executable(hsc main.cpp)
 hsc_target_warnings(hsc)
-target_link_libraries(hsc PRIVATE hsc_app CLI11::CLI11)
+target_link_libraries(hsc PRIVATE hsc_app hsc_station CLI11::CLI11)
 hsc_sanitizer_defaults(hsc FAST_DDS)
 add_dependencies(hsc nact3d-device)

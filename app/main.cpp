@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "hsc/app/cli/command_line.hpp"
+#include "hsc/app/station/station_command.hpp"
 
 namespace {
 
@@ -35,7 +36,8 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "hsc-trainer 0.1.0");
 
-  const std::vector<SubCommand> commands = AddSubCommands(app, &g_interrupted);
+  std::vector<SubCommand> commands = AddSubCommands(app, &g_interrupted);
+  commands.push_back(hsc::app::station::AddStationCommand(app));
 
   try {
     app.parse(argc, argv);

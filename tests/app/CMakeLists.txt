@@ -106,3 +106,27 @@ hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
   SOURCES cli/session_display_input_test.cpp
   LIBS hsc_app hsc_test_support SDL2::SDL2
   TIMEOUT 120)
+
+# The operator station (`hsc station`, label station): a clinic day driven through the window on
+# Qt's offscreen platform, and the screens photographed under xvfb-run.
+find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
+hsc_add_gtest(NAME hsc_station_tests LABEL station NO_MAIN
+  SOURCES
+    station/station_command_test.cpp
+    station/station_window_test.cpp
+  LIBS hsc_station hsc_test_support Qt5::Test
+  TIMEOUT 120)
+target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_executable(hsc_station_screens_tests station/station_screens_test.cpp)
+hsc_target_warnings(hsc_station_screens_tests)
+hsc_sanitizer_defaults(hsc_station_screens_tests)
+target_link_libraries(hsc_station_screens_tests PRIVATE hsc_station hsc_test_support Qt5::Test
+                      GTest::gtest)
+target_compile_definitions(hsc_station_screens_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+add_test(NAME StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor
+  COMMAND xvfb-run -a -s "-screen 0 1400x800x24" $<TARGET_FILE:hsc_station_screens_tests>)
+set_tests_properties(StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor PROPERTIES
+  LABELS station TIMEOUT 120
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")

@@ -1,0 +1,514 @@
+#include "hsc/app/station/session_page.hpp"
+
+#include <QCheckBox>
+#include <QCloseEvent>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QFormLayout>
+#include <QGridLayout>
+#include <QGroupBox>
+#include <QGuiApplication>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QLineEdit>
+#include <QPlainTextEdit>
+#include <QPushButton>
+#include <QScreen>
+#include <QShortcut>
+#include <QSpinBox>
+#include <QVBoxLayout>
+#include <cmath>
+#include <cstdio>
+#include <utility>
+
+#include "hsc/app/cli/station.hpp"
+#include "hsc/app/station/line_stream.hpp"
+#include "hsc/app/station/participant_window.hpp"
+#include "hsc/ui/operator_keys.hpp"
+
+namespace hsc::app::station {
+
+QImage ToQImage(const ui::Image& image) {
+  if (image.empty()) return {};
+  return QImage(image.data(), image.width(), image.height(),
+                static_cast<qsizetype>(image.stride_bytes()), QImage::Format_BGR888)
+      .copy();
+}
+
+void StationView::Show(const ui::ConsoleStatus& status, const ui::Image& participant,
+                       const ui::Image& console) {
+  Frame frame{status, ToQImage(participant), ToQImage(console)};
+  bool notify = false;
+  {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    frame_ = std::move(frame);
+    notify = !frame_pending_;
+    frame_pending_ = true;
+  }
+  if (notify && on_frame_) on_frame_();
+}
+
+std::vector<OperatorIntent> StationView::TakeIntents() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(intents_, {});
+}
+
+std::vector<std::string> StationView::TakeNotes() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(notes_, {});
+}
+
+std::optional<StationView::Frame> StationView::TakeFrame() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  frame_pending_ = false;
+  return std::exchange(frame_, std::nullopt);
+}
+
+void StationView::Post(OperatorIntent intent) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  intents_.push_back(intent);
+}
+
+void StationView::PostNote(std::string text) {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  notes_.push_back(std::move(text));
+}
+
+namespace {
+
+const char* StateName(ui::RunnerState state) {
+  switch (state) {
+    case ui::RunnerState::kReady:
+      return "READY";
+    case ui::RunnerState::kCountdown:
+      return "COUNTDOWN";
+    case ui::RunnerState::kTrial:
+      return "TRIAL RUNNING";
+    case ui::RunnerState::kRest:
+      return "REST (re-homing)";
+    case ui::RunnerState::kSetBreak:
+      return "SET BREAK";
+    case ui::RunnerState::kPaused:
+      return "PAUSED";
+    case ui::RunnerState::kFaulted:
+      return "FAULT: reset (R) or quit (Q)";
+    case ui::RunnerState::kDone:
+    case ui::RunnerState::kQuit:
+      return "SESSION OVER";
+  }
+  return "";
+}
+
+QLabel* LargeLabel(int point_size, const char* object_name, bool bold = false) {
+  auto* label = new QLabel;
+  QFont font = label->font();
+  font.setPointSize(point_size);
+  font.setBold(bold);
+  label->setFont(font);
+  label->setObjectName(object_name);
+  label->setWordWrap(true);
+  return label;
+}
+
+// The console key of a button: its binding's code (ui::KeyLegend).
+constexpr int kEscape = 27;
+
+}  // namespace
+
+QString StatusHeading(const ui::ConsoleStatus& s) {
+  QString text = QString::fromStdString(s.participant_code);
+  if (s.session_number > 0) text += QString(", session %1").arg(s.session_number);
+  if (s.set_number > 0) text += QString(", set %1 of %2").arg(s.set_number).arg(s.set_count);
+  if (s.trial_number > 0) {
+    text += QString(", trial %1 of %2").arg(s.trial_number).arg(s.trial_count);
+  }
+  return text;
+}
+
+QString StatusTrial(const ui::ConsoleStatus& s) {
+  return QString("Trial time %1 / %2 s")
+      .arg(s.trial_time_s, 0, 'f', 1)
+      .arg(s.trial_duration_s, 0, 'f', 0);
+}
+
+QString StatusFigures(const ui::ConsoleStatus& s) {
+  const QString pra = std::isnan(s.live_pra_percent)
+                          ? QString::fromUtf8("\u2013")
+                          : QString("%1 %").arg(s.live_pra_percent, 0, 'f', 0);
+  return QString("Success: %1    Balanced now: %2    Balance time %3 s    PRA %4")
+      .arg(s.success ? "yes" : "no")
+      .arg(s.balanced_now ? "yes" : "no")
+      .arg(s.balance_time_s, 0, 'f', 1)
+      .arg(pra);
+}
+
+SessionPage::SessionPage(SessionPageOptions options, StationDialogs dialogs, QWidget* parent)
+    : QWidget(parent),
+      options_(std::move(options)),
+      dialogs_(std::move(dialogs)),
+      participant_(std::make_unique<ParticipantWindow>()) {
+  setObjectName("session_page");
+  auto* layout = new QHBoxLayout(this);
+  form_ = new QWidget;
+  BuildForm(form_);
+  auto* live = new QWidget;
+  BuildLive(live);
+  layout->addWidget(form_, 0);
+  layout->addWidget(live, 1);
+  view_ = std::make_unique<StationView>([this] {
+    QMetaObject::invokeMethod(
+        this, [this] { ShowFrame(); }, Qt::QueuedConnection);
+  });
+  SetRunning(false);
+}
+
+SessionPage::~SessionPage() {
+  if (worker_.joinable()) {
+    interrupted_ = true;
+    worker_.join();
+  }
+}
+
+void SessionPage::BuildForm(QWidget* form) {
+  auto* layout = new QVBoxLayout(form);
+  auto* who = new QGroupBox("Participant");
+  auto* who_form = new QFormLayout(who);
+  code_ = new QComboBox;
+  code_->setEditable(true);
+  code_->setObjectName("session_code");
+  who_form->addRow("&Code:", code_);
+  layout->addWidget(who);
+
+  auto* device_box = new QGroupBox("Device");
+  auto* device_form = new QFormLayout(device_box);
+  device_ = new QComboBox;
+  device_->setObjectName("session_device");
+  device_->addItem("nact3d-device over DDS", "dds");
+  device_->addItem("simulated arm in this program", "inprocess");
+  device_form->addRow("De&vice:", device_);
+  spawn_device_ = new QCheckBox("&Start a local nact3d-device");
+  spawn_device_->setObjectName("session_spawn_device");
+  device_form->addRow(spawn_device_);
+  domain_ = new QSpinBox;
+  domain_->setRange(0, 232);
+  domain_->setObjectName("session_domain");
+  device_form->addRow("DDS do&main:", domain_);
+  clock_ = new QComboBox;
+  clock_->setObjectName("session_clock");
+  clock_->addItem("real time", "realtime");
+  clock_->addItem("lockstep (simulated participants)", "lockstep");
+  device_form->addRow("C&lock:", clock_);
+  participant_model_ = new QLineEdit;
+  participant_model_->setObjectName("session_participant_model");
+  participant_model_->setPlaceholderText("robot; or synthetic:skill=0.5,seed=3");
+  device_form->addRow("Simulated &participant:", participant_model_);
+  layout->addWidget(device_box);
+
+  auto* setup_box = new QGroupBox("Set-up (checked again by the device)");
+  auto* setup_form = new QFormLayout(setup_box);
+  const SessionRunOptions defaults;
+  arm_mass_ = new QDoubleSpinBox;
+  arm_mass_->setObjectName("session_arm_mass");
+  arm_mass_->setRange(-1000.0, 1000.0);
+  arm_mass_->setDecimals(2);
+  arm_mass_->setSuffix(" kg");
+  arm_mass_->setValue(defaults.arm_mass_kg);
+  setup_form->addRow("&Arm mass:", arm_mass_);
+  inertia_ = new QDoubleSpinBox;
+  inertia_->setObjectName("session_inertia");
+  inertia_->setRange(-1000.0, 1000.0);
+  inertia_->setDecimals(2);
+  inertia_->setSuffix(" kg");
+  inertia_->setValue(defaults.inertia_kg);
+  setup_form->addRow("&Inertia:", inertia_);
+  shoulder_ = new QLineEdit("0,-0.3,0");
+  shoulder_->setObjectName("session_shoulder");
+  setup_form->addRow("S&houlder X,Y,Z (m):", shoulder_);
+  limits_ = new QLineEdit("-0.5,0.5");
+  limits_->setObjectName("session_limits");
+  setup_form->addRow("&Limits left,right (m):", limits_);
+  layout->addWidget(setup_box);
+
+  auto* run_box = new QGroupBox("Run");
+  auto* run_form = new QFormLayout(run_box);
+  force_ = new QCheckBox("Run &outside its window");
+  force_->setObjectName("session_force");
+  run_form->addRow(force_);
+  force_reason_ = new QLineEdit;
+  force_reason_->setObjectName("session_force_reason");
+  run_form->addRow("&Reason:", force_reason_);
+  unattended_ = new QCheckBox("Start and continue &without the keys (scripted)");
+  unattended_->setObjectName("session_unattended");
+  run_form->addRow(unattended_);
+  start_ = new QPushButton("S&tart session");
+  start_->setObjectName("session_start");
+  connect(start_, &QPushButton::clicked, this, [this] { Start(); });
+  run_form->addRow(start_);
+  layout->addWidget(run_box);
+  error_ = new QLabel;
+  error_->setObjectName("session_error");
+  error_->setWordWrap(true);
+  error_->setStyleSheet("color: #b00020; font-weight: bold");
+  layout->addWidget(error_);
+  layout->addStretch(1);
+}
+
+void SessionPage::BuildLive(QWidget* live) {
+  auto* layout = new QVBoxLayout(live);
+  heading_ = LargeLabel(22, "live_heading", true);
+  state_label_ = LargeLabel(28, "live_state", true);
+  trial_ = LargeLabel(20, "live_trial");
+  figures_ = LargeLabel(18, "live_figures");
+  device_mode_ = LargeLabel(18, "live_device");
+  message_ = LargeLabel(18, "live_message", true);
+  message_->setStyleSheet("color: #b00020");
+  setup_ = LargeLabel(16, "live_setup");
+  for (QLabel* label : {heading_, state_label_, trial_, figures_, device_mode_, message_, setup_}) {
+    layout->addWidget(label);
+  }
+  // A button for each of the console's keys, which work here too.
+  auto* keys = new QGridLayout;
+  int column = 0;
+  for (const ui::KeyBinding& binding : ui::KeyLegend()) {
+    auto* button = new QPushButton(QString("%1\n(%2)").arg(binding.label).arg(binding.key_name));
+    button->setObjectName(QString("key_") + binding.xdotool_name);
+    QFont font = button->font();
+    font.setPointSize(14);
+    font.setBold(binding.intent == OperatorIntent::kEmergencyStop);
+    button->setFont(font);
+    button->setMinimumHeight(56);
+    if (binding.intent == OperatorIntent::kEmergencyStop) {
+      button->setStyleSheet("background: #c62828; color: white");
+    }
+    const int key = binding.key;
+    connect(button, &QPushButton::clicked, this, [this, key] { PressKey(key); });
+    keys->addWidget(button, 0, column++);
+    key_buttons_.push_back(button);
+    auto* shortcut = new QShortcut(QKeySequence(QChar(key).toUpper()), live);
+    shortcut->setContext(Qt::WidgetWithChildrenShortcut);
+    connect(shortcut, &QShortcut::activated, this, [this, key] { PressKey(key); });
+  }
+  for (const auto& [sequence, key] : {std::pair<QKeySequence, int>{Qt::Key_Space, ' '},
+                                      {QKeySequence(Qt::Key_S), 's'},
+                                      {QKeySequence(Qt::Key_Escape), kEscape}}) {
+    auto* shortcut = new QShortcut(sequence, live);
+    shortcut->setContext(Qt::WidgetWithChildrenShortcut);
+    const int code = key;
+    connect(shortcut, &QShortcut::activated, this, [this, code] { PressKey(code); });
+  }
+  layout->addLayout(keys);
+
+  auto* screens = new QHBoxLayout;
+  screen_ = new QComboBox;
+  screen_->setObjectName("participant_screen");
+  for (QScreen* screen : QGuiApplication::screens()) {
+    screen_->addItem(QString("%1 (%2x%3 at %4,%5)")
+                         .arg(screen->name())
+                         .arg(screen->geometry().width())
+                         .arg(screen->geometry().height())
+                         .arg(screen->geometry().x())
+                         .arg(screen->geometry().y()));
+  }
+  auto* show = new QPushButton("Participant &window on this monitor");
+  show->setObjectName("participant_show");
+  connect(show, &QPushButton::clicked, this,
+          [this] { participant_->ShowOnScreen(screen_->currentIndex()); });
+  auto* screen_label = new QLabel("Participant's &monitor:");
+  screen_label->setBuddy(screen_);
+  screens->addWidget(screen_label);
+  screens->addWidget(screen_, 1);
+  screens->addWidget(show);
+  layout->addLayout(screens);
+
+  console_image_ = new QLabel;
+  console_image_->setObjectName("live_console_image");
+  console_image_->setMinimumSize(480, 270);
+  console_image_->setAlignment(Qt::AlignCenter);
+  layout->addWidget(console_image_, 1);
+  log_ = new QPlainTextEdit;
+  log_->setObjectName("session_log");
+  log_->setReadOnly(true);
+  log_->setMaximumBlockCount(2000);
+  log_->setMaximumHeight(140);
+  layout->addWidget(log_);
+}
+
+void SessionPage::Select(const QString& code, bool resume) {
+  code_->setCurrentText(code);
+  resume_ = resume;
+}
+
+SessionRunOptions SessionPage::OptionsFromFields() const {
+  SessionRunOptions o;
+  o.db_path = options_.db_path;
+  o.code = code_->currentText().trimmed().toStdString();
+  o.device = device_->currentData().toString().toStdString();
+  o.spawn_device = spawn_device_->isChecked();
+  o.domain = domain_->value();
+  o.clock = clock_->currentData().toString().toStdString();
+  o.participant_model = participant_model_->text().trimmed().toStdString();
+  o.arm_mass_kg = arm_mass_->value();
+  o.inertia_kg = inertia_->value();
+  o.shoulder = shoulder_->text().trimmed().toStdString();
+  o.limits = limits_->text().trimmed().toStdString();
+  o.force = force_->isChecked();
+  o.force_reason = force_reason_->text().trimmed().toStdString();
+  o.auto_start = unattended_->isChecked();
+  o.operator_name = options_.operator_name;
+  o.station = options_.station;
+  o.resume = resume_;
+  o.display = "station";
+  o.view = view_.get();
+  return o;
+}
+
+void SessionPage::Start() {
+  if (worker_.joinable()) {
+    if (!finished_) return;
+    worker_.join();
+  }
+  error_->clear();
+  log_->clear();
+  message_->clear();
+  SessionRunOptions options = OptionsFromFields();
+  options.interrupted = &interrupted_;
+  if (options.code.empty()) {
+    error_->setText("Choose the participant's code first.");
+    return;
+  }
+  finished_ = false;
+  interrupted_ = false;
+  SetRunning(true);
+  participant_->show();
+  worker_ = std::thread([this, options] {
+    LineStream out([this](const std::string& line) {
+      const QString text = QString::fromStdString(line);
+      QMetaObject::invokeMethod(
+          this, [this, text] { AppendLog(text); }, Qt::QueuedConnection);
+    });
+    int code = 1;
+    QString error;
+    try {
+      code = RunSession(options, out);
+    } catch (const std::exception& e) {
+      error = QString::fromStdString(e.what());
+    }
+    out.flush();
+    finished_ = true;
+    QMetaObject::invokeMethod(
+        this, [this, code, error] { Finished(code, error); }, Qt::QueuedConnection);
+  });
+}
+
+void SessionPage::StopAndWait() {
+  if (!worker_.joinable()) return;
+  interrupted_ = true;
+  worker_.join();
+  finished_ = true;
+  SetRunning(false);
+}
+
+void SessionPage::PressKey(int key) {
+  if (!running()) {
+    error_->setText("No session is running: start one first.");
+    return;
+  }
+  const OperatorIntent intent = ui::MapKey(key, state_);
+  const char* what = "that key";
+  for (const ui::KeyBinding& binding : ui::KeyLegend()) {
+    if (binding.key == key) what = binding.label;
+  }
+  if (intent == OperatorIntent::kNone) {
+    message_->setText(QString("'%1' does nothing now (%2): %3")
+                          .arg(what)
+                          .arg(StateName(state_))
+                          .arg(state_ == ui::RunnerState::kTrial ||
+                                       state_ == ui::RunnerState::kRest ||
+                                       state_ == ui::RunnerState::kCountdown
+                                   ? "pause or abort the trial first"
+                                   : "see the keys the state allows"));
+    return;
+  }
+  if (intent == OperatorIntent::kAbortTrial &&
+      !dialogs_.confirm(this, "Abort the trial",
+                        "Abort the running trial? It is kept as aborted and runs again as the "
+                        "next attempt.")) {
+    return;
+  }
+  if (intent == OperatorIntent::kQuit &&
+      !dialogs_.confirm(this, "End the session",
+                        "End the session now? What was not run stays due (resume it later).")) {
+    return;
+  }
+  if (intent == OperatorIntent::kAddNote) {
+    const std::optional<QString> text =
+        dialogs_.ask_text(this, "Add a note", "Note (empty: a marker at this moment):");
+    if (!text) return;
+    if (!text->trimmed().isEmpty()) {
+      view_->PostNote(text->trimmed().toStdString());
+      return;
+    }
+  }
+  view_->Post(intent);
+}
+
+void SessionPage::ShowFrame() {
+  std::optional<StationView::Frame> frame = view_->TakeFrame();
+  if (!frame) return;
+  const ui::ConsoleStatus& s = frame->status;
+  state_ = s.runner_state;
+  heading_->setText(StatusHeading(s));
+  state_label_->setText(StateName(s.runner_state));
+  trial_->setText(StatusTrial(s));
+  figures_->setText(StatusFigures(s));
+  device_mode_->setText(QString("Device: %1").arg(QString::fromStdString(s.device_mode)));
+  if (!s.fault_text.empty()) message_->setText(QString::fromStdString(s.fault_text));
+  QString setup;
+  for (const std::string& line : s.setup_checklist) setup += QString::fromStdString(line) + "\n";
+  setup += QString::fromStdString(s.setup_prompt);
+  setup_->setText(setup.trimmed());
+  // A key's button is live where the console's key would act (ui::MapKey).
+  for (std::size_t i = 0; i < key_buttons_.size(); ++i) {
+    key_buttons_[i]->setEnabled(ui::MapKey(ui::KeyLegend()[i].key, state_) !=
+                                OperatorIntent::kNone);
+  }
+  participant_->SetFrame(frame->participant);
+  console_image_->setPixmap(
+      QPixmap::fromImage(frame->console)
+          .scaled(console_image_->size(), Qt::KeepAspectRatio, Qt::SmoothTransformation));
+}
+
+void SessionPage::AppendLog(const QString& line) {
+  log_->appendPlainText(line);
+  if (line.startsWith("runner: ")) message_->setText(line.mid(8));
+}
+
+void SessionPage::Finished(int exit_code, const QString& error) {
+  ShowFrame();
+  if (worker_.joinable()) worker_.join();
+  SetRunning(false);
+  if (!error.isEmpty()) {
+    error_->setText(error);
+  } else if (exit_code == kExitEndedEarly) {
+    error_->setText("The session ended early; it stays due (resume it from Today).");
+  } else if (exit_code == kExitNotStored) {
+    error_->setText(
+        "Trials ran that are not stored (see the log): free disk space, then resume the session "
+        "from Today.");
+  }
+  state_ = ui::RunnerState::kDone;
+  if (on_finished) on_finished(exit_code, error);
+}
+
+void SessionPage::SetRunning(bool running) {
+  active_ = running;
+  form_->setEnabled(!running);
+  for (QPushButton* button : key_buttons_) button->setEnabled(running);
+}
+
+void SessionPage::closeEvent(QCloseEvent* event) {
+  participant_->close();
+  QWidget::closeEvent(event);
+}
+
+}  // namespace hsc::app::station

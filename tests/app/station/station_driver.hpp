@@ -1,0 +1,120 @@
+#pragma once
+
+// Driving the station's window as an operator would, for its tests: fields filled by their
+// object names, buttons clicked, events processed until the window shows what is awaited; the
+// dialogs answered by the test (every question it was asked is kept).
+
+#include <QAbstractButton>
+#include <QApplication>
+#include <QCheckBox>
+#include <QComboBox>
+#include <QDoubleSpinBox>
+#include <QElapsedTimer>
+#include <QLabel>
+#include <QLineEdit>
+#include <QSpinBox>
+#include <QTest>
+#include <deque>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "hsc/app/station/station_window.hpp"
+
+namespace hsc::app::station::test {
+
+/// Answers the station's questions: yes to every confirmation (or `confirm_answer`), and the
+/// queued texts in order.
+struct Answers {
+  std::vector<QString> questions;
+  std::deque<QString> texts;
+  bool confirm_answer = true;
+
+  StationDialogs Dialogs() {
+    StationDialogs d;
+    d.confirm = [this](QWidget*, const QString&, const QString& question) {
+      questions.push_back(question);
+      return confirm_answer;
+    };
+    d.ask_text = [this](QWidget*, const QString&, const QString& label) -> std::optional<QString> {
+      questions.push_back(label);
+      if (texts.empty()) return std::nullopt;
+      QString text = texts.front();
+      texts.pop_front();
+      return text;
+    };
+    return d;
+  }
+};
+
+template <typename T>
+T* Find(QWidget& window, const char* name) {
+  T* widget = window.findChild<T*>(name);
+  if (widget == nullptr) throw std::runtime_error(std::string("no widget named ") + name);
+  return widget;
+}
+
+inline void Click(QWidget& window, const char* name) {
+  QTest::mouseClick(Find<QAbstractButton>(window, name), Qt::LeftButton);
+}
+
+inline void Type(QWidget& window, const char* name, const QString& text) {
+  QLineEdit* edit = Find<QLineEdit>(window, name);
+  edit->clear();
+  QTest::keyClicks(edit, text);
+}
+
+inline void Choose(QWidget& window, const char* name, const QString& data) {
+  QComboBox* combo = Find<QComboBox>(window, name);
+  const int index = combo->findData(data);
+  combo->setCurrentIndex(index >= 0 ? index : combo->findText(data));
+}
+
+inline QString Text(QWidget& window, const char* name) {
+  return Find<QLabel>(window, name)->text();
+}
+
+/// Processes events until `done` or `timeout_ms`; false on timeout.
+inline bool WaitFor(const std::function<bool()>& done, int timeout_ms = 60000) {
+  return QTest::qWaitFor(done, timeout_ms);
+}
+
+/// The session page's fields for a fast run: the simulated arm in this program, lockstep, a
+/// synthetic participant.
+inline void SimulatedLockstep(QWidget& window, const QString& model) {
+  Choose(window, "session_device", "inprocess");
+  Choose(window, "session_clock", "lockstep");
+  Type(window, "session_participant_model", model);
+}
+
+/// Runs the session as an operator at the console does: Space when the live view waits for
+/// them (a set-up step, the start, a set break), `during_trial` once when the first trial runs.
+/// Returns false when it did not end in time.
+inline bool OperateSession(StationWindow& window, const std::function<void()>& during_trial) {
+  bool trial_seen = false;
+  QString last_pressed;
+  QElapsedTimer since_press;
+  since_press.start();
+  return WaitFor([&] {
+    if (!window.session_page().running()) return true;
+    const QString state = Text(window, "live_state");
+    const QString setup = Text(window, "live_setup");
+    const QString moment = state + "|" + setup + "|" + Text(window, "live_heading");
+    const bool waiting = setup.contains("Space / S: done") || state == "READY" ||
+                         state == "SET BREAK" || state == "PAUSED";
+    // Once per thing awaited; again if it still waits half a second later (a key the state
+    // machine refused while the robot was still re-homing).
+    if (waiting && (moment != last_pressed || since_press.elapsed() > 500)) {
+      window.session_page().PressKey(' ');
+      last_pressed = moment;
+      since_press.restart();
+    }
+    if (state == "TRIAL RUNNING" && !trial_seen) {
+      trial_seen = true;
+      if (during_trial) during_trial();
+    }
+    return false;
+  });
+}
+
+}  // namespace hsc::app::station::test

@@ -1,0 +1,255 @@
+// The operator station driven as a person would, on the offscreen platform: a clinic day from
+// the enrolments to the export, checked in the database afterwards.
+
+#include "hsc/app/station/station_window.hpp"
+
+#include <gtest/gtest.h>
+
+#include <QPlainTextEdit>
+#include <QProgressBar>
+#include <QTableWidget>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "hsc/app/cli/station.hpp"
+#include "hsc/app/cli/station_commands.hpp"
+#include "hsc/app/station/participant_window.hpp"
+#include "hsc/storage/database.hpp"
+#include "hsc/tests/app/cli/station_fixture.hpp"
+#include "hsc/tests/app/station/station_driver.hpp"
+
+namespace hsc::app::station {
+namespace {
+
+using app::test::Station;
+using test::Answers;
+using test::Click;
+using test::Find;
+using test::Text;
+using test::Type;
+using test::WaitFor;
+
+int LineCount(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  int lines = 0;
+  for (std::string line; std::getline(in, line);) ++lines;
+  return lines;
+}
+
+// The message `hsc enroll` gives for the same answers (nothing is written when it refuses).
+std::string CliEnrolError(EnrollOptions options) {
+  std::ostringstream out;
+  try {
+    RunEnroll(options, out);
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+void EnrolOnTheForm(StationWindow& window, const QString& code, int age) {
+  window.tabs().setCurrentIndex(1);
+  Type(window, "enrol_code", code);
+  Find<QSpinBox>(window, "enrol_age")->setValue(age);
+  Type(window, "enrol_consent_version", "demo-consent-1.0");
+  Click(window, "enrol_save");
+}
+
+TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
+  Station station;
+  Answers answers;
+  StationWindow window({station.db, "therapist", "station-1"}, answers.Dialogs());
+  window.show();
+
+  // Enrolment: a 60-year-old is refused with the command line's words; then two are enrolled
+  // and their group shown only once saved.
+  EXPECT_TRUE(Text(window, "enrol_result").isEmpty());
+  EnrolOnTheForm(window, "P09", 60);
+  EnrollOptions refused = station.Candidate("P09");
+  refused.age = 60;
+  EXPECT_EQ(Text(window, "enrol_error").toStdString(), CliEnrolError(refused));
+  EXPECT_TRUE(Text(window, "enrol_result").isEmpty()) << "nothing allocated";
+  for (const QString code : {"P01", "P02"}) {
+    EnrolOnTheForm(window, code, 30);
+    EXPECT_TRUE(Text(window, "enrol_error").isEmpty()) << Text(window, "enrol_error").toStdString();
+    EXPECT_TRUE(Text(window, "enrol_result").contains("enrolled '" + code + "'"));
+    EXPECT_TRUE(Text(window, "enrol_result").contains(": group ")) << "the demo is unblinded";
+  }
+
+  // Today: both due for session 1.
+  auto* today = Find<QTableWidget>(window, "today_table");
+  ASSERT_EQ(today->rowCount(), 2);
+  EXPECT_EQ(today->item(0, 1)->text(), "P01");
+  EXPECT_TRUE(today->item(0, 4)->text().startsWith("due today"));
+
+  // P01 at the console's keys: every set-up step confirmed, start, a typed note in a trial.
+  today->selectRow(0);
+  Click(window, "today_run");
+  EXPECT_EQ(window.tabs().currentWidget(), &window.session_page());
+  test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  Click(window, "session_start");
+  ASSERT_TRUE(window.session_page().running()) << Text(window, "session_error").toStdString();
+  answers.texts.push_back("participant reports a tired shoulder");
+  ASSERT_TRUE(test::OperateSession(window, [&] { window.session_page().PressKey('n'); }));
+  EXPECT_TRUE(Text(window, "session_error").isEmpty())
+      << Text(window, "session_error").toStdString();
+  EXPECT_EQ(Text(window, "live_state"), "SESSION OVER");
+  EXPECT_FALSE(window.session_page().participant_window().frame().isNull());
+
+  // P02 scripted (start and continue without the keys).
+  today->selectRow(0);
+  EXPECT_EQ(today->item(0, 1)->text(), "P02") << "P01 is done";
+  Click(window, "today_run");
+  Find<QCheckBox>(window, "session_unattended")->setChecked(true);
+  Click(window, "session_start");
+  ASSERT_TRUE(WaitFor([&] { return !window.session_page().running(); }));
+  EXPECT_TRUE(Text(window, "session_error").isEmpty())
+      << Text(window, "session_error").toStdString();
+  EXPECT_EQ(today->rowCount(), 0) << "the demo has one session";
+
+  // End of day: the export and the report figures, with the progress at its end.
+  const std::filesystem::path export_dir = station.dir / "export";
+  Type(window, "export_dir", QString::fromStdString(export_dir.string()));
+  Click(window, "export_start");
+  ASSERT_TRUE(WaitFor([&] { return !window.exporting(); }));
+  EXPECT_TRUE(Text(window, "export_error").isEmpty()) << Text(window, "export_error").toStdString();
+  auto* progress = Find<QProgressBar>(window, "export_progress");
+  EXPECT_EQ(progress->value(), progress->maximum());
+  EXPECT_EQ(LineCount(export_dir / "trials.csv"), 1 + 18) << "a header and 2 x 9 trials";
+  int figures = 0;
+  for (const auto& f : std::filesystem::directory_iterator(export_dir / "report")) {
+    figures += f.path().extension() == ".png" ? 1 : 0;
+  }
+  EXPECT_GT(figures, 0);
+
+  // The database: both sessions complete with every trial, the note where it was typed, the
+  // set-up confirmed by the operator for P01 and scripted for P02.
+  storage::Database db = OpenStation(station.db, "test");
+  const StudyContext study = LoadStudy(db, "");
+  for (const char* code : {"P01", "P02"}) {
+    const auto p = db.FindParticipant(study.study.id, code);
+    ASSERT_TRUE(p);
+    const auto sessions = db.ListSessions(p->id);
+    ASSERT_EQ(sessions.size(), 1u) << code;
+    EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
+    EXPECT_EQ(sessions[0].station, "station-1");
+    EXPECT_EQ(sessions[0].operator_name, "therapist");
+    int complete = 0;
+    for (const auto& t : db.ListTrialsOfSession(sessions[0].id)) {
+      complete += t.status == core::TrialStatus::kComplete ? 1 : 0;
+    }
+    EXPECT_EQ(complete, 9) << code;
+    int setup_steps = 0;
+    int scripted_steps = 0;
+    int notes = 0;
+    for (const storage::AuditEvent& e : db.ListEvents()) {
+      if (e.session_id != sessions[0].id) continue;
+      if (e.what.rfind("session setup: ", 0) == 0) {
+        ++setup_steps;
+        scripted_steps += e.who.find("scripted") != std::string::npos ? 1 : 0;
+        EXPECT_EQ(e.who.rfind("operator:therapist", 0), 0u) << e.who;
+      }
+      if (e.what == "note") {
+        ++notes;
+        EXPECT_EQ(e.why.rfind("participant reports a tired shoulder (at set 1, trial 1", 0), 0u)
+            << e.why;
+      }
+    }
+    EXPECT_EQ(setup_steps, 4) << code;
+    EXPECT_EQ(scripted_steps, std::string(code) == "P01" ? 0 : 4) << code;
+    EXPECT_EQ(notes, std::string(code) == "P01" ? 1 : 0) << code;
+  }
+}
+
+TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothingRuns) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  Answers answers;
+  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  window.session_page().Select("P01", false);
+  test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  Find<QDoubleSpinBox>(window, "session_arm_mass")->setValue(-1.0);
+  SessionRunOptions cli = window.session_page().OptionsFromFields();
+  cli.view = nullptr;
+  cli.display = "none";
+  std::string expected;
+  try {
+    RunSession(cli, out);
+  } catch (const std::exception& e) {
+    expected = e.what();
+  }
+  ASSERT_FALSE(expected.empty());
+  Click(window, "session_start");
+  ASSERT_TRUE(WaitFor([&] { return !window.session_page().running(); }));
+  EXPECT_EQ(Text(window, "session_error").toStdString(), expected);
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  EXPECT_TRUE(db.ListSessions(p->id).empty());
+}
+
+TEST(StationWindow, ClosingTheWindowMidTrialAsksThenStopsTheSessionSafely) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  Answers answers;
+  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  window.show();
+  window.session_page().Select("P01", false);
+  test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  Find<QCheckBox>(window, "session_unattended")->setChecked(true);
+  Click(window, "session_start");
+  ASSERT_TRUE(WaitFor([&] { return Text(window, "live_state") == "TRIAL RUNNING"; }));
+
+  // Asked, and "no" keeps it running.
+  answers.confirm_answer = false;
+  EXPECT_FALSE(window.close());
+  EXPECT_TRUE(window.session_page().running());
+  ASSERT_EQ(answers.questions.size(), 1u);
+  EXPECT_TRUE(answers.questions[0].contains("A session is running"));
+  answers.confirm_answer = true;
+  EXPECT_TRUE(window.close());
+  EXPECT_FALSE(window.session_page().running());
+
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  const auto sessions = db.ListSessions(p->id);
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete) << "it stays due";
+  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  ASSERT_FALSE(trials.empty());
+  EXPECT_LT(trials.size(), 9u);
+  for (const auto& t : trials) EXPECT_NE(t.status, core::TrialStatus::kRunning);
+}
+
+TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
+  Station station;
+  Answers answers;
+  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  std::string expected;
+  {
+    storage::Database held = OpenStation(station.db, "another hsc");
+    try {
+      OpenStation(station.db, "hsc station");
+    } catch (const std::exception& e) {
+      expected = e.what();
+    }
+    window.Refresh();
+    EXPECT_EQ(Text(window, "today_error").toStdString(), expected);
+  }
+  ASSERT_FALSE(expected.empty());
+  window.Refresh();
+  EXPECT_TRUE(Text(window, "today_error").isEmpty());
+}
+
+}  // namespace
+}  // namespace hsc::app::station
+
+int main(int argc, char** argv) {
+  // The offscreen platform: no display needed (the screenshots are station_screens_test's).
+  qputenv("QT_QPA_PLATFORM", "offscreen");
+  QApplication application(argc, argv);
+  ::testing::InitGoogleTest(&argc, argv);
+  return RUN_ALL_TESTS();
+}
