@@ -335,6 +335,7 @@ void SessionPage::BuildLive(QWidget* live) {
 
 void SessionPage::Select(const QString& code, bool resume) {
   code_->setCurrentText(code);
+  selected_code_ = code;
   resume_ = resume;
 }
 
@@ -356,7 +357,8 @@ SessionRunOptions SessionPage::OptionsFromFields() const {
   o.auto_start = unattended_->isChecked();
   o.operator_name = options_.operator_name;
   o.station = options_.station;
-  o.resume = resume_;
+  // Resumed when Today said it was interrupted (and the code is still the one chosen there).
+  o.resume = resume_ && code_->currentText().trimmed() == selected_code_;
   o.display = "station";
   o.view = view_.get();
   return o;

@@ -116,6 +116,7 @@ class SessionPage : public QWidget {
   std::atomic<bool> interrupted_{false};
   ui::RunnerState state_ = ui::RunnerState::kReady;
   bool resume_ = false;
+  QString selected_code_;
 
   QComboBox* code_ = nullptr;
   QComboBox* device_ = nullptr;

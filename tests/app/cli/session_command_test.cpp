@@ -11,7 +11,9 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 
+#include "hsc/app/cli/session_display.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/base/utc_time.hpp"
 #include "hsc/storage/database.hpp"
@@ -234,6 +236,72 @@ TEST(SessionCommand, TheSetUpTheDeviceAcknowledgedIsStoredWithTheSessionAndAudit
     EXPECT_EQ(parameters["device"]["arm_mass_kg"], 3.25);
     EXPECT_EQ(parameters["device"]["limit_x_max_m"], 0.35);
   }
+}
+
+// A view as an operator at a window: the start key whenever the console waits for one (a set-up
+// step, the start, a set break), and one typed note in the first trial.
+class OperatorAtAView : public SessionView {
+ public:
+  void Show(const ui::ConsoleStatus& status, const ui::Image& participant,
+            const ui::Image& console) override {
+    ++frames;
+    drawn = drawn || (!participant.empty() && !console.empty());
+    const bool waiting = status.setup_prompt.find("Space / S: done") != std::string::npos ||
+                         status.runner_state == ui::RunnerState::kReady ||
+                         status.runner_state == ui::RunnerState::kSetBreak;
+    // One key per frame while it waits, as a person pressing until the console moves on.
+    if (waiting) pending_.push_back(OperatorIntent::kStartOrContinue);
+    if (status.runner_state == ui::RunnerState::kTrial && !noted_) {
+      notes_.push_back("participant yawns");
+      noted_ = true;
+    }
+  }
+  std::vector<OperatorIntent> TakeIntents() override { return std::exchange(pending_, {}); }
+  std::vector<std::string> TakeNotes() override { return std::exchange(notes_, {}); }
+
+  int frames = 0;
+  bool drawn = false;
+
+ private:
+  std::vector<OperatorIntent> pending_;
+  std::vector<std::string> notes_;
+  bool noted_ = false;
+};
+
+TEST(SessionCommand, AViewGetsEveryScreenAndItsKeysAndNotesReachTheSessionAsTheConsolesDo) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  SessionRunOptions options = InProcess(station, "P01");
+  options.auto_start = false;
+  options.display = "station";
+  OperatorAtAView view;
+  options.view = &view;
+  ASSERT_EQ(RunSession(options, out), 0) << out.str();
+  EXPECT_GT(view.frames, 9) << "a frame at least per trial";
+  EXPECT_TRUE(view.drawn);
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  const std::vector<storage::SessionRecord> sessions = db.ListSessions(p->id);
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
+  EXPECT_EQ(nlohmann::json::parse(sessions[0].setup.extra_json)["display"], "station");
+  int steps = 0;
+  int notes = 0;
+  for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
+    if (e.what.rfind("session setup: ", 0) == 0) {
+      ++steps;
+      EXPECT_EQ(e.who, "operator:operator") << "confirmed, not scripted";
+      EXPECT_EQ(e.why.rfind("confirmed on the console: ", 0), 0u) << e.why;
+    }
+    if (e.what == "note") {
+      ++notes;
+      EXPECT_EQ(e.why.rfind("participant yawns (at set 1, trial 1, attempt 1, trial time ", 0), 0u)
+          << e.why;
+    }
+  }
+  EXPECT_EQ(steps, 4);
+  EXPECT_EQ(notes, 1);
 }
 
 TEST(SessionCommand, ASetUpTheDeviceRefusesStopsBeforeAnyTrialAndWritesNothing) {

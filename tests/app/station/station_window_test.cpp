@@ -189,7 +189,7 @@ TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothin
   EXPECT_TRUE(db.ListSessions(p->id).empty());
 }
 
-TEST(StationWindow, ClosingTheWindowMidTrialAsksThenStopsTheSessionSafely) {
+TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayResumesIt) {
   Station station;
   std::ostringstream out;
   RunEnroll(station.Candidate("P01"), out);
@@ -212,15 +212,46 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksThenStopsTheSessionSafely) {
   EXPECT_TRUE(window.close());
   EXPECT_FALSE(window.session_page().running());
 
+  std::size_t trials_before = 0;
+  {
+    storage::Database db = OpenStation(station.db, "test");
+    const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+    const auto sessions = db.ListSessions(p->id);
+    ASSERT_EQ(sessions.size(), 1u);
+    EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete) << "it stays due";
+    const auto trials = db.ListTrialsOfSession(sessions[0].id);
+    ASSERT_FALSE(trials.empty());
+    EXPECT_LT(trials.size(), 9u);
+    for (const auto& t : trials) EXPECT_NE(t.status, core::TrialStatus::kRunning);
+    EXPECT_EQ(trials.back().status, core::TrialStatus::kAborted) << "the trial it stopped";
+    trials_before = trials.size();
+  }
+
+  // The next day's station: Today says it was interrupted, and it resumes from there.
+  StationWindow next({station.db, "therapist", ""}, answers.Dialogs());
+  auto* today = Find<QTableWidget>(next, "today_table");
+  ASSERT_EQ(today->rowCount(), 1);
+  EXPECT_TRUE(today->item(0, 4)->text().contains("interrupted earlier, it resumes"))
+      << today->item(0, 4)->text().toStdString();
+  today->selectRow(0);
+  Click(next, "today_run");
+  test::SimulatedLockstep(next, "synthetic:skill=0.5,seed=3");
+  Find<QCheckBox>(next, "session_unattended")->setChecked(true);
+  Click(next, "session_start");
+  ASSERT_TRUE(WaitFor([&] { return !next.session_page().running(); }));
+  EXPECT_TRUE(Text(next, "session_error").isEmpty()) << Text(next, "session_error").toStdString();
   storage::Database db = OpenStation(station.db, "test");
   const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
   const auto sessions = db.ListSessions(p->id);
-  ASSERT_EQ(sessions.size(), 1u);
-  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete) << "it stays due";
-  const auto trials = db.ListTrialsOfSession(sessions[0].id);
-  ASSERT_FALSE(trials.empty());
-  EXPECT_LT(trials.size(), 9u);
-  for (const auto& t : trials) EXPECT_NE(t.status, core::TrialStatus::kRunning);
+  ASSERT_EQ(sessions.size(), 2u);
+  EXPECT_EQ(sessions[1].status, storage::SessionStatus::kComplete);
+  int complete = 0;
+  for (const auto& session : sessions) {
+    for (const auto& t : db.ListTrialsOfSession(session.id)) {
+      complete += t.status == core::TrialStatus::kComplete ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(complete, 9) << "each planned trial once complete, after " << trials_before;
 }
 
 TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
