@@ -37,7 +37,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "hsc-trainer 0.1.0");
 
   std::vector<SubCommand> commands = AddSubCommands(app, &g_interrupted);
-  commands.push_back(hsc::app::station::AddStationCommand(app));
+  commands.push_back(hsc::app::station::AddStationCommand(app, &g_interrupted));
 
   try {
     app.parse(argc, argv);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <atomic>
 #include <fstream>
 #include <optional>
 #include <string>
@@ -67,6 +68,12 @@ TEST(StationCommand, NoScreenToOpenTheWindowOnIsSaidInWordsBeforeAnyWindow) {
   const ScopedEnv wayland("WAYLAND_DISPLAY", nullptr);
   const std::string error = ErrorOf({station.db, "operator", ""});
   EXPECT_NE(error.find("needs a screen: DISPLAY is not set"), std::string::npos) << error;
+}
+
+TEST(StationCommand, ASignalClosesTheWindowAndTheCommandEnds) {
+  app::test::Station station;
+  const std::atomic<bool> interrupted{true};
+  EXPECT_EQ(RunStation({station.db, "operator", ""}, &interrupted), 0);
 }
 
 }  // namespace
