@@ -38,7 +38,7 @@ int LineCount(const std::filesystem::path& file) {
 }
 
 // The message `hsc enroll` gives for the same answers (nothing is written when it refuses).
-std::string CliEnrolError(EnrollOptions options) {
+std::string CliEnrolError(const EnrollOptions& options) {
   std::ostringstream out;
   try {
     RunEnroll(options, out);
