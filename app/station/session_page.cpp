@@ -9,12 +9,12 @@
 #include <QGroupBox>
 #include <QGuiApplication>
 #include <QHBoxLayout>
+#include <QKeyEvent>
 #include <QLabel>
 #include <QLineEdit>
 #include <QPlainTextEdit>
 #include <QPushButton>
 #include <QScreen>
-#include <QShortcut>
 #include <QSpinBox>
 #include <QVBoxLayout>
 #include <cmath>
@@ -113,6 +113,20 @@ QLabel* LargeLabel(int point_size, const char* object_name, bool bold = false) {
 // The console key of a button: its binding's code (ui::KeyLegend).
 constexpr int kEscape = 27;
 
+// Qt's key as the console's key code (a waitKey code: a lower-case letter, space, Esc), for
+// the keys of the console's legend only; -1 for any other.
+int ConsoleKey(int qt_key) {
+  int key = -1;
+  if (qt_key == Qt::Key_Space) key = ' ';
+  if (qt_key == Qt::Key_Escape) key = kEscape;
+  if (qt_key >= Qt::Key_A && qt_key <= Qt::Key_Z) key = 'a' + (qt_key - Qt::Key_A);
+  if (key == 's' || key == kEscape) return key;
+  for (const ui::KeyBinding& binding : ui::KeyLegend()) {
+    if (binding.key == key) return key;
+  }
+  return -1;
+}
+
 }  // namespace
 
 QString StatusHeading(const ui::ConsoleStatus& s) {
@@ -151,10 +165,12 @@ SessionPage::SessionPage(SessionPageOptions options, StationDialogs dialogs, QWi
   auto* layout = new QHBoxLayout(this);
   form_ = new QWidget;
   BuildForm(form_);
-  auto* live = new QWidget;
-  BuildLive(live);
+  live_ = new QWidget;
+  live_->setObjectName("live_view");
+  live_->setFocusPolicy(Qt::StrongFocus);
+  BuildLive(live_);
   layout->addWidget(form_, 0);
-  layout->addWidget(live, 1);
+  layout->addWidget(live_, 1);
   view_ = std::make_unique<StationView>([this] {
     QMetaObject::invokeMethod(
         this, [this] { ShowFrame(); }, Qt::QueuedConnection);
@@ -284,18 +300,9 @@ void SessionPage::BuildLive(QWidget* live) {
     connect(button, &QPushButton::clicked, this, [this, key] { PressKey(key); });
     keys->addWidget(button, 0, column++);
     key_buttons_.push_back(button);
-    auto* shortcut = new QShortcut(QKeySequence(QChar(key).toUpper()), live);
-    shortcut->setContext(Qt::WidgetWithChildrenShortcut);
-    connect(shortcut, &QShortcut::activated, this, [this, key] { PressKey(key); });
   }
-  for (const auto& [sequence, key] : {std::pair<QKeySequence, int>{Qt::Key_Space, ' '},
-                                      {QKeySequence(Qt::Key_S), 's'},
-                                      {QKeySequence(Qt::Key_Escape), kEscape}}) {
-    auto* shortcut = new QShortcut(sequence, live);
-    shortcut->setContext(Qt::WidgetWithChildrenShortcut);
-    const int code = key;
-    connect(shortcut, &QShortcut::activated, this, [this, code] { PressKey(code); });
-  }
+  // The console's keys on the live view (SessionPage::eventFilter).
+  live->installEventFilter(this);
   layout->addLayout(keys);
 
   auto* screens = new QHBoxLayout;
@@ -382,6 +389,8 @@ void SessionPage::Start() {
   interrupted_ = false;
   SetRunning(true);
   participant_->show();
+  // The console's keys act on the live view: it has the focus once the session starts.
+  live_->setFocus();
   worker_ = std::thread([this, options] {
     LineStream out([this](const std::string& line) {
       const QString text = QString::fromStdString(line);
@@ -506,6 +515,18 @@ void SessionPage::SetRunning(bool running) {
   active_ = running;
   form_->setEnabled(!running);
   for (QPushButton* button : key_buttons_) button->setEnabled(running);
+}
+
+bool SessionPage::eventFilter(QObject* watched, QEvent* event) {
+  if (watched == live_ && event->type() == QEvent::KeyPress) {
+    const auto* key_event = static_cast<QKeyEvent*>(event);
+    const int key = ConsoleKey(key_event->key());
+    if (key >= 0 && key_event->modifiers() == Qt::NoModifier) {
+      PressKey(key);
+      return true;
+    }
+  }
+  return QWidget::eventFilter(watched, event);
 }
 
 void SessionPage::closeEvent(QCloseEvent* event) {

@@ -97,6 +97,8 @@ class SessionPage : public QWidget {
 
  protected:
   void closeEvent(QCloseEvent* event) override;
+  /// The console's keys while the live view has the focus, as PressKey.
+  bool eventFilter(QObject* watched, QEvent* event) override;
 
  private:
   void BuildForm(QWidget* form);
@@ -133,6 +135,7 @@ class SessionPage : public QWidget {
   QCheckBox* unattended_ = nullptr;
   QPushButton* start_ = nullptr;
   QWidget* form_ = nullptr;
+  QWidget* live_ = nullptr;
   QLabel* error_ = nullptr;
   QLabel* heading_ = nullptr;
   QLabel* state_label_ = nullptr;

@@ -74,9 +74,18 @@ inline QString Text(QWidget& window, const char* name) {
   return Find<QLabel>(window, name)->text();
 }
 
-/// Processes events until `done` or `timeout_ms`; false on timeout.
+/// Processes events until `done` or `timeout_ms`; false on timeout. `done` is asked at least
+/// every 20 ms of processing (QTest::qWaitFor processes for as long as events keep coming, and
+/// a session's frames keep coming).
 inline bool WaitFor(const std::function<bool()>& done, int timeout_ms = 60000) {
-  return QTest::qWaitFor(done, timeout_ms);
+  QElapsedTimer waited;
+  waited.start();
+  while (!done()) {
+    if (waited.elapsed() > timeout_ms) return false;
+    QCoreApplication::processEvents(QEventLoop::AllEvents, 20);
+    QCoreApplication::sendPostedEvents(nullptr, QEvent::DeferredDelete);
+  }
+  return true;
 }
 
 /// The session page's fields for a fast run: the simulated arm in this program, lockstep, a

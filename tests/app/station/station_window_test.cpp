@@ -8,6 +8,7 @@
 #include <QPlainTextEdit>
 #include <QProgressBar>
 #include <QTableWidget>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -160,6 +161,63 @@ TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
     EXPECT_EQ(scripted_steps, std::string(code) == "P01" ? 0 : 4) << code;
     EXPECT_EQ(notes, std::string(code) == "P01" ? 1 : 0) << code;
   }
+}
+
+TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  Answers answers;
+  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  window.show();
+  window.activateWindow();
+  window.tabs().setCurrentWidget(&window.session_page());
+  window.session_page().Select("P01", false);
+  test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  Click(window, "session_start");
+  QWidget* live = Find<QWidget>(window, "live_view");
+  ASSERT_TRUE(WaitFor([&] { return live->hasFocus(); }, 5000)) << "the keys go to the live view";
+  // Space for each set-up step and the start, P in the first trial, then Q (asked, yes).
+  bool paused = false;
+  QString last;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        if (!window.session_page().running()) return true;
+        const QString state = Text(window, "live_state");
+        const QString moment = state + Text(window, "live_setup");
+        if (state == "TRIAL RUNNING" && !paused) {
+          QTest::keyClick(live, Qt::Key_P);
+          paused = true;
+        } else if (state == "PAUSED" && moment != last) {
+          QTest::keyClick(live, Qt::Key_Q);
+        } else if (!paused && moment != last && (state == "READY")) {
+          QTest::keyClick(live, Qt::Key_Space);
+        }
+        last = moment;
+        return false;
+      },
+      15000));
+  ASSERT_TRUE(paused) << Text(window, "live_state").toStdString() << " | "
+                      << Text(window, "live_setup").toStdString() << " | "
+                      << Text(window, "live_message").toStdString();
+  ASSERT_FALSE(answers.questions.empty());
+  EXPECT_TRUE(answers.questions.back().contains("End the session now?"));
+  EXPECT_TRUE(Text(window, "session_error").contains("ended early"))
+      << Text(window, "session_error").toStdString();
+
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  const auto sessions = db.ListSessions(p->id);
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete);
+  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  ASSERT_EQ(trials.size(), 1u) << "paused in the first trial";
+  EXPECT_EQ(trials[0].status, core::TrialStatus::kAborted) << "a pause aborts the trial";
+  int confirmed = 0;
+  for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
+    confirmed += e.what.rfind("session setup: ", 0) == 0 && e.who == "operator:therapist" ? 1 : 0;
+  }
+  EXPECT_EQ(confirmed, 4) << "each set-up step confirmed with Space";
 }
 
 TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothingRuns) {
