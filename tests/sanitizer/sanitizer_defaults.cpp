@@ -21,7 +21,9 @@ const char* __ubsan_default_options() {
 
 // LeakSanitizer suppressions for third-party code only; never for our own leaks.
 const char* __lsan_default_suppressions() {
-  return "";
+  // Qt 5's offscreen platform plugin (the station's tests) keeps its screen and cursor objects
+  // until exit without freeing them.
+  return "leak:libqoffscreen.so\n";
 }
 
 }  // extern "C"
