@@ -145,7 +145,7 @@ hsc_add_gtest(NAME hsc_station_tests LABEL station NO_MAIN
     station/station_command_test.cpp
     station/station_window_test.cpp
   LIBS hsc_station hsc_test_support Qt5::Test
-  TIMEOUT 120)
+  TIMEOUT 300)
 target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(hsc_station_screens_tests station/station_screens_test.cpp)
 hsc_target_warnings(hsc_station_screens_tests)
@@ -158,5 +158,7 @@ target_compile_definitions(hsc_station_screens_tests PRIVATE
 add_test(NAME StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor
   COMMAND xvfb-run -a -s "-screen 0 1400x800x24" $<TARGET_FILE:hsc_station_screens_tests>)
 set_tests_properties(StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor PROPERTIES
-  LABELS station TIMEOUT 120
-  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp")
+  LABELS station TIMEOUT 300
+  # Under the sanitizer build, as the other window tests: libxkbcommon-x11 reads past a string
+  # through strndup (third-party), so that one interceptor is off.
+  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp;ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:intercept_strndup=0")

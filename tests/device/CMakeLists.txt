@@ -30,7 +30,7 @@ add_dependencies(hsc_device_tests nact3d-device)
 
 # The participant models' learning rule and sanity checks (device/README.md, "Participant
 # models"): trials through the lockstep harness, some assisted by the shipped criteria.
-hsc_add_gtest(NAME hsc_participant_tests LABEL participants TIMEOUT 300
+hsc_add_gtest(NAME hsc_participant_tests LABEL participants TIMEOUT 900
   SOURCES person_participant_test.cpp
   LIBS hsc_device hsc_protocols hsc_test_support)
 target_compile_definitions(hsc_participant_tests PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")

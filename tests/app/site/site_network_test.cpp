@@ -185,11 +185,14 @@ class LinkCapture {
  private:
   void Keep(const unsigned char* frame, std::size_t size) {
     if (size < sizeof(ether_header) + sizeof(iphdr) + sizeof(udphdr)) return;
-    const auto* ether = reinterpret_cast<const ether_header*>(frame);
-    if (ntohs(ether->ether_type) != ETHERTYPE_IP) return;
-    const auto* ip = reinterpret_cast<const iphdr*>(frame + sizeof(ether_header));
-    if (ip->protocol != IPPROTO_UDP) return;
-    const std::size_t udp_at = sizeof(ether_header) + ip->ihl * 4u;
+    // Copied out: a captured frame's headers need not be aligned for their structs.
+    ether_header ether{};
+    std::memcpy(&ether, frame, sizeof ether);
+    if (ntohs(ether.ether_type) != ETHERTYPE_IP) return;
+    iphdr ip{};
+    std::memcpy(&ip, frame + sizeof(ether_header), sizeof ip);
+    if (ip.protocol != IPPROTO_UDP) return;
+    const std::size_t udp_at = sizeof(ether_header) + ip.ihl * 4u;
     const std::size_t payload_at = udp_at + sizeof(udphdr);
     if (payload_at > size) return;
     const std::lock_guard lock(mutex_);

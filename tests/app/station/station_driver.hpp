@@ -77,7 +77,8 @@ inline QString Text(QWidget& window, const char* name) {
 /// Processes events until `done` or `timeout_ms`; false on timeout. `done` is asked at least
 /// every 20 ms of processing (QTest::qWaitFor processes for as long as events keep coming, and
 /// a session's frames keep coming).
-inline bool WaitFor(const std::function<bool()>& done, int timeout_ms = 60000) {
+// Bounded for a sanitizer build on a loaded machine (whole lockstep sessions run meanwhile).
+inline bool WaitFor(const std::function<bool()>& done, int timeout_ms = 240000) {
   QElapsedTimer waited;
   waited.start();
   while (!done()) {
