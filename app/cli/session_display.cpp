@@ -302,8 +302,23 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
           ConsoleStatusFor(snapshot, options.participant_code, options.session_number,
                            options.display.trial_duration_s);
       if (options.input != nullptr) status.input_device = options.input->Describe();
-      console.Draw(status, frame, &console_frame);
       ++result.frames_drawn;
+      if (options.mode == DisplayMode::kWindow) {
+        // The participant's frame first: it is painted by this PollKey, before the console's
+        // frame is drawn, so drawing the console adds nothing to what the person waits for
+        // (device/README.md, "Human input"). The console's frame is painted by the next poll,
+        // a millisecond later.
+        participant_window->Show(frame);
+        const int key = console_window->PollKey(1);
+        if (key >= 0)
+          PostIntent(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
+        if (options.on_frame) options.on_frame(snapshot, status);
+        console.Draw(status, frame, &console_frame);
+        console_window->Show(console_frame);
+        if (last) break;
+        continue;
+      }
+      console.Draw(status, frame, &console_frame);
       if (options.mode == DisplayMode::kView) {
         options.view->Show(status, frame, console_frame);
         for (const OperatorIntent intent : options.view->TakeIntents()) {
@@ -312,12 +327,6 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
         for (const std::string& note : options.view->TakeNotes()) {
           if (options.on_note) options.on_note(note + " (at " + Moment(snapshot) + ")");
         }
-      } else if (options.mode == DisplayMode::kWindow) {
-        participant_window->Show(frame);
-        console_window->Show(console_frame);
-        const int key = console_window->PollKey(1);
-        if (key >= 0)
-          PostIntent(runner, ui::MapKey(key, UiState(snapshot.state)), snapshot, options);
       } else if (saved.insert(screen.kind).second ||
                  (last && screen.kind == ui::ScreenKind::kSessionComplete &&
                   saved.count(screen.kind) == 0)) {

@@ -88,8 +88,9 @@ struct DisplayLoopOptions {
   /// the robot (nothing read here).
   ParticipantInput* input = nullptr;
   device::DeviceLink* input_link = nullptr;
-  /// Called on the display loop's thread after each frame is drawn and shown (window mode) or
-  /// saved (offscreen), with what it showed: the runner's snapshot and the console's status
+  /// Called on the display loop's thread after each frame is drawn and shown (window mode: once
+  /// the participant's frame is painted, before the console's is drawn) or saved (offscreen),
+  /// with what it showed: the runner's snapshot and the console's status
   /// (e.g. for a console shown elsewhere, a log, or a latency measurement).
   std::function<void(const RunnerSnapshot&, const ui::ConsoleStatus&)> on_frame;
   /// kView: where the frames go and the operator's intents and notes come from.

@@ -6,13 +6,15 @@
 // snapshot at 60 frames/s — with the pointer scripted instead of read from X: it rests at the
 // handle until the cart is still, then jumps 5 cm (arm) to one side. For each jump: the frames
 // and the milliseconds from the frame that read the new pointer to the first drawn frame whose
-// cart has moved by ≥ 1 mm (one pixel is 8.6 mm at 1280×720).
+// cart is moving (kMovingMps), the budgeted figure; and the milliseconds to the first whose cart
+// has moved by ≥ 1 mm, which adds the admittance's own rise time.
 //
 // With --x-server (under an X server, e.g. xvfb-run -a) the pointer is the X server's and the
 // display loop is `hsc`'s own (RunDisplayLoop in window mode: the participant and console
 // windows, the pointer read by ParticipantInput as `hsc play` reads it); a second X connection
 // warps the pointer (XWarpPointer, then XSync) at a random moment, and each jump is timed from
-// the warp's return to the end of showing the first frame whose cart has moved. This adds what
+// the warp's return to the end of showing the first frame whose cart is moving (and has moved
+// 1 mm). This adds what
 // the scripted mode leaves out: the X server, the wait until the loop's next read and the
 // windows' drawing. Frames are then ms / 16.7, rounded up.
 //
@@ -64,6 +66,14 @@ std::int64_t MonotonicNs() {
   return static_cast<std::int64_t>(now.tv_sec) * 1'000'000'000 + now.tv_nsec;
 }
 
+// The cart is moving on a frame when the state it was drawn from has the cart's velocity changed
+// by at least this much since the jump: one millisecond device tick of the spring's 10 N pull
+// (20 m/s² at the cart) makes 0.02 m/s. It has moved when it is 1 mm from where it was; that
+// takes the admittance about 10 ms more (½·a·t², the same on the robot), and one pixel is
+// 8.6 mm.
+constexpr double kMovingMps = 0.01;
+constexpr double kMovedM = 1e-3;
+
 double Percentile(std::vector<double> values, double p) {
   std::sort(values.begin(), values.end());
   const std::size_t i =
@@ -77,7 +87,7 @@ double Percentile(std::vector<double> values, double p) {
 void MeasureThroughX(app::SessionRunner& runner, const std::atomic<bool>& done,
                      const ui::DisplayConfig& config, double k_cart,
                      device::InProcessDeviceLink& link, int jumps, std::vector<double>* frames_late,
-                     std::vector<double>* ms_late) {
+                     std::vector<double>* ms_late, std::vector<double>* moved_ms) {
   Display* warp = XOpenDisplay(nullptr);
   if (warp == nullptr) throw std::runtime_error("--x-server: cannot open the X display");
   const ui::SceneGeometry geometry = ui::MakeSceneGeometry(config);
@@ -106,7 +116,9 @@ void MeasureThroughX(app::SessionRunner& runner, const std::atomic<bool>& done,
   warp_to_px = pixel_of(0.0);  // the hand at the handle's start
 
   double at_jump_x_c = 0.0;
+  double at_jump_v_c = 0.0;
   bool jump_pending = false;
+  bool responded = false;
   std::int64_t still_since_ns = -1;
   double last_x_c = 0.0;
   int side = 1;
@@ -131,15 +143,23 @@ void MeasureThroughX(app::SessionRunner& runner, const std::atomic<bool>& done,
         warp_to_px = pixel_of(x_c + side * 0.05 * k_cart);
         side = -side;
         at_jump_x_c = x_c;
+        at_jump_v_c = s.x[3];
         jump_pending = true;
+        responded = false;
         still_since_ns = -1;
       }
-    } else if (jump_pending && warped_ns.load() != 0 && std::abs(x_c - at_jump_x_c) >= 1e-3) {
+    } else if (jump_pending && warped_ns.load() != 0) {
       const double ms = 1e-6 * static_cast<double>(shown_ns - warped_ns.load());
-      ms_late->push_back(ms);
-      frames_late->push_back(std::ceil(ms / kFrameMs));
-      jump_pending = false;
-      if (static_cast<int>(ms_late->size()) >= jumps) enough = true;
+      if (!responded && std::abs(s.x[3] - at_jump_v_c) >= kMovingMps) {
+        ms_late->push_back(ms);
+        frames_late->push_back(std::ceil(ms / kFrameMs));
+        responded = true;
+      }
+      if (responded && std::abs(x_c - at_jump_x_c) >= kMovedM) {
+        moved_ms->push_back(ms);
+        jump_pending = false;
+        if (static_cast<int>(ms_late->size()) >= jumps) enough = true;
+      }
     }
     last_x_c = x_c;
   };
@@ -207,10 +227,11 @@ int main(int argc, char** argv) {
 
   std::vector<double> frames_late;
   std::vector<double> ms_late;
+  std::vector<double> moved_ms;
   if (through_x) {
     try {
       MeasureThroughX(runner, done, config, protocol.task.cart_per_arm, link, jumps, &frames_late,
-                      &ms_late);
+                      &ms_late, &moved_ms);
     } catch (const std::exception& e) {
       std::fprintf(stderr, "%s\n", e.what());
     }
@@ -219,13 +240,15 @@ int main(int argc, char** argv) {
   std::uint64_t seq = 0;
   double pointer_m = 0.0;
   double at_jump_x_c = 0.0;
+  double at_jump_v_c = 0.0;
+  bool responded = false;
   std::int64_t jump_frame = -1;
   std::int64_t jump_ns = 0;
   std::int64_t still_since = -1;
   double last_x_c = 0.0;
   int side = 1;
   std::int64_t frame_index = 0;
-  while (!done.load() && static_cast<int>(ms_late.size()) < jumps) {
+  while (!done.load() && static_cast<int>(moved_ms.size()) < jumps) {
     frame_index += 1 + pacer.WaitForNextFrame();  // the slots missed count as frames
     const std::int64_t now_ns = MonotonicNs();
     app::RunnerSnapshot s;
@@ -241,6 +264,8 @@ int main(int argc, char** argv) {
         pointer_m = x_c / k_cart + side * 0.05;
         side = -side;
         at_jump_x_c = x_c;
+        at_jump_v_c = s.x[3];
+        responded = false;
         jump_frame = frame_index;
         jump_ns = now_ns;
         still_since = -1;
@@ -256,10 +281,17 @@ int main(int argc, char** argv) {
     screen.task.x = core::State(s.x[0], s.x[1], s.x[2], s.x[3]);
     screen.hand_cart_m = pointer_m * k_cart;
     display.Draw(screen, &frame);
-    if (jump_frame >= 0 && frame_index > jump_frame && std::abs(x_c - at_jump_x_c) >= 1e-3) {
-      frames_late.push_back(static_cast<double>(frame_index - jump_frame));
-      ms_late.push_back(1e-6 * static_cast<double>(now_ns - jump_ns));
-      jump_frame = -1;
+    if (jump_frame >= 0 && frame_index > jump_frame) {
+      const double ms = 1e-6 * static_cast<double>(now_ns - jump_ns);
+      if (!responded && std::abs(s.x[3] - at_jump_v_c) >= kMovingMps) {
+        frames_late.push_back(static_cast<double>(frame_index - jump_frame));
+        ms_late.push_back(ms);
+        responded = true;
+      }
+      if (responded && std::abs(x_c - at_jump_x_c) >= kMovedM) {
+        moved_ms.push_back(ms);
+        jump_frame = -1;
+      }
     }
     last_x_c = x_c;
   }
@@ -276,5 +308,9 @@ int main(int argc, char** argv) {
       through_x ? "X server's" : "scripted", ms_late.size(), Percentile(frames_late, 0.5),
       Percentile(frames_late, 0.99), Percentile(frames_late, 1.0), Percentile(ms_late, 0.5),
       Percentile(ms_late, 0.99), Percentile(ms_late, 1.0));
+  if (!moved_ms.empty()) {
+    std::printf("  ... and moved >= 1 mm on the frame: ms p50 %.1f, p99 %.1f, max %.1f\n",
+                Percentile(moved_ms, 0.5), Percentile(moved_ms, 0.99), Percentile(moved_ms, 1.0));
+  }
   return 0;
 }
