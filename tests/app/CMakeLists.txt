@@ -103,10 +103,14 @@ hsc_sanitizer_defaults(hsc_human_input_latency)
 
 # The display loop with a gamepad through SDL's virtual joystick (label human-input).
 find_package(SDL2 REQUIRED)
-hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input
+hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input USES_FAST_DDS
   SOURCES cli/session_display_input_test.cpp
-  LIBS hsc_app hsc_test_support SDL2::SDL2
+  LIBS hsc_app hsc_device_dds hsc_test_support_dds SDL2::SDL2
   TIMEOUT 120)
+target_include_directories(hsc_human_input_app_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/device/dds)
+target_compile_definitions(hsc_human_input_app_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_human_input_app_tests nact3d-device)
 
 # The site's credentials and its DDS Security profile (label site; the two-host test needs root
 # for its network namespaces).

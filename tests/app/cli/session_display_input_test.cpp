@@ -2,7 +2,8 @@
 // virtual joystick through SDL's own event handling, the session runner and the in-process
 // device in real time. A pad pulled out mid-trial aborts the trial with that reason; the runner
 // waits for the operator, with the device holding the arm; a pad plugged back in is read again,
-// and the operator's reset runs the trial again.
+// and the operator's reset runs the trial again. And the same pad driving the real
+// nact3d-device over DDS, as on the robot PC.
 
 #include <SDL.h>
 #include <gtest/gtest.h>
@@ -23,9 +24,13 @@
 #include "hsc/app/cli/play_command.hpp"
 #include "hsc/app/cli/session_display.hpp"
 #include "hsc/app/cli/station.hpp"
+#include "hsc/device/dds/dds_device_link.hpp"
 #include "hsc/device/in_process_device_link.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+
+// Last: the real device for a test (tests/device/dds).
+#include "device_process.hpp"
 
 namespace hsc::app {
 namespace {
@@ -249,6 +254,74 @@ TEST(SessionDisplayInputFaults,
   EXPECT_GT(held_frames, 10) << "frames drawn while faulted with the new pad pushing";
   EXPECT_EQ(held_x_min, held_x_max) << "the cart did not move although the new pad pushed";
   EXPECT_GT(std::abs(held_x_min), 0.05) << "held where the abort left it, not re-homed";
+}
+
+TEST(SessionDisplayInputOverDds, APadDrivesTheRealDeviceOverDdsThroughAWholeTrial) {
+  VirtualPad pad;
+  pad.SetLeftX(12000);  // pushes right throughout: (0.37 − 0.1) / 0.9 · 12 N ≈ 3.5 N
+  const hsc::test::DomainLease domain;
+  std::string why;
+  auto device_process = device::test_support::StartDevice(
+      "realtime", domain.id(), device::test_support::kQuietWatchdog, &why);
+  ASSERT_NE(device_process, nullptr) << why;
+  device::DdsDeviceLink link(device::test_support::TestLinkOptions(domain.id(), false));
+  ASSERT_EQ(link.WaitForDevice(std::chrono::milliseconds(15000)), device::LinkResult::kOk);
+
+  protocols::Protocol protocol =
+      protocols::LoadProtocolFile((AssetsDir() / "protocols" / "demo.json").string());
+  SessionPlan plan = PracticePlan(protocol);
+  plan.timings.countdown_s = 0.5;
+  plan.timings.trial_s = 3.0;
+  device::HumanInputParams params;
+  params.kind = device::HumanInputKind::kGamepad;
+  ParticipantInput input(params, protocol.task.cart_per_arm);
+  EndSink sink;
+  RunnerOptions options;
+  options.scripted = true;
+  options.setup.participant_spec = device::HumanInputSpec(params);
+  SessionRunner runner(plan, link, sink, options);
+
+  const hsc::test::TempDir frames("hsc-pad-dds-frames");
+  DisplayLoopOptions display;
+  display.mode = DisplayMode::kOffscreen;
+  display.frames_dir = frames.path();
+  display.input = &input;
+  display.input_link = &link;
+  std::atomic<double> max_x_c{-1e9};
+  std::string input_shown;
+  display.on_frame = [&](const RunnerSnapshot& s, const ui::ConsoleStatus& status) {
+    if (s.state == RunnerState::kTrial) {
+      max_x_c = std::max(max_x_c.load(), s.x[2]);
+      input_shown = status.input_device;
+    }
+  };
+  std::atomic<bool> runner_done{false};
+  std::optional<SessionResult> result;
+  std::thread filter([&] {
+    result = runner.Run();
+    runner_done = true;
+  });
+  const std::atomic<bool> not_interrupted{false};
+  RunDisplayLoop(runner, display, runner_done, not_interrupted);
+  filter.join();
+  const auto stopped = device_process->Stop();
+  EXPECT_TRUE(stopped.Succeeded()) << stopped.Describe() << "\n" << device_process->Output();
+
+  ASSERT_TRUE(result.has_value());
+  EXPECT_EQ(result->final_state, RunnerState::kDone);
+  EXPECT_EQ(result->trials_completed, 1);
+  EXPECT_EQ(result->trials_aborted, 0);
+  {
+    std::lock_guard lock(sink.mutex);
+    ASSERT_EQ(sink.statuses.size(), 1u);
+    EXPECT_EQ(sink.statuses[0], core::TrialStatus::kComplete) << sink.reasons[0];
+  }
+  // The device's samples carried the pad's push (the filter's u_user is the handle force's
+  // cart acceleration), and the cart the device moved went right.
+  EXPECT_GT(sink.max_u_user[0].load(), 1.0);
+  EXPECT_LT(sink.min_u_user[0].load(), 0.5) << "the push is right only";
+  EXPECT_GT(max_x_c.load(), 0.2);
+  EXPECT_EQ(input_shown, "gamepad (12 N)");
 }
 
 TEST(SessionDisplayInputFaults, NoPadIsRefusedBeforeAnythingRuns) {
