@@ -6,6 +6,7 @@
 // MODEL: person, person-still (intent off), synthetic. ASSIST=protocol: the protocol's first
 // assisted set's criterion on every trial.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -80,9 +81,31 @@ int main(int argc, char** argv) {
     total.ergodic += one.ergodic;
     total.pra += one.pra;
     total.pra_trials += one.pra_trials;
+    total.near_all_actions += one.near_all_actions;
+    total.near_lqr_sign += one.near_lqr_sign;
+    total.near_rate_sum += one.near_rate_sum;
+    total.near_cart_speed_sum += one.near_cart_speed_sum;
+    total.region_stays_s.insert(total.region_stays_s.end(), one.region_stays_s.begin(),
+                                one.region_stays_s.end());
     total.outcomes.insert(total.outcomes.end(), one.outcomes.begin(), one.outcomes.end());
   }
   print("cohort (" + std::to_string(participants) + ")", Mean(total));
+  if (total.near_all_actions > 0) {
+    const double n = static_cast<double>(total.near_all_actions);
+    std::printf(
+        "  near upright (|theta| < 0.7): %.0f actions/trial, %.0f %% with the upright LQR's sign; "
+        "mean |theta_dot| %.2f rad/s, |cart velocity| %.2f m/s there\n",
+        n / total.trials, 100.0 * static_cast<double>(total.near_lqr_sign) / n,
+        total.near_rate_sum / n, total.near_cart_speed_sum / n);
+  }
+  if (!total.region_stays_s.empty()) {
+    std::vector<double> stays = total.region_stays_s;
+    std::sort(stays.begin(), stays.end());
+    std::printf(
+        "  success region entered %.1f times a trial, a stay lasting median %.2f s, p90 %.2f s\n",
+        static_cast<double>(stays.size()) / total.trials, stays[stays.size() / 2],
+        stays[stays.size() * 9 / 10]);
+  }
   // Trial-to-trial spread (what the per-trial strategy is fitted to: the paper's unassisted SDs).
   const auto sd_of = [&](auto get) {
     double mean = 0.0;

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "hsc/core/control/lqr.hpp"
 #include "hsc/core/metrics/trial_metrics.hpp"
 #include "hsc/device/participant_spec.hpp"
 #include "hsc/device/person_participant.hpp"
@@ -42,6 +43,15 @@ struct Measured {
   long near_rejected = 0;
   long far_actions = 0;
   long far_rejected = 0;
+  /// Every action near upright (|θ| < 0.7 rad), judged or not: how many have the sign of the
+  /// upright LQR's u = −K x on the true state (the expert's catch), and the sums of |θ̇| and
+  /// |ẋ_c| over them (how fast the pendulum and the cart move when the person acts there).
+  long near_all_actions = 0;
+  long near_lqr_sign = 0;
+  double near_rate_sum = 0.0;
+  double near_cart_speed_sum = 0.0;
+  /// How long each stay in the success region lasted (s), stay by stay.
+  std::vector<double> region_stays_s;
   std::vector<TrialOutcome> outcomes;
 };
 
@@ -103,9 +113,31 @@ inline void MeasureParticipant(const ProtocolSetup& setup, const std::string& mo
     participant = MakeParticipant(ModelSpec(model, skill, seed), context);
   }
   UnassistedTrials run(setup.options, std::move(participant));
+  const Eigen::MatrixXd lqr =
+      core::UprightLqr(setup.options.config.task, setup.protocol.controller.lqr).K;
   for (int t = 0; t < trials; ++t) {
     const std::vector<core::MetricSample>& samples = run.RunTrial();
+    int stay = 0;
     for (const core::MetricSample& sample : samples) {
+      const bool in_region =
+          std::abs(core::WrapAngle(sample.x(core::kTheta))) <= setup.metrics.region_theta_rad &&
+          std::abs(sample.x(core::kThetaDot)) <= setup.metrics.region_theta_dot_radps;
+      if (in_region) {
+        ++stay;
+      } else if (stay > 0) {
+        sum->region_stays_s.push_back(stay * setup.metrics.sample_period_s);
+        stay = 0;
+      }
+      core::State x = sample.x;
+      x(core::kTheta) = core::WrapAngle(x(core::kTheta));
+      if (std::abs(x(core::kTheta)) < 0.7 &&
+          std::abs(sample.u_user) > setup.metrics.pra_deadband_mps2) {
+        ++sum->near_all_actions;
+        const double expert = -(lqr * x)(0);
+        if (expert * sample.u_user > 0.0) ++sum->near_lqr_sign;
+        sum->near_rate_sum += std::abs(x(core::kThetaDot));
+        sum->near_cart_speed_sum += std::abs(x(core::kCartVel));
+      }
       if (!sample.criterion_evaluated ||
           !(std::abs(sample.u_user) > setup.metrics.pra_deadband_mps2)) {
         continue;
@@ -114,6 +146,7 @@ inline void MeasureParticipant(const ProtocolSetup& setup, const std::string& mo
       (near ? sum->near_actions : sum->far_actions) += 1;
       if (!sample.accepted) (near ? sum->near_rejected : sum->far_rejected) += 1;
     }
+    if (stay > 0) sum->region_stays_s.push_back(stay * setup.metrics.sample_period_s);
     const core::TrialMetrics m = core::ComputeTrialMetrics(samples, setup.metrics);
     ++sum->trials;
     sum->success_rate += m.success ? 1.0 : 0.0;
