@@ -19,6 +19,9 @@ using detail::CopyText;
 namespace {
 
 constexpr int kResyncPeriods = 10;
+// Real time: how many watchdog leases of the loop's own clock a stall may add to the lease's
+// device time before the arm is held anyway (device_loop_safety.cpp).
+constexpr int kStallBoundLeases = 2;
 
 }  // namespace
 
@@ -35,6 +38,7 @@ DeviceLoop::DeviceLoop(const DeviceConfig& config, std::uint64_t incarnation_id,
       period_ns_(SecondsToNs(config.period_s)),
       next_deadline_ns_(clock.NowNs() + SecondsToNs(config.period_s)),
       device_lease_(SecondsToNs(config.watchdog_lease_s)),
+      stall_bound_lease_(kStallBoundLeases * SecondsToNs(config.watchdog_lease_s)),
       wall_lease_(SecondsToNs(config.lockstep_wall_lease_s)),
       period_stats_(config.period_s),
       commands_(static_cast<std::size_t>(config.command_ring_capacity)),

@@ -61,8 +61,9 @@ struct DeviceCounters {
 
 class DeviceLoop {
  public:
-  /// `arm`, `clock`, `wall_clock` and `participants` must outlive the loop. `clock` gives device
-  /// time: a SteadyClock in real time, a SimulatedClock in lockstep (advanced by the loop).
+  /// `arm`, `clock`, `wall_clock` and `participants` must outlive the loop. `clock` times the
+  /// ticks: a SteadyClock in real time, a SimulatedClock in lockstep (advanced by the loop);
+  /// device time is the ticks run × period.
   /// `wall_clock` times the lockstep wall-clock lease (ignored in real time, where `clock` is
   /// the wall clock). `participants` is the simulated arm's participant side, or nullptr on
   /// real hardware (then kSetParticipantModel is refused). The device starts disabled.
@@ -97,9 +98,9 @@ class DeviceLoop {
   /// The newest DeviceStatus the loop published (after every tick and every Service()).
   /// Real-time safe.
   DeviceStatus Status();
-  /// The longest interval, in device time, between two valid FilterCommands while enabled since
-  /// the loop started: the margin a session kept to the watchdog's lease (100 ms by default).
-  /// Any thread.
+  /// The longest interval, in device time (tick × period), between two valid FilterCommands
+  /// while enabled since the loop started: the margin a session kept to the watchdog's lease
+  /// (100 ms by default). Any thread.
   double command_gap_max_s() const {
     return static_cast<double>(command_gap_max_ns_.load(std::memory_order_relaxed)) * 1e-9;
   }
@@ -117,7 +118,8 @@ class DeviceLoop {
   /// `stop` is true, or after `max_ticks` ticks when it is > 0 (a measurement's block). A tick
   /// that wakes more than a period late is an overrun; the loop then runs the missed ticks
   /// back to back (device time stays tick × period), or restarts its schedule when more than
-  /// 10 periods behind.
+  /// 10 periods behind (device time then falls behind the wall clock by the stall: the
+  /// watchdog's lease counts only the time the loop ran, CheckLeases).
   void RunFreeRunning(const std::atomic<bool>& stop, std::int64_t max_ticks = 0);
   /// Any thread: from the next tick on, the device is in safe hold (velocity ramped to zero,
   /// forces ignored) with the shutdown fault latched. For a clean stop of the process.
@@ -158,6 +160,10 @@ class DeviceLoop {
   void ApplyControl(const QueuedControl& queued);
   void Acknowledge(std::uint64_t command_id, bool ok, const char* reason);
   void Latch(std::uint32_t fault, const char* reason);
+  /// Device time: ticks run × period (what every sample's time_s says; in real time the wall
+  /// clock less the stalls the loop resynchronised after).
+  std::int64_t DeviceTimeNs() const { return tick_ * period_ns_; }
+  void FeedLeases();
   void CheckLeases();
   void PublishStatus();
   void UpdateModel(const Vec3& force_n);
@@ -211,8 +217,9 @@ class DeviceLoop {
   std::int64_t tick_ = 0;
   std::int64_t period_ns_;
   std::int64_t next_deadline_ns_;
-  Watchdog device_lease_;
-  Watchdog wall_lease_;
+  Watchdog device_lease_;       // device time
+  Watchdog stall_bound_lease_;  // real time: the loop's clock, kStallBoundLeases × the lease
+  Watchdog wall_lease_;         // lockstep: the wall clock
   PeriodStats period_stats_;
   int stats_refresh_countdown_ = 0;
   double period_p50_s_ = 0.0;

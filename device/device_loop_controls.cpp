@@ -41,15 +41,13 @@ bool DeviceLoop::ApplyFilterCommand(const FilterCommand& command) {
   last_seq_ = command.seq;
   last_applied_seq_.store(command.seq, std::memory_order_release);
   ++counters_.commands_applied;
-  const std::int64_t now_ns = clock_.NowNs();
   if (mode_ == DeviceMode::kEnabled) {
-    const std::int64_t gap = now_ns - device_lease_.last_feed_ns();
+    const std::int64_t gap = DeviceTimeNs() - device_lease_.last_feed_ns();
     if (gap > command_gap_max_ns_.load(std::memory_order_relaxed)) {
       command_gap_max_ns_.store(gap, std::memory_order_relaxed);
     }
   }
-  device_lease_.Feed(now_ns);
-  wall_lease_.Feed(wall_clock_.NowNs());
+  FeedLeases();
   if (command.mode == FilterMode::kRehome && filter_mode_ != FilterMode::kRehome) {
     rehome_done_ = false;
   }
@@ -189,8 +187,7 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
       Acknowledge(c.command_id, false, why);
       return;
   }
-  device_lease_.Feed(clock_.NowNs());
-  wall_lease_.Feed(wall_clock_.NowNs());
+  FeedLeases();
   Acknowledge(c.command_id, true, "");
 }
 

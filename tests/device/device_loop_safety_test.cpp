@@ -3,6 +3,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <string>
 
@@ -12,6 +14,52 @@ namespace hsc::device {
 namespace {
 
 using test::Rig;
+
+// The loop's clock on a host that stalls: each wake-up comes `stall_ns` after its deadline (a
+// frozen virtual machine, a higher-priority task), once or at every wake-up.
+class StallingClock final : public Clock {
+ public:
+  std::int64_t NowNs() const override { return now_ns_; }
+  void SleepUntilNs(std::int64_t deadline_ns) override {
+    now_ns_ = std::max(now_ns_, deadline_ns) + stall_ns;
+    if (!stall_every_wake) stall_ns = 0;
+  }
+  std::int64_t stall_ns = 0;
+  bool stall_every_wake = false;
+
+ private:
+  std::int64_t now_ns_ = 0;
+};
+
+// A real-time loop on a StallingClock, run a given number of ticks at a time.
+struct StallRig {
+  StallRig() : ideal(config().period_s), loop(config(), 7, ideal, clock, wall) {}
+  static DeviceConfig config() {
+    DeviceConfig c;
+    c.clock_mode = ClockMode::kRealTime;
+    return c;  // 100 ms lease, 1 ms ticks
+  }
+  void Enable() {
+    DeviceControl control;
+    control.command_id = 1;
+    control.kind = ControlKind::kEnable;
+    loop.PostControl(control);
+  }
+  void Command() {
+    FilterCommand command;
+    command.seq = ++seq;
+    command.mode = FilterMode::kTrial;
+    loop.PostFilterCommand(command);
+  }
+  void Run(std::int64_t ticks) { loop.RunFreeRunning(never, ticks); }
+
+  StallingClock clock;
+  SimulatedClock wall;
+  test::IdealArm ideal;
+  DeviceLoop loop;
+  std::atomic<bool> never{false};
+  std::uint64_t seq = 0;
+};
 
 TEST(DeviceLoop, EStopStopsTheArmWithinOneTick) {
   Rig rig(test::LockstepConfig());
@@ -125,6 +173,53 @@ TEST(DeviceLoop, RealTimeWatchdogRunsOnTheLoopClock) {
   EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kEnabled);
   rig.loop->RunTicks(1);
   EXPECT_EQ(rig.loop->Status().mode, DeviceMode::kSafeHold);
+}
+
+TEST(DeviceLoop, RealTimeWatchdogDoesNotCountAStallOfTheLoopsOwnHost) {
+  StallRig rig;
+  rig.Enable();
+  rig.Command();
+  rig.Run(10);
+  ASSERT_EQ(rig.loop.Status().mode, DeviceMode::kEnabled);
+  // The host does not run the loop for 150 ms, longer than the lease: what the station sent
+  // meanwhile still waits in the host's queues, so the loop cannot blame the station.
+  rig.clock.stall_ns = SecondsToNs(0.150);
+  rig.Run(1);
+  EXPECT_EQ(rig.loop.Status().mode, DeviceMode::kEnabled) << rig.loop.Status().fault_reason.data();
+  EXPECT_EQ(rig.loop.counters().overruns, 1u);
+  rig.Command();  // delivered once the host runs again
+  rig.Run(50);
+  EXPECT_EQ(rig.loop.Status().mode, DeviceMode::kEnabled);
+  // The lease itself is unchanged: 100 ticks without a command after the stall hold the arm.
+  rig.Command();
+  rig.Run(100);
+  EXPECT_EQ(rig.loop.Status().mode, DeviceMode::kEnabled);
+  rig.Run(1);
+  const DeviceStatus status = rig.loop.Status();
+  EXPECT_EQ(status.mode, DeviceMode::kSafeHold);
+  EXPECT_NE(std::string(status.fault_reason.data()).find("100 ms of device time"),
+            std::string::npos)
+      << status.fault_reason.data();
+}
+
+TEST(DeviceLoop, RealTimeWatchdogHoldsALoopThatKeepsFallingBehindWithinTwoLeases) {
+  StallRig rig;
+  rig.Enable();
+  rig.Command();
+  rig.Run(1);  // the command feeds the leases at this tick
+  // From now on every wake-up comes 20 ms late: each tick resynchronises, so device time
+  // advances 1 ms per 21 ms of the loop's clock, and only the bound can hold the arm.
+  rig.clock.stall_every_wake = true;
+  rig.clock.stall_ns = SecondsToNs(0.020);
+  rig.Run(9);  // 189 ms of the loop's clock, 9 ms of device time
+  EXPECT_EQ(rig.loop.Status().mode, DeviceMode::kEnabled);
+  rig.Run(1);  // 210 ms
+  const DeviceStatus status = rig.loop.Status();
+  EXPECT_EQ(status.mode, DeviceMode::kSafeHold);
+  EXPECT_NE(status.latched_faults & kFaultWatchdog, 0u);
+  EXPECT_NE(std::string(status.fault_reason.data()).find("200 ms of the loop's clock"),
+            std::string::npos)
+      << status.fault_reason.data();
 }
 
 }  // namespace
