@@ -1,7 +1,9 @@
 #include "hsc/device/dds/device_node.hpp"
 
+#include <fastdds/rtps/attributes/PropertyPolicy.h>
 #include <fastdds/dds/core/condition/StatusCondition.hpp>
 #include <fastdds/dds/core/condition/WaitSet.hpp>
+#include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
 #include <fastdds/dds/subscriber/DataReaderListener.hpp>
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -10,6 +12,8 @@
 
 #include <cstdio>
 #include <cstring>
+#include <mutex>
+#include <set>
 #include <sstream>
 #include <stdexcept>
 
@@ -50,22 +54,61 @@ class CommandEvents final : public fdds::DataReaderListener {
   std::atomic<std::uint64_t> liveliness_lost{0};
 };
 
-// Counts (and reports on stderr, from Fast DDS's thread, never the loop's) the participants DDS
-// Security refused: a certificate not from the site's CA, expired, or without a valid grant.
+// Counts (and reports on stderr, from Fast DDS's threads, never the loop's) the participants DDS
+// Security refused: a certificate not from the site's CA, expired, or without a valid grant, or
+// no security at all. Fast DDS reports a failed authentication only on the side that checked the
+// peer's certificate: when the device began the handshake, another CA's station refuses the
+// device's certificate and just stays silent, and a participant without security is never
+// authenticated at all. So every participant that announces itself is pending until DDS
+// Security authorises it; one that fails, leaves or is still pending when the node stops is
+// refused (each once). Only a secured node reports (`secured`, set once its participant exists).
 class ParticipantEvents final : public fdds::DomainParticipantListener {
  public:
+  using Prefix = eprosima::fastrtps::rtps::GuidPrefix_t;
+
+  void on_participant_discovery(
+      fdds::DomainParticipant*,
+      eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override {
+    using Info = eprosima::fastrtps::rtps::ParticipantDiscoveryInfo;
+    const Prefix prefix = info.info.m_guid.guidPrefix;
+    const std::lock_guard lock(mutex_);
+    if (info.status == Info::DISCOVERED_PARTICIPANT) {
+      pending_.insert(prefix);
+    } else if (info.status == Info::REMOVED_PARTICIPANT ||
+               info.status == Info::DROPPED_PARTICIPANT) {
+      if (pending_.erase(prefix) > 0) Refuse(prefix, "left without authenticating for this site");
+    }
+  }
   void onParticipantAuthentication(
       fdds::DomainParticipant*,
       eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override {
     using Info = eprosima::fastrtps::rtps::ParticipantAuthenticationInfo;
-    if (info.status != Info::UNAUTHORIZED_PARTICIPANT) return;
+    const std::lock_guard lock(mutex_);
+    pending_.erase(info.guid.guidPrefix);
+    if (info.status == Info::UNAUTHORIZED_PARTICIPANT) {
+      Refuse(info.guid.guidPrefix, "not authenticated for this site");
+    }
+  }
+  /// The participants still pending: never authenticated while the node ran.
+  void RefuseStillPending() {
+    const std::lock_guard lock(mutex_);
+    for (const Prefix& prefix : pending_) Refuse(prefix, "never authenticated for this site");
+    pending_.clear();
+  }
+  std::atomic<bool> secured{false};
+  std::atomic<std::uint64_t> refused{0};
+
+ private:
+  void Refuse(const Prefix& prefix, const char* why) {
+    if (!secured.load(std::memory_order_acquire)) return;
     refused.fetch_add(1, std::memory_order_relaxed);
     std::ostringstream guid;
-    guid << info.guid.guidPrefix;
-    std::fprintf(stderr, "nact3d-device: refused participant %s: not authenticated for this site\n",
-                 guid.str().c_str());
+    guid << prefix;
+    std::fprintf(stderr, "nact3d-device: refused participant %s: %s\n", guid.str().c_str(), why);
   }
-  std::atomic<std::uint64_t> refused{0};
+
+  std::mutex mutex_;
+  std::set<Prefix> pending_;
 };
 
 }  // namespace
@@ -73,6 +116,9 @@ class ParticipantEvents final : public fdds::DomainParticipantListener {
 struct DeviceNode::Impl {
   Impl(const DeviceNodeOptions& o, DeviceHost& h) : options(o), host(h) {
     participant = CreateParticipant(options.profile, options.domain_id, &participant_events);
+    participant_events.secured =
+        eprosima::fastrtps::rtps::PropertyPolicyHelper::find_property(
+            participant->get_qos().properties(), "dds.sec.auth.plugin") != nullptr;
     const DeviceTopics topics = MakeDeviceTopics(*participant, "the device");
     fdds::Publisher& publisher = *topics.publisher;
     fdds::Subscriber& subscriber = *topics.subscriber;
@@ -258,6 +304,7 @@ void DeviceNode::Run(const std::atomic<bool>& stop) {
   n.host.HoldForShutdown(std::chrono::milliseconds(500));
   if (!lockstep) n.host.Stop();
   n.PublishStatus(true);
+  n.participant_events.RefuseStillPending();
 }
 
 DeviceNodeCounters DeviceNode::counters() const {

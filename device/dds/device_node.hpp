@@ -35,7 +35,9 @@ struct DeviceNodeCounters {
   std::uint64_t statuses_sent = 0;
   std::uint64_t command_deadlines_missed = 0;  ///< FilterCommand deadline QoS events.
   std::uint64_t app_liveliness_lost = 0;       ///< The app's command writer stopped being alive.
-  std::uint64_t participants_refused = 0;      ///< Refused by DDS Security (a site profile only).
+  /// Participants DDS Security did not authorise (a site profile only): failed, left or still
+  /// unauthenticated at the stop; each reported on stderr ("refused participant …").
+  std::uint64_t participants_refused = 0;
 };
 
 class DeviceNode {
@@ -48,7 +50,8 @@ class DeviceNode {
   DeviceNode& operator=(const DeviceNode&) = delete;
 
   /// Serves until `stop` is true (checked at least every 5 ms), then brings the device to a
-  /// safe hold and publishes its last status. Starts the real-time loop thread if needed.
+  /// safe hold and publishes its last status, and reports the participants DDS Security never
+  /// authenticated as refused. Starts the real-time loop thread if needed.
   void Run(const std::atomic<bool>& stop);
 
   DeviceNodeCounters counters() const;
