@@ -26,6 +26,7 @@
 #include <fstream>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -273,6 +274,30 @@ std::vector<TrialRow> ReadTrials(const std::string& db_path) {
   return rows;
 }
 
+// Waits until `child` printed at least `count` lines containing `text`.
+bool WaitForCount(const ChildProcess& child, const std::string& text, int count,
+                  milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (child.CountLines(text) < count) {
+    if (std::chrono::steady_clock::now() >= deadline) return false;
+    std::this_thread::sleep_for(milliseconds(2));
+  }
+  return true;
+}
+
+// The last complete line of `child`'s output containing `text` ("" if none).
+std::string LastLineWith(const ChildProcess& child, const std::string& text) {
+  const std::string output = child.Output();
+  std::string last;
+  std::size_t begin = 0;
+  for (std::size_t end = output.find('\n'); end != std::string::npos;
+       begin = end + 1, end = output.find('\n', begin)) {
+    const std::string line = output.substr(begin, end - begin);
+    if (line.find(text) != std::string::npos) last = line;
+  }
+  return last;
+}
+
 class SiteNetwork : public ::testing::Test {
  protected:
   void SetUp() override {
@@ -444,10 +469,15 @@ TEST_F(SiteNetwork, IntrudersOnTheLinkHaveNoEffectAndAreRefused) {
       Probe(plain_file.string(), station.profile.participant_profile);
   EXPECT_EQ(plain_code, 1) << "never matched: " << plain_output;
 
+  // Another CA's station: the device reports it refused, whichever side began the handshake
+  // (the certificate is checked only by the side that receives it, device/dds/README.md).
+  const int refused_before = device_->CountLines("refused participant");
   const device::SiteProfile other = device::LoadSiteProfile((dir_ / "other" / "station").string());
   const auto [other_code, other_output] =
       Probe(other.profile.xml_file, other.profile.participant_profile);
   EXPECT_EQ(other_code, 1) << "another CA's certificate is never matched: " << other_output;
+  EXPECT_TRUE(WaitForCount(*device_, "refused participant", refused_before + 1, seconds(10)))
+      << "the device's own report of the refusal: " << device_->Output();
 
   const device::SiteProfile viewer = device::LoadSiteProfile(Host("viewer"));
   const auto [viewer_code, viewer_output] =
@@ -486,13 +516,27 @@ TEST_F(SiteNetwork, ALinkCutMidTrialHoldsTheArmAbortsTheTrialAndTheSessionResume
                .address = hosts_->robot_address()});
   auto watch = ChildProcess::Start(hosts_->OnRobot({kStatusWatch, "--site", Host("watch")}));
   ASSERT_TRUE(watch->WaitForLine("watching", seconds(20))) << watch->Output();
-  ASSERT_TRUE(hsc->WaitForLine("set 1 trial 1 attempt 1: running", seconds(60))) << hsc->Output();
-  std::this_thread::sleep_for(milliseconds(500));
-  ASSERT_EQ(watch->CountLines("watchdog"), 0) << watch->Output();
+  // The cut falls 500 ms into a running attempt. This machine's host stops a virtual CPU for
+  // about 100 ms at a time now and then (README.md, "Deploying at a site"); when that stalls the
+  // command path the watchdog trips, as it must, and the attempt runs again: then the cut waits
+  // for the next one.
+  std::string cut_attempt;
+  int attempts_seen = 1;
+  for (int tries = 0; tries < 3 && cut_attempt.empty(); ++tries) {
+    ASSERT_TRUE(WaitForCount(*hsc, ": running", attempts_seen, seconds(60))) << hsc->Output();
+    const int faults = hsc->CountLines("runner: ");
+    std::this_thread::sleep_for(milliseconds(500));
+    if (hsc->CountLines("runner: ") == faults) cut_attempt = LastLineWith(*hsc, ": running");
+    attempts_seen = hsc->CountLines(": running") + 1;
+  }
+  ASSERT_FALSE(cut_attempt.empty()) << hsc->Output();
+  const int trips_before = watch->CountLines("watchdog");
   ASSERT_TRUE(hosts_->SetLink(false));
   const auto cut_at = std::chrono::steady_clock::now();
   // On the robot PC, while the link is down: the device's safe hold, by its watchdog.
-  const auto held = watch->WaitForLine("watchdog", milliseconds(1500));
+  const bool tripped = WaitForCount(*watch, "watchdog", trips_before + 1, milliseconds(1500));
+  const std::optional<std::string> held =
+      tripped ? std::optional(LastLineWith(*watch, "watchdog")) : std::nullopt;
   const bool lost = hsc->WaitForLine("runner: device lost", seconds(10)).has_value();
   const double lost_ms =
       std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - cut_at).count();
@@ -513,18 +557,22 @@ TEST_F(SiteNetwork, ALinkCutMidTrialHoldsTheArmAbortsTheTrialAndTheSessionResume
   EXPECT_TRUE(status->Succeeded()) << status->Describe() << "\n" << hsc->Output();
   watch->Stop();
   const std::vector<TrialRow> rows = ReadTrials(db);
-  ASSERT_FALSE(rows.empty());
-  EXPECT_EQ(rows[0].trial, 1);
-  EXPECT_EQ(rows[0].attempt, 1);
-  EXPECT_EQ(rows[0].status, "aborted");
-  EXPECT_NE(rows[0].reason.find("device lost"), std::string::npos) << rows[0].reason;
   int complete = 0;
+  int cut_rows = 0;
   for (const TrialRow& row : rows) {
     complete += row.status == "complete" ? 1 : 0;
     std::printf("[link cut] trial %d attempt %d: %s %s\n", row.trial, row.attempt,
                 row.status.c_str(), row.reason.c_str());
+    const std::string name =
+        "trial " + std::to_string(row.trial) + " attempt " + std::to_string(row.attempt) + ":";
+    if (cut_attempt.find(name) == std::string::npos) continue;
+    ++cut_rows;
+    EXPECT_EQ(row.status, "aborted") << cut_attempt;
+    EXPECT_NE(row.reason.find("device lost"), std::string::npos) << row.reason;
   }
+  EXPECT_EQ(cut_rows, 1) << "the attempt the cut fell in is stored: " << cut_attempt;
   EXPECT_EQ(complete, 2) << "the session resumed and ran every planned trial";
+  device_->Stop();
 }
 
 }  // namespace
