@@ -45,6 +45,11 @@ add_subdirectory(device)
 add_subdirectory(ui)
 add_subdirectory(app)
 
+# The programs alone (hsc and nact3d-device), without the tests and benchmarks: what `make demo`
+# builds; `make test` builds the rest of the same tree.
+add_custom_target(hsc_programs)
+add_dependencies(hsc_programs hsc nact3d-device)
+
 if(HSC_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

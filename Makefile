@@ -1,6 +1,6 @@
 # HSC Trainer — the commands a new user runs (as root on Debian 12). See README.md.
 #
-#   make demo    install dependencies, build, run the main job
+#   make demo    install dependencies, build the programs, run the main job
 #   make test    install dependencies, build, run the whole test suite, then the ASan/UBSan run
 
 SHELL := /bin/bash
@@ -17,7 +17,7 @@ CMAKE_CONFIGURE = cmake -S . -G Ninja -Wno-dev --log-level=WARNING
 SOURCES = $(shell if [ -d .git ]; then git ls-files --cached --others --exclude-standard '*.cpp' '*.hpp' '*.h'; \
                   else find app core device ui storage protocols tests -name '*.[ch]pp'; fi)
 
-.PHONY: all deps configure build test unit-test sanitize demo format format-check lint clean help
+.PHONY: all deps configure build programs test unit-test sanitize demo format format-check lint clean help
 
 all: build
 
@@ -35,6 +35,11 @@ configure: deps $(BUILD_DIR)/build.ninja
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
+# hsc and nact3d-device only: the demo needs no test or benchmark (`make test` builds those later
+# in the same tree, reusing these objects).
+programs: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS) --target hsc_programs
+
 # The whole suite in the release build, then the same suite under ASan + UBSan.
 test: deps format-check build lint
 	ctest --test-dir $(BUILD_DIR) -j $(JOBS) --output-on-failure --timeout 300 $(CTEST_ARGS)
@@ -50,7 +55,7 @@ sanitize: deps $(ASAN_DIR)/build.ninja
 	cmake --build $(ASAN_DIR) -j $(JOBS)
 	ctest --test-dir $(ASAN_DIR) -j $(JOBS) --output-on-failure --timeout 600 $(CTEST_ARGS)
 
-demo: build
+demo: programs
 	@tools/demo.sh $(BUILD_DIR) $(DEMO_DIR)
 
 format:

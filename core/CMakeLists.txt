@@ -23,3 +23,10 @@ add_library(hsc_core STATIC
 hsc_include_root(hsc_core core PUBLIC)
 hsc_target_warnings(hsc_core)
 target_link_libraries(hsc_core PUBLIC Eigen3::Eigen)
+# -O3 for the optimised builds: it inlines Eigen's fixed-size kernels in the horizon integrators
+# (a third less time per filter decision than -O2). No -ffast-math and no FMA (the baseline
+# x86-64 target has none, and ISO C++ mode leaves -ffp-contract off), so every result is the same
+# bits as at -O2: stored decisions re-evaluate bit for bit (core/README.md, "Performance").
+if(NOT HSC_SANITIZE)
+  target_compile_options(hsc_core PRIVATE "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-ffp-contract=off>")
+endif()

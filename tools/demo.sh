@@ -9,7 +9,7 @@ build="${1:-build/release}"
 out="${2:-out/demo}"
 
 if [[ ! -x "$build/app/hsc" ]]; then
-  echo "demo: $build/app/hsc is not built (run make build)" >&2
+  echo "demo: $build/app/hsc is not built (run make programs)" >&2
   exit 1
 fi
 exec "$build/app/hsc" demo --out "$out"

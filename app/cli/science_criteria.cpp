@@ -12,6 +12,7 @@
 
 #include "hsc/app/cli/science_format.hpp"
 #include "hsc/app/session/trial_parameters.hpp"
+#include "hsc/core/filter/ocip_criterion.hpp"
 #include "hsc/core/filter/offline_reevaluation.hpp"
 
 namespace hsc::app::science {
@@ -79,33 +80,39 @@ TrialCriteria ReEvaluateCriteria(const core::SharedControlParams& recorded,
   }
   bool checked = false;
   bool reproduced = true;
-  for (int pass = 0; pass < 2; ++pass) {
-    core::SharedControlParams params = recorded;
-    params.criterion = criteria[static_cast<std::size_t>(2 * pass)];
-    params.shadow = criteria[static_cast<std::size_t>(2 * pass + 1)];
-    const std::vector<core::Decision> decisions = core::ReEvaluateTrial(params, states, u_user);
-    // The recorded applied and shadow decisions, when this pass evaluated the same criterion.
-    for (int k = 0; k < 2; ++k) {
-      const core::CriterionParams& evaluated = k == 0 ? params.criterion : params.shadow;
-      const bool as_applied = recorded.criterion.kind != core::CriterionKind::kNone &&
-                              SameCriterion(recorded.criterion, evaluated);
-      const bool as_shadow = recorded.shadow.kind != core::CriterionKind::kNone &&
-                             SameCriterion(recorded.shadow, evaluated);
-      checked = checked || as_applied || as_shadow;
-      int& rejected = result.rejected[static_cast<std::size_t>(2 * pass + k)];
-      for (std::size_t i = 0; i < decisions.size(); ++i) {
-        const core::Decision& d = decisions[i];
-        const bool accepted = k == 0 ? d.accepted : d.shadow_accepted;
-        const double value = k == 0 ? d.criterion_value : d.shadow_value;
-        if (std::abs(u_user[i]) > pra_deadband_mps2 && !accepted) ++rejected;
-        if (as_applied && (accepted != samples[i].accepted ||
-                           value != samples[i].criterion_value.value_or(kNaN))) {
-          reproduced = false;
-        }
-        if (as_shadow && (accepted != samples[i].shadow_accepted.value_or(!accepted) ||
-                          value != samples[i].shadow_value.value_or(kNaN))) {
-          reproduced = false;
-        }
+  // The controller's run depends on the states alone, so one run serves all four criteria: the
+  // two MIG criteria (ComparedCriteria's first two) are its applied and shadow criterion, and
+  // OCIP, a function of u_c and u_user alone, is evaluated on that run's u_c exactly as
+  // SharedControl evaluates it.
+  core::SharedControlParams params = recorded;
+  params.criterion = criteria[0];
+  params.shadow = criteria[1];
+  const std::vector<core::Decision> decisions = core::ReEvaluateTrial(params, states, u_user);
+  for (std::size_t c = 0; c < criteria.size(); ++c) {
+    const core::CriterionParams& evaluated = criteria[c];
+    const bool from_u_c = evaluated.kind == core::CriterionKind::kOcip;
+    const bool as_applied = recorded.criterion.kind != core::CriterionKind::kNone &&
+                            SameCriterion(recorded.criterion, evaluated);
+    const bool as_shadow = recorded.shadow.kind != core::CriterionKind::kNone &&
+                           SameCriterion(recorded.shadow, evaluated);
+    checked = checked || as_applied || as_shadow;
+    int& rejected = result.rejected[c];
+    for (std::size_t i = 0; i < decisions.size(); ++i) {
+      const core::Decision& d = decisions[i];
+      core::CriterionResult r{c == 0 ? d.accepted : d.shadow_accepted,
+                              c == 0 ? d.criterion_value : d.shadow_value};
+      if (from_u_c) {
+        r = core::EvaluateOcip(evaluated, std::span<const double>(&d.u_c, 1),
+                               std::span<const double>(&u_user[i], 1));
+      }
+      if (std::abs(u_user[i]) > pra_deadband_mps2 && !r.accepted) ++rejected;
+      if (as_applied && (r.accepted != samples[i].accepted ||
+                         r.value != samples[i].criterion_value.value_or(kNaN))) {
+        reproduced = false;
+      }
+      if (as_shadow && (r.accepted != samples[i].shadow_accepted.value_or(!r.accepted) ||
+                        r.value != samples[i].shadow_value.value_or(kNaN))) {
+        reproduced = false;
       }
     }
   }

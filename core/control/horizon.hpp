@@ -11,6 +11,8 @@
 #include <span>
 #include <vector>
 
+#include <Eigen/Core>
+
 #include "hsc/core/control/cost.hpp"
 #include "hsc/core/model/cart_pendulum.hpp"
 
@@ -45,6 +47,33 @@ bool SimulateHorizon(const CartPendulumParams& model, const CostParams& cost, do
 /// Starts a horizon at x0 (θ wrapped, its sin/cos computed exactly). Real-time safe.
 void SetHorizonStart(const State& x0, Horizon* horizon);
 
+/// How many schedules SimulateCandidates advances side by side: one SIMD lane each.
+inline constexpr int kCandidateLanes = 4;
+
+/// A line-search candidate: the nominal's schedule with `action` on steps [begin, end).
+struct CandidateSchedule {
+  int begin = 0;
+  int end = 0;
+  double action = 0.0;
+};
+
+/// SimulateHorizon of up to kCandidateLanes candidates of `nominal` at once, each from its own
+/// `begin` with `cost_limit`, in SIMD lanes: the integration is latency-bound, so four lanes
+/// cost about what one does. Each lane does exactly the arithmetic SimulateHorizon does, so the
+/// results are bit-identical to it. Returns the index of the first candidate, in the given order,
+/// whose cost stays below cost_limit, and writes that candidate's whole horizon (nodes, sin/cos,
+/// schedule, cost_to_node, cost) to *out[index]; −1 when none does (the buffers then hold
+/// nothing meaningful). Each out[i] must have nominal's size and differ from it. Real-time safe.
+int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, double r_control,
+                       const Horizon& nominal, std::span<const CandidateSchedule> candidates,
+                       double cost_limit, std::span<Horizon* const> out);
+
+/// SimulateHorizon(model, cost, r_control[j], 0, ∞, horizons[j]) for up to kCandidateLanes
+/// horizons at once, each from its own start node under its own schedule, in SIMD lanes: the same
+/// bits as one by one. Real-time safe.
+void SimulateHorizons(const CartPendulumParams& model, const CostParams& cost,
+                      std::span<const double> r_control, std::span<Horizon* const> horizons);
+
 /// Closed-loop rollout from the start node under u_k = clamp(−gain · x̃_k, ±u_sat) (x̃ with the
 /// wrapped angle), storing the inputs as the horizon's open-loop schedule; accumulates the cost
 /// like SimulateHorizon with cost.r_control. Real-time safe.
@@ -56,6 +85,12 @@ void SimulateLinearFeedback(const CartPendulumParams& model, const CostParams& c
 /// from cubic Hermite interpolation. Writes N + 1 values to rho. Real-time safe.
 void ComputeAdjoint(const CartPendulumParams& model, const CostParams& cost, const Horizon& horizon,
                     std::span<State> rho);
+
+/// ComputeAdjoint(model, cost, *horizons[j], rho[j]) for up to kCandidateLanes horizons of the
+/// same size at once, in SIMD lanes: the same bits as one by one. Real-time safe.
+void ComputeAdjoints(const CartPendulumParams& model, const CostParams& cost,
+                     std::span<const Horizon* const> horizons,
+                     std::span<const std::span<State>> rho);
 
 /// ∫ over [t_k, t_{k+1}] of ρ(t)ᵀ ∂f/∂u(x(t)) dt by Simpson's rule (midpoint values by cubic
 /// Hermite interpolation): the sensitivity of the state cost to the input on step k. Real-time

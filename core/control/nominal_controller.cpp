@@ -47,7 +47,7 @@ void NominalController::LqrRollout(const State& x) {
   SimulateLinearFeedback(params_.model, params_.cost, gain_, &lqr_plan_);
 }
 
-double NominalController::Step(const State& x) {
+double NominalController::Step(const State& x, CompanionHorizon* companion) {
   const double theta = std::abs(WrapAngle(x[kTheta]));
   const double theta_dot = std::abs(x[kThetaDot]);
   const HandoverParams& box = params_.handover;
@@ -61,7 +61,7 @@ double NominalController::Step(const State& x) {
     SeedSacSchedule(lqr_plan_.u, &sac_);
   }
   if (mode_ == ControllerMode::kSac) {
-    SacStep(params_.model, params_.cost, params_.sac, x, &sac_, &sac_info_);
+    SacStep(params_.model, params_.cost, params_.sac, x, &sac_, &sac_info_, companion);
     return sac_info_.u_c;
   }
   LqrRollout(x);

@@ -48,8 +48,9 @@ class NominalController {
   void Reset();
 
   /// One controller tick at state x (θ any angle): updates the mode, computes the plan and
-  /// returns u_c ∈ [−u_sat, u_sat] (m/s²). Real-time safe.
-  double Step(const State& x);
+  /// returns u_c ∈ [−u_sat, u_sat] (m/s²). In SAC mode a companion horizon is simulated from x
+  /// beside SAC's nominal (companion->computed says it was). Real-time safe.
+  double Step(const State& x, CompanionHorizon* companion = nullptr);
 
   ControllerMode mode() const { return mode_; }
   /// The current open-loop schedule: u over the horizon steps, u[0] = u_c.

@@ -92,9 +92,9 @@ void SeedSacSchedule(std::span<const double> schedule, SacWorkspace* workspace) 
 }
 
 void SacStep(const CartPendulumParams& model, const CostParams& cost, const SacParams& params,
-             const State& x, SacWorkspace* workspace, SacStepInfo* info) {
+             const State& x, SacWorkspace* workspace, SacStepInfo* info,
+             CompanionHorizon* companion) {
   Horizon& nominal = workspace->buffers[workspace->kept];
-  Horizon& candidate = workspace->buffers[1 - workspace->kept];
   const int n = nominal.steps;
   const int shift = params.steps_per_period;
   const double r = cost.r_control;
@@ -111,14 +111,24 @@ void SacStep(const CartPendulumParams& model, const CostParams& cost, const SacP
   }
   workspace->has_schedule = true;
 
-  // 2. Simulate under u1; J1.
+  // 2. Simulate under u1; J1. 3. Adjoint backwards (SAC's running cost has the state cost's
+  // gradient). A companion goes in the second lane of both.
   SetHorizonStart(x, &nominal);
-  SimulateHorizon(model, cost, r, 0, std::numeric_limits<double>::infinity(), &nominal);
-  const double j1 = nominal.cost;
-
-  // 3. Adjoint backwards (SAC's running cost has the state cost's gradient).
-  ComputeAdjoint(model, cost, nominal, nominal.rho);
+  if (companion == nullptr) {
+    SimulateHorizon(model, cost, r, 0, std::numeric_limits<double>::infinity(), &nominal);
+    ComputeAdjoint(model, cost, nominal, nominal.rho);
+  } else {
+    SetHorizonStart(x, companion->horizon);
+    const double r_lanes[2] = {r, 0.0};
+    Horizon* const lanes[2] = {&nominal, companion->horizon};
+    SimulateHorizons(model, cost, r_lanes, lanes);
+    const Horizon* const read[2] = {&nominal, companion->horizon};
+    const std::span<State> rho[2] = {nominal.rho, companion->rho};
+    ComputeAdjoints(model, cost, read, rho);
+    companion->computed = true;
+  }
   nominal.adjoint_valid = true;
+  const double j1 = nominal.cost;
 
   // 4. Desired sensitivity.
   const double alpha_d = params.gamma * j1;
@@ -150,25 +160,31 @@ void SacStep(const CartPendulumParams& model, const CostParams& cost, const SacP
     // 7. Saturate.
     const double action = std::clamp(u2_tau, -u_sat, u_sat);
     info->action = action;
-    // 8. Duration line search; a candidate stops simulating once its cost reaches J1.
-    for (int duration : workspace->duration_steps) {
-      const int begin = std::max(0, tau - duration / 2);
-      const int end = std::min(n, tau - duration / 2 + duration);
-      std::copy(u1.begin(), u1.end(), candidate.u.begin());
-      std::fill(candidate.u.begin() + begin, candidate.u.begin() + end, action);
-      std::copy(nominal.x.begin(), nominal.x.begin() + begin + 1, candidate.x.begin());
-      std::copy(nominal.sin_theta.begin(), nominal.sin_theta.begin() + begin + 1,
-                candidate.sin_theta.begin());
-      std::copy(nominal.cos_theta.begin(), nominal.cos_theta.begin() + begin + 1,
-                candidate.cos_theta.begin());
-      std::copy(nominal.cost_to_node.begin(), nominal.cost_to_node.begin() + begin + 1,
-                candidate.cost_to_node.begin());
-      if (SimulateHorizon(model, cost, r, begin, j1, &candidate)) {
+    // 8. Duration line search, kCandidateLanes durations at a time (longest first); a
+    // candidate stops simulating once its cost reaches J1, and the first that stays below wins.
+    const auto& durations = workspace->duration_steps;
+    const int count = static_cast<int>(durations.size());
+    for (int first = 0; first < count && !info->inserted; first += kCandidateLanes) {
+      CandidateSchedule batch[kCandidateLanes];
+      Horizon* out[kCandidateLanes];
+      int out_index[kCandidateLanes];
+      const int lanes = std::min(kCandidateLanes, count - first);
+      for (int j = 0, b = 0; j < lanes; ++j, ++b) {
+        const int duration = durations[first + j];
+        batch[j].begin = std::max(0, tau - duration / 2);
+        batch[j].end = std::min(n, tau - duration / 2 + duration);
+        batch[j].action = action;
+        if (b == workspace->kept) ++b;
+        out_index[j] = b;
+        out[j] = &workspace->buffers[b];
+      }
+      const int winner = SimulateCandidates(model, cost, r, nominal, std::span(batch, lanes), j1,
+                                            std::span(out, lanes));
+      if (winner >= 0) {
         info->inserted = true;
-        info->duration_steps = end - begin;
-        info->kept_cost = candidate.cost;
-        workspace->kept = 1 - workspace->kept;
-        break;
+        info->duration_steps = batch[winner].end - batch[winner].begin;
+        info->kept_cost = out[winner]->cost;
+        workspace->kept = out_index[winner];
       }
     }
   }

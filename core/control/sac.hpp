@@ -45,7 +45,9 @@ struct SacWorkspace {
   SacWorkspace() = default;
   SacWorkspace(const SacParams& params, double period_s);
 
-  Horizon buffers[2];  ///< Nominal and candidate; `kept` says which one holds the plan.
+  /// The nominal and kCandidateLanes line-search candidates; `kept` says which one holds the
+  /// plan (the next step's nominal).
+  Horizon buffers[1 + kCandidateLanes];
   std::vector<double> time_penalty;  ///< (t_k − t0)^β at the nodes.
   std::vector<int> duration_steps;   ///< λ0 ω^k in whole steps (≥ 1), k = 0 … L − 1.
   int kept = 0;               ///< Index of the kept plan (schedule, its states, maybe its adjoint).
@@ -63,6 +65,15 @@ struct SacStepInfo {
   int duration_steps = 0;     ///< Length of the inserted action, in horizon steps.
 };
 
+/// A horizon another computation needs from the same state under its own schedule (MIG's
+/// zero-input plan): SacStep simulates it, and its adjoint, beside the nominal in SIMD lanes at
+/// about no cost (ARCHITECTURE §3). Its schedule, horizon->u, is the caller's.
+struct CompanionHorizon {
+  Horizon* horizon = nullptr;
+  std::span<State> rho;   ///< N + 1 values: the adjoint of the state cost along it.
+  bool computed = false;  ///< Set by the step that simulated it.
+};
+
 /// Clears the warm start (next step starts from a zero schedule).
 void ResetSac(SacWorkspace* workspace);
 
@@ -71,8 +82,11 @@ void ResetSac(SacWorkspace* workspace);
 void SeedSacSchedule(std::span<const double> schedule, SacWorkspace* workspace);
 
 /// One SAC step at state x: steps 1–9. The kept plan is workspace->buffers[workspace->kept]
-/// (its adjoint is valid when no action was inserted). Real-time safe.
+/// (its adjoint is valid when no action was inserted). A companion, when given, is simulated from
+/// x with its adjoint (the same bits as SimulateHorizon with r_control = 0 and ComputeAdjoint).
+/// Real-time safe.
 void SacStep(const CartPendulumParams& model, const CostParams& cost, const SacParams& params,
-             const State& x, SacWorkspace* workspace, SacStepInfo* info);
+             const State& x, SacWorkspace* workspace, SacStepInfo* info,
+             CompanionHorizon* companion = nullptr);
 
 }  // namespace hsc::core

@@ -25,6 +25,14 @@ class Criterion {
 
   const CriterionParams& params() const { return params_; }
 
+  /// MIG with the zero nominal: its workspace, whose zero-input plan the controller may simulate
+  /// beside its own (MigWorkspace::zero_plan_ready). nullptr for every other criterion.
+  MigWorkspace* ZeroInputWorkspace() {
+    return params_.kind == CriterionKind::kMig && params_.mig_nominal == MigNominal::kZero
+               ? &mig_
+               : nullptr;
+  }
+
  private:
   CriterionParams params_;
   NominalControllerParams controller_params_;

@@ -34,9 +34,12 @@ CriterionResult EvaluateMig(const NominalControllerParams& controller_params, Mi
   const double u2 = std::clamp(u_user, -model.u_sat_mps2, model.u_sat_mps2);
   double value = 0.0;
   if (nominal == MigNominal::kZero) {
-    SetHorizonStart(x, &zero_plan);
-    SimulateHorizon(model, cost, 0.0, 0, std::numeric_limits<double>::infinity(), &zero_plan);
-    ComputeAdjoint(model, cost, zero_plan, rho);
+    if (!workspace.zero_plan_ready) {
+      SetHorizonStart(x, &zero_plan);
+      SimulateHorizon(model, cost, 0.0, 0, std::numeric_limits<double>::infinity(), &zero_plan);
+      ComputeAdjoint(model, cost, zero_plan, rho);
+    }
+    workspace.zero_plan_ready = false;
     value = MigValue(model, cost, zero_plan, rho, first_period, u2);
   } else {
     // The controller's kept plan; its adjoint is reused when SAC kept its nominal.

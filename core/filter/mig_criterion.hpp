@@ -24,6 +24,9 @@ double MigValue(const CartPendulumParams& model, const CostParams& cost, const H
 struct MigWorkspace {
   Horizon zero_plan;
   std::vector<State> rho;
+  /// zero_plan and rho already hold this tick's zero-input trajectory from x and its adjoint
+  /// (simulated beside SAC's nominal, SharedControl::Decide); EvaluateMig uses and clears it.
+  bool zero_plan_ready = false;
 };
 MigWorkspace MakeMigWorkspace(const NominalControllerParams& controller_params);
 

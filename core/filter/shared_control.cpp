@@ -14,7 +14,13 @@ void SharedControl::Reset() {
 
 Decision SharedControl::Decide(const State& x, double u_user) {
   Decision decision;
-  decision.u_c = controller_.Step(x);
+  // A MIG zero nominal's trajectory from x is simulated beside SAC's own, in SIMD lanes.
+  MigWorkspace* zero = criterion_.ZeroInputWorkspace();
+  if (zero == nullptr) zero = shadow_.ZeroInputWorkspace();
+  CompanionHorizon companion;
+  if (zero != nullptr) companion = {&zero->zero_plan, zero->rho};
+  decision.u_c = controller_.Step(x, zero != nullptr ? &companion : nullptr);
+  if (zero != nullptr) zero->zero_plan_ready = companion.computed;
   decision.controller_mode = controller_.mode();
   const CriterionResult applied = criterion_.Evaluate(controller_, x, decision.u_c, u_user);
   decision.accepted = applied.accepted;

@@ -40,15 +40,6 @@ void Validate(const CartPendulumParams& params) {
   }
 }
 
-double WrapAngle(double angle_rad) {
-  constexpr double kPi = std::numbers::pi;
-  constexpr double kTwoPi = 2.0 * std::numbers::pi;
-  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
-  double wrapped = std::fmod(angle_rad + kPi, kTwoPi);
-  if (wrapped <= 0.0) wrapped += kTwoPi;
-  return wrapped - kPi;
-}
-
 double CouplingTerm(const CartPendulumParams& params, double theta_rad, double u) {
   const double c = std::cos(theta_rad);
   return params.coupling == Coupling::kPaper ? u * c : -u * c / params.length_m;

@@ -48,8 +48,15 @@ struct CartPendulumParams {
 /// positive.
 void Validate(const CartPendulumParams& params);
 
-/// Wraps an angle to (−π, π].
-double WrapAngle(double angle_rad);
+/// Wraps an angle to (−π, π]. Inline: the horizon integrators call it at every node.
+inline double WrapAngle(double angle_rad) {
+  constexpr double kPi = std::numbers::pi;
+  constexpr double kTwoPi = 2.0 * std::numbers::pi;
+  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
+  double wrapped = std::fmod(angle_rad + kPi, kTwoPi);
+  if (wrapped <= 0.0) wrapped += kTwoPi;
+  return wrapped - kPi;
+}
 
 /// c(u, θ) and its derivatives for the chosen coupling.
 double CouplingTerm(const CartPendulumParams& params, double theta_rad, double u);

@@ -151,6 +151,130 @@ TEST_P(HorizonTest, LinearFeedbackRolloutAppliesTheSaturatedGainAtEveryNode) {
   EXPECT_LT(StateError(horizon_.x[kSteps]).norm(), StateError(horizon_.x[0]).norm());
 }
 
+// SimulateCandidates against SimulateHorizon on each candidate alone, as SAC's line search ran
+// them one by one: the nominal's prefix up to the candidate's begin, then the candidate's
+// schedule with the early stop at the limit. Every node, sin/cos and partial cost must be the
+// same bits, and the winner the first candidate that stays below the limit. The starts include
+// angles beyond ±π (the wrap's slow path) and rates fast enough for the sin/cos fallback.
+TEST_P(HorizonTest, CandidatesInLanesGiveSimulateHorizonsBitsAndItsFirstSuccess) {
+  std::mt19937 rng(23);
+  std::uniform_real_distribution<double> angle(-4.0, 4.0);
+  std::uniform_real_distribution<double> rate(-3.0, 3.0);
+  std::uniform_real_distribution<double> input(-20.0, 20.0);
+  std::uniform_int_distribution<int> node(0, kSteps - 1);
+  std::uniform_int_distribution<int> length(1, 30);
+  Horizon alone;
+  ResizeHorizon(kSteps, kStep, &alone);
+  std::vector<Horizon> lanes(kCandidateLanes);
+  std::vector<Horizon*> out;
+  for (Horizon& lane : lanes) {
+    ResizeHorizon(kSteps, kStep, &lane);
+    out.push_back(&lane);
+  }
+  int winners = 0;
+  int losers = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const double fast = trial % 10 == 0 ? 45.0 : 1.0;
+    SetHorizonStart(State(angle(rng), fast * rate(rng), rate(rng), rate(rng)), &horizon_);
+    for (double& u : horizon_.u) u = trial % 3 == 0 ? 0.0 : input(rng);
+    SimulateHorizon(model_, cost_, cost_.r_control, 0, kInf, &horizon_);
+    std::vector<CandidateSchedule> candidates(1 + trial % kCandidateLanes);
+    const int tau = node(rng);
+    const double action = input(rng);
+    for (CandidateSchedule& candidate : candidates) {
+      const int duration = length(rng);
+      candidate.begin = std::max(0, tau - duration / 2);
+      candidate.end = std::min(kSteps, tau - duration / 2 + duration);
+      candidate.action = action;
+    }
+    // A limit some candidates reach and some do not.
+    const double limit = horizon_.cost * (trial % 2 == 0 ? 1.0 : 0.9);
+    int expected = -1;
+    std::vector<double> expected_cost_to_node;
+    std::vector<State> expected_x;
+    double expected_cost = 0.0;
+    for (std::size_t j = 0; j < candidates.size() && expected < 0; ++j) {
+      alone.u = horizon_.u;
+      std::fill(alone.u.begin() + candidates[j].begin, alone.u.begin() + candidates[j].end, action);
+      std::copy(horizon_.x.begin(), horizon_.x.end(), alone.x.begin());
+      alone.sin_theta = horizon_.sin_theta;
+      alone.cos_theta = horizon_.cos_theta;
+      alone.cost_to_node = horizon_.cost_to_node;
+      if (SimulateHorizon(model_, cost_, cost_.r_control, candidates[j].begin, limit, &alone)) {
+        expected = static_cast<int>(j);
+        expected_x = alone.x;
+        expected_cost_to_node = alone.cost_to_node;
+        expected_cost = alone.cost;
+      }
+    }
+    const int winner =
+        SimulateCandidates(model_, cost_, cost_.r_control, horizon_, candidates, limit, out);
+    ASSERT_EQ(winner, expected) << "trial " << trial;
+    if (winner < 0) {
+      ++losers;
+      continue;
+    }
+    ++winners;
+    const Horizon& kept = lanes[winner];
+    EXPECT_EQ(kept.cost, expected_cost) << "trial " << trial;
+    EXPECT_EQ(kept.u, alone.u) << "trial " << trial;
+    EXPECT_EQ(kept.cost_to_node, expected_cost_to_node) << "trial " << trial;
+    EXPECT_EQ(kept.sin_theta, alone.sin_theta) << "trial " << trial;
+    EXPECT_EQ(kept.cos_theta, alone.cos_theta) << "trial " << trial;
+    for (int k = 0; k <= kSteps; ++k) {
+      ASSERT_EQ(kept.x[k], expected_x[k]) << "trial " << trial << " node " << k;
+    }
+  }
+  EXPECT_GT(winners, 30);
+  EXPECT_GT(losers, 30);
+}
+
+// SimulateHorizons and ComputeAdjoints in lanes against SimulateHorizon and ComputeAdjoint one
+// horizon at a time: the same bits for one to kCandidateLanes horizons, from starts beyond ±π and
+// fast enough for the sin/cos fallback, under random schedules.
+TEST_P(HorizonTest, HorizonsAndAdjointsInLanesGiveTheBitsOfOneAtATime) {
+  std::mt19937 rng(29);
+  std::uniform_real_distribution<double> angle(-4.0, 4.0);
+  std::uniform_real_distribution<double> rate(-3.0, 3.0);
+  std::uniform_real_distribution<double> input(-20.0, 20.0);
+  std::vector<Horizon> lanes(kCandidateLanes);
+  std::vector<std::vector<State>> rho(kCandidateLanes, std::vector<State>(kSteps + 1));
+  for (Horizon& lane : lanes) ResizeHorizon(kSteps, kStep, &lane);
+  for (int trial = 0; trial < 40; ++trial) {
+    const int count = 1 + trial % kCandidateLanes;
+    std::vector<Horizon*> out;
+    std::vector<const Horizon*> read;
+    std::vector<std::span<State>> rho_out;
+    std::vector<double> r;
+    for (int j = 0; j < count; ++j) {
+      const double fast = (trial + j) % 5 == 0 ? 45.0 : 1.0;
+      SetHorizonStart(State(angle(rng), fast * rate(rng), rate(rng), rate(rng)), &lanes[j]);
+      for (double& u : lanes[j].u) u = j == 1 ? 0.0 : input(rng);
+      out.push_back(&lanes[j]);
+      read.push_back(&lanes[j]);
+      rho_out.push_back(rho[j]);
+      r.push_back(j == 1 ? 0.0 : cost_.r_control);
+    }
+    SimulateHorizons(model_, cost_, r, out);
+    ComputeAdjoints(model_, cost_, read, rho_out);
+    for (int j = 0; j < count; ++j) {
+      horizon_.u = lanes[j].u;
+      SetHorizonStart(lanes[j].x[0], &horizon_);
+      SimulateHorizon(model_, cost_, r[j], 0, kInf, &horizon_);
+      std::vector<State> expected_rho(kSteps + 1);
+      ComputeAdjoint(model_, cost_, horizon_, expected_rho);
+      EXPECT_EQ(lanes[j].cost, horizon_.cost) << "trial " << trial << " lane " << j;
+      EXPECT_EQ(lanes[j].cost_to_node, horizon_.cost_to_node) << "trial " << trial;
+      EXPECT_EQ(lanes[j].sin_theta, horizon_.sin_theta) << "trial " << trial;
+      EXPECT_EQ(lanes[j].cos_theta, horizon_.cos_theta) << "trial " << trial;
+      for (int k = 0; k <= kSteps; ++k) {
+        ASSERT_EQ(lanes[j].x[k], horizon_.x[k]) << "trial " << trial << " node " << k;
+        ASSERT_EQ(rho[j][k], expected_rho[k]) << "trial " << trial << " node " << k;
+      }
+    }
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(BothCouplings, HorizonTest,
                          ::testing::Values(Coupling::kPaper, Coupling::kPhysical));
 

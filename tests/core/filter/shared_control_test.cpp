@@ -139,6 +139,39 @@ TEST(SharedControl, ShadowCriterionIsRecordedButNeverApplied) {
   EXPECT_GT(shadow_rejections, 30);
 }
 
+// The MIG zero nominal's trajectory is simulated beside SAC's own in SIMD lanes; its values must
+// be the bits of a MIG evaluated on its own (its own scalar simulation and adjoint) after the
+// same controller step, applied or as the shadow, through swing-up and balance.
+TEST(SharedControl, MigZeroBesideTheControllerGivesTheBitsOfAMigOnItsOwn) {
+  for (const bool as_shadow : {false, true}) {
+    SharedControlParams params =
+        WithCriterion(as_shadow ? CriterionKind::kOcip : CriterionKind::kMig);
+    if (as_shadow) params.shadow.kind = CriterionKind::kMig;
+    SharedControl filter(params);
+    filter.Reset();
+    NominalController controller(params.controller);
+    controller.Reset();
+    CriterionParams mig_params;
+    mig_params.kind = CriterionKind::kMig;
+    Criterion alone(mig_params, params.controller);
+    SyntheticInput input;
+    State x(std::numbers::pi, 0.0, 0.0, 0.0);
+    int sac_ticks = 0;
+    for (int k = 0; k < 900; ++k) {
+      const double u_user = input.Next(filter.controller().schedule()[0]);
+      const Decision d = filter.Decide(x, u_user);
+      const double u_c = controller.Step(x);
+      const CriterionResult expected = alone.Evaluate(controller, x, u_c, u_user);
+      ASSERT_EQ(d.u_c, u_c) << "tick " << k;
+      ASSERT_EQ(as_shadow ? d.shadow_value : d.criterion_value, expected.value) << "tick " << k;
+      sac_ticks += d.controller_mode == ControllerMode::kSac;
+      x = Rk4Step(params.controller.model, x, 0.5 * (d.u_applied + u_c),
+                  params.controller.period_s);
+    }
+    EXPECT_GT(sac_ticks, 100);
+  }
+}
+
 TEST(SharedControl, RejectsBadCriterionParametersNamingTheField) {
   SharedControlParams params = WithCriterion(CriterionKind::kOcip);
   params.shadow.ocip_indifference_mps2 = -1.0;
