@@ -23,10 +23,13 @@ add_library(hsc_core STATIC
 hsc_include_root(hsc_core core PUBLIC)
 hsc_target_warnings(hsc_core)
 target_link_libraries(hsc_core PUBLIC Eigen3::Eigen)
-# -O3 for the optimised builds: it inlines Eigen's fixed-size kernels in the horizon integrators
-# (a third less time per filter decision than -O2). No -ffast-math and no FMA (the baseline
-# x86-64 target has none, and ISO C++ mode leaves -ffp-contract off), so every result is the same
-# bits as at -O2: stored decisions re-evaluate bit for bit (core/README.md, "Performance").
+# -O3 for the optimised builds: more inlining of Eigen's fixed-size kernels in the scalar horizon
+# code than -O2 (the lane loops, kept rolled by `#pragma GCC unroll 1` so that the loop vectoriser
+# takes them, vectorise at either level). No -ffast-math and no FMA (the baseline x86-64 target has none, and ISO C++
+# mode leaves -ffp-contract off), so every result is the same bits as at -O2: stored decisions
+# re-evaluate bit for bit (core/README.md, "Performance"). The sanitizer build keeps its -O1 and
+# full instrumentation here too: the lanes are plain loops over plain arrays, as cheap at -O1 as
+# the scalar code, so nothing in core needs a different optimisation level to be tested in time.
 if(NOT HSC_SANITIZE)
   target_compile_options(hsc_core PRIVATE "$<$<CONFIG:RelWithDebInfo,Release>:-O3;-ffp-contract=off>")
 endif()

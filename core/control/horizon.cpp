@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
-#include <type_traits>
 
 namespace hsc::core {
 namespace {
@@ -22,26 +21,33 @@ Coefficients CoefficientsOf(const CartPendulumParams& model) {
           model.damping / (model.mass_kg * l * l)};
 }
 
-// sin and cos of θ + d from those of θ: angle addition with Taylor series of sin d and cos d
-// (truncation below 1e-19 for |d| ≤ 0.25), std::sin/std::cos for larger steps.
+// sin d and cos d by their Taylor series, for |d| ≤ 0.25 (truncation below 1e-19); d2 = d².
+inline double SinOfSmall(double d, double d2) {
+  return d * (1.0 - d2 * (1.0 / 6.0) *
+                        (1.0 - d2 * (1.0 / 20.0) *
+                                   (1.0 - d2 * (1.0 / 42.0) *
+                                              (1.0 - d2 * (1.0 / 72.0) *
+                                                         (1.0 - d2 * (1.0 / 110.0) *
+                                                                    (1.0 - d2 * (1.0 / 156.0)))))));
+}
+
+inline double CosOfSmall(double d2) {
+  return 1.0 -
+         d2 * 0.5 *
+             (1.0 -
+              d2 * (1.0 / 12.0) *
+                  (1.0 - d2 * (1.0 / 30.0) *
+                             (1.0 - d2 * (1.0 / 56.0) *
+                                        (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
+}
+
+// sin and cos of θ + d from those of θ: angle addition with the series above, std::sin/std::cos
+// for larger steps.
 inline void ShiftSinCos(double theta, double s, double c, double d, double* s_out, double* c_out) {
   if (std::abs(d) <= 0.25) {
     const double d2 = d * d;
-    const double sin_d =
-        d * (1.0 - d2 * (1.0 / 6.0) *
-                       (1.0 - d2 * (1.0 / 20.0) *
-                                  (1.0 - d2 * (1.0 / 42.0) *
-                                             (1.0 - d2 * (1.0 / 72.0) *
-                                                        (1.0 - d2 * (1.0 / 110.0) *
-                                                                   (1.0 - d2 * (1.0 / 156.0)))))));
-    const double cos_d =
-        1.0 -
-        d2 * 0.5 *
-            (1.0 -
-             d2 * (1.0 / 12.0) *
-                 (1.0 - d2 * (1.0 / 30.0) *
-                            (1.0 - d2 * (1.0 / 56.0) *
-                                       (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
+    const double sin_d = SinOfSmall(d, d2);
+    const double cos_d = CosOfSmall(d2);
     *s_out = s * cos_d + c * sin_d;
     *c_out = c * cos_d - s * sin_d;
   } else {
@@ -50,9 +56,14 @@ inline void ShiftSinCos(double theta, double s, double c, double d, double* s_ou
   }
 }
 
+// θ̈ = g_over_l sin θ + coupling u cos θ − viscous θ̇.
+inline double AngularAcceleration(const Coefficients& k, double theta_dot, double s, double c,
+                                  double u) {
+  return k.g_over_l * s + k.coupling * u * c - k.viscous * theta_dot;
+}
+
 inline State Rate(const Coefficients& k, const State& x, double s, double c, double u) {
-  return State(x[kThetaDot], k.g_over_l * s + k.coupling * u * c - k.viscous * x[kThetaDot],
-               x[kCartVel], u);
+  return State(x[kThetaDot], AngularAcceleration(k, x[kThetaDot], s, c, u), x[kCartVel], u);
 }
 
 // −∇l(x) − D_x f(x, u)ᵀ ρ, using the sparsity of D_x f.
@@ -65,11 +76,15 @@ inline State AdjointRate(const Coefficients& k, const CostParams& cost, const St
                -cost.q_cart_pos * x[kCartPos], -cost.q_cart_vel * x[kCartVel] - rho[kCartPos]);
 }
 
+// l(x) with θ already wrapped.
+inline double RunningStateCostOf(const CostParams& cost, double theta, double theta_dot,
+                                 double cart_pos, double cart_vel) {
+  return 0.5 * (cost.q_theta * theta * theta + cost.q_theta_dot * theta_dot * theta_dot +
+                cost.q_cart_pos * cart_pos * cart_pos + cost.q_cart_vel * cart_vel * cart_vel);
+}
+
 inline double RunningStateCost(const CostParams& cost, const State& x) {
-  const double theta = WrapAngle(x[kTheta]);
-  return 0.5 * (cost.q_theta * theta * theta + cost.q_theta_dot * x[kThetaDot] * x[kThetaDot] +
-                cost.q_cart_pos * x[kCartPos] * x[kCartPos] +
-                cost.q_cart_vel * x[kCartVel] * x[kCartVel]);
+  return RunningStateCostOf(cost, WrapAngle(x[kTheta]), x[kThetaDot], x[kCartPos], x[kCartVel]);
 }
 
 // One RK4 step of node i under u; writes node i + 1 and its sin/cos.
@@ -104,15 +119,20 @@ inline State Midpoint(const Coefficients& k, const Horizon& hz, int i, double* s
   return mid;
 }
 
-// The same arithmetic, operation for operation, in N SIMD lanes (one horizon each). Eigen's
-// coefficient-wise array operations are IEEE operations on each lane, so a lane computes the
-// bits the scalar functions above compute; the parenthesisation below is theirs.
+// The same arithmetic, operation for operation, in N lanes (one horizon each). Each lane
+// function is a loop over the lanes whose body is the scalar functions' expression with their
+// parenthesisation, so a lane computes their bits; the loop vectoriser turns the loops into SIMD
+// instructions (IEEE operations on each lane). `#pragma GCC unroll 1` keeps a loop rolled until
+// then: GCC's early complete unrolling would otherwise leave four scalar copies that it does not
+// vectorise. Plain arrays and loops rather than Eigen's array expressions: those need inlining
+// to be cheap, and at the sanitizer build's -O1 each expression node stayed a call with its own
+// instrumented stack object, ten times the scalar code's time (core/README.md, "Performance").
 template <int N>
-using Lanes = Eigen::Array<double, N, 1>;
-
-// An argument that takes N from the other arguments (and so accepts an expression).
-template <int N>
-using LanesArg = std::type_identity_t<Lanes<N>>;
+struct Lanes {
+  double& operator[](int j) { return lane[j]; }
+  double operator[](int j) const { return lane[j]; }
+  double lane[N];
+};
 
 // A state per lane, the components apart (θ, θ̇, x_c, ẋ_c).
 template <int N>
@@ -121,54 +141,44 @@ struct StateLanes {
 };
 
 template <int N>
-inline void ShiftSinCosLanes(const Lanes<N>& theta, const Lanes<N>& s, const Lanes<N>& c,
-                             const LanesArg<N>& d, Lanes<N>* s_out, Lanes<N>* c_out) {
-  const Lanes<N> d2 = d * d;
-  const Lanes<N> sin_d =
-      d * (1.0 - d2 * (1.0 / 6.0) *
-                     (1.0 - d2 * (1.0 / 20.0) *
-                                (1.0 - d2 * (1.0 / 42.0) *
-                                           (1.0 - d2 * (1.0 / 72.0) *
-                                                      (1.0 - d2 * (1.0 / 110.0) *
-                                                                 (1.0 - d2 * (1.0 / 156.0)))))));
-  const Lanes<N> cos_d =
-      1.0 -
-      d2 * 0.5 *
-          (1.0 -
-           d2 * (1.0 / 12.0) *
-               (1.0 - d2 * (1.0 / 30.0) *
-                          (1.0 - d2 * (1.0 / 56.0) *
-                                     (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
-  *s_out = s * cos_d + c * sin_d;
-  *c_out = c * cos_d - s * sin_d;
+struct SinCosLanes {
+  Lanes<N> s, c;
+};
+
+// ShiftSinCos in every lane.
+template <int N>
+inline SinCosLanes<N> ShiftSinCosLanes(const Lanes<N>& theta, const Lanes<N>& s, const Lanes<N>& c,
+                                       const Lanes<N>& d) {
+  SinCosLanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double d2 = d[j] * d[j];
+    const double sin_d = SinOfSmall(d[j], d2);
+    const double cos_d = CosOfSmall(d2);
+    out.s[j] = s[j] * cos_d + c[j] * sin_d;
+    out.c[j] = c[j] * cos_d - s[j] * sin_d;
+  }
   // A lane whose increment is beyond the series' range (or not a number) takes ShiftSinCos's
   // other branch.
-  if (!(d.abs() <= 0.25).all()) {
-    for (int j = 0; j < N; ++j) {
-      if (!(std::abs(d[j]) <= 0.25)) {
-        (*s_out)[j] = std::sin(theta[j] + d[j]);
-        (*c_out)[j] = std::cos(theta[j] + d[j]);
-      }
+  for (int j = 0; j < N; ++j) {
+    if (!(std::abs(d[j]) <= 0.25)) {
+      out.s[j] = std::sin(theta[j] + d[j]);
+      out.c[j] = std::cos(theta[j] + d[j]);
     }
   }
-}
-
-// Rate's θ̈ in every lane.
-template <int N>
-inline Lanes<N> AngularAccelerationLanes(const Coefficients& k, const Lanes<N>& theta_dot,
-                                         const Lanes<N>& s, const Lanes<N>& c, const Lanes<N>& u) {
-  return k.g_over_l * s + k.coupling * u * c - k.viscous * theta_dot;
+  return out;
 }
 
 template <int N>
 inline Lanes<N> RunningStateCostLanes(const CostParams& cost, const StateLanes<N>& x) {
-  Lanes<N> theta = x.theta;
-  if (!((x.theta > -std::numbers::pi) && (x.theta <= std::numbers::pi)).all()) {
-    for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+  Lanes<N> theta;
+  for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+  Lanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    out[j] = RunningStateCostOf(cost, theta[j], x.theta_dot[j], x.cart_pos[j], x.cart_vel[j]);
   }
-  return 0.5 *
-         (cost.q_theta * theta * theta + cost.q_theta_dot * x.theta_dot * x.theta_dot +
-          cost.q_cart_pos * x.cart_pos * x.cart_pos + cost.q_cart_vel * x.cart_vel * x.cart_vel);
+  return out;
 }
 
 // Advance in every lane: one RK4 step of x (with its sin/cos s, c) under u, in place. Rate's
@@ -177,58 +187,83 @@ template <int N>
 inline void AdvanceLanes(const Coefficients& k, double h, const Lanes<N>& u, StateLanes<N>* x,
                          Lanes<N>* s, Lanes<N>* c) {
   const double half_h = 0.5 * h;
-  const Lanes<N> k1_0 = x->theta_dot;
-  const Lanes<N> k1_1 = AngularAccelerationLanes(k, x->theta_dot, *s, *c, u);
-  const Lanes<N> k1_2 = x->cart_vel;
-  Lanes<N> s2, c2, s3, c3, s4, c4;
-  ShiftSinCosLanes(x->theta, *s, *c, half_h * k1_0, &s2, &c2);
-  const Lanes<N> k2_0 = x->theta_dot + half_h * k1_1;
-  const Lanes<N> k2_1 = AngularAccelerationLanes(k, k2_0, s2, c2, u);
-  const Lanes<N> k2_2 = x->cart_vel + half_h * u;
-  ShiftSinCosLanes(x->theta, *s, *c, half_h * k2_0, &s3, &c3);
-  const Lanes<N> k3_0 = x->theta_dot + half_h * k2_1;
-  const Lanes<N> k3_1 = AngularAccelerationLanes(k, k3_0, s3, c3, u);
-  const Lanes<N> k3_2 = x->cart_vel + half_h * u;
-  ShiftSinCosLanes(x->theta, *s, *c, h * k3_0, &s4, &c4);
-  const Lanes<N> k4_0 = x->theta_dot + h * k3_1;
-  const Lanes<N> k4_1 = AngularAccelerationLanes(k, k4_0, s4, c4, u);
-  const Lanes<N> k4_2 = x->cart_vel + h * u;
   const double sixth_h = h / 6.0;
-  const Lanes<N> increment_0 = sixth_h * (k1_0 + 2.0 * k2_0 + 2.0 * k3_0 + k4_0);
-  const Lanes<N> increment_1 = sixth_h * (k1_1 + 2.0 * k2_1 + 2.0 * k3_1 + k4_1);
-  const Lanes<N> increment_2 = sixth_h * (k1_2 + 2.0 * k2_2 + 2.0 * k3_2 + k4_2);
-  const Lanes<N> increment_3 = sixth_h * (u + 2.0 * u + 2.0 * u + u);
-  const Lanes<N> theta = x->theta;
-  const Lanes<N> s0 = *s;
-  const Lanes<N> c0 = *c;
-  x->theta = theta + increment_0;
-  x->theta_dot += increment_1;
-  x->cart_pos += increment_2;
-  x->cart_vel += increment_3;
-  ShiftSinCosLanes(theta, s0, c0, increment_0, s, c);
+  Lanes<N> d, k1_1, k2_0, k2_1, k3_0, k3_1;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k1_1[j] = AngularAcceleration(k, x->theta_dot[j], (*s)[j], (*c)[j], u[j]);
+    d[j] = half_h * x->theta_dot[j];
+  }
+  const SinCosLanes<N> at2 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k2_0[j] = x->theta_dot[j] + half_h * k1_1[j];
+    k2_1[j] = AngularAcceleration(k, k2_0[j], at2.s[j], at2.c[j], u[j]);
+    d[j] = half_h * k2_0[j];
+  }
+  const SinCosLanes<N> at3 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k3_0[j] = x->theta_dot[j] + half_h * k2_1[j];
+    k3_1[j] = AngularAcceleration(k, k3_0[j], at3.s[j], at3.c[j], u[j]);
+    d[j] = h * k3_0[j];
+  }
+  const SinCosLanes<N> at4 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double k4_0 = x->theta_dot[j] + h * k3_1[j];
+    const double k4_1 = AngularAcceleration(k, k4_0, at4.s[j], at4.c[j], u[j]);
+    const double k1_2 = x->cart_vel[j];
+    const double k2_2 = x->cart_vel[j] + half_h * u[j];
+    const double k3_2 = x->cart_vel[j] + half_h * u[j];
+    const double k4_2 = x->cart_vel[j] + h * u[j];
+    d[j] = sixth_h * (x->theta_dot[j] + 2.0 * k2_0[j] + 2.0 * k3_0[j] + k4_0);
+    const double increment_1 = sixth_h * (k1_1[j] + 2.0 * k2_1[j] + 2.0 * k3_1[j] + k4_1);
+    const double increment_2 = sixth_h * (k1_2 + 2.0 * k2_2 + 2.0 * k3_2 + k4_2);
+    const double increment_3 = sixth_h * (u[j] + 2.0 * u[j] + 2.0 * u[j] + u[j]);
+    x->theta_dot[j] += increment_1;
+    x->cart_pos[j] += increment_2;
+    x->cart_vel[j] += increment_3;
+  }
+  const SinCosLanes<N> at_end = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) x->theta[j] += d[j];
+  *s = at_end.s;
+  *c = at_end.c;
 }
 
 // AdjointRate in every lane; x and rho as components.
 template <int N>
-inline void AdjointRateLanes(const Coefficients& k, const CostParams& cost, const StateLanes<N>& x,
-                             const Lanes<N>& s, const Lanes<N>& c, const Lanes<N>& u,
-                             const StateLanes<N>& rho, StateLanes<N>* rate) {
-  const Lanes<N> a10 = k.g_over_l * c - k.coupling * u * s;
-  Lanes<N> theta = x.theta;
-  if (!((x.theta > -std::numbers::pi) && (x.theta <= std::numbers::pi)).all()) {
-    for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+inline StateLanes<N> AdjointRateLanes(const Coefficients& k, const CostParams& cost,
+                                      const StateLanes<N>& x, const Lanes<N>& s, const Lanes<N>& c,
+                                      const Lanes<N>& u, const StateLanes<N>& rho) {
+  Lanes<N> theta;
+  for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+  StateLanes<N> rate;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double a10 = k.g_over_l * c[j] - k.coupling * u[j] * s[j];
+    rate.theta[j] = -cost.q_theta * theta[j] - a10 * rho.theta_dot[j];
+    rate.theta_dot[j] =
+        -cost.q_theta_dot * x.theta_dot[j] - rho.theta[j] + k.viscous * rho.theta_dot[j];
+    rate.cart_pos[j] = -cost.q_cart_pos * x.cart_pos[j];
+    rate.cart_vel[j] = -cost.q_cart_vel * x.cart_vel[j] - rho.cart_pos[j];
   }
-  rate->theta = -cost.q_theta * theta - a10 * rho.theta_dot;
-  rate->theta_dot = -cost.q_theta_dot * x.theta_dot - rho.theta + k.viscous * rho.theta_dot;
-  rate->cart_pos = -cost.q_cart_pos * x.cart_pos;
-  rate->cart_vel = -cost.q_cart_vel * x.cart_vel - rho.cart_pos;
+  return rate;
 }
 
 // rho − a · rate, component by component.
 template <int N>
 inline StateLanes<N> StepBack(const StateLanes<N>& rho, double a, const StateLanes<N>& rate) {
-  return {rho.theta - a * rate.theta, rho.theta_dot - a * rate.theta_dot,
-          rho.cart_pos - a * rate.cart_pos, rho.cart_vel - a * rate.cart_vel};
+  StateLanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    out.theta[j] = rho.theta[j] - a * rate.theta[j];
+    out.theta_dot[j] = rho.theta_dot[j] - a * rate.theta_dot[j];
+    out.cart_pos[j] = rho.cart_pos[j] - a * rate.cart_pos[j];
+    out.cart_vel[j] = rho.cart_vel[j] - a * rate.cart_vel[j];
+  }
+  return out;
 }
 
 // Lane j of the states: component by component.
@@ -308,12 +343,16 @@ int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, 
   if (count == 0) return -1;
   first = std::max(first, 0);
   const State& start = nominal.x[first];
-  StateLanes<kCandidateLanes> x{L::Constant(start[kTheta]), L::Constant(start[kThetaDot]),
-                                L::Constant(start[kCartPos]), L::Constant(start[kCartVel])};
-  L s = L::Constant(nominal.sin_theta[first]);
-  L c = L::Constant(nominal.cos_theta[first]);
-  L accumulated = L::Constant(nominal.cost_to_node[first]);
-  L stage_before = L::Constant(RunningStateCost(cost, start));
+  const double start_stage = RunningStateCost(cost, start);
+  StateLanes<kCandidateLanes> x;
+  L s, c, accumulated, stage_before;
+  for (int j = 0; j < kCandidateLanes; ++j) {
+    SetLane(start, j, &x);
+    s[j] = nominal.sin_theta[first];
+    c[j] = nominal.cos_theta[first];
+    accumulated[j] = nominal.cost_to_node[first];
+    stage_before[j] = start_stage;
+  }
   bool alive[kCandidateLanes] = {};
   for (int j = 0; j < count; ++j) alive[j] = true;
   const double half_h = 0.5 * h;
@@ -326,13 +365,16 @@ int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, 
     }
     AdvanceLanes(k, h, u, &x, &s, &c);
     const L stage_after = RunningStateCostLanes(cost, x);
-    accumulated += half_h * (stage_before + stage_after) + half_h_r * u * u;
+#pragma GCC unroll 1
+    for (int j = 0; j < kCandidateLanes; ++j) {
+      accumulated[j] += half_h * (stage_before[j] + stage_after[j]) + half_h_r * u[j] * u[j];
+    }
     stage_before = stage_after;
     bool any_alive = false;
     for (int j = 0; j < count; ++j) {
       if (!alive[j]) continue;
       Horizon& lane = *out[j];
-      lane.x[i + 1] = State(x.theta[j], x.theta_dot[j], x.cart_pos[j], x.cart_vel[j]);
+      lane.x[i + 1] = Lane(x, j);
       lane.sin_theta[i + 1] = s[j];
       lane.cos_theta[i + 1] = c[j];
       lane.cost_to_node[i + 1] = accumulated[j];
@@ -398,7 +440,10 @@ void SimulateHorizonsIn(const CartPendulumParams& model, const CostParams& cost,
     for (int j = 0; j < N; ++j) u[j] = horizon(j).u[i];
     AdvanceLanes(k, h, u, &x, &s, &c);
     const Lanes<N> stage_after = RunningStateCostLanes(cost, x);
-    accumulated += half_h * (stage_before + stage_after) + half_h_r * u * u;
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      accumulated[j] += half_h * (stage_before[j] + stage_after[j]) + half_h_r[j] * u[j] * u[j];
+    }
     stage_before = stage_after;
     for (int j = 0; j < count; ++j) {
       if (!alive[j]) continue;
@@ -513,27 +558,38 @@ void ComputeAdjointsIn(const CartPendulumParams& model, const CostParams& cost,
     }
     // Midpoint: the Hermite interpolant of the nodes and their rates (Rate's components are
     // θ̇, θ̈, ẋ_c and u).
-    const Lanes<N> f0_1 = AngularAccelerationLanes(k, x0.theta_dot, s0, c0, u);
-    const Lanes<N> f1_1 = AngularAccelerationLanes(k, x1.theta_dot, s1, c1, u);
-    const StateLanes<N> mid{
-        0.5 * (x0.theta + x1.theta) + eighth_h * (x0.theta_dot - x1.theta_dot),
-        0.5 * (x0.theta_dot + x1.theta_dot) + eighth_h * (f0_1 - f1_1),
-        0.5 * (x0.cart_pos + x1.cart_pos) + eighth_h * (x0.cart_vel - x1.cart_vel),
-        0.5 * (x0.cart_vel + x1.cart_vel) + eighth_h * (u - u)};
-    Lanes<N> s_mid, c_mid;
-    ShiftSinCosLanes(x0.theta, s0, c0, mid.theta - x0.theta, &s_mid, &c_mid);
-    StateLanes<N> k1, k2, k3, k4;
-    AdjointRateLanes(k, cost, x1, s1, c1, u, r1, &k1);
-    AdjointRateLanes(k, cost, mid, s_mid, c_mid, u, StepBack(r1, half_h, k1), &k2);
-    AdjointRateLanes(k, cost, mid, s_mid, c_mid, u, StepBack(r1, half_h, k2), &k3);
-    AdjointRateLanes(k, cost, x0, s0, c0, u, StepBack(r1, h, k3), &k4);
-    r1.theta = r1.theta - sixth_h * (k1.theta + 2.0 * k2.theta + 2.0 * k3.theta + k4.theta);
-    r1.theta_dot = r1.theta_dot - sixth_h * (k1.theta_dot + 2.0 * k2.theta_dot +
-                                             2.0 * k3.theta_dot + k4.theta_dot);
-    r1.cart_pos =
-        r1.cart_pos - sixth_h * (k1.cart_pos + 2.0 * k2.cart_pos + 2.0 * k3.cart_pos + k4.cart_pos);
-    r1.cart_vel =
-        r1.cart_vel - sixth_h * (k1.cart_vel + 2.0 * k2.cart_vel + 2.0 * k3.cart_vel + k4.cart_vel);
+    StateLanes<N> mid;
+    Lanes<N> d;
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      const double f0_1 = AngularAcceleration(k, x0.theta_dot[j], s0[j], c0[j], u[j]);
+      const double f1_1 = AngularAcceleration(k, x1.theta_dot[j], s1[j], c1[j], u[j]);
+      mid.theta[j] =
+          0.5 * (x0.theta[j] + x1.theta[j]) + eighth_h * (x0.theta_dot[j] - x1.theta_dot[j]);
+      mid.theta_dot[j] = 0.5 * (x0.theta_dot[j] + x1.theta_dot[j]) + eighth_h * (f0_1 - f1_1);
+      mid.cart_pos[j] =
+          0.5 * (x0.cart_pos[j] + x1.cart_pos[j]) + eighth_h * (x0.cart_vel[j] - x1.cart_vel[j]);
+      mid.cart_vel[j] = 0.5 * (x0.cart_vel[j] + x1.cart_vel[j]) + eighth_h * (u[j] - u[j]);
+      d[j] = mid.theta[j] - x0.theta[j];
+    }
+    const SinCosLanes<N> at_mid = ShiftSinCosLanes(x0.theta, s0, c0, d);
+    const StateLanes<N> k1 = AdjointRateLanes(k, cost, x1, s1, c1, u, r1);
+    const StateLanes<N> k2 =
+        AdjointRateLanes(k, cost, mid, at_mid.s, at_mid.c, u, StepBack(r1, half_h, k1));
+    const StateLanes<N> k3 =
+        AdjointRateLanes(k, cost, mid, at_mid.s, at_mid.c, u, StepBack(r1, half_h, k2));
+    const StateLanes<N> k4 = AdjointRateLanes(k, cost, x0, s0, c0, u, StepBack(r1, h, k3));
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      r1.theta[j] = r1.theta[j] -
+                    sixth_h * (k1.theta[j] + 2.0 * k2.theta[j] + 2.0 * k3.theta[j] + k4.theta[j]);
+      r1.theta_dot[j] = r1.theta_dot[j] - sixth_h * (k1.theta_dot[j] + 2.0 * k2.theta_dot[j] +
+                                                     2.0 * k3.theta_dot[j] + k4.theta_dot[j]);
+      r1.cart_pos[j] = r1.cart_pos[j] - sixth_h * (k1.cart_pos[j] + 2.0 * k2.cart_pos[j] +
+                                                   2.0 * k3.cart_pos[j] + k4.cart_pos[j]);
+      r1.cart_vel[j] = r1.cart_vel[j] - sixth_h * (k1.cart_vel[j] + 2.0 * k2.cart_vel[j] +
+                                                   2.0 * k3.cart_vel[j] + k4.cart_vel[j]);
+    }
     for (int j = 0; j < count; ++j) rho[j][i] = Lane(r1, j);
     x1 = x0;
     s1 = s0;
