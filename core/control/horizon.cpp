@@ -345,7 +345,7 @@ int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, 
   const State& start = nominal.x[first];
   const double start_stage = RunningStateCost(cost, start);
   StateLanes<kCandidateLanes> x;
-  L s, c, accumulated, stage_before;
+  L s{}, c{}, accumulated{}, stage_before{};
   for (int j = 0; j < kCandidateLanes; ++j) {
     SetLane(start, j, &x);
     s[j] = nominal.sin_theta[first];
