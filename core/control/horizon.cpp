@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace hsc::core {
 namespace {
@@ -20,26 +21,33 @@ Coefficients CoefficientsOf(const CartPendulumParams& model) {
           model.damping / (model.mass_kg * l * l)};
 }
 
-// sin and cos of θ + d from those of θ: angle addition with Taylor series of sin d and cos d
-// (truncation below 1e-19 for |d| ≤ 0.25), std::sin/std::cos for larger steps.
+// sin d and cos d by their Taylor series, for |d| ≤ 0.25 (truncation below 1e-19); d2 = d².
+inline double SinOfSmall(double d, double d2) {
+  return d * (1.0 - d2 * (1.0 / 6.0) *
+                        (1.0 - d2 * (1.0 / 20.0) *
+                                   (1.0 - d2 * (1.0 / 42.0) *
+                                              (1.0 - d2 * (1.0 / 72.0) *
+                                                         (1.0 - d2 * (1.0 / 110.0) *
+                                                                    (1.0 - d2 * (1.0 / 156.0)))))));
+}
+
+inline double CosOfSmall(double d2) {
+  return 1.0 -
+         d2 * 0.5 *
+             (1.0 -
+              d2 * (1.0 / 12.0) *
+                  (1.0 - d2 * (1.0 / 30.0) *
+                             (1.0 - d2 * (1.0 / 56.0) *
+                                        (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
+}
+
+// sin and cos of θ + d from those of θ: angle addition with the series above, std::sin/std::cos
+// for larger steps.
 inline void ShiftSinCos(double theta, double s, double c, double d, double* s_out, double* c_out) {
   if (std::abs(d) <= 0.25) {
     const double d2 = d * d;
-    const double sin_d =
-        d * (1.0 - d2 * (1.0 / 6.0) *
-                       (1.0 - d2 * (1.0 / 20.0) *
-                                  (1.0 - d2 * (1.0 / 42.0) *
-                                             (1.0 - d2 * (1.0 / 72.0) *
-                                                        (1.0 - d2 * (1.0 / 110.0) *
-                                                                   (1.0 - d2 * (1.0 / 156.0)))))));
-    const double cos_d =
-        1.0 -
-        d2 * 0.5 *
-            (1.0 -
-             d2 * (1.0 / 12.0) *
-                 (1.0 - d2 * (1.0 / 30.0) *
-                            (1.0 - d2 * (1.0 / 56.0) *
-                                       (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
+    const double sin_d = SinOfSmall(d, d2);
+    const double cos_d = CosOfSmall(d2);
     *s_out = s * cos_d + c * sin_d;
     *c_out = c * cos_d - s * sin_d;
   } else {
@@ -48,9 +56,14 @@ inline void ShiftSinCos(double theta, double s, double c, double d, double* s_ou
   }
 }
 
+// θ̈ = g_over_l sin θ + coupling u cos θ − viscous θ̇.
+inline double AngularAcceleration(const Coefficients& k, double theta_dot, double s, double c,
+                                  double u) {
+  return k.g_over_l * s + k.coupling * u * c - k.viscous * theta_dot;
+}
+
 inline State Rate(const Coefficients& k, const State& x, double s, double c, double u) {
-  return State(x[kThetaDot], k.g_over_l * s + k.coupling * u * c - k.viscous * x[kThetaDot],
-               x[kCartVel], u);
+  return State(x[kThetaDot], AngularAcceleration(k, x[kThetaDot], s, c, u), x[kCartVel], u);
 }
 
 // −∇l(x) − D_x f(x, u)ᵀ ρ, using the sparsity of D_x f.
@@ -63,11 +76,15 @@ inline State AdjointRate(const Coefficients& k, const CostParams& cost, const St
                -cost.q_cart_pos * x[kCartPos], -cost.q_cart_vel * x[kCartVel] - rho[kCartPos]);
 }
 
+// l(x) with θ already wrapped.
+inline double RunningStateCostOf(const CostParams& cost, double theta, double theta_dot,
+                                 double cart_pos, double cart_vel) {
+  return 0.5 * (cost.q_theta * theta * theta + cost.q_theta_dot * theta_dot * theta_dot +
+                cost.q_cart_pos * cart_pos * cart_pos + cost.q_cart_vel * cart_vel * cart_vel);
+}
+
 inline double RunningStateCost(const CostParams& cost, const State& x) {
-  const double theta = WrapAngle(x[kTheta]);
-  return 0.5 * (cost.q_theta * theta * theta + cost.q_theta_dot * x[kThetaDot] * x[kThetaDot] +
-                cost.q_cart_pos * x[kCartPos] * x[kCartPos] +
-                cost.q_cart_vel * x[kCartVel] * x[kCartVel]);
+  return RunningStateCostOf(cost, WrapAngle(x[kTheta]), x[kThetaDot], x[kCartPos], x[kCartVel]);
 }
 
 // One RK4 step of node i under u; writes node i + 1 and its sin/cos.
@@ -100,6 +117,167 @@ inline State Midpoint(const Coefficients& k, const Horizon& hz, int i, double* s
   const State mid = 0.5 * (x0 + x1) + (hz.step_s / 8.0) * (f0 - f1);
   ShiftSinCos(x0[kTheta], hz.sin_theta[i], hz.cos_theta[i], mid[kTheta] - x0[kTheta], s_mid, c_mid);
   return mid;
+}
+
+// The same arithmetic, operation for operation, in N lanes (one horizon each). Each lane
+// function is a loop over the lanes whose body is the scalar functions' expression with their
+// parenthesisation, so a lane computes their bits; the loop vectoriser turns the loops into SIMD
+// instructions (IEEE operations on each lane). `#pragma GCC unroll 1` keeps a loop rolled until
+// then: GCC's early complete unrolling would otherwise leave four scalar copies that it does not
+// vectorise. Plain arrays and loops rather than Eigen's array expressions: those need inlining
+// to be cheap, and at the sanitizer build's -O1 each expression node stayed a call with its own
+// instrumented stack object, ten times the scalar code's time (core/README.md, "Performance").
+template <int N>
+struct Lanes {
+  double& operator[](int j) { return lane[j]; }
+  double operator[](int j) const { return lane[j]; }
+  double lane[N];
+};
+
+// A state per lane, the components apart (θ, θ̇, x_c, ẋ_c).
+template <int N>
+struct StateLanes {
+  Lanes<N> theta, theta_dot, cart_pos, cart_vel;
+};
+
+template <int N>
+struct SinCosLanes {
+  Lanes<N> s, c;
+};
+
+// ShiftSinCos in every lane.
+template <int N>
+inline SinCosLanes<N> ShiftSinCosLanes(const Lanes<N>& theta, const Lanes<N>& s, const Lanes<N>& c,
+                                       const Lanes<N>& d) {
+  SinCosLanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double d2 = d[j] * d[j];
+    const double sin_d = SinOfSmall(d[j], d2);
+    const double cos_d = CosOfSmall(d2);
+    out.s[j] = s[j] * cos_d + c[j] * sin_d;
+    out.c[j] = c[j] * cos_d - s[j] * sin_d;
+  }
+  // A lane whose increment is beyond the series' range (or not a number) takes ShiftSinCos's
+  // other branch.
+  for (int j = 0; j < N; ++j) {
+    if (!(std::abs(d[j]) <= 0.25)) {
+      out.s[j] = std::sin(theta[j] + d[j]);
+      out.c[j] = std::cos(theta[j] + d[j]);
+    }
+  }
+  return out;
+}
+
+template <int N>
+inline Lanes<N> RunningStateCostLanes(const CostParams& cost, const StateLanes<N>& x) {
+  Lanes<N> theta;
+  for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+  Lanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    out[j] = RunningStateCostOf(cost, theta[j], x.theta_dot[j], x.cart_pos[j], x.cart_vel[j]);
+  }
+  return out;
+}
+
+// Advance in every lane: one RK4 step of x (with its sin/cos s, c) under u, in place. Rate's
+// first, third and fourth components are θ̇, ẋ_c and u; the stage states' angles are never used.
+template <int N>
+inline void AdvanceLanes(const Coefficients& k, double h, const Lanes<N>& u, StateLanes<N>* x,
+                         Lanes<N>* s, Lanes<N>* c) {
+  const double half_h = 0.5 * h;
+  const double sixth_h = h / 6.0;
+  Lanes<N> d, k1_1, k2_0, k2_1, k3_0, k3_1;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k1_1[j] = AngularAcceleration(k, x->theta_dot[j], (*s)[j], (*c)[j], u[j]);
+    d[j] = half_h * x->theta_dot[j];
+  }
+  const SinCosLanes<N> at2 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k2_0[j] = x->theta_dot[j] + half_h * k1_1[j];
+    k2_1[j] = AngularAcceleration(k, k2_0[j], at2.s[j], at2.c[j], u[j]);
+    d[j] = half_h * k2_0[j];
+  }
+  const SinCosLanes<N> at3 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    k3_0[j] = x->theta_dot[j] + half_h * k2_1[j];
+    k3_1[j] = AngularAcceleration(k, k3_0[j], at3.s[j], at3.c[j], u[j]);
+    d[j] = h * k3_0[j];
+  }
+  const SinCosLanes<N> at4 = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double k4_0 = x->theta_dot[j] + h * k3_1[j];
+    const double k4_1 = AngularAcceleration(k, k4_0, at4.s[j], at4.c[j], u[j]);
+    const double k1_2 = x->cart_vel[j];
+    const double k2_2 = x->cart_vel[j] + half_h * u[j];
+    const double k3_2 = x->cart_vel[j] + half_h * u[j];
+    const double k4_2 = x->cart_vel[j] + h * u[j];
+    d[j] = sixth_h * (x->theta_dot[j] + 2.0 * k2_0[j] + 2.0 * k3_0[j] + k4_0);
+    const double increment_1 = sixth_h * (k1_1[j] + 2.0 * k2_1[j] + 2.0 * k3_1[j] + k4_1);
+    const double increment_2 = sixth_h * (k1_2 + 2.0 * k2_2 + 2.0 * k3_2 + k4_2);
+    const double increment_3 = sixth_h * (u[j] + 2.0 * u[j] + 2.0 * u[j] + u[j]);
+    x->theta_dot[j] += increment_1;
+    x->cart_pos[j] += increment_2;
+    x->cart_vel[j] += increment_3;
+  }
+  const SinCosLanes<N> at_end = ShiftSinCosLanes(x->theta, *s, *c, d);
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) x->theta[j] += d[j];
+  *s = at_end.s;
+  *c = at_end.c;
+}
+
+// AdjointRate in every lane; x and rho as components.
+template <int N>
+inline StateLanes<N> AdjointRateLanes(const Coefficients& k, const CostParams& cost,
+                                      const StateLanes<N>& x, const Lanes<N>& s, const Lanes<N>& c,
+                                      const Lanes<N>& u, const StateLanes<N>& rho) {
+  Lanes<N> theta;
+  for (int j = 0; j < N; ++j) theta[j] = WrapAngle(x.theta[j]);
+  StateLanes<N> rate;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    const double a10 = k.g_over_l * c[j] - k.coupling * u[j] * s[j];
+    rate.theta[j] = -cost.q_theta * theta[j] - a10 * rho.theta_dot[j];
+    rate.theta_dot[j] =
+        -cost.q_theta_dot * x.theta_dot[j] - rho.theta[j] + k.viscous * rho.theta_dot[j];
+    rate.cart_pos[j] = -cost.q_cart_pos * x.cart_pos[j];
+    rate.cart_vel[j] = -cost.q_cart_vel * x.cart_vel[j] - rho.cart_pos[j];
+  }
+  return rate;
+}
+
+// rho − a · rate, component by component.
+template <int N>
+inline StateLanes<N> StepBack(const StateLanes<N>& rho, double a, const StateLanes<N>& rate) {
+  StateLanes<N> out;
+#pragma GCC unroll 1
+  for (int j = 0; j < N; ++j) {
+    out.theta[j] = rho.theta[j] - a * rate.theta[j];
+    out.theta_dot[j] = rho.theta_dot[j] - a * rate.theta_dot[j];
+    out.cart_pos[j] = rho.cart_pos[j] - a * rate.cart_pos[j];
+    out.cart_vel[j] = rho.cart_vel[j] - a * rate.cart_vel[j];
+  }
+  return out;
+}
+
+// Lane j of the states: component by component.
+template <int N>
+inline void SetLane(const State& x, int j, StateLanes<N>* lanes) {
+  lanes->theta[j] = x[kTheta];
+  lanes->theta_dot[j] = x[kThetaDot];
+  lanes->cart_pos[j] = x[kCartPos];
+  lanes->cart_vel[j] = x[kCartVel];
+}
+
+template <int N>
+inline State Lane(const StateLanes<N>& lanes, int j) {
+  return State(lanes.theta[j], lanes.theta_dot[j], lanes.cart_pos[j], lanes.cart_vel[j]);
 }
 
 }  // namespace
@@ -150,6 +328,154 @@ bool SimulateHorizon(const CartPendulumParams& model, const CostParams& cost, do
   return accumulated < cost_limit;
 }
 
+int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, double r_control,
+                       const Horizon& nominal, std::span<const CandidateSchedule> candidates,
+                       double cost_limit, std::span<Horizon* const> out) {
+  using L = Lanes<kCandidateLanes>;
+  const Coefficients k = CoefficientsOf(model);
+  const double h = nominal.step_s;
+  const int n = nominal.steps;
+  const int count = std::min(static_cast<int>(candidates.size()), kCandidateLanes);
+  // Every lane starts at the earliest begin; before its own begin a lane follows the nominal's
+  // schedule and so recomputes the nominal's nodes and partial costs bit for bit.
+  int first = n;
+  for (int j = 0; j < count; ++j) first = std::min(first, candidates[j].begin);
+  if (count == 0) return -1;
+  first = std::max(first, 0);
+  const State& start = nominal.x[first];
+  const double start_stage = RunningStateCost(cost, start);
+  StateLanes<kCandidateLanes> x;
+  L s{}, c{}, accumulated{}, stage_before{};
+  for (int j = 0; j < kCandidateLanes; ++j) {
+    SetLane(start, j, &x);
+    s[j] = nominal.sin_theta[first];
+    c[j] = nominal.cos_theta[first];
+    accumulated[j] = nominal.cost_to_node[first];
+    stage_before[j] = start_stage;
+  }
+  bool alive[kCandidateLanes] = {};
+  for (int j = 0; j < count; ++j) alive[j] = true;
+  const double half_h = 0.5 * h;
+  const double half_h_r = 0.5 * h * r_control;
+  L u;
+  for (int i = first; i < n; ++i) {
+    for (int j = 0; j < kCandidateLanes; ++j) {
+      const bool inserted = j < count && i >= candidates[j].begin && i < candidates[j].end;
+      u[j] = inserted ? candidates[j].action : nominal.u[i];
+    }
+    AdvanceLanes(k, h, u, &x, &s, &c);
+    const L stage_after = RunningStateCostLanes(cost, x);
+#pragma GCC unroll 1
+    for (int j = 0; j < kCandidateLanes; ++j) {
+      accumulated[j] += half_h * (stage_before[j] + stage_after[j]) + half_h_r * u[j] * u[j];
+    }
+    stage_before = stage_after;
+    bool any_alive = false;
+    for (int j = 0; j < count; ++j) {
+      if (!alive[j]) continue;
+      Horizon& lane = *out[j];
+      lane.x[i + 1] = Lane(x, j);
+      lane.sin_theta[i + 1] = s[j];
+      lane.cos_theta[i + 1] = c[j];
+      lane.cost_to_node[i + 1] = accumulated[j];
+      // The running cost only grows: a lane stops once it reaches the limit (from its begin on,
+      // where SimulateHorizon starts checking).
+      if (i >= candidates[j].begin && accumulated[j] >= cost_limit) alive[j] = false;
+      any_alive = any_alive || alive[j];
+    }
+    if (!any_alive) return -1;
+  }
+  for (int j = 0; j < count; ++j) {
+    if (!alive[j]) continue;
+    Horizon& lane = *out[j];
+    lane.cost = accumulated[j] + TerminalCost(cost, lane.x[n]);
+    if (!(lane.cost < cost_limit)) continue;
+    // The winner's nodes up to the lanes' start are the nominal's; its schedule is the
+    // nominal's with the action inserted.
+    std::copy(nominal.x.begin(), nominal.x.begin() + first + 1, lane.x.begin());
+    std::copy(nominal.sin_theta.begin(), nominal.sin_theta.begin() + first + 1,
+              lane.sin_theta.begin());
+    std::copy(nominal.cos_theta.begin(), nominal.cos_theta.begin() + first + 1,
+              lane.cos_theta.begin());
+    std::copy(nominal.cost_to_node.begin(), nominal.cost_to_node.begin() + first + 1,
+              lane.cost_to_node.begin());
+    std::copy(nominal.u.begin(), nominal.u.end(), lane.u.begin());
+    std::fill(lane.u.begin() + candidates[j].begin, lane.u.begin() + candidates[j].end,
+              candidates[j].action);
+    lane.adjoint_valid = false;
+    return j;
+  }
+  return -1;
+}
+
+namespace {
+
+template <int N>
+void SimulateHorizonsIn(const CartPendulumParams& model, const CostParams& cost,
+                        std::span<const double> r_control, std::span<Horizon* const> horizons) {
+  const int count = static_cast<int>(horizons.size());
+  const Coefficients k = CoefficientsOf(model);
+  const double h = horizons[0]->step_s;
+  const int n = horizons[0]->steps;
+  constexpr double kNoLimit = std::numeric_limits<double>::infinity();
+  // Unused lanes repeat the first horizon.
+  const auto horizon = [&](int j) -> Horizon& { return *horizons[j < count ? j : 0]; };
+  StateLanes<N> x;
+  Lanes<N> s, c, accumulated, stage_before, half_h_r;
+  for (int j = 0; j < N; ++j) {
+    const Horizon& hz = horizon(j);
+    SetLane(hz.x[0], j, &x);
+    s[j] = hz.sin_theta[0];
+    c[j] = hz.cos_theta[0];
+    accumulated[j] = hz.cost_to_node[0];
+    stage_before[j] = RunningStateCost(cost, hz.x[0]);
+    half_h_r[j] = 0.5 * h * r_control[j < count ? j : 0];
+  }
+  for (int j = 0; j < count; ++j) horizons[j]->adjoint_valid = false;
+  const double half_h = 0.5 * h;
+  bool alive[N] = {};
+  for (int j = 0; j < count; ++j) alive[j] = true;
+  Lanes<N> u;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < N; ++j) u[j] = horizon(j).u[i];
+    AdvanceLanes(k, h, u, &x, &s, &c);
+    const Lanes<N> stage_after = RunningStateCostLanes(cost, x);
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      accumulated[j] += half_h * (stage_before[j] + stage_after[j]) + half_h_r[j] * u[j] * u[j];
+    }
+    stage_before = stage_after;
+    for (int j = 0; j < count; ++j) {
+      if (!alive[j]) continue;
+      Horizon& hz = *horizons[j];
+      hz.x[i + 1] = Lane(x, j);
+      hz.sin_theta[i + 1] = s[j];
+      hz.cos_theta[i + 1] = c[j];
+      hz.cost_to_node[i + 1] = accumulated[j];
+      // SimulateHorizon's early stop, which only an overflowing cost reaches without a limit.
+      if (accumulated[j] >= kNoLimit) alive[j] = false;
+    }
+  }
+  for (int j = 0; j < count; ++j) {
+    if (alive[j]) horizons[j]->cost = accumulated[j] + TerminalCost(cost, horizons[j]->x[n]);
+  }
+}
+
+}  // namespace
+
+void SimulateHorizons(const CartPendulumParams& model, const CostParams& cost,
+                      std::span<const double> r_control, std::span<Horizon* const> horizons) {
+  // Two lanes fill one SSE2 register: a pair costs no more than one horizon.
+  if (horizons.empty()) return;
+  if (horizons.size() <= 2) {
+    SimulateHorizonsIn<2>(model, cost, r_control, horizons);
+  } else {
+    SimulateHorizonsIn<kCandidateLanes>(
+        model, cost, r_control,
+        horizons.first(std::min<std::size_t>(horizons.size(), kCandidateLanes)));
+  }
+}
+
 void SimulateLinearFeedback(const CartPendulumParams& model, const CostParams& cost,
                             const Eigen::Matrix<double, 1, 4>& gain, Horizon* horizon) {
   const Coefficients k = CoefficientsOf(model);
@@ -190,6 +516,98 @@ void ComputeAdjoint(const CartPendulumParams& model, const CostParams& cost, con
     const State k4 = AdjointRate(k, cost, horizon.x[i], horizon.sin_theta[i], horizon.cos_theta[i],
                                  u, r1 - h * k3);
     rho[i] = r1 - (h / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+}
+
+namespace {
+
+template <int N>
+void ComputeAdjointsIn(const CartPendulumParams& model, const CostParams& cost,
+                       std::span<const Horizon* const> horizons,
+                       std::span<const std::span<State>> rho) {
+  const int count = static_cast<int>(horizons.size());
+  const Coefficients k = CoefficientsOf(model);
+  const double h = horizons[0]->step_s;
+  const int n = horizons[0]->steps;
+  const double half_h = 0.5 * h;
+  const double eighth_h = h / 8.0;
+  const double sixth_h = h / 6.0;
+  // Unused lanes repeat the first horizon.
+  const auto horizon = [&](int j) -> const Horizon& { return *horizons[j < count ? j : 0]; };
+  StateLanes<N> r1;
+  for (int j = 0; j < N; ++j) {
+    const State end = TerminalCostGradient(cost, horizon(j).x[n]);
+    if (j < count) rho[j][n] = end;
+    SetLane(end, j, &r1);
+  }
+  StateLanes<N> x0, x1;
+  Lanes<N> s0, c0, s1, c1, u;
+  for (int j = 0; j < N; ++j) {
+    const Horizon& hz = horizon(j);
+    SetLane(hz.x[n], j, &x1);
+    s1[j] = hz.sin_theta[n];
+    c1[j] = hz.cos_theta[n];
+  }
+  for (int i = n - 1; i >= 0; --i) {
+    for (int j = 0; j < N; ++j) {
+      const Horizon& hz = horizon(j);
+      SetLane(hz.x[i], j, &x0);
+      s0[j] = hz.sin_theta[i];
+      c0[j] = hz.cos_theta[i];
+      u[j] = hz.u[i];
+    }
+    // Midpoint: the Hermite interpolant of the nodes and their rates (Rate's components are
+    // θ̇, θ̈, ẋ_c and u).
+    StateLanes<N> mid;
+    Lanes<N> d;
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      const double f0_1 = AngularAcceleration(k, x0.theta_dot[j], s0[j], c0[j], u[j]);
+      const double f1_1 = AngularAcceleration(k, x1.theta_dot[j], s1[j], c1[j], u[j]);
+      mid.theta[j] =
+          0.5 * (x0.theta[j] + x1.theta[j]) + eighth_h * (x0.theta_dot[j] - x1.theta_dot[j]);
+      mid.theta_dot[j] = 0.5 * (x0.theta_dot[j] + x1.theta_dot[j]) + eighth_h * (f0_1 - f1_1);
+      mid.cart_pos[j] =
+          0.5 * (x0.cart_pos[j] + x1.cart_pos[j]) + eighth_h * (x0.cart_vel[j] - x1.cart_vel[j]);
+      mid.cart_vel[j] = 0.5 * (x0.cart_vel[j] + x1.cart_vel[j]) + eighth_h * (u[j] - u[j]);
+      d[j] = mid.theta[j] - x0.theta[j];
+    }
+    const SinCosLanes<N> at_mid = ShiftSinCosLanes(x0.theta, s0, c0, d);
+    const StateLanes<N> k1 = AdjointRateLanes(k, cost, x1, s1, c1, u, r1);
+    const StateLanes<N> k2 =
+        AdjointRateLanes(k, cost, mid, at_mid.s, at_mid.c, u, StepBack(r1, half_h, k1));
+    const StateLanes<N> k3 =
+        AdjointRateLanes(k, cost, mid, at_mid.s, at_mid.c, u, StepBack(r1, half_h, k2));
+    const StateLanes<N> k4 = AdjointRateLanes(k, cost, x0, s0, c0, u, StepBack(r1, h, k3));
+#pragma GCC unroll 1
+    for (int j = 0; j < N; ++j) {
+      r1.theta[j] = r1.theta[j] -
+                    sixth_h * (k1.theta[j] + 2.0 * k2.theta[j] + 2.0 * k3.theta[j] + k4.theta[j]);
+      r1.theta_dot[j] = r1.theta_dot[j] - sixth_h * (k1.theta_dot[j] + 2.0 * k2.theta_dot[j] +
+                                                     2.0 * k3.theta_dot[j] + k4.theta_dot[j]);
+      r1.cart_pos[j] = r1.cart_pos[j] - sixth_h * (k1.cart_pos[j] + 2.0 * k2.cart_pos[j] +
+                                                   2.0 * k3.cart_pos[j] + k4.cart_pos[j]);
+      r1.cart_vel[j] = r1.cart_vel[j] - sixth_h * (k1.cart_vel[j] + 2.0 * k2.cart_vel[j] +
+                                                   2.0 * k3.cart_vel[j] + k4.cart_vel[j]);
+    }
+    for (int j = 0; j < count; ++j) rho[j][i] = Lane(r1, j);
+    x1 = x0;
+    s1 = s0;
+    c1 = c0;
+  }
+}
+
+}  // namespace
+
+void ComputeAdjoints(const CartPendulumParams& model, const CostParams& cost,
+                     std::span<const Horizon* const> horizons,
+                     std::span<const std::span<State>> rho) {
+  if (horizons.empty()) return;
+  if (horizons.size() <= 2) {
+    ComputeAdjointsIn<2>(model, cost, horizons, rho);
+  } else {
+    ComputeAdjointsIn<kCandidateLanes>(
+        model, cost, horizons.first(std::min<std::size_t>(horizons.size(), kCandidateLanes)), rho);
   }
 }
 
