@@ -59,6 +59,7 @@ std::string RunHsc(const std::vector<std::string>& args) {
 }
 
 struct Tick {
+  double t_s = 0.0;
   bool accepted = false;
   double x_c = 0.0;
   double x_c_dot = 0.0;
@@ -71,19 +72,21 @@ std::vector<Tick> ReadTicks(const std::string& db_path, const std::string& code,
   std::vector<Tick> ticks;
   if (sqlite3_open_v2(db_path.c_str(), &db, SQLITE_OPEN_READONLY, nullptr) == SQLITE_OK) {
     sqlite3_stmt* stmt = nullptr;
-    sqlite3_prepare_v2(db,
-                       "SELECT s.accepted, s.x_c_m, s.x_c_dot_m_s, s.handle_force_n FROM samples s "
-                       "JOIN trials t ON t.trial_id = s.trial_id "
-                       "JOIN sessions n ON n.session_id = t.session_id "
-                       "JOIN participants p ON p.participant_id = n.participant_id "
-                       "WHERE p.code = ?1 AND t.set_number = ?2 AND t.attempt = 1 "
-                       "ORDER BY s.seq",
-                       -1, &stmt, nullptr);
+    sqlite3_prepare_v2(
+        db,
+        "SELECT s.t_s, s.accepted, s.x_c_m, s.x_c_dot_m_s, s.handle_force_n FROM samples s "
+        "JOIN trials t ON t.trial_id = s.trial_id "
+        "JOIN sessions n ON n.session_id = t.session_id "
+        "JOIN participants p ON p.participant_id = n.participant_id "
+        "WHERE p.code = ?1 AND t.set_number = ?2 AND t.attempt = 1 "
+        "ORDER BY s.seq",
+        -1, &stmt, nullptr);
     sqlite3_bind_text(stmt, 1, code.c_str(), -1, SQLITE_TRANSIENT);
     sqlite3_bind_int(stmt, 2, set);
     while (sqlite3_step(stmt) == SQLITE_ROW) {
-      ticks.push_back({sqlite3_column_int(stmt, 0) != 0, sqlite3_column_double(stmt, 1),
-                       sqlite3_column_double(stmt, 2), sqlite3_column_double(stmt, 3)});
+      ticks.push_back({sqlite3_column_double(stmt, 0), sqlite3_column_int(stmt, 1) != 0,
+                       sqlite3_column_double(stmt, 2), sqlite3_column_double(stmt, 3),
+                       sqlite3_column_double(stmt, 4)});
     }
     sqlite3_finalize(stmt);
   }
@@ -316,13 +319,19 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   EXPECT_GT(rightmost, 0.8 * right_m) << "it went right first";
 
   // Set 2: while two periods in a row are refused, the cart keeps its velocity (it does not
-  // follow the pointer) although the stretched spring pulls.
+  // follow the pointer) although the stretched spring pulls. In a row: the three stored periods
+  // a period apart (a period a loaded machine missed is not stored, and its decision may have
+  // been an accept).
   const std::vector<Tick> set2 = ReadTicks(db, assisted, 2);
   ASSERT_GT(set2.size(), kFewestPeriods);
+  const auto next_period = [](const Tick& a, const Tick& b) {
+    return std::abs(b.t_s - a.t_s - 1.0 / 60.0) < 0.5 / 60.0;
+  };
   int held = 0;
   int pulling = 0;
   for (std::size_t k = 1; k + 1 < set2.size(); ++k) {
     if (set2[k - 1].accepted || set2[k].accepted) continue;
+    if (!next_period(set2[k - 1], set2[k]) || !next_period(set2[k], set2[k + 1])) continue;
     ++held;
     EXPECT_NEAR(set2[k + 1].x_c_dot, set2[k].x_c_dot, 1e-9) << "tick " << k;
     pulling += std::abs(set2[k].force) > 2.0 ? 1 : 0;
