@@ -180,13 +180,7 @@ SubCommand AddNoteCommand(CLI::App& app) {
           }};
 }
 
-namespace {
-
-// The options `session run` and `session resume` share.
-void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
-  sub->add_option("--db", session.db_path, "station database")->required();
-  sub->add_option("--code", session.code, "participant code")->required();
-  sub->add_option("--study", session.study, "study code");
+void AddDeviceOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_option("--device", session.device, "dds (the robot PC's nact3d-device) or inprocess")
       ->check(CLI::IsMember({"dds", "inprocess"}));
   sub->add_flag("--spawn-device", session.spawn_device, "start and stop a local nact3d-device");
@@ -211,12 +205,25 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
                   "simulated arm (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F); "
                   "needs --display window")
       ->capture_default_str();
+  sub->add_option("--clock", session.clock, "realtime or lockstep")
+      ->check(CLI::IsMember({"realtime", "lockstep"}));
+  sub->add_option("--liveliness-lease-ms", session.liveliness_lease_ms,
+                  "DDS liveliness lease, 10..60000 ms (must match the device's)")
+      ->check(CLI::Range(10, 60000));
+}
+
+namespace {
+
+// The options `session run` and `session resume` share.
+void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
+  sub->add_option("--db", session.db_path, "station database")->required();
+  sub->add_option("--code", session.code, "participant code")->required();
+  sub->add_option("--study", session.study, "study code");
+  AddDeviceOptions(sub, session);
   sub->add_option("--display", session.display, "window, offscreen or none")
       ->check(CLI::IsMember({"window", "offscreen", "none"}));
   sub->add_option("--participant-window", session.participant_window,
                   "window: X,Y of the participant window on the desktop (its monitor)");
-  sub->add_option("--clock", session.clock, "realtime or lockstep")
-      ->check(CLI::IsMember({"realtime", "lockstep"}));
   sub->add_option("--operator", session.operator_name, "who runs it");
   sub->add_option("--station", session.station, "station name (default: host name)");
   sub->add_flag("--force", session.force, "run outside the session's window (audited)");
@@ -227,9 +234,6 @@ void AddSessionOptions(CLI::App* sub, SessionRunOptions& session) {
                 "start and continue without operator keys (scripted sessions)");
   sub->add_option("--frames", session.frames_dir, "offscreen: folder for the screen PNGs");
   sub->add_flag("--device-samples", session.device_samples, "store the 1 kHz device samples");
-  sub->add_option("--liveliness-lease-ms", session.liveliness_lease_ms,
-                  "DDS liveliness lease, 10..60000 ms (must match the device's)")
-      ->check(CLI::Range(10, 60000));
   sub->add_option("--arm-mass-kg", session.arm_mass_kg,
                   "set-up: the participant's arm + end effector in the admittance model (kg)")
       ->capture_default_str();

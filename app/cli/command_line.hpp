@@ -14,6 +14,8 @@ class App;
 
 namespace hsc::app {
 
+struct SessionRunOptions;
+
 /// A sub-command on the command line: `parsed` is the (sub-)command whose parse selects it,
 /// `run` runs it with the parsed options and returns the exit code.
 struct SubCommand {
@@ -30,6 +32,11 @@ SubCommand AddScheduleCommand(CLI::App& app);
 SubCommand AddNoteCommand(CLI::App& app);
 /// `session run` and `session resume`; a signal sets `interrupted`.
 SubCommand AddSessionCommand(CLI::App& app, const std::atomic<bool>* interrupted);
+/// The options of `session run` that say which device a session runs on and who is at its
+/// handle (--device, --spawn-device, --domain, --profile, --participant-profile, --site,
+/// --clock, --participant-model, --arm, --liveliness-lease-ms), bound to `session`; `hsc
+/// station` takes the same ones as its Session form's starting values.
+void AddDeviceOptions(CLI::App* command, SessionRunOptions& session);
 SubCommand AddExportCommand(CLI::App& app);
 /// `report`, and `report --science`.
 SubCommand AddReportCommand(CLI::App& app);

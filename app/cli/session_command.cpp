@@ -419,6 +419,7 @@ class SessionRecords {
       db_.AppendEvent(event);
     }
     sink_.SetSession(started_row->id, acked);
+    if (options.view != nullptr) options.view->SetupAcknowledged(report);
   }
 
   void OnSetupReapplied(const SetupReport& report, std::uint64_t previous_incarnation) {
@@ -441,6 +442,7 @@ class SessionRecords {
     db_.AppendEvent(event);
     // The trials from here on record what the new incarnation acknowledged.
     if (started_row_) sink_.SetSession(started_row_->id, report.acknowledged);
+    if (options.view != nullptr) options.view->SetupAcknowledged(report);
   }
 
   void OnNote(const std::string& text) {

@@ -38,6 +38,9 @@ class SessionView {
   virtual std::vector<OperatorIntent> TakeIntents() = 0;
   /// The notes typed since the last call; each is written with the moment it was taken at.
   virtual std::vector<std::string> TakeNotes() = 0;
+  /// The set-up as the device acknowledged it, once the walk-through is done (and again when a
+  /// restarted device got it re-applied); on the runner's thread.
+  virtual void SetupAcknowledged(const SetupReport& /*report*/) {}
 };
 
 /// "window", "offscreen" or "none". @throws CommandError otherwise.

@@ -17,6 +17,7 @@
 #include <QScreen>
 #include <QSpinBox>
 #include <QVBoxLayout>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <utility>
@@ -72,6 +73,22 @@ void StationView::Post(OperatorIntent intent) {
 void StationView::PostNote(std::string text) {
   const std::lock_guard<std::mutex> lock(mutex_);
   notes_.push_back(std::move(text));
+}
+
+void StationView::SetupAcknowledged(const SetupReport& report) {
+  std::string text = AcknowledgedSetupText(report.acknowledged);
+  const std::lock_guard<std::mutex> lock(mutex_);
+  acknowledged_ = std::move(text);
+}
+
+std::optional<std::string> StationView::TakeAcknowledged() {
+  const std::lock_guard<std::mutex> lock(mutex_);
+  return std::exchange(acknowledged_, std::nullopt);
+}
+
+std::string AcknowledgedSetupText(const DeviceSetup& acknowledged) {
+  return "Device acknowledged: " + SetupStepPrompt(SetupStep::kArmModel, acknowledged) + "; " +
+         SetupStepPrompt(SetupStep::kWorkspace, acknowledged);
 }
 
 namespace {
@@ -186,6 +203,9 @@ SessionPage::~SessionPage() {
 }
 
 void SessionPage::BuildForm(QWidget* form) {
+  // Mnemonics (Alt+letter) are unique on the page together with the tabs' (T, E, S, D);
+  // StationWindow's test checks it. The tab order is the fields' order, top to bottom.
+  const SessionRunOptions& defaults = options_.defaults;
   auto* layout = new QVBoxLayout(form);
   auto* who = new QGroupBox("Participant");
   auto* who_form = new QFormLayout(who);
@@ -195,34 +215,53 @@ void SessionPage::BuildForm(QWidget* form) {
   who_form->addRow("&Code:", code_);
   layout->addWidget(who);
 
+  // The device and who is at the handle: `hsc session run`'s options (AddDeviceOptions), and
+  // the values RunSession checks as it checks theirs.
   auto* device_box = new QGroupBox("Device");
   auto* device_form = new QFormLayout(device_box);
   device_ = new QComboBox;
   device_->setObjectName("session_device");
   device_->addItem("nact3d-device over DDS", "dds");
   device_->addItem("simulated arm in this program", "inprocess");
+  device_->setCurrentIndex(std::max(0, device_->findData(QString::fromStdString(defaults.device))));
   device_form->addRow("De&vice:", device_);
-  spawn_device_ = new QCheckBox("&Start a local nact3d-device");
+  spawn_device_ = new QCheckBox("Start a &local nact3d-device");
   spawn_device_->setObjectName("session_spawn_device");
+  spawn_device_->setChecked(defaults.spawn_device);
   device_form->addRow(spawn_device_);
   domain_ = new QSpinBox;
   domain_->setRange(0, 232);
   domain_->setObjectName("session_domain");
+  domain_->setValue(defaults.domain);
   device_form->addRow("DDS do&main:", domain_);
+  profile_ = new QLineEdit(QString::fromStdString(defaults.profile));
+  profile_->setObjectName("session_profile");
+  profile_->setPlaceholderText("empty: loopback only");
+  device_form->addRow("DDS pro&file (XML):", profile_);
   clock_ = new QComboBox;
   clock_->setObjectName("session_clock");
   clock_->addItem("real time", "realtime");
   clock_->addItem("lockstep (simulated participants)", "lockstep");
-  device_form->addRow("C&lock:", clock_);
-  participant_model_ = new QLineEdit;
+  clock_->setCurrentIndex(std::max(0, clock_->findData(QString::fromStdString(defaults.clock))));
+  device_form->addRow("Cloc&k:", clock_);
+  // --arm: the robot (or the simulated participant below), or a person's mouse or gamepad on
+  // the simulated arm; editable for the parameters ("mouse:spring=300").
+  arm_ = new QComboBox;
+  arm_->setEditable(true);
+  arm_->setObjectName("session_arm");
+  arm_->addItem("robot");
+  arm_->addItem("mouse");
+  arm_->addItem("gamepad");
+  arm_->setCurrentText(QString::fromStdString(defaults.arm));
+  device_form->addRow("At the &handle:", arm_);
+  participant_model_ = new QLineEdit(QString::fromStdString(defaults.participant_model));
   participant_model_->setObjectName("session_participant_model");
-  participant_model_->setPlaceholderText("robot; or synthetic:skill=0.5,seed=3");
+  participant_model_->setPlaceholderText("synthetic:skill=0.5,seed=3; person:skill=0.5,seed=3");
   device_form->addRow("Simulated &participant:", participant_model_);
   layout->addWidget(device_box);
 
   auto* setup_box = new QGroupBox("Set-up (checked again by the device)");
   auto* setup_form = new QFormLayout(setup_box);
-  const SessionRunOptions defaults;
   arm_mass_ = new QDoubleSpinBox;
   arm_mass_->setObjectName("session_arm_mass");
   arm_mass_->setRange(-1000.0, 1000.0);
@@ -237,12 +276,14 @@ void SessionPage::BuildForm(QWidget* form) {
   inertia_->setSuffix(" kg");
   inertia_->setValue(defaults.inertia_kg);
   setup_form->addRow("&Inertia:", inertia_);
-  shoulder_ = new QLineEdit("0,-0.3,0");
+  shoulder_ = new QLineEdit(
+      QString::fromStdString(defaults.shoulder.empty() ? "0,-0.3,0" : defaults.shoulder));
   shoulder_->setObjectName("session_shoulder");
-  setup_form->addRow("S&houlder X,Y,Z (m):", shoulder_);
-  limits_ = new QLineEdit("-0.5,0.5");
+  setup_form->addRow("Sho&ulder X,Y,Z (m):", shoulder_);
+  limits_ =
+      new QLineEdit(QString::fromStdString(defaults.limits.empty() ? "-0.5,0.5" : defaults.limits));
   limits_->setObjectName("session_limits");
-  setup_form->addRow("&Limits left,right (m):", limits_);
+  setup_form->addRow("Limits left,&right (m):", limits_);
   layout->addWidget(setup_box);
 
   auto* run_box = new QGroupBox("Run");
@@ -252,12 +293,13 @@ void SessionPage::BuildForm(QWidget* form) {
   run_form->addRow(force_);
   force_reason_ = new QLineEdit;
   force_reason_->setObjectName("session_force_reason");
-  run_form->addRow("&Reason:", force_reason_);
+  run_form->addRow("Reaso&n:", force_reason_);
   unattended_ = new QCheckBox("Start and continue &without the keys (scripted)");
   unattended_->setObjectName("session_unattended");
   run_form->addRow(unattended_);
-  start_ = new QPushButton("S&tart session");
+  start_ = new QPushButton("&Begin the session");
   start_->setObjectName("session_start");
+  start_->setDefault(true);
   connect(start_, &QPushButton::clicked, this, [this] { Start(); });
   run_form->addRow(start_);
   layout->addWidget(run_box);
@@ -279,7 +321,9 @@ void SessionPage::BuildLive(QWidget* live) {
   message_ = LargeLabel(18, "live_message", true);
   message_->setStyleSheet("color: #b00020");
   setup_ = LargeLabel(16, "live_setup");
-  for (QLabel* label : {heading_, state_label_, trial_, figures_, device_mode_, message_, setup_}) {
+  acknowledged_ = LargeLabel(16, "live_acknowledged");
+  for (QLabel* label :
+       {heading_, state_label_, trial_, figures_, device_mode_, message_, setup_, acknowledged_}) {
     layout->addWidget(label);
   }
   // A button for each of the console's keys, which work here too.
@@ -316,11 +360,11 @@ void SessionPage::BuildLive(QWidget* live) {
                          .arg(screen->geometry().x())
                          .arg(screen->geometry().y()));
   }
-  auto* show = new QPushButton("Participant &window on this monitor");
+  auto* show = new QPushButton("Brin&g the participant window there");
   show->setObjectName("participant_show");
   connect(show, &QPushButton::clicked, this,
           [this] { participant_->ShowOnScreen(screen_->currentIndex()); });
-  auto* screen_label = new QLabel("Participant's &monitor:");
+  auto* screen_label = new QLabel("Displa&y for the participant:");
   screen_label->setBuddy(screen_);
   screens->addWidget(screen_label);
   screens->addWidget(screen_, 1);
@@ -347,13 +391,16 @@ void SessionPage::Select(const QString& code, bool resume) {
 }
 
 SessionRunOptions SessionPage::OptionsFromFields() const {
-  SessionRunOptions o;
+  // What the form has no field for stays as `hsc station` was started with.
+  SessionRunOptions o = options_.defaults;
   o.db_path = options_.db_path;
   o.code = code_->currentText().trimmed().toStdString();
   o.device = device_->currentData().toString().toStdString();
   o.spawn_device = spawn_device_->isChecked();
   o.domain = domain_->value();
   o.clock = clock_->currentData().toString().toStdString();
+  o.profile = profile_->text().trimmed().toStdString();
+  o.arm = arm_->currentText().trimmed().toStdString();
   o.participant_model = participant_model_->text().trimmed().toStdString();
   o.arm_mass_kg = arm_mass_->value();
   o.inertia_kg = inertia_->value();
@@ -379,6 +426,7 @@ void SessionPage::Start() {
   error_->clear();
   log_->clear();
   message_->clear();
+  acknowledged_->clear();
   SessionRunOptions options = OptionsFromFields();
   options.interrupted = &interrupted_;
   if (options.code.empty()) {
@@ -478,6 +526,9 @@ void SessionPage::ShowFrame() {
   for (const std::string& line : s.setup_checklist) setup += QString::fromStdString(line) + "\n";
   setup += QString::fromStdString(s.setup_prompt);
   setup_->setText(setup.trimmed());
+  if (const std::optional<std::string> text = view_->TakeAcknowledged()) {
+    acknowledged_->setText(QString::fromStdString(*text));
+  }
   // A key's button is live where the console's key would act (ui::MapKey).
   for (std::size_t i = 0; i < key_buttons_.size(); ++i) {
     key_buttons_[i]->setEnabled(ui::MapKey(ui::KeyLegend()[i].key, state_) !=

@@ -45,6 +45,7 @@ class StationView : public SessionView {
             const ui::Image& console) override;
   std::vector<OperatorIntent> TakeIntents() override;
   std::vector<std::string> TakeNotes() override;
+  void SetupAcknowledged(const SetupReport& report) override;
 
   struct Frame {
     ui::ConsoleStatus status;
@@ -55,6 +56,8 @@ class StationView : public SessionView {
   std::optional<Frame> TakeFrame();
   void Post(OperatorIntent intent);
   void PostNote(std::string text);
+  /// The set-up the device acknowledged, in words (AcknowledgedSetupText), once it came.
+  std::optional<std::string> TakeAcknowledged();
 
  private:
   std::function<void()> on_frame_;
@@ -63,12 +66,21 @@ class StationView : public SessionView {
   bool frame_pending_ = false;
   std::vector<OperatorIntent> intents_;
   std::vector<std::string> notes_;
+  std::optional<std::string> acknowledged_;
 };
+
+/// The set-up as the device acknowledged it, in the words of the walk-through's prompts
+/// (SetupStepPrompt): "Device acknowledged: arm mass 2 kg, inertia 3 kg; shoulder (0, -0.3, 0)
+/// m, limits -0.5 .. 0.5 m".
+std::string AcknowledgedSetupText(const DeviceSetup& acknowledged);
 
 struct SessionPageOptions {
   std::string db_path;
   std::string operator_name = "operator";
   std::string station;  ///< The station's name stored with each session; empty: the host name.
+  /// The form's starting values for the device and who is at the handle (AddDeviceOptions),
+  /// and what the form has no field for (--participant-profile, --site, the liveliness lease).
+  SessionRunOptions defaults;
 };
 
 class SessionPage : public QWidget {
@@ -125,6 +137,8 @@ class SessionPage : public QWidget {
   QComboBox* clock_ = nullptr;
   QCheckBox* spawn_device_ = nullptr;
   QSpinBox* domain_ = nullptr;
+  QLineEdit* profile_ = nullptr;
+  QComboBox* arm_ = nullptr;
   QLineEdit* participant_model_ = nullptr;
   QDoubleSpinBox* arm_mass_ = nullptr;
   QDoubleSpinBox* inertia_ = nullptr;
@@ -144,6 +158,7 @@ class SessionPage : public QWidget {
   QLabel* device_mode_ = nullptr;
   QLabel* message_ = nullptr;
   QLabel* setup_ = nullptr;
+  QLabel* acknowledged_ = nullptr;
   QLabel* console_image_ = nullptr;
   QComboBox* screen_ = nullptr;
   QPlainTextEdit* log_ = nullptr;

@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 
+#include "hsc/app/cli/session_command.hpp"
 #include "hsc/app/cli/station.hpp"
 
 namespace hsc::app::station {
@@ -48,6 +49,7 @@ SubCommand AddStationCommand(CLI::App& app, const std::atomic<bool>* interrupted
   command->add_option("--operator", options->operator_name, "who operates the station");
   command->add_option("--station", options->station,
                       "the station's name stored with each session (default: the host name)");
+  AddDeviceOptions(command, options->device);
   return {command, [options, interrupted](std::ostream& /*out*/) {
             return RunStation(*options, interrupted);
           }};

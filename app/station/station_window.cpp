@@ -107,7 +107,8 @@ StationWindow::StationWindow(StationOptions options, StationDialogs dialogs)
   tabs_->setObjectName("station_tabs");
   tabs_->addTab(BuildToday(), "&Today");
   tabs_->addTab(BuildEnrolment(), "&Enrolment");
-  SessionPageOptions session_options{options_.db_path, options_.operator_name, options_.station};
+  SessionPageOptions session_options{options_.db_path, options_.operator_name, options_.station,
+                                     options_.device};
   session_ = new SessionPage(session_options, dialogs_);
   tabs_->addTab(session_, "&Session");
   tabs_->addTab(BuildEndOfDay(), "End of &day");
@@ -120,6 +121,11 @@ StationWindow::StationWindow(StationOptions options, StationDialogs dialogs)
   };
   auto* refresh = new QShortcut(QKeySequence(Qt::Key_F5), this);
   connect(refresh, &QShortcut::activated, this, [this] { Refresh(); });
+  // Each screen by keyboard: its tab's mnemonic (Alt+T, E, S, D), Ctrl+Tab, or Ctrl+1..4.
+  for (int page = 0; page < tabs_->count(); ++page) {
+    auto* go = new QShortcut(QKeySequence(Qt::CTRL | (Qt::Key_1 + page)), this);
+    connect(go, &QShortcut::activated, this, [this, page] { tabs_->setCurrentIndex(page); });
+  }
   resize(1360, 760);
   Refresh();
 }
@@ -285,7 +291,7 @@ QWidget* StationWindow::BuildEnrolment() {
   auto* form = new QFormLayout(box);
   study_ = new QComboBox;
   study_->setObjectName("enrol_study");
-  form->addRow("St&udy:", study_);
+  form->addRow("Stud&y:", study_);
   connect(study_, QOverload<int>::of(&QComboBox::activated), this, [this] { RefreshEnrolment(); });
   criteria_ = new QLabel;
   criteria_->setObjectName("enrol_criteria");
@@ -308,7 +314,7 @@ QWidget* StationWindow::BuildEnrolment() {
   handedness_ = new QComboBox;
   handedness_->setObjectName("enrol_handedness");
   handedness_->addItems({"right", "left"});
-  form->addRow("&Dominant hand:", handedness_);
+  form->addRow("Dominant &hand:", handedness_);
   upper_limb_ = new QCheckBox("&Upper-limb impairment");
   upper_limb_->setObjectName("enrol_upper_limb");
   form->addRow(upper_limb_);
@@ -321,7 +327,7 @@ QWidget* StationWindow::BuildEnrolment() {
   consent_date_ = new QLineEdit;
   consent_date_->setObjectName("enrol_consent_date");
   consent_date_->setPlaceholderText("YYYY-MM-DD; empty: today");
-  form->addRow("Consent da&te:", consent_date_);
+  form->addRow("Date of co&nsent:", consent_date_);
   strata_form_ = form;
   outer->addWidget(box);
   auto* save = new QPushButton("Sa&ve the enrolment");

@@ -34,6 +34,9 @@ struct StationOptions {
   std::string db_path;
   std::string operator_name = "operator";
   std::string station;  ///< Stored with each session; empty: the host name.
+  /// The device options `hsc station` was started with (AddDeviceOptions: those of `hsc
+  /// session run`), the Session form's starting values.
+  SessionRunOptions device;
 };
 
 class StationWindow : public QMainWindow {

@@ -147,6 +147,16 @@ hsc_add_gtest(NAME hsc_station_tests LABEL station NO_MAIN
   LIBS hsc_station hsc_test_support Qt5::Test
   TIMEOUT 300)
 target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The Session screen against a real nact3d-device over DDS (the test profile, a leased domain),
+# the device lost, a full disk (a tmpfs; skipped when not root).
+hsc_add_gtest(NAME hsc_station_session_tests LABEL station NO_MAIN USES_FAST_DDS
+  SOURCES station/session_page_test.cpp
+  LIBS hsc_station hsc_test_support Qt5::Test
+  TIMEOUT 300)
+target_compile_definitions(hsc_station_session_tests PRIVATE
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_station_session_tests nact3d-device)
 add_executable(hsc_station_screens_tests station/station_screens_test.cpp)
 hsc_target_warnings(hsc_station_screens_tests)
 hsc_sanitizer_defaults(hsc_station_screens_tests)

@@ -58,7 +58,7 @@ TEST(StationCommand, AFileThatIsNotAStationsDatabaseIsRefusedWithTheCommandLines
     expected = e.what();
   }
   ASSERT_FALSE(expected.empty());
-  EXPECT_EQ(ErrorOf({notes, "operator", ""}), expected);
+  EXPECT_EQ(ErrorOf({notes, "operator", "", {}}), expected);
 }
 
 TEST(StationCommand, NoScreenToOpenTheWindowOnIsSaidInWordsBeforeAnyWindow) {
@@ -66,14 +66,14 @@ TEST(StationCommand, NoScreenToOpenTheWindowOnIsSaidInWordsBeforeAnyWindow) {
   const ScopedEnv platform("QT_QPA_PLATFORM", nullptr);
   const ScopedEnv display("DISPLAY", nullptr);
   const ScopedEnv wayland("WAYLAND_DISPLAY", nullptr);
-  const std::string error = ErrorOf({station.db, "operator", ""});
+  const std::string error = ErrorOf({station.db, "operator", "", {}});
   EXPECT_NE(error.find("needs a screen: DISPLAY is not set"), std::string::npos) << error;
 }
 
 TEST(StationCommand, ASignalClosesTheWindowAndTheCommandEnds) {
   app::test::Station station;
   const std::atomic<bool> interrupted{true};
-  EXPECT_EQ(RunStation({station.db, "operator", ""}, &interrupted), 0);
+  EXPECT_EQ(RunStation({station.db, "operator", "", {}}, &interrupted), 0);
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ TEST(StationScreens, EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor) {
   ASSERT_EQ(QGuiApplication::platformName(), "xcb") << "run under xvfb-run";
   Station station;
   test::Answers answers;
-  StationWindow window({station.db, "therapist", "station-1"}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "station-1", {}}, answers.Dialogs());
   window.show();
   ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
 

@@ -60,7 +60,7 @@ void EnrolOnTheForm(StationWindow& window, const QString& code, int age) {
 TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
   Station station;
   Answers answers;
-  StationWindow window({station.db, "therapist", "station-1"}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "station-1", {}}, answers.Dialogs());
   window.show();
 
   // Enrolment: a 60-year-old is refused with the command line's words; then two are enrolled
@@ -168,7 +168,7 @@ TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
   std::ostringstream out;
   RunEnroll(station.Candidate("P01"), out);
   Answers answers;
-  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   window.show();
   window.activateWindow();
   window.tabs().setCurrentWidget(&window.session_page());
@@ -225,7 +225,7 @@ TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothin
   std::ostringstream out;
   RunEnroll(station.Candidate("P01"), out);
   Answers answers;
-  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   window.session_page().Select("P01", false);
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
   Find<QDoubleSpinBox>(window, "session_arm_mass")->setValue(-1.0);
@@ -252,7 +252,7 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
   std::ostringstream out;
   RunEnroll(station.Candidate("P01"), out);
   Answers answers;
-  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   window.show();
   window.session_page().Select("P01", false);
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
@@ -286,7 +286,7 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
   }
 
   // The next day's station: Today says it was interrupted, and it resumes from there.
-  StationWindow next({station.db, "therapist", ""}, answers.Dialogs());
+  StationWindow next({station.db, "therapist", "", {}}, answers.Dialogs());
   auto* today = Find<QTableWidget>(next, "today_table");
   ASSERT_EQ(today->rowCount(), 1);
   EXPECT_TRUE(today->item(0, 4)->text().contains("interrupted earlier, it resumes"))
@@ -315,7 +315,7 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
 TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
   Station station;
   Answers answers;
-  StationWindow window({station.db, "therapist", ""}, answers.Dialogs());
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   std::string expected;
   {
     storage::Database held = OpenStation(station.db, "another hsc");
