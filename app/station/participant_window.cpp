@@ -15,6 +15,9 @@ ParticipantWindow::ParticipantWindow() {
   black.setColor(QPalette::Window, Qt::black);
   setPalette(black);
   setAutoFillBackground(true);
+  // Shown when a session starts: the operator's window keeps the keyboard (its keys, the
+  // console's keys on the live view), the participant never needs it.
+  setAttribute(Qt::WA_ShowWithoutActivating);
 }
 
 void ParticipantWindow::SetFrame(const QImage& frame) {

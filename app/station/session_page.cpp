@@ -437,7 +437,9 @@ void SessionPage::Start() {
   interrupted_ = false;
   SetRunning(true);
   participant_->show();
-  // The console's keys act on the live view: it has the focus once the session starts.
+  // The console's keys act on the live view: it has the focus once the session starts, in
+  // the operator's window, which stays the active one.
+  window()->activateWindow();
   live_->setFocus();
   worker_ = std::thread([this, options] {
     LineStream out([this](const std::string& line) {

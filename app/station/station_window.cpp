@@ -159,6 +159,8 @@ QWidget* StationWindow::BuildToday() {
   table_font.setPointSize(13);
   today_table_->setFont(table_font);
   layout->addWidget(today_table_, 1);
+  // Alt+U: the table, where the arrow keys choose the row.
+  today_date_->setBuddy(today_table_);
   today_message_ = new QLabel;
   today_message_->setObjectName("today_message");
   layout->addWidget(today_message_);
@@ -186,7 +188,7 @@ QWidget* StationWindow::BuildToday() {
 void StationWindow::RefreshToday() {
   today_error_->clear();
   const base::Date today = Today();
-  today_date_->setText("Due on " + QString::fromStdString(base::FormatDate(today)));
+  today_date_->setText("Sessions d&ue on " + QString::fromStdString(base::FormatDate(today)));
   today_table_->setRowCount(0);
   try {
     storage::Database db = OpenStation(options_.db_path, "hsc station");

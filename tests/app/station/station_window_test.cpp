@@ -7,10 +7,13 @@
 
 #include <QPlainTextEdit>
 #include <QProgressBar>
+#include <QPushButton>
 #include <QTableWidget>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
@@ -310,6 +313,164 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
     }
   }
   EXPECT_EQ(complete, 9) << "each planned trial once complete, after " << trials_before;
+}
+
+// A key pressed as on the keyboard: to the widget that has the focus (shortcuts and mnemonics
+// are found from there, as for a real key); what it does has been done on return.
+void Press(QWidget& window, Qt::Key key, Qt::KeyboardModifiers modifiers = Qt::NoModifier) {
+  QWidget* focus = QApplication::focusWidget();
+  QTest::keyClick(focus != nullptr ? focus : &window, key, modifiers);
+  // A button's mnemonic clicks it as Space does: animated, its click a moment later.
+  QTest::qWait(modifiers.testFlag(Qt::AltModifier) ? 250 : 0);
+}
+
+void TypeKeys(QWidget& window, const QString& text) {
+  QWidget* focus = QApplication::focusWidget();
+  QTest::keyClicks(focus != nullptr ? focus : &window, text);
+}
+
+// The named widget the focus is in (its own name, or its nearest named parent's).
+QString FocusName() {
+  for (QWidget* w = QApplication::focusWidget(); w != nullptr; w = w->parentWidget()) {
+    if (!w->objectName().isEmpty() && !w->objectName().startsWith("qt_")) return w->objectName();
+  }
+  return {};
+}
+
+// The mnemonics (Alt+letter) of what can be seen on the window's current screen: the tabs',
+// the buttons' and the labels' that lead to a field.
+std::vector<std::pair<QKeySequence, QString>> VisibleMnemonics(StationWindow& window) {
+  std::vector<std::pair<QKeySequence, QString>> found;
+  for (int i = 0; i < window.tabs().count(); ++i) {
+    found.emplace_back(QKeySequence::mnemonic(window.tabs().tabText(i)), window.tabs().tabText(i));
+  }
+  for (QAbstractButton* b : window.findChildren<QAbstractButton*>()) {
+    if (b->isVisible()) found.emplace_back(QKeySequence::mnemonic(b->text()), b->text());
+  }
+  for (QLabel* l : window.findChildren<QLabel*>()) {
+    if (l->isVisible() && l->buddy() != nullptr) {
+      found.emplace_back(QKeySequence::mnemonic(l->text()), l->text());
+    }
+  }
+  return found;
+}
+
+TEST(StationWindow, EveryActionIsReachableByKeyboardInASaneTabOrder) {
+  Station station;
+  Answers answers;
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
+  window.show();
+  QApplication::setActiveWindow(&window);
+  ASSERT_TRUE(QTest::qWaitForWindowActive(&window));
+
+  // On each screen: every button has a mnemonic, and no two things seen share one.
+  for (int page = 0; page < window.tabs().count(); ++page) {
+    Press(window, static_cast<Qt::Key>(Qt::Key_1 + page), Qt::ControlModifier);
+    ASSERT_EQ(window.tabs().currentIndex(), page) << "Ctrl+" << page + 1;
+    std::map<QString, QString> seen;
+    for (const auto& [mnemonic, text] : VisibleMnemonics(window)) {
+      const bool console_key = text.contains('\n');  // the live view's keys: their own key
+      if (mnemonic.isEmpty()) {
+        EXPECT_TRUE(console_key || text.isEmpty() || !text.contains('&'))
+            << "page " << page << ": '" << text.toStdString() << "'";
+        continue;
+      }
+      const QString key = mnemonic.toString();
+      EXPECT_EQ(seen.count(key), 0u)
+          << "page " << page << ": " << key.toStdString() << " for '" << text.toStdString()
+          << "' and '" << seen[key].toStdString() << "'";
+      seen[key] = text;
+    }
+    for (QPushButton* b : window.findChildren<QPushButton*>()) {
+      if (!b->isVisible() || b->text().contains('\n')) continue;
+      EXPECT_FALSE(QKeySequence::mnemonic(b->text()).isEmpty())
+          << "page " << page << ": '" << b->text().toStdString() << "' has no key";
+    }
+  }
+
+  // Enrolment by keys alone: Alt+E, the code, the consent version, Alt+V saves.
+  Press(window, Qt::Key_E, Qt::AltModifier);
+  ASSERT_EQ(window.tabs().currentIndex(), 1);
+  Press(window, Qt::Key_C, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "enrol_code");
+  TypeKeys(window, "P01");
+  Press(window, Qt::Key_F, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "enrol_consent_version");
+  TypeKeys(window, "demo-consent-1.0");
+  Press(window, Qt::Key_V, Qt::AltModifier);
+  ASSERT_TRUE(WaitFor([&] { return !Text(window, "enrol_result").isEmpty(); }, 10000))
+      << Text(window, "enrol_error").toStdString();
+  EXPECT_TRUE(Text(window, "enrol_result").contains("enrolled 'P01'"));
+
+  // Today: Alt+U to the table, Down to its row, Alt+R runs it on the Session screen.
+  Press(window, Qt::Key_T, Qt::AltModifier);
+  Press(window, Qt::Key_U, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "today_table");
+  Press(window, Qt::Key_Down);
+  Press(window, Qt::Key_R, Qt::AltModifier);
+  ASSERT_EQ(window.tabs().currentWidget(), &window.session_page())
+      << Text(window, "today_error").toStdString() << " row "
+      << Find<QTableWidget>(window, "today_table")->currentRow() << " focus "
+      << FocusName().toStdString();
+
+  // The Session form's tab order is its fields' order, top to bottom.
+  Press(window, Qt::Key_C, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "session_code");
+  std::vector<QString> order;
+  std::vector<int> heights;
+  for (int i = 0; i < 40 && FocusName() != "session_start"; ++i) {
+    if (order.empty() || order.back() != FocusName()) {
+      order.push_back(FocusName());
+      heights.push_back(QApplication::focusWidget()->mapTo(&window, QPoint(0, 0)).y());
+    }
+    Press(window, Qt::Key_Tab);
+  }
+  ASSERT_EQ(FocusName(), "session_start");
+  const std::vector<QString> expected = {"session_code",         "session_device",
+                                         "session_spawn_device", "session_domain",
+                                         "session_profile",      "session_clock",
+                                         "session_arm",          "session_participant_model",
+                                         "session_arm_mass",     "session_inertia",
+                                         "session_shoulder",     "session_limits",
+                                         "session_force",        "session_force_reason",
+                                         "session_unattended"};
+  EXPECT_EQ(order, expected);
+  EXPECT_TRUE(std::is_sorted(heights.begin(), heights.end()));
+
+  // The simulated arm in lockstep and a synthetic participant chosen by keys, scripted, Alt+B
+  // begins; the session runs to its end.
+  Press(window, Qt::Key_V, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "session_device");
+  Press(window, Qt::Key_Down);
+  Press(window, Qt::Key_K, Qt::AltModifier);
+  Press(window, Qt::Key_Down);
+  Press(window, Qt::Key_P, Qt::AltModifier);
+  TypeKeys(window, "synthetic:skill=0.5,seed=3");
+  Press(window, Qt::Key_W, Qt::AltModifier);
+  EXPECT_TRUE(Find<QCheckBox>(window, "session_unattended")->isChecked());
+  const SessionRunOptions chosen = window.session_page().OptionsFromFields();
+  EXPECT_EQ(chosen.device, "inprocess");
+  EXPECT_EQ(chosen.clock, "lockstep");
+  Press(window, Qt::Key_B, Qt::AltModifier);
+  ASSERT_TRUE(window.session_page().running()) << Text(window, "session_error").toStdString();
+  ASSERT_TRUE(WaitFor([&] { return !window.session_page().running(); }));
+  EXPECT_TRUE(Text(window, "session_error").isEmpty())
+      << Text(window, "session_error").toStdString();
+
+  // End of day: Alt+D, Alt+F to the folder, Alt+X exports.
+  Press(window, Qt::Key_D, Qt::AltModifier);
+  Press(window, Qt::Key_F, Qt::AltModifier);
+  ASSERT_EQ(FocusName(), "export_dir");
+  Press(window, Qt::Key_A, Qt::ControlModifier);
+  const std::filesystem::path export_dir = station.dir / "export";
+  TypeKeys(window, QString::fromStdString(export_dir.string()));
+  // Alt+R: without the report figures (one unassisted session has no PRA to draw).
+  Press(window, Qt::Key_R, Qt::AltModifier);
+  EXPECT_FALSE(Find<QCheckBox>(window, "export_report")->isChecked());
+  Press(window, Qt::Key_X, Qt::AltModifier);
+  ASSERT_TRUE(WaitFor([&] { return !window.exporting(); }));
+  EXPECT_TRUE(Text(window, "export_error").isEmpty()) << Text(window, "export_error").toStdString();
+  EXPECT_EQ(LineCount(export_dir / "trials.csv"), 1 + 9) << "a header and the session's trials";
 }
 
 TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
