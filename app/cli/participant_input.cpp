@@ -51,19 +51,23 @@ ParticipantInput::~ParticipantInput() = default;
 
 ParticipantInputReading ParticipantInput::Read(ui::WindowSink* participant_window,
                                                const ui::SceneGeometry& geometry) {
+  if (gamepad_ || participant_window == nullptr) return Read(std::nullopt, geometry);
+  return Read(participant_window->Pointer(), geometry);
+}
+
+ParticipantInputReading ParticipantInput::Read(const std::optional<ui::PixelPoint>& pointer,
+                                               const ui::SceneGeometry& geometry) {
   ParticipantInputReading reading;
   reading.input.seq = ++seq_;
   if (gamepad_) {
     const ui::GamepadReading pad = gamepad_->Poll();
     reading.input.present = pad.connected;
     reading.input.axis = pad.axis;
-  } else if (participant_window != nullptr) {
-    if (const auto pointer = participant_window->Pointer()) {
-      const double cart_m = ui::CartPositionAtPixelX(geometry, pointer->x);
-      reading.input.present = true;
-      reading.input.pointer_m = cart_m / k_cart_;
-      reading.hand_cart_m = cart_m;
-    }
+  } else if (pointer) {
+    const double cart_m = ui::CartPositionAtPixelX(geometry, pointer->x);
+    reading.input.present = true;
+    reading.input.pointer_m = cart_m / k_cart_;
+    reading.hand_cart_m = cart_m;
   }
   reading.input.read_ns = MonotonicNs();
   present_ = reading.input.present;

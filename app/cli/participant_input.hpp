@@ -42,6 +42,10 @@ class ParticipantInput {
   /// outside the frame (the spring lets go). Gamepad: SDL's events, then the left stick.
   ParticipantInputReading Read(ui::WindowSink* participant_window,
                                const ui::SceneGeometry& geometry);
+  /// The same with the mouse pointer given, in frame pixels (nothing: outside the frame), as
+  /// a window of the program's own reports it (the operator station's participant window).
+  ParticipantInputReading Read(const std::optional<ui::PixelPoint>& pointer,
+                               const ui::SceneGeometry& geometry);
 
   /// What the console shows, short: "mouse (200 N/m)" or "gamepad (12 N)", with " - pointer
   /// out" (outside the participant window) or " - UNPLUGGED".

@@ -131,7 +131,8 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
                          options.participant_model +
                          ": both say who is at the handle; give one of them");
     }
-    if (display_mode != DisplayMode::kWindow) {
+    // The station's window (a view) has a participant window too.
+    if (display_mode != DisplayMode::kWindow && display_mode != DisplayMode::kView) {
       throw CommandError("--arm " + options.arm + ": needs --display window (the participant " +
                          "sees the task in the participant window and moves the arm there)");
     }

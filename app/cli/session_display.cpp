@@ -266,7 +266,9 @@ DisplayLoopResult RunDisplayLoop(SessionRunner& runner, const DisplayLoopOptions
     std::optional<double> hand_cart_m;
     if (options.input != nullptr) {
       const ParticipantInputReading reading =
-          options.input->Read(participant_window.get(), display.geometry());
+          options.mode == DisplayMode::kView
+              ? options.input->Read(options.view->Pointer(), display.geometry())
+              : options.input->Read(participant_window.get(), display.geometry());
       if (options.input_link != nullptr) options.input_link->SendHandleInput(reading.input);
       hand_cart_m = reading.hand_cart_m;
       // Once per loss: a pad plugged back in clears it, and a second loss is reported again.

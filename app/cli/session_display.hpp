@@ -41,6 +41,9 @@ class SessionView {
   /// The set-up as the device acknowledged it, once the walk-through is done (and again when a
   /// restarted device got it re-applied); on the runner's thread.
   virtual void SetupAcknowledged(const SetupReport& /*report*/) {}
+  /// `--arm mouse`: where the pointer is over the participant's frame (frame pixels), or
+  /// nothing while it is outside; on the display loop's thread.
+  virtual std::optional<ui::PixelPoint> Pointer() { return std::nullopt; }
 };
 
 /// "window", "offscreen" or "none". @throws CommandError otherwise.

@@ -81,6 +81,10 @@ void StationView::SetupAcknowledged(const SetupReport& report) {
   acknowledged_ = std::move(text);
 }
 
+std::optional<ui::PixelPoint> StationView::Pointer() {
+  return pointer_ ? pointer_() : std::nullopt;
+}
+
 std::optional<std::string> StationView::TakeAcknowledged() {
   const std::lock_guard<std::mutex> lock(mutex_);
   return std::exchange(acknowledged_, std::nullopt);
@@ -188,10 +192,12 @@ SessionPage::SessionPage(SessionPageOptions options, StationDialogs dialogs, QWi
   BuildLive(live_);
   layout->addWidget(form_, 0);
   layout->addWidget(live_, 1);
-  view_ = std::make_unique<StationView>([this] {
-    QMetaObject::invokeMethod(
-        this, [this] { ShowFrame(); }, Qt::QueuedConnection);
-  });
+  view_ = std::make_unique<StationView>(
+      [this] {
+        QMetaObject::invokeMethod(
+            this, [this] { ShowFrame(); }, Qt::QueuedConnection);
+      },
+      [this] { return participant_->Pointer(); });
   SetRunning(false);
 }
 
@@ -522,7 +528,9 @@ void SessionPage::ShowFrame() {
   state_label_->setText(StateName(s.runner_state));
   trial_->setText(StatusTrial(s));
   figures_->setText(StatusFigures(s));
-  device_mode_->setText(QString("Device: %1").arg(QString::fromStdString(s.device_mode)));
+  QString device = QString("Device: %1").arg(QString::fromStdString(s.device_mode));
+  if (!s.input_device.empty()) device += "    Input: " + QString::fromStdString(s.input_device);
+  device_mode_->setText(device);
   if (!s.fault_text.empty()) message_->setText(QString::fromStdString(s.fault_text));
   QString setup;
   for (const std::string& line : s.setup_checklist) setup += QString::fromStdString(line) + "\n";

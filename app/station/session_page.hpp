@@ -39,13 +39,17 @@ class StationView : public SessionView {
  public:
   /// `on_frame` is called on the display loop's thread after a new frame was kept (at most one
   /// pending call: it is called again only after TakeFrame).
-  explicit StationView(std::function<void()> on_frame) : on_frame_(std::move(on_frame)) {}
+  /// `pointer`: where the participant's mouse is over their frame (Pointer).
+  StationView(std::function<void()> on_frame,
+              std::function<std::optional<ui::PixelPoint>()> pointer = {})
+      : on_frame_(std::move(on_frame)), pointer_(std::move(pointer)) {}
 
   void Show(const ui::ConsoleStatus& status, const ui::Image& participant,
             const ui::Image& console) override;
   std::vector<OperatorIntent> TakeIntents() override;
   std::vector<std::string> TakeNotes() override;
   void SetupAcknowledged(const SetupReport& report) override;
+  std::optional<ui::PixelPoint> Pointer() override;
 
   struct Frame {
     ui::ConsoleStatus status;
@@ -61,6 +65,7 @@ class StationView : public SessionView {
 
  private:
   std::function<void()> on_frame_;
+  std::function<std::optional<ui::PixelPoint>()> pointer_;
   std::mutex mutex_;
   std::optional<Frame> frame_;
   bool frame_pending_ = false;

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 
+#include <QComboBox>
+#include <QMouseEvent>
 #include <QPlainTextEdit>
 #include <QTableWidget>
 #include <filesystem>
@@ -19,6 +21,7 @@
 #include "hsc/app/cli/participant_input.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/app/cli/station_commands.hpp"
+#include "hsc/app/station/participant_window.hpp"
 #include "hsc/device/human_input.hpp"
 #include "hsc/storage/database.hpp"
 #include "hsc/tests/app/cli/station_fixture.hpp"
@@ -217,6 +220,57 @@ TEST(SessionPageFaults,
       EXPECT_EQ(db.LoadSamples(t.id).size(), 1800u) << "a complete trial keeps every sample";
     }
   }
+}
+
+// The participant's mouse on the station's participant window (`--arm mouse`): the choice on
+// the form reaches the device and each stored trial's parameters, and the handle follows the
+// pointer (held right of the centre, the cart is stored right of it).
+TEST(SessionPage, AParticipantsMouseOverTheParticipantWindowMovesTheArmAndIsStoredWithEachTrial) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  Answers answers;
+  StationWindow window(Options(station.db), answers.Dialogs());
+  window.show();
+  window.session_page().Select("P01", false);
+  Choose(window, "session_device", "inprocess");
+  Choose(window, "session_clock", "lockstep");
+  Find<QComboBox>(window, "session_arm")->setCurrentText("mouse");
+  Find<QCheckBox>(window, "session_unattended")->setChecked(true);
+  Click(window, "session_start");
+  ASSERT_TRUE(window.session_page().running()) << Text(window, "session_error").toStdString();
+  ParticipantWindow& participant = window.session_page().participant_window();
+  ASSERT_TRUE(WaitFor([&] { return !participant.frame().isNull(); }));
+  // Three quarters of the way across the window, at mid height: right of the track's centre.
+  const QPoint right(participant.width() * 3 / 4, participant.height() / 2);
+  QTest::mouseMove(&participant, right);
+  QMouseEvent move(QEvent::MouseMove, right, Qt::NoButton, Qt::NoButton, Qt::NoModifier);
+  QApplication::sendEvent(&participant, &move);
+  ASSERT_TRUE(participant.Pointer().has_value()) << "the pointer is over the frame";
+  EXPECT_GT(participant.Pointer()->x, participant.frame().width() / 2);
+  ASSERT_TRUE(WaitFor([&] { return Text(window, "live_device").contains("Input: mouse ("); }))
+      << Text(window, "live_device").toStdString();
+  ASSERT_TRUE(WaitFor([&] { return !window.session_page().running(); }));
+  EXPECT_TRUE(Text(window, "session_error").isEmpty())
+      << Text(window, "session_error").toStdString();
+
+  const auto sessions = SessionsOf(station.db, "P01");
+  ASSERT_EQ(sessions.size(), 1u);
+  const std::optional<device::HumanInputParams> mouse = ParseArm("mouse");
+  ASSERT_TRUE(mouse);
+  storage::Database db = OpenStation(station.db, "test");
+  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  ASSERT_FALSE(trials.empty());
+  for (const storage::TrialRecord& t : trials) {
+    const nlohmann::json parameters = nlohmann::json::parse(t.parameters_json);
+    EXPECT_EQ(parameters.at("device").at("participant_model"), device::HumanInputSpec(*mouse));
+  }
+  const std::vector<storage::SampleRecord> samples = db.LoadSamples(trials.back().id);
+  ASSERT_FALSE(samples.empty());
+  int right_of_centre = 0;
+  for (const storage::SampleRecord& sample : samples) right_of_centre += sample.x_c_m > 0 ? 1 : 0;
+  EXPECT_GT(right_of_centre, static_cast<int>(samples.size()) / 2)
+      << "of " << samples.size() << " samples, the last at x_c " << samples.back().x_c_m;
 }
 
 // A station database of the demo study with P01 enrolled, in `dir`.
