@@ -95,6 +95,8 @@ TEST(StationScreens, EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor) {
     const QImage live = Save(window, "session");
     ExpectDrawn(live, window, "session");
     EXPECT_TRUE(Text(window, "live_heading").contains("P01, session 1, set 1 of 3"));
+    EXPECT_TRUE(Text(window, "live_acknowledged").startsWith("Device acknowledged: arm mass 2 kg"))
+        << Text(window, "live_acknowledged").toStdString();
     QLabel* console = Find<QLabel>(window, "live_console_image");
     EXPECT_GT(Colours(console->grab().toImage()), 8) << "the console's picture is drawn";
     ParticipantWindow& participant = window.session_page().participant_window();
