@@ -305,7 +305,6 @@ void SessionPage::BuildForm(QWidget* form) {
   run_form->addRow(unattended_);
   start_ = new QPushButton("&Begin the session");
   start_->setObjectName("session_start");
-  start_->setDefault(true);
   connect(start_, &QPushButton::clicked, this, [this] { Start(); });
   run_form->addRow(start_);
   layout->addWidget(run_box);

@@ -3,11 +3,16 @@
 #include <gtest/gtest.h>
 #include <stdlib.h>
 
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <vector>
+
 #include <atomic>
 #include <fstream>
 #include <optional>
 #include <string>
 
+#include "hsc/app/cli/command_line.hpp"
 #include "hsc/app/cli/station.hpp"
 #include "hsc/tests/app/cli/station_fixture.hpp"
 
@@ -74,6 +79,45 @@ TEST(StationCommand, ASignalClosesTheWindowAndTheCommandEnds) {
   app::test::Station station;
   const std::atomic<bool> interrupted{true};
   EXPECT_EQ(RunStation({station.db, "operator", "", {}}, &interrupted), 0);
+}
+
+// What parsing `args` on a command line of `add`'s command says; empty when it parses.
+std::string ParseError(SubCommand (*add)(CLI::App&, const std::atomic<bool>*),
+                       std::vector<std::string> args) {
+  CLI::App app("hsc");
+  add(app, nullptr);
+  std::reverse(args.begin(), args.end());  // CLI11 takes them last first
+  try {
+    app.parse(args);
+  } catch (const CLI::ParseError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+TEST(StationCommand, TheDeviceOptionsAreSessionRunsOwnWithItsChecksAndMessages) {
+  const std::vector<std::string> session = {"session", "run", "--db", "x.db", "--code", "P01"};
+  const std::vector<std::string> station = {"station", "--db", "x.db"};
+  for (const std::vector<std::string>& bad :
+       std::vector<std::vector<std::string>>{{"--domain", "233"},
+                                             {"--device", "usb"},
+                                             {"--clock", "fast"},
+                                             {"--liveliness-lease-ms", "5"},
+                                             {"--site", "s", "--spawn-device"}}) {
+    std::vector<std::string> a = session;
+    std::vector<std::string> b = station;
+    a.insert(a.end(), bad.begin(), bad.end());
+    b.insert(b.end(), bad.begin(), bad.end());
+    const std::string expected = ParseError(&AddSessionCommand, a);
+    ASSERT_FALSE(expected.empty()) << bad[0];
+    EXPECT_EQ(ParseError(&AddStationCommand, b), expected);
+  }
+  std::vector<std::string> good = station;
+  for (const char* arg : {"--device", "dds", "--spawn-device", "--domain", "7", "--profile",
+                          "p.xml", "--clock", "lockstep", "--arm", "mouse"}) {
+    good.emplace_back(arg);
+  }
+  EXPECT_EQ(ParseError(&AddStationCommand, good), "");
 }
 
 }  // namespace
