@@ -258,7 +258,10 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
   StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   window.show();
   window.session_page().Select("P01", false);
+  // In real time, so that the window closes in the trial it waited for however loaded the
+  // machine is (a lockstep trial can end before the question is answered); resumed in lockstep.
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  test::Choose(window, "session_clock", "realtime");
   Find<QCheckBox>(window, "session_unattended")->setChecked(true);
   Click(window, "session_start");
   ASSERT_TRUE(WaitFor([&] { return Text(window, "live_state") == "TRIAL RUNNING"; }));
