@@ -85,7 +85,8 @@ TEST(StationCommand, ASignalClosesTheWindowAndTheCommandEnds) {
 std::string ParseError(SubCommand (*add)(CLI::App&, const std::atomic<bool>*),
                        std::vector<std::string> args) {
   CLI::App app("hsc");
-  add(app, nullptr);
+  // Kept while parsing: it holds the options the parse writes to.
+  const SubCommand command = add(app, nullptr);
   std::reverse(args.begin(), args.end());  // CLI11 takes them last first
   try {
     app.parse(args);
