@@ -131,7 +131,8 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
                          options.participant_model +
                          ": both say who is at the handle; give one of them");
     }
-    if (display_mode != DisplayMode::kWindow) {
+    // The station's window (a view) has a participant window too.
+    if (display_mode != DisplayMode::kWindow && display_mode != DisplayMode::kView) {
       throw CommandError("--arm " + options.arm + ": needs --display window (the participant " +
                          "sees the task in the participant window and moves the arm there)");
     }
@@ -419,6 +420,7 @@ class SessionRecords {
       db_.AppendEvent(event);
     }
     sink_.SetSession(started_row->id, acked);
+    if (options.view != nullptr) options.view->SetupAcknowledged(report);
   }
 
   void OnSetupReapplied(const SetupReport& report, std::uint64_t previous_incarnation) {
@@ -441,6 +443,7 @@ class SessionRecords {
     db_.AppendEvent(event);
     // The trials from here on record what the new incarnation acknowledged.
     if (started_row_) sink_.SetSession(started_row_->id, report.acknowledged);
+    if (options.view != nullptr) options.view->SetupAcknowledged(report);
   }
 
   void OnNote(const std::string& text) {

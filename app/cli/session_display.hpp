@@ -38,6 +38,12 @@ class SessionView {
   virtual std::vector<OperatorIntent> TakeIntents() = 0;
   /// The notes typed since the last call; each is written with the moment it was taken at.
   virtual std::vector<std::string> TakeNotes() = 0;
+  /// The set-up as the device acknowledged it, once the walk-through is done (and again when a
+  /// restarted device got it re-applied); on the runner's thread.
+  virtual void SetupAcknowledged(const SetupReport& /*report*/) {}
+  /// `--arm mouse`: where the pointer is over the participant's frame (frame pixels), or
+  /// nothing while it is outside; on the display loop's thread.
+  virtual std::optional<ui::PixelPoint> Pointer() { return std::nullopt; }
 };
 
 /// "window", "offscreen" or "none". @throws CommandError otherwise.

@@ -39,12 +39,17 @@ class StationView : public SessionView {
  public:
   /// `on_frame` is called on the display loop's thread after a new frame was kept (at most one
   /// pending call: it is called again only after TakeFrame).
-  explicit StationView(std::function<void()> on_frame) : on_frame_(std::move(on_frame)) {}
+  /// `pointer`: where the participant's mouse is over their frame (Pointer).
+  StationView(std::function<void()> on_frame,
+              std::function<std::optional<ui::PixelPoint>()> pointer = {})
+      : on_frame_(std::move(on_frame)), pointer_(std::move(pointer)) {}
 
   void Show(const ui::ConsoleStatus& status, const ui::Image& participant,
             const ui::Image& console) override;
   std::vector<OperatorIntent> TakeIntents() override;
   std::vector<std::string> TakeNotes() override;
+  void SetupAcknowledged(const SetupReport& report) override;
+  std::optional<ui::PixelPoint> Pointer() override;
 
   struct Frame {
     ui::ConsoleStatus status;
@@ -55,20 +60,32 @@ class StationView : public SessionView {
   std::optional<Frame> TakeFrame();
   void Post(OperatorIntent intent);
   void PostNote(std::string text);
+  /// The set-up the device acknowledged, in words (AcknowledgedSetupText), once it came.
+  std::optional<std::string> TakeAcknowledged();
 
  private:
   std::function<void()> on_frame_;
+  std::function<std::optional<ui::PixelPoint>()> pointer_;
   std::mutex mutex_;
   std::optional<Frame> frame_;
   bool frame_pending_ = false;
   std::vector<OperatorIntent> intents_;
   std::vector<std::string> notes_;
+  std::optional<std::string> acknowledged_;
 };
+
+/// The set-up as the device acknowledged it, in the words of the walk-through's prompts
+/// (SetupStepPrompt): "Device acknowledged: arm mass 2 kg, inertia 3 kg; shoulder (0, -0.3, 0)
+/// m, limits -0.5 .. 0.5 m".
+std::string AcknowledgedSetupText(const DeviceSetup& acknowledged);
 
 struct SessionPageOptions {
   std::string db_path;
   std::string operator_name = "operator";
   std::string station;  ///< The station's name stored with each session; empty: the host name.
+  /// The form's starting values for the device and who is at the handle (AddDeviceOptions),
+  /// and what the form has no field for (--participant-profile, --site, the liveliness lease).
+  SessionRunOptions defaults;
 };
 
 class SessionPage : public QWidget {
@@ -125,6 +142,8 @@ class SessionPage : public QWidget {
   QComboBox* clock_ = nullptr;
   QCheckBox* spawn_device_ = nullptr;
   QSpinBox* domain_ = nullptr;
+  QLineEdit* profile_ = nullptr;
+  QComboBox* arm_ = nullptr;
   QLineEdit* participant_model_ = nullptr;
   QDoubleSpinBox* arm_mass_ = nullptr;
   QDoubleSpinBox* inertia_ = nullptr;
@@ -144,6 +163,7 @@ class SessionPage : public QWidget {
   QLabel* device_mode_ = nullptr;
   QLabel* message_ = nullptr;
   QLabel* setup_ = nullptr;
+  QLabel* acknowledged_ = nullptr;
   QLabel* console_image_ = nullptr;
   QComboBox* screen_ = nullptr;
   QPlainTextEdit* log_ = nullptr;
