@@ -29,8 +29,14 @@ TEST(TrialWriter, CommitsInChunksWhileTheTrialRuns) {
   const TrialHandle trial = writer.BeginTrial(MakeTrial(setup.session.id, 1, 1));
   const std::int64_t id = RowId(writer, trial);
   for (int i = 0; i < 130; ++i) ASSERT_TRUE(writer.PushSample(trial, MakeSample(id, i)));
-  ASSERT_TRUE(
-      WaitUntil([&] { return writer.stats().samples_committed >= 120; }, std::chrono::seconds(10)));
+  // The counters are each atomic, not one snapshot: a chunk counts as committed a moment before
+  // it stops counting as pending.
+  ASSERT_TRUE(WaitUntil(
+      [&] {
+        const TrialWriterStats s = writer.stats();
+        return s.samples_committed >= 120 && s.samples_pending <= 10;
+      },
+      std::chrono::seconds(10)));
   // Another program sees the committed chunks while the trial still runs.
   {
     Connection reader(dir / "hsc.db", false);
