@@ -223,6 +223,84 @@ TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
   EXPECT_EQ(confirmed, 4) << "each set-up step confirmed with Space";
 }
 
+TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConsolesKeys) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  Answers answers;
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
+  window.show();
+  window.tabs().setCurrentWidget(&window.session_page());
+  window.session_page().Select("P01", false);
+  test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
+  Click(window, "session_start");
+  // Space (its button) for each set-up step and each start; in the first attempt Abort, in the
+  // second E-stop, then Reset, and once the device is back and the session ready, Quit (asked,
+  // yes).
+  int step = 0;  // 0: abort next, 1: e-stop next, 2: reset next, 3: quit next, 4: done
+  QString last;
+  ASSERT_TRUE(WaitFor(
+      [&] {
+        if (!window.session_page().running()) return true;
+        const QString state = Text(window, "live_state");
+        const QString moment = state + Text(window, "live_setup");
+        if (state == "TRIAL RUNNING" && moment != last && step < 2) {
+          Click(window, step == 0 ? "key_a" : "key_e");
+          ++step;
+        } else if (state.startsWith("FAULT") && step == 2) {
+          Click(window, "key_r");
+          ++step;
+        } else if (state == "READY" && moment != last && step == 3) {
+          Click(window, "key_q");
+          ++step;
+        } else if ((state == "READY" || state == "SET BREAK") && moment != last) {
+          Click(window, "key_space");
+        }
+        last = moment;
+        return false;
+      },
+      30000));
+  ASSERT_EQ(step, 4) << Text(window, "live_state").toStdString() << " | "
+                     << Text(window, "live_message").toStdString();
+
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
+  const auto sessions = db.ListSessions(p->id);
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete);
+  // Lockstep trials run faster than the window is polled, so which later trial the e-stop hit
+  // varies; what each one did does not.
+  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  ASSERT_GE(trials.size(), 2u);
+  EXPECT_EQ(trials[0].status, core::TrialStatus::kAborted);
+  EXPECT_EQ(trials[0].status_reason, "aborted by the operator");
+  EXPECT_EQ(trials[1].set_number, trials[0].set_number);
+  EXPECT_EQ(trials[1].trial_number, trials[0].trial_number);
+  EXPECT_EQ(trials[1].attempt, 2) << "the aborted trial ran again";
+  EXPECT_EQ(trials.back().status, core::TrialStatus::kAborted);
+  EXPECT_NE(trials.back().status_reason.find("e-stop"), std::string::npos)
+      << trials.back().status_reason;
+  for (std::size_t i = 1; i + 1 < trials.size(); ++i) {
+    EXPECT_EQ(trials[i].status, core::TrialStatus::kComplete) << "trial " << i;
+  }
+  // The abort was asked first (it cannot be undone); so was quitting, once the session was
+  // ready again after the reset.
+  ASSERT_FALSE(answers.questions.empty());
+  EXPECT_TRUE(answers.questions.front().contains("Abort the running trial?"))
+      << answers.questions.front().toStdString();
+  EXPECT_TRUE(answers.questions.back().contains("End the session now?"))
+      << answers.questions.back().toStdString();
+  // Audited as `hsc session run` audits it: the session's end, early, by the operator.
+  int ended = 0;
+  for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
+    if (e.what != "session end") continue;
+    ++ended;
+    EXPECT_EQ(e.who, "operator:therapist");
+    EXPECT_NE(e.why.find("ended early"), std::string::npos) << e.why;
+  }
+  EXPECT_EQ(ended, 1);
+}
+
 TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothingRuns) {
   Station station;
   std::ostringstream out;
@@ -474,6 +552,63 @@ TEST(StationWindow, EveryActionIsReachableByKeyboardInASaneTabOrder) {
   ASSERT_TRUE(WaitFor([&] { return !window.exporting(); }));
   EXPECT_TRUE(Text(window, "export_error").isEmpty()) << Text(window, "export_error").toStdString();
   EXPECT_EQ(LineCount(export_dir / "trials.csv"), 1 + 9) << "a header and the session's trials";
+}
+
+TEST(StationWindow, WithdrawOnTodayAsksForAReasonConfirmsAndIsAuditedAsFromTheCommandLine) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  RunEnroll(station.Candidate("P02"), out);
+  Answers answers;
+  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
+  window.show();
+  window.tabs().setCurrentIndex(0);
+  window.Refresh();
+  auto* table = Find<QTableWidget>(window, "today_table");
+  const auto select = [&](const QString& code) {
+    for (int row = 0; row < table->rowCount(); ++row) {
+      if (table->item(row, 1) != nullptr && table->item(row, 1)->text() == code) {
+        table->selectRow(row);
+        return true;
+      }
+    }
+    return false;
+  };
+  const auto withdrawn = [&](const std::string& code) {
+    storage::Database db = OpenStation(station.db, "test");
+    return db.FindParticipant(LoadStudy(db, "").study.id, code)->withdrawn_at.has_value();
+  };
+
+  // Cancelled at the confirmation: nothing changes.
+  ASSERT_TRUE(select("P02"));
+  answers.texts.push_back("moved away");
+  answers.confirm_answer = false;
+  Click(window, "today_withdraw");
+  ASSERT_GE(answers.questions.size(), 2u);
+  EXPECT_EQ(answers.questions[answers.questions.size() - 2], "Reason for the withdrawal:");
+  EXPECT_TRUE(answers.questions.back().contains("cannot be undone"))
+      << answers.questions.back().toStdString();
+  EXPECT_FALSE(withdrawn("P02")) << "not confirmed";
+
+  // Confirmed: withdrawn with the reason, audited as the operator, as `hsc withdraw` does.
+  ASSERT_TRUE(select("P02"));
+  answers.texts.push_back("moved away");
+  answers.confirm_answer = true;
+  Click(window, "today_withdraw");
+  EXPECT_TRUE(Text(window, "today_error").isEmpty()) << Text(window, "today_error").toStdString();
+  EXPECT_TRUE(withdrawn("P02"));
+  EXPECT_FALSE(withdrawn("P01")) << "only the selected participant";
+  storage::Database db = OpenStation(station.db, "test");
+  const auto p02 = db.FindParticipant(LoadStudy(db, "").study.id, "P02");
+  EXPECT_EQ(p02->withdrawal_reason, "moved away");
+  int audited = 0;
+  for (const storage::AuditEvent& e : db.ListEvents()) {
+    if (e.what == "withdrawal" && e.participant_id == p02->id) {
+      ++audited;
+      EXPECT_EQ(e.who, "operator:therapist");
+    }
+  }
+  EXPECT_EQ(audited, 1);
 }
 
 TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
