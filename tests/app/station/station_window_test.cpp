@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "hsc/app/cli/station.hpp"
@@ -333,7 +334,11 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
   std::ostringstream out;
   RunEnroll(station.Candidate("P01"), out);
   Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
+  // The first day's station is gone (and with it what it held of the database) before the next
+  // day's opens it, as when the program was closed.
+  auto first = std::make_unique<StationWindow>(StationOptions{station.db, "therapist", "", {}},
+                                               answers.Dialogs());
+  StationWindow& window = *first;
   window.show();
   window.session_page().Select("P01", false);
   // In real time, so that the window closes in the trial it waited for however loaded the
@@ -368,6 +373,7 @@ TEST(StationWindow, ClosingTheWindowMidTrialAsksStopsTheSessionSafelyAndTodayRes
     EXPECT_EQ(trials.back().status, core::TrialStatus::kAborted) << "the trial it stopped";
     trials_before = trials.size();
   }
+  first.reset();
 
   // The next day's station: Today says it was interrupted, and it resumes from there.
   StationWindow next({station.db, "therapist", "", {}}, answers.Dialogs());
