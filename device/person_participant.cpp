@@ -14,7 +14,6 @@ namespace {
 
 constexpr double kMuscleStageTimeConstantS = 0.025;  // two stages: a smooth ~50 ms rise
 constexpr double kMotorNoiseTimeConstantS = 0.05;
-constexpr double kPredictionStepS = 0.05;
 // Balance is chosen near upright (as predicted) and left further out (hysteresis).
 constexpr double kEnterBalanceAngleRad = 0.4;
 constexpr double kEnterBalanceRateRadps = 1.5;
@@ -173,11 +172,7 @@ void PersonParticipant::ObserveTrialStart() {
 }
 
 void PersonParticipant::ObserveTaskState(const core::TaskState& state) {
-  Frame& frame = frames_[static_cast<std::size_t>(frames_written_ % kFrameCapacity)];
-  frame.time_s = last_time_s_ + context_.period_s;
-  frame.x = state.x;
-  ++frames_written_;
-  frames_used_ = std::max(frames_used_, frames_written_ - kFrameCapacity);
+  frames_.Show(last_time_s_ + context_.period_s, state.x);
   if (in_trial_) {
     if (state.trial_time_s > last_trial_time_s_) {
       const double theta = core::WrapAngle(state.x(core::kTheta));
@@ -223,7 +218,7 @@ double PersonParticipant::Plan(const core::State& seen) const {
   return std::abs(u) < traits_.action_threshold_mps2 ? 0.0 : u;
 }
 
-void PersonParticipant::Perceive(const Frame& frame, double now_s) {
+void PersonParticipant::Perceive(const detail::DisplayedFrame& frame, double now_s) {
   core::State seen = frame.x;
   seen(core::kTheta) += traits_.angle_noise_rad * rng_.Normal();
   seen(core::kThetaDot) += traits_.rate_noise_radps * rng_.Normal();
@@ -231,20 +226,9 @@ void PersonParticipant::Perceive(const Frame& frame, double now_s) {
   seen(core::kCartVel) += traits_.cart_rate_noise_mps * rng_.Normal();
   seen(core::kTheta) = core::WrapAngle(seen(core::kTheta));
   // Forward model over the part of the delay this person predicts, with the intentions they
-  // have had since (piecewise constant, each step ending at the next change).
-  double t = frame.time_s;
-  const double predict_to = frame.time_s + traits_.prediction_fraction * (now_s - frame.time_s);
-  while (predict_to - t > 1e-12) {
-    double step_end = std::min(predict_to, t + kPredictionStepS);
-    const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
-    for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
-      const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
-      if (push.time_s <= t + 1e-12) break;
-      step_end = std::min(step_end, push.time_s);
-    }
-    seen = core::Rk4Step(context_.task, seen, IntentionAt(t), step_end - t);
-    t = step_end;
-  }
+  // have had since.
+  seen = intentions_.Predict(context_.task, seen, frame.time_s,
+                             frame.time_s + traits_.prediction_fraction * (now_s - frame.time_s));
   // The muscles' own lag is predicted too, as far as this person predicts.
   seen = core::Rk4Step(context_.task, seen, intended_u_,
                        traits_.prediction_fraction * 2.0 * kMuscleStageTimeConstantS);
@@ -292,30 +276,16 @@ void PersonParticipant::Perceive(const Frame& frame, double now_s) {
 }
 
 void PersonParticipant::Intend(double now_s, double u) {
-  if (u == intended_u_ && pushes_written_ > 0) return;
+  if (u == intended_u_ && !intentions_.empty()) return;
   intended_u_ = u;
-  pushes_[static_cast<std::size_t>(pushes_written_ % kPushHistory)] = Push{now_s, u};
-  ++pushes_written_;
-}
-
-double PersonParticipant::IntentionAt(double t_s) const {
-  const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
-  for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
-    const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
-    if (push.time_s <= t_s + 1e-12) return push.u;
-  }
-  return 0.0;
+  intentions_.Record(now_s, u);
 }
 
 Vec3 PersonParticipant::HandleForce(const HandleState& handle) {
   const double now = handle.time_s;
   last_time_s_ = now;
-  while (frames_used_ < frames_written_) {
-    const Frame& frame = frames_[static_cast<std::size_t>(frames_used_ % kFrameCapacity)];
-    if (frame.time_s + traits_.delay_s > now + 1e-9) break;
-    Perceive(frame, now);
-    ++frames_used_;
-  }
+  frames_.PerceiveDue(now, traits_.delay_s,
+                      [&](const detail::DisplayedFrame& frame) { Perceive(frame, now); });
   if (push_pending_ && now >= push_starts_s_) {
     push_pending_ = false;
     Intend(now, planned_u_);

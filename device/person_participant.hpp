@@ -32,11 +32,11 @@
 // strategy for it (vigour, energy aim, re-planning pace, attentiveness), so outcomes and the
 // filter's rejections covary from trial to trial within a person.
 
-#include <array>
 #include <cstdint>
 #include <string_view>
 
 #include "hsc/core/model/cart_pendulum.hpp"
+#include "hsc/device/detail/visual_motor_memory.hpp"
 #include "hsc/device/participant.hpp"
 #include "hsc/device/rng.hpp"
 
@@ -145,21 +145,9 @@ class PersonParticipant final : public Participant {
   /// Trials this model has started.
   int trials_started() const { return trials_started_; }
 
-  static constexpr int kFrameCapacity = 128;  ///< Displayed frames remembered (> delay × rate).
-  static constexpr int kPushHistory = 64;     ///< Own recent intentions (efference copy).
-
  private:
-  struct Frame {
-    double time_s = 0.0;
-    core::State x = core::State::Zero();
-  };
-  struct Push {
-    double time_s = 0.0;
-    double u = 0.0;
-  };
-  void Perceive(const Frame& frame, double now_s);
+  void Perceive(const detail::DisplayedFrame& frame, double now_s);
   double Plan(const core::State& seen) const;
-  double IntentionAt(double t_s) const;
   void Intend(double now_s, double u);
   void DrawTrialStrategy();
   void SetSkill(double effective_skill);
@@ -181,13 +169,10 @@ class PersonParticipant final : public Participant {
   double confusion_ = 1.0;
   double timing_error_s_ = 0.0;
   // Perception.
-  std::array<Frame, kFrameCapacity> frames_{};
-  std::int64_t frames_written_ = 0;
-  std::int64_t frames_used_ = 0;
+  detail::DelayedFrames frames_;
   double last_time_s_;
   // Planning.
-  std::array<Push, kPushHistory> pushes_{};
-  std::int64_t pushes_written_ = 0;
+  detail::EfferenceCopy intentions_;
   double intended_u_ = 0.0;
   double planned_u_ = 0.0;
   double next_decision_s_ = 0.0;

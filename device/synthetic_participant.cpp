@@ -12,7 +12,6 @@ namespace {
 
 constexpr double kMuscleTimeConstantS = 0.04;
 constexpr double kMotorNoiseTimeConstantS = 0.05;
-constexpr double kPredictionStepS = 0.05;
 // Balance is chosen near upright and left further out (hysteresis).
 constexpr double kEnterBalanceAngleRad = 0.4;
 constexpr double kEnterBalanceRateRadps = 1.5;
@@ -113,15 +112,10 @@ SyntheticParticipant::SyntheticParticipant(const ParticipantContext& context, do
 
 void SyntheticParticipant::ObserveTaskState(const core::TaskState& state) {
   // The frame is on screen from the next tick on.
-  Frame& frame = frames_[static_cast<std::size_t>(frames_written_ % kFrameCapacity)];
-  frame.time_s = last_time_s_ + context_.period_s;
-  frame.x = state.x;
-  ++frames_written_;
-  // Frames overwritten before they were perceived are lost to this person.
-  frames_used_ = std::max(frames_used_, frames_written_ - kFrameCapacity);
+  frames_.Show(last_time_s_ + context_.period_s, state.x);
 }
 
-void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
+void SyntheticParticipant::Perceive(const detail::DisplayedFrame& frame, double now_s) {
   core::State seen = frame.x;
   seen(core::kTheta) += profile_.angle_noise_rad * rng_.Normal();
   seen(core::kThetaDot) += profile_.rate_noise_radps * rng_.Normal();
@@ -129,20 +123,9 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
   seen(core::kCartVel) += profile_.cart_rate_noise_mps * rng_.Normal();
   seen(core::kTheta) = core::WrapAngle(seen(core::kTheta));
   // Forward model: where the task is now, given what was seen and what this person has been
-  // doing since (piecewise-constant intentions, each step ending at the next change).
-  double t = frame.time_s;
-  const double predict_to = frame.time_s + profile_.prediction_fraction * (now_s - frame.time_s);
-  while (predict_to - t > 1e-12) {
-    double step_end = std::min(predict_to, t + kPredictionStepS);
-    const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
-    for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
-      const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
-      if (push.time_s <= t + 1e-12) break;
-      step_end = std::min(step_end, push.time_s);
-    }
-    seen = core::Rk4Step(context_.task, seen, IntentionAt(t), step_end - t);
-    t = step_end;
-  }
+  // doing since.
+  seen = intentions_.Predict(context_.task, seen, frame.time_s,
+                             frame.time_s + profile_.prediction_fraction * (now_s - frame.time_s));
   const double theta = std::abs(seen(core::kTheta));
   if (balancing_) {
     balancing_ = theta < kLeaveBalanceAngleRad;
@@ -162,29 +145,15 @@ void SyntheticParticipant::Perceive(const Frame& frame, double now_s) {
   }
   if (now_s < wrong_until_s_) u = -u;
   intended_u_ = u;
-  pushes_[static_cast<std::size_t>(pushes_written_ % kPushHistory)] = Push{now_s, u};
-  ++pushes_written_;
-}
-
-double SyntheticParticipant::IntentionAt(double t_s) const {
-  const std::int64_t oldest = std::max<std::int64_t>(0, pushes_written_ - kPushHistory);
-  for (std::int64_t i = pushes_written_ - 1; i >= oldest; --i) {
-    const Push& push = pushes_[static_cast<std::size_t>(i % kPushHistory)];
-    if (push.time_s <= t_s + 1e-12) return push.u;
-  }
-  return 0.0;
+  intentions_.Record(now_s, u);
 }
 
 Vec3 SyntheticParticipant::HandleForce(const HandleState& handle) {
   const double now = handle.time_s;
   last_time_s_ = now;
   // Perceive every frame whose delay has passed, oldest first.
-  while (frames_used_ < frames_written_) {
-    const Frame& frame = frames_[static_cast<std::size_t>(frames_used_ % kFrameCapacity)];
-    if (frame.time_s + profile_.delay_s > now + 1e-9) break;
-    Perceive(frame, now);
-    ++frames_used_;
-  }
+  frames_.PerceiveDue(now, profile_.delay_s,
+                      [&](const detail::DisplayedFrame& frame) { Perceive(frame, now); });
   const double target = gain_ * (context_.effective_mass_kg / context_.k_cart * intended_u_ +
                                  context_.damping_nspm * handle.velocity_mps[0]);
   force_x_n_ += (target - force_x_n_) * muscle_alpha_;

@@ -14,10 +14,10 @@
 //  + D · v_handle), through a 40 ms muscle lag, plus low-pass motor noise, limited to
 //  max_force_n.
 
-#include <array>
 #include <cstdint>
 
 #include "hsc/core/model/cart_pendulum.hpp"
+#include "hsc/device/detail/visual_motor_memory.hpp"
 #include "hsc/device/participant.hpp"
 #include "hsc/device/rng.hpp"
 
@@ -73,33 +73,17 @@ class SyntheticParticipant final : public Participant {
   double intended_accel_mps2() const { return intended_u_; }
   bool balancing() const { return balancing_; }
 
-  static constexpr int kFrameCapacity = 128;  ///< Displayed frames remembered (> delay × rate).
-  static constexpr int kPushHistory = 64;     ///< Own recent intentions (efference copy).
-
  private:
-  struct Frame {
-    double time_s = 0.0;
-    core::State x = core::State::Zero();
-  };
-  void Perceive(const Frame& frame, double now_s);
-  /// The intention in force at time t_s (from the efference copy; 0 before any).
-  double IntentionAt(double t_s) const;
+  void Perceive(const detail::DisplayedFrame& frame, double now_s);
 
   ParticipantContext context_;
   SkillProfile profile_;
   Rng rng_;
   double gain_ = 1.0;
-  std::array<Frame, kFrameCapacity> frames_{};
-  std::int64_t frames_written_ = 0;  // total observed
-  std::int64_t frames_used_ = 0;     // frames [0, frames_used_) are perceived
+  detail::DelayedFrames frames_;
   double last_time_s_;
   double intended_u_ = 0.0;
-  struct Push {
-    double time_s = 0.0;
-    double u = 0.0;
-  };
-  std::array<Push, kPushHistory> pushes_{};  // ring: the intentions and when they began
-  std::int64_t pushes_written_ = 0;
+  detail::EfferenceCopy intentions_;
   bool balancing_ = false;
   double wrong_until_s_ = -1.0;
   double energy_aim_ = 0.0;

@@ -2,6 +2,7 @@
 hsc_add_gtest(NAME hsc_device_tests LABEL device
   SOURCES
     clock_test.cpp
+    detail/visual_motor_memory_test.cpp
     device_command_line_test.cpp
     device_config_test.cpp
     device_loop_controls_test.cpp
