@@ -62,6 +62,9 @@ class CommandEvents final : public fdds::DataReaderListener {
 // authenticated at all. So every participant that announces itself is pending until DDS
 // Security authorises it; one that fails, leaves or is still pending when the node stops is
 // refused (each once). Only a secured node reports (`secured`, set once its participant exists).
+// Fast DDS calls on until the participant is deleted, after the stop line is printed; so the
+// node closes the report at its stop (Close): every refusal is counted and printed under one
+// lock, none after, and the count read then is the number of lines printed.
 class ParticipantEvents final : public fdds::DomainParticipantListener {
  public:
   using Prefix = eprosima::fastrtps::rtps::GuidPrefix_t;
@@ -89,18 +92,21 @@ class ParticipantEvents final : public fdds::DomainParticipantListener {
       Refuse(info.guid.guidPrefix, "not authenticated for this site");
     }
   }
-  /// The participants still pending: never authenticated while the node ran.
-  void RefuseStillPending() {
+  /// Refuses the participants still pending (never authenticated while the node ran) and
+  /// reports nothing after: `refused` is final.
+  void Close() {
     const std::lock_guard lock(mutex_);
     for (const Prefix& prefix : pending_) Refuse(prefix, "never authenticated for this site");
     pending_.clear();
+    closed_ = true;
   }
   std::atomic<bool> secured{false};
   std::atomic<std::uint64_t> refused{0};
 
  private:
+  // Called with mutex_ held.
   void Refuse(const Prefix& prefix, const char* why) {
-    if (!secured.load(std::memory_order_acquire)) return;
+    if (closed_ || !secured.load(std::memory_order_acquire)) return;
     refused.fetch_add(1, std::memory_order_relaxed);
     std::ostringstream guid;
     guid << prefix;
@@ -108,7 +114,8 @@ class ParticipantEvents final : public fdds::DomainParticipantListener {
   }
 
   std::mutex mutex_;
-  std::set<Prefix> pending_;
+  std::set<Prefix> pending_;  // guarded by mutex_
+  bool closed_ = false;       // guarded by mutex_
 };
 
 }  // namespace
@@ -304,7 +311,7 @@ void DeviceNode::Run(const std::atomic<bool>& stop) {
   n.host.HoldForShutdown(std::chrono::milliseconds(500));
   if (!lockstep) n.host.Stop();
   n.PublishStatus(true);
-  n.participant_events.RefuseStillPending();
+  n.participant_events.Close();
 }
 
 DeviceNodeCounters DeviceNode::counters() const {

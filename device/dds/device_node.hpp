@@ -36,7 +36,8 @@ struct DeviceNodeCounters {
   std::uint64_t command_deadlines_missed = 0;  ///< FilterCommand deadline QoS events.
   std::uint64_t app_liveliness_lost = 0;       ///< The app's command writer stopped being alive.
   /// Participants DDS Security did not authorise (a site profile only): failed, left or still
-  /// unauthenticated at the stop; each reported on stderr ("refused participant …").
+  /// unauthenticated at the stop; each reported on stderr ("refused participant …"). Final once
+  /// Run() returned: nothing is refused after it (the lines printed are this many).
   std::uint64_t participants_refused = 0;
 };
 

@@ -173,8 +173,13 @@ TEST_F(SiteOnLoopback, AParticipantWithoutTheSitesCertificateIsNeverMatched) {
   std::this_thread::sleep_for(milliseconds(500));
   EXPECT_EQ(station.Status().mode, DeviceMode::kDisabled) << "the intruder's enable had no effect";
   device->Stop();
-  EXPECT_EQ(device->CountLines("participants_refused=0"), 0) << device->Output();
-  EXPECT_GE(device->CountLines("refused participant"), 1) << device->Output();
+  const int reported = device->CountLines("refused participant");
+  EXPECT_GE(reported, 1) << device->Output();
+  // The stop line counts exactly the refusals reported (none is reported after it).
+  const std::string out = device->Output();
+  const std::size_t at = out.find("participants_refused=");
+  ASSERT_NE(at, std::string::npos) << "the device stopped cleanly: " << out;
+  EXPECT_EQ(std::stoi(out.substr(at + 21)), reported) << out;
 }
 
 TEST_F(SiteOnLoopback, AHostWithoutAWriteGrantCannotMakeACommandWriter) {
