@@ -11,6 +11,7 @@ add_library(hsc_test_support STATIC
   support/process_sockets.cpp
   support/small_file_system.cpp
   support/temp_dir.cpp
+  support/two_hosts.cpp
   support/xwd_image.cpp)
 hsc_include_root(hsc_test_support tests PUBLIC)
 hsc_target_warnings(hsc_test_support)

@@ -68,6 +68,28 @@ std::string UdpLocator(const std::string& address) {
   return "            <locator><udpv4><address>" + address + "</address></udpv4></locator>\n";
 }
 
+// Security: every participant authenticates with the site CA (PKI-DH), checks the signed
+// governance and its own signed grant (Access-Permissions) and encrypts (AES-GCM-GMAC) as the
+// governance says: discovery, liveliness and every topic's metadata and payload. `uri`: the
+// host folder's, "file://DIR/".
+std::string SecurityProperties(const std::string& uri) {
+  const std::string a = "dds.sec.auth.builtin.PKI-DH.";
+  const std::string p = "dds.sec.access.builtin.Access-Permissions.";
+  return "        <propertiesPolicy>\n"
+         "          <properties>\n" +
+         Property("dds.sec.auth.plugin", "builtin.PKI-DH") +
+         Property(a + "identity_ca", uri + SiteFiles::kIdentityCa) +
+         Property(a + "identity_certificate", uri + SiteFiles::kIdentity) +
+         Property(a + "private_key", uri + SiteFiles::kPrivateKey) +
+         Property("dds.sec.access.plugin", "builtin.Access-Permissions") +
+         Property(p + "permissions_ca", uri + SiteFiles::kIdentityCa) +
+         Property(p + "governance", uri + SiteFiles::kGovernance) +
+         Property(p + "permissions", uri + SiteFiles::kPermissions) +
+         Property("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC") +
+         "          </properties>\n"
+         "        </propertiesPolicy>\n";
+}
+
 }  // namespace
 
 const char* ToString(SiteRole role) {
@@ -207,23 +229,19 @@ SiteHostConfig ReadSiteHostConfig(const std::string& dir) {
   return config;
 }
 
-std::string SiteParticipantProfileName(const std::string& dir) {
-  // Fast DDS keeps every loaded profile by name for the whole process: one name per folder.
+std::string SiteParticipantProfileName(const std::string& dir, bool secured) {
+  // Fast DDS keeps every loaded profile by name for the whole process: one name per folder
+  // (and another for its unsecured variant).
   std::ostringstream name;
-  name << "hsc_site_" << std::hex << std::hash<std::string>{}(dir);
+  name << "hsc_site_" << std::hex << std::hash<std::string>{}(dir) << (secured ? "" : "_plain");
   return name.str();
 }
 
-std::string SiteProfileXml(const SiteHostConfig& config, const std::string& dir) {
+std::string SiteProfileXml(const SiteHostConfig& config, const std::string& dir, bool secured) {
   const std::string uri = "file://" + dir + "/";
-  const std::string name = SiteParticipantProfileName(dir);
+  const std::string name = SiteParticipantProfileName(dir, secured);
   std::string peers;
   for (const std::string& peer : config.peers) peers += UdpLocator(peer);
-  // Security: every participant authenticates with the site CA (PKI-DH), checks the signed
-  // governance and its own signed grant (Access-Permissions) and encrypts (AES-GCM-GMAC) as the
-  // governance says: discovery, liveliness and every topic's metadata and payload.
-  const std::string a = "dds.sec.auth.builtin.PKI-DH.";
-  const std::string p = "dds.sec.access.builtin.Access-Permissions.";
   return "<?xml version=\"1.0\" encoding=\"UTF-8\" ?>\n"
          "<!-- Made by HSC Trainer from " +
          std::string(SiteFiles::kConfig) +
@@ -263,21 +281,8 @@ std::string SiteProfileXml(const SiteHostConfig& config, const std::string& dir)
          "          </initialPeersList>\n"
          "        </builtin>\n"
          "        <defaultUnicastLocatorList>\n" +
-         UdpLocator(config.address) +
-         "        </defaultUnicastLocatorList>\n"
-         "        <propertiesPolicy>\n"
-         "          <properties>\n" +
-         Property("dds.sec.auth.plugin", "builtin.PKI-DH") +
-         Property(a + "identity_ca", uri + SiteFiles::kIdentityCa) +
-         Property(a + "identity_certificate", uri + SiteFiles::kIdentity) +
-         Property(a + "private_key", uri + SiteFiles::kPrivateKey) +
-         Property("dds.sec.access.plugin", "builtin.Access-Permissions") +
-         Property(p + "permissions_ca", uri + SiteFiles::kIdentityCa) +
-         Property(p + "governance", uri + SiteFiles::kGovernance) +
-         Property(p + "permissions", uri + SiteFiles::kPermissions) +
-         Property("dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC") +
-         "          </properties>\n"
-         "        </propertiesPolicy>\n"
+         UdpLocator(config.address) + "        </defaultUnicastLocatorList>\n" +
+         (secured ? SecurityProperties(uri) : std::string()) +
          "      </rtps>\n"
          "    </participant>\n"
          "    <data_writer profile_name=\"" +
@@ -322,6 +327,16 @@ SiteProfile LoadSiteProfile(const std::string& dir) {
   }
   site.profile = {xml.string(), SiteParticipantProfileName(folder.string())};
   return site;
+}
+
+DdsProfile WriteUnsecuredSiteProfile(const std::string& dir, const std::string& xml_file) {
+  const std::string folder = fs::absolute(dir).string();
+  const SiteHostConfig config = ReadSiteHostConfig(folder);
+  std::ofstream out(xml_file, std::ios::trunc);
+  out << SiteProfileXml(config, folder, false);
+  out.close();
+  if (!out) throw std::runtime_error("DDS profile file '" + xml_file + "': could not write it");
+  return {xml_file, SiteParticipantProfileName(folder, false)};
 }
 
 }  // namespace hsc::device

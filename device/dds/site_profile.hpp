@@ -84,7 +84,20 @@ struct SiteProfile {
 /// @throws std::runtime_error naming the folder or file and what was expected.
 SiteProfile LoadSiteProfile(const std::string& dir);
 
+/// The participant profile's name in the profile of host folder `dir` (absolute): one per folder,
+/// as Fast DDS keeps every loaded profile by name for the whole process; `secured` false: its
+/// unsecured variant's.
+std::string SiteParticipantProfileName(const std::string& dir, bool secured = true);
+
 /// The participant profile's text for `config` with the security files in `dir` (absolute).
-std::string SiteProfileXml(const SiteHostConfig& config, const std::string& dir);
+/// `secured` false: the same addresses and discovery without the DDS Security properties (a
+/// participant the site's governance refuses; hsc check-timing's unsecured figure across a link).
+std::string SiteProfileXml(const SiteHostConfig& config, const std::string& dir,
+                           bool secured = true);
+
+/// Writes the unsecured variant of host folder `dir`'s profile to `xml_file` (the folder itself
+/// is only read, its `site.conf`) and returns it.
+/// @throws std::runtime_error naming the folder or the file.
+DdsProfile WriteUnsecuredSiteProfile(const std::string& dir, const std::string& xml_file);
 
 }  // namespace hsc::device

@@ -119,17 +119,20 @@ hsc_add_gtest(NAME hsc_site_tests LABEL site USES_FAST_DDS
   SOURCES
     cli/check_timing_dds_site_test.cpp
     site/site_credentials_test.cpp
-  LIBS hsc_app hsc_test_support OpenSSL::Crypto
-  TIMEOUT 120)
+  LIBS hsc_app hsc_test_support OpenSSL::Crypto nlohmann_json::nlohmann_json
+  TIMEOUT 240)
 target_compile_definitions(hsc_site_tests PRIVATE
   HSC_BIN="$<TARGET_FILE:hsc>"
   HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_site_tests hsc nact3d-device)
 
 # Two hosts: network namespaces and a veth pair made by the test (root), nact3d-device in one,
-# hsc and the intruders (the device tests' app probe) in the other.
+# hsc and the intruders (the device tests' app probe) in the other. tests/support/two_hosts's
+# own test is here too: it needs root, as these do.
 hsc_add_gtest(NAME hsc_site_network_tests LABEL site USES_FAST_DDS
-  SOURCES site/site_network_test.cpp
+  SOURCES
+    site/site_network_test.cpp
+    ../support/two_hosts_test.cpp
   LIBS hsc_app hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_compile_definitions(hsc_site_network_tests PRIVATE

@@ -36,106 +36,24 @@
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/support/two_hosts.hpp"
 
 namespace hsc::app {
 namespace {
 
 namespace fs = std::filesystem;
 using hsc::test::ChildProcess;
+using hsc::test::RunToEnd;
+using hsc::test::TwoHosts;
 using std::chrono::milliseconds;
 using std::chrono::seconds;
 
-const std::string kIp = "/usr/sbin/ip";
 const std::string kHsc = HSC_BIN;
 const std::string kDevice = HSC_DEVICE_BIN;
 const std::string kProbe = HSC_DEVICE_APP_PROBE;
 const std::string kStatusWatch = HSC_SITE_STATUS_WATCH;
 const std::string kDemoProtocol = std::string(HSC_SOURCE_DIR) + "/assets/protocols/demo.json";
 const std::string kParticipantModel = "synthetic:skill=0.5,seed=9";
-
-bool RunToEnd(const std::vector<std::string>& argv, std::string* output = nullptr) {
-  auto child = ChildProcess::Start(argv);
-  auto status = child->WaitForExit(milliseconds(20000));
-  if (!status) status = child->Stop();
-  if (output != nullptr) *output = child->Output();
-  return status->Succeeded();
-}
-
-// The robot's and the station's namespaces and the veth pair between them; removed on
-// destruction (deleting a namespace deletes its end of the link, and with it the other end).
-class TwoHosts {
- public:
-  explicit TwoHosts(int x)
-      : robot_ns_("hsc-site-r" + std::to_string(x)),
-        station_ns_("hsc-site-s" + std::to_string(x)),
-        robot_if_("hscr" + std::to_string(x)),
-        station_if_("hscs" + std::to_string(x)),
-        robot_address_("10.213." + std::to_string(x) + ".1"),
-        station_address_("10.213." + std::to_string(x) + ".2") {
-    Remove();  // what a killed earlier run of this test may have left
-    const std::string r = robot_ns_;
-    const std::string s = station_ns_;
-    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"netns", "add", r},
-             {"netns", "add", s},
-             {"link", "add", robot_if_, "netns", r, "type", "veth", "peer", "name", station_if_,
-              "netns", s},
-             {"-n", r, "addr", "add", robot_address_ + "/30", "dev", robot_if_},
-             {"-n", s, "addr", "add", station_address_ + "/30", "dev", station_if_},
-             {"-n", r, "link", "set", "lo", "up"},
-             {"-n", s, "link", "set", "lo", "up"},
-             {"-n", r, "link", "set", robot_if_, "up"},
-             {"-n", s, "link", "set", station_if_, "up"}}) {
-      std::vector<std::string> argv = {kIp};
-      argv.insert(argv.end(), args.begin(), args.end());
-      std::string output;
-      if (!RunToEnd(argv, &output)) {
-        error_ = "ip " + args[0] + " " + args[1] + ": " + output;
-        return;
-      }
-    }
-    ok_ = true;
-  }
-  ~TwoHosts() { Remove(); }
-  TwoHosts(const TwoHosts&) = delete;
-  TwoHosts& operator=(const TwoHosts&) = delete;
-
-  bool ok() const { return ok_; }
-  const std::string& error() const { return error_; }
-  const std::string& robot_address() const { return robot_address_; }
-  const std::string& station_address() const { return station_address_; }
-  const std::string& station_ns() const { return station_ns_; }
-  const std::string& station_if() const { return station_if_; }
-
-  /// `argv` run in the robot's / the station's namespace.
-  std::vector<std::string> OnRobot(const std::vector<std::string>& argv) const {
-    return In(robot_ns_, argv);
-  }
-  std::vector<std::string> OnStation(const std::vector<std::string>& argv) const {
-    return In(station_ns_, argv);
-  }
-
-  /// Cuts the link (the robot's end down) or brings it back.
-  bool SetLink(bool up) const {
-    return RunToEnd({kIp, "-n", robot_ns_, "link", "set", robot_if_, up ? "up" : "down"});
-  }
-
- private:
-  static std::vector<std::string> In(const std::string& ns, const std::vector<std::string>& argv) {
-    std::vector<std::string> wrapped = {kIp, "netns", "exec", ns};
-    wrapped.insert(wrapped.end(), argv.begin(), argv.end());
-    return wrapped;
-  }
-  void Remove() const {
-    for (const std::string& ns : {robot_ns_, station_ns_}) {
-      if (fs::exists("/run/netns/" + ns)) RunToEnd({kIp, "netns", "del", ns});
-    }
-  }
-
-  std::string robot_ns_, station_ns_, robot_if_, station_if_, robot_address_, station_address_;
-  bool ok_ = false;
-  std::string error_;
-};
 
 // Every UDP payload seen on the station's end of the link, captured by a thread that enters the
 // station's namespace (setns changes only the calling thread's) with an AF_PACKET socket.
@@ -302,7 +220,9 @@ class SiteNetwork : public ::testing::Test {
  protected:
   void SetUp() override {
     if (::geteuid() != 0) GTEST_SKIP() << "needs root for its network namespaces";
-    if (!fs::exists(kIp)) GTEST_SKIP() << kIp << " is missing (package iproute2)";
+    if (!fs::exists(TwoHosts::IpProgram())) {
+      GTEST_SKIP() << TwoHosts::IpProgram() << " is missing (package iproute2)";
+    }
     hosts_ = std::make_unique<TwoHosts>(lease_.id());
     ASSERT_TRUE(hosts_->ok()) << hosts_->error();
     InitSite({.out_dir = site_.string(),
@@ -457,17 +377,16 @@ TEST_F(SiteNetwork, IntrudersOnTheLinkHaveNoEffectAndAreRefused) {
             .domain_id = lease_.id()});
   StartDevice();
 
-  // No security at all: the station's address, unicast to the robot PC.
-  const device::SiteHostConfig plain_config = device::ReadSiteHostConfig(Host("station"));
-  std::string plain = device::SiteProfileXml(plain_config, Host("station"));
-  plain.erase(plain.find("        <propertiesPolicy>"),
-              plain.find("</propertiesPolicy>\n") + 20 - plain.find("        <propertiesPolicy>"));
-  const fs::path plain_file = dir_ / "plain.xml";
-  std::ofstream(plain_file) << plain;
-  const device::SiteProfile station = device::LoadSiteProfile(Host("station"));
-  const auto [plain_code, plain_output] =
-      Probe(plain_file.string(), station.profile.participant_profile);
+  // No security at all: the station's address, unicast to the robot PC. The device sees its
+  // announcement and reports it (an unauthenticated try on the robot's log).
+  const device::DdsProfile plain =
+      device::WriteUnsecuredSiteProfile(Host("station"), (dir_ / "plain.xml").string());
+  const auto [plain_code, plain_output] = Probe(plain.xml_file, plain.participant_profile);
   EXPECT_EQ(plain_code, 1) << "never matched: " << plain_output;
+  EXPECT_EQ(plain_output.find("whitelist"), std::string::npos)
+      << "the plain participant had its address: " << plain_output;
+  EXPECT_TRUE(WaitForCount(*device_, "not authenticated for this site", 1, seconds(10)))
+      << "the device's own report of the plain participant: " << device_->Output();
 
   // Another CA's station: the device reports it refused, whichever side began the handshake
   // (the certificate is checked only by the side that receives it, device/dds/README.md).
@@ -498,11 +417,16 @@ TEST_F(SiteNetwork, IntrudersOnTheLinkHaveNoEffectAndAreRefused) {
   const std::string out = device_->Output();
   EXPECT_EQ(device_->CountLines("commands=0 ignored=0 controls=0 "), 1)
       << "nothing an intruder sent reached the device: " << out;
+  // The stop line's count is the refusals reported: nothing is refused after it.
+  const std::string stopped = LastLineWith(*device_, "participants_refused=");
+  ASSERT_FALSE(stopped.empty()) << "the device stopped cleanly: " << out;
+  const int refused = std::stoi(stopped.substr(stopped.find("participants_refused=") + 21));
+  EXPECT_EQ(refused, device_->CountLines("refused participant")) << out;
   std::printf(
       "[intruders] plain %d, other CA %d, no grant %d, expired %d; the device reported "
-      "%d refused participants\n",
-      plain_code, other_code, viewer_code, expired_code,
-      device_->CountLines("refused participant"));
+      "%d refused participants, its stop line %d\n",
+      plain_code, other_code, viewer_code, expired_code, device_->CountLines("refused participant"),
+      refused);
 }
 
 TEST_F(SiteNetwork, ALinkCutMidTrialHoldsTheArmAbortsTheTrialAndTheSessionResumesAfter) {

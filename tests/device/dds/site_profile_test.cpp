@@ -141,6 +141,31 @@ TEST_F(SiteOnLoopback, TheProfileHasOnlyTheHostsAddressAndTheSecurityPlugins) {
       << "the key is used where it is, never copied";
 }
 
+TEST_F(SiteOnLoopback, TheUnsecuredVariantHasTheSameAddressesAndNoSecurityUnderItsOwnName) {
+  const SiteProfile secured = LoadSiteProfile(Host("station"));
+  const DdsProfile plain =
+      WriteUnsecuredSiteProfile(Host("station"), (dir_ / "plain.xml").string());
+  const auto text = [](const std::string& file) {
+    std::ifstream in(file);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  std::string with = text(secured.profile.xml_file);
+  const std::string without = text(plain.xml_file);
+  EXPECT_EQ(without.find("dds.sec."), std::string::npos) << without;
+  EXPECT_NE(plain.participant_profile, secured.profile.participant_profile)
+      << "Fast DDS keeps loaded profiles by name: both can be used in one process";
+  // Apart from its name and the security properties, the same profile.
+  const std::size_t policy = with.find("        <propertiesPolicy>");
+  const std::size_t policy_end = with.find("</propertiesPolicy>\n");
+  ASSERT_NE(policy, std::string::npos);
+  with.erase(policy, policy_end + 20 - policy);
+  for (std::size_t at = with.find(secured.profile.participant_profile); at != std::string::npos;
+       at = with.find(secured.profile.participant_profile, at + 1)) {
+    with.replace(at, secured.profile.participant_profile.size(), plain.participant_profile);
+  }
+  EXPECT_EQ(with, without);
+}
+
 TEST_F(SiteOnLoopback, TheSecuredStationCommandsTheSecuredDevice) {
   auto device = StartSecuredDevice();
   DdsDeviceLink link(LinkOptions(LoadSiteProfile(Host("station")).profile));
