@@ -1,11 +1,13 @@
 #include "hsc/app/cli/check_timing_command.hpp"
 
 #include <stdlib.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -107,6 +109,14 @@ void Validate(const CheckTimingOptions& o) {
   if (o.domain < 0 || o.domain > 231) {
     throw CommandError("--domain: expected 0..231 (the bare echo uses the next domain)");
   }
+  if (!o.robot_netns.empty()) {
+    if (o.site.empty()) throw CommandError("--robot-netns: needs --site DIR");
+    if (!std::filesystem::exists("/run/netns/" + o.robot_netns)) {
+      throw CommandError("--robot-netns '" + o.robot_netns +
+                         "': no such network namespace (expected one of `ip netns list`)");
+    }
+    if (::geteuid() != 0) throw CommandError("--robot-netns: needs root (ip netns exec)");
+  }
 }
 
 }  // namespace
@@ -123,6 +133,7 @@ const std::vector<std::pair<std::string, TimingBudget>>& DefaultTimingBudgets() 
       {"chunk_commit", {"p99", 20.0}},
       {"trial_close", {"p99", 50.0}},
       {"dds_step_round_trip", {"ratio", 1.5}},
+      {"dds_step_round_trip_link", {"ratio", 1.5}},  // only with --robot-netns
       {"dds_step_round_trip_site", {"ratio", 1.5}},  // only with --site
       {"device_loop_period_error", {"ratio", 1.2}},
   };
@@ -186,9 +197,14 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out) {
   step("filter decisions (SAC + MIG, SAC + OCIP)", check_timing::MeasureDecisionFigures);
   step("participant frame draw", check_timing::MeasureFrameFigure);
   step("chunk commit and trial close", check_timing::MeasureStorageFigures);
-  step(options.site.empty() ? "DDS step round trip and bare ping-pong"
-                            : "DDS step round trip and bare ping-pong, unsecured and secured",
-       check_timing::MeasureDdsFigure);
+  const char* dds_what = "DDS step round trip and bare ping-pong";
+  if (!options.site.empty()) {
+    dds_what = options.robot_netns.empty()
+                   ? "DDS step round trip and bare ping-pong, unsecured and secured"
+                   : "DDS step round trip and bare ping-pong, on this host and across the link "
+                     "unsecured and secured";
+  }
+  step(dds_what, check_timing::MeasureDdsFigure);
   step("device loop and bare 1 kHz loop", check_timing::MeasureLoopFigure);
   if (Interrupted(options)) throw CommandError("interrupted before every figure was measured");
   for (Figure& f : figures) Judge(&f);
@@ -216,10 +232,10 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out) {
   return failed == 0 ? 0 : 1;
 }
 
-int RunDdsEcho(int domain, const std::string& profile, const std::string& site, int samples,
-               const std::atomic<bool>* interrupted) {
-  device::DdsProfile chosen =
-      profile.empty() ? device::DefaultDdsProfile() : device::DdsProfile{profile, ""};
+int RunDdsEcho(int domain, const std::string& profile, const std::string& participant_profile,
+               const std::string& site, int samples, const std::atomic<bool>* interrupted) {
+  device::DdsProfile chosen = profile.empty() ? device::DefaultDdsProfile()
+                                              : device::DdsProfile{profile, participant_profile};
   if (!site.empty()) {
     const device::SiteProfile secured = device::LoadSiteProfile(site);
     chosen = secured.profile;

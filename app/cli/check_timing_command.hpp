@@ -26,6 +26,10 @@ struct CheckTimingOptions {
   /// A site folder (hsc site init) whose robot and station are this host: the step round trip
   /// again with DDS Security, against a secured bare ping-pong (empty: not measured).
   std::string site;
+  /// With `site`: a network namespace (`ip netns exec`, root) holding the site's robot address,
+  /// this process being in the station's. The secured figure's device and echo run there, and
+  /// the same over the link without security (empty: both sides on this host).
+  std::string robot_netns;
   std::string device_binary;  ///< nact3d-device (empty: FindDeviceBinary()).
   std::string echo_binary;    ///< The program whose `dds-echo` is the bare echo (empty:
                               ///< this executable).
@@ -53,8 +57,9 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out);
 
 /// `hsc dds-echo` (not listed in --help): the echo side of check-timing's bare Fast DDS
 /// ping-pong, as a process of its own, until `interrupted` is set. With `site` (a host folder)
-/// it uses that folder's secured profile and domain instead of `domain` and `profile`.
-int RunDdsEcho(int domain, const std::string& profile, const std::string& site, int samples,
-               const std::atomic<bool>* interrupted);
+/// it uses that folder's secured profile and domain instead of `domain` and `profile`
+/// (`participant_profile` in it; empty: the file's default).
+int RunDdsEcho(int domain, const std::string& profile, const std::string& participant_profile,
+               const std::string& site, int samples, const std::atomic<bool>* interrupted);
 
 }  // namespace hsc::app

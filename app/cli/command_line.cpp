@@ -411,7 +411,10 @@ SubCommand AddCheckTimingCommand(CLI::App& app, const std::atomic<bool>* interru
                            "DDS XML profile (default: loopback only)");
   check_timing->add_option("--site", timing->site,
                            "also with DDS Security: a site folder (hsc site init) whose robot and "
-                           "station addresses are this host's");
+                           "station addresses are this host's (or see --robot-netns)");
+  check_timing->add_option("--robot-netns", timing->robot_netns,
+                           "with --site: run the robot side in this network namespace (root; "
+                           "this process in the station's), and measure across the link");
   return {check_timing, [timing, interrupted](std::ostream& out) {
             timing->interrupted = interrupted;
             return RunCheckTiming(*timing, out);
@@ -423,6 +426,7 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
     int echo_domain = 0;
     int echo_samples = 17;
     std::string echo_profile;
+    std::string echo_participant_profile;
     std::string echo_site;
   };
   auto o = std::make_shared<Options>();
@@ -431,10 +435,12 @@ SubCommand AddDdsEchoCommand(CLI::App& app, const std::atomic<bool>* interrupted
   dds_echo->add_option("--domain", o->echo_domain, "DDS domain id")->check(CLI::Range(0, 232));
   dds_echo->add_option("--samples", o->echo_samples, "samples per reply")->check(CLI::Range(1, 64));
   dds_echo->add_option("--profile", o->echo_profile, "DDS XML profile (default: loopback only)");
+  dds_echo->add_option("--participant-profile", o->echo_participant_profile,
+                       "participant profile in --profile (default: the file's default)");
   dds_echo->add_option("--site", o->echo_site, "a site host folder: its secured profile, domain");
   return {dds_echo, [o, interrupted](std::ostream&) {
-            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_site, o->echo_samples,
-                              interrupted);
+            return RunDdsEcho(o->echo_domain, o->echo_profile, o->echo_participant_profile,
+                              o->echo_site, o->echo_samples, interrupted);
           }};
 }
 
