@@ -144,6 +144,16 @@ target_compile_definitions(hsc_site_network_tests PRIVATE
 add_dependencies(hsc_site_network_tests hsc nact3d-device hsc_device_app_probe
   hsc_site_status_watch)
 
+# `hsc check-timing --site` across a link on one machine, for measuring by hand (root).
+add_executable(hsc_site_link_timing site/site_link_timing_main.cpp)
+hsc_target_warnings(hsc_site_link_timing)
+target_link_libraries(hsc_site_link_timing PRIVATE hsc_app hsc_test_support)
+target_compile_definitions(hsc_site_link_timing PRIVATE
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_site_link_timing hsc nact3d-device)
+hsc_sanitizer_defaults(hsc_site_link_timing)
+
 # The operator station (`hsc station`, label station): a clinic day driven through the window on
 # Qt's offscreen platform, and the screens photographed under xvfb-run.
 find_package(Qt5 5.15 REQUIRED COMPONENTS Test)
