@@ -142,6 +142,7 @@ TEST(CheckTiming, JsonHasOneObjectPerFigureWithItsStatisticsBudgetAndVerdict) {
   std::set<std::string> expected;
   for (const auto& [name, budget] : DefaultTimingBudgets()) expected.insert(name);
   expected.erase("dds_step_round_trip_site");  // measured only with --site
+  expected.erase("dds_step_round_trip_link");  // and with --robot-netns
   EXPECT_EQ(names, expected);
 
   for (const json& f : figures) {
