@@ -119,17 +119,20 @@ hsc_add_gtest(NAME hsc_site_tests LABEL site USES_FAST_DDS
   SOURCES
     cli/check_timing_dds_site_test.cpp
     site/site_credentials_test.cpp
-  LIBS hsc_app hsc_test_support OpenSSL::Crypto
-  TIMEOUT 120)
+  LIBS hsc_app hsc_test_support OpenSSL::Crypto nlohmann_json::nlohmann_json
+  TIMEOUT 240)
 target_compile_definitions(hsc_site_tests PRIVATE
   HSC_BIN="$<TARGET_FILE:hsc>"
   HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_site_tests hsc nact3d-device)
 
 # Two hosts: network namespaces and a veth pair made by the test (root), nact3d-device in one,
-# hsc and the intruders (the device tests' app probe) in the other.
+# hsc and the intruders (the device tests' app probe) in the other. tests/support/two_hosts's
+# own test is here too: it needs root, as these do.
 hsc_add_gtest(NAME hsc_site_network_tests LABEL site USES_FAST_DDS
-  SOURCES site/site_network_test.cpp
+  SOURCES
+    site/site_network_test.cpp
+    ../support/two_hosts_test.cpp
   LIBS hsc_app hsc_test_support SQLite::SQLite3 nlohmann_json::nlohmann_json
   TIMEOUT 240)
 target_compile_definitions(hsc_site_network_tests PRIVATE
@@ -140,6 +143,16 @@ target_compile_definitions(hsc_site_network_tests PRIVATE
   HSC_SITE_STATUS_WATCH="$<TARGET_FILE:hsc_site_status_watch>")
 add_dependencies(hsc_site_network_tests hsc nact3d-device hsc_device_app_probe
   hsc_site_status_watch)
+
+# `hsc check-timing --site` across a link on one machine, for measuring by hand (root).
+add_executable(hsc_site_link_timing site/site_link_timing_main.cpp)
+hsc_target_warnings(hsc_site_link_timing)
+target_link_libraries(hsc_site_link_timing PRIVATE hsc_app hsc_test_support)
+target_compile_definitions(hsc_site_link_timing PRIVATE
+  HSC_BIN="$<TARGET_FILE:hsc>"
+  HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_site_link_timing hsc nact3d-device)
+hsc_sanitizer_defaults(hsc_site_link_timing)
 
 # The operator station (`hsc station`, label station): a clinic day driven through the window on
 # Qt's offscreen platform, and the screens photographed under xvfb-run.

@@ -141,6 +141,31 @@ TEST_F(SiteOnLoopback, TheProfileHasOnlyTheHostsAddressAndTheSecurityPlugins) {
       << "the key is used where it is, never copied";
 }
 
+TEST_F(SiteOnLoopback, TheUnsecuredVariantHasTheSameAddressesAndNoSecurityUnderItsOwnName) {
+  const SiteProfile secured = LoadSiteProfile(Host("station"));
+  const DdsProfile plain =
+      WriteUnsecuredSiteProfile(Host("station"), (dir_ / "plain.xml").string());
+  const auto text = [](const std::string& file) {
+    std::ifstream in(file);
+    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  };
+  std::string with = text(secured.profile.xml_file);
+  const std::string without = text(plain.xml_file);
+  EXPECT_EQ(without.find("dds.sec."), std::string::npos) << without;
+  EXPECT_NE(plain.participant_profile, secured.profile.participant_profile)
+      << "Fast DDS keeps loaded profiles by name: both can be used in one process";
+  // Apart from its name and the security properties, the same profile.
+  const std::size_t policy = with.find("        <propertiesPolicy>");
+  const std::size_t policy_end = with.find("</propertiesPolicy>\n");
+  ASSERT_NE(policy, std::string::npos);
+  with.erase(policy, policy_end + 20 - policy);
+  for (std::size_t at = with.find(secured.profile.participant_profile); at != std::string::npos;
+       at = with.find(secured.profile.participant_profile, at + 1)) {
+    with.replace(at, secured.profile.participant_profile.size(), plain.participant_profile);
+  }
+  EXPECT_EQ(with, without);
+}
+
 TEST_F(SiteOnLoopback, TheSecuredStationCommandsTheSecuredDevice) {
   auto device = StartSecuredDevice();
   DdsDeviceLink link(LinkOptions(LoadSiteProfile(Host("station")).profile));
@@ -173,8 +198,13 @@ TEST_F(SiteOnLoopback, AParticipantWithoutTheSitesCertificateIsNeverMatched) {
   std::this_thread::sleep_for(milliseconds(500));
   EXPECT_EQ(station.Status().mode, DeviceMode::kDisabled) << "the intruder's enable had no effect";
   device->Stop();
-  EXPECT_EQ(device->CountLines("participants_refused=0"), 0) << device->Output();
-  EXPECT_GE(device->CountLines("refused participant"), 1) << device->Output();
+  const int reported = device->CountLines("refused participant");
+  EXPECT_GE(reported, 1) << device->Output();
+  // The stop line counts exactly the refusals reported (none is reported after it).
+  const std::string out = device->Output();
+  const std::size_t at = out.find("participants_refused=");
+  ASSERT_NE(at, std::string::npos) << "the device stopped cleanly: " << out;
+  EXPECT_EQ(std::stoi(out.substr(at + 21)), reported) << out;
 }
 
 TEST_F(SiteOnLoopback, AHostWithoutAWriteGrantCannotMakeACommandWriter) {
