@@ -54,9 +54,9 @@ std::optional<std::string> CheckWorkspaceLimits(const HardwareLimits& hardware,
   for (const double x : {limits.x_min_m, limits.x_max_m}) {
     if (!InsideWorkspace(hardware, x, start_position_m[1], start_position_m[2])) {
       const auto [low, high] = ReachableX(hardware, start_position_m);
-      why << std::setprecision(3) << "workspace limit x=" << x
-          << " m: outside the hardware workspace (" << hardware.workspace_radius_m
-          << " m about the shoulder): expected x in [" << low << ", " << high << "] m";
+      why << std::setprecision(3) << "workspace limit x=" << x << " m: outside the "
+          << hardware.workspace_radius_m << " m reach about the shoulder: expected x in [" << low
+          << ", " << high << "] m";
       return why.str();
     }
   }
@@ -93,8 +93,9 @@ std::optional<std::string> CheckArmMass(const DeviceConfig& config, double arm_m
   return why.str();
 }
 
-std::optional<std::string> CheckShoulder(const DeviceConfig& config,
-                                         const std::array<double, 3>& shoulder_m) {
+std::optional<std::string> CheckWorkspace(const DeviceConfig& config,
+                                          const std::array<double, 3>& shoulder_m,
+                                          const WorkspaceLimits& limits) {
   std::ostringstream why;
   why << std::setprecision(3) << "shoulder (" << shoulder_m[0] << ", " << shoulder_m[1] << ", "
       << shoulder_m[2] << ") m: ";
@@ -108,10 +109,8 @@ std::optional<std::string> CheckShoulder(const DeviceConfig& config,
         << " m of the start position";
     return why.str();
   }
-  if (auto limits = CheckWorkspaceLimits(hardware, config.start_position_m, config.limits)) {
-    const auto [low, high] = ReachableX(hardware, config.start_position_m);
-    why << "the limits in force [" << config.limits.x_min_m << ", " << config.limits.x_max_m
-        << "] m leave its workspace: expected x in [" << low << ", " << high << "] m";
+  if (auto refused = CheckWorkspaceLimits(hardware, config.start_position_m, limits)) {
+    why << *refused;
     return why.str();
   }
   return std::nullopt;

@@ -48,7 +48,7 @@ struct DeviceConfig {
   core::CartPendulumParams task;  ///< u_sat and, for participant models, the task they see.
 
   HardwareLimits hardware;
-  WorkspaceLimits limits;  ///< The investigators' limits (DeviceControl kSetLimits).
+  WorkspaceLimits limits;  ///< The investigators' limits (DeviceControl kSetWorkspace).
 
   // Watchdog (ARCHITECTURE §4): leases on device time and, in lockstep, on the wall clock.
   double watchdog_lease_s = 0.1;
@@ -81,10 +81,14 @@ std::optional<std::string> CheckInertia(const HardwareLimits& hardware, double i
 /// above hardware.max_arm_mass_kg), or nullopt.
 std::optional<std::string> CheckArmMass(const DeviceConfig& config, double arm_mass_kg);
 
-/// Why a shoulder centre would be refused: not finite, the start position outside the
-/// workspace it implies, or the investigators' limits in force reaching outside it; or nullopt.
-std::optional<std::string> CheckShoulder(const DeviceConfig& config,
-                                         const std::array<double, 3>& shoulder_m);
+/// Why the participant's shoulder centre and the investigators' limits would be refused as a
+/// pair: the shoulder not finite or the start position outside the workspace it implies, or the
+/// limits refused against that workspace (CheckWorkspaceLimits); or nullopt. The one check of
+/// every workspace control: the shoulder with the limits in force, the limits with the shoulder
+/// in force, or both at once (kSetWorkspace, what a session's set-up sends).
+std::optional<std::string> CheckWorkspace(const DeviceConfig& config,
+                                          const std::array<double, 3>& shoulder_m,
+                                          const WorkspaceLimits& limits);
 
 /// @throws std::invalid_argument naming the first bad parameter, its value and what was expected.
 void ValidateDeviceConfig(const DeviceConfig& config);

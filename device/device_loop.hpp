@@ -158,6 +158,11 @@ class DeviceLoop {
   void DrainInputs(bool real_time);
   bool ApplyFilterCommand(const FilterCommand& command);
   void ApplyControl(const QueuedControl& queued);
+  /// A workspace control (`what`: "set limits", "set shoulder", "set workspace"): the shoulder
+  /// and the limits checked as one pair (CheckWorkspace), the handle inside the limits, only
+  /// while not enabled; applied, or refused and acknowledged (false).
+  bool SetWorkspace(const DeviceControl& c, const char* what,
+                    const std::array<double, 3>& shoulder_m, const WorkspaceLimits& limits);
   void Acknowledge(std::uint64_t command_id, bool ok, const char* reason);
   void Latch(std::uint32_t fault, const char* reason);
   /// Device time: ticks run × period (what every sample's time_s says; in real time the wall

@@ -109,25 +109,7 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
       decay_ = std::exp(-config_.damping_nspm * config_.period_s / effective_mass_kg_);
       break;
     case ControlKind::kSetLimits:
-      if (mode_ == DeviceMode::kEnabled) {
-        Acknowledge(c.command_id, false, "set limits: only while disabled (disable first)");
-        return;
-      }
-      if (auto refusal =
-              CheckWorkspaceLimits(config_.hardware, config_.start_position_m, c.limits)) {
-        std::snprintf(why, sizeof why, "set limits: %s", refusal->c_str());
-        Acknowledge(c.command_id, false, why);
-        return;
-      }
-      if (p_m_[0] < c.limits.x_min_m || p_m_[0] > c.limits.x_max_m) {
-        std::snprintf(why, sizeof why,
-                      "set limits: the handle at x=%.3f m is outside [%.3f, %.3f] (re-home first)",
-                      p_m_[0], c.limits.x_min_m, c.limits.x_max_m);
-        Acknowledge(c.command_id, false, why);
-        return;
-      }
-      config_.limits = c.limits;
-      supervisor_.SetLimits(c.limits);
+      if (!SetWorkspace(c, "set limits", config_.hardware.shoulder_m, c.limits)) return;
       break;
     case ControlKind::kSetArmMass:
       if (mode_ == DeviceMode::kEnabled) {
@@ -144,17 +126,10 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
       decay_ = std::exp(-config_.damping_nspm * config_.period_s / effective_mass_kg_);
       break;
     case ControlKind::kSetShoulder:
-      if (mode_ == DeviceMode::kEnabled) {
-        Acknowledge(c.command_id, false, "set shoulder: only while disabled (disable first)");
-        return;
-      }
-      if (auto refusal = CheckShoulder(config_, c.shoulder_m)) {
-        std::snprintf(why, sizeof why, "set shoulder: %s", refusal->c_str());
-        Acknowledge(c.command_id, false, why);
-        return;
-      }
-      config_.hardware.shoulder_m = c.shoulder_m;
-      supervisor_.SetShoulder(c.shoulder_m);
+      if (!SetWorkspace(c, "set shoulder", c.shoulder_m, config_.limits)) return;
+      break;
+    case ControlKind::kSetWorkspace:
+      if (!SetWorkspace(c, "set workspace", c.shoulder_m, c.limits)) return;
       break;
     case ControlKind::kZeroSensor:
       if (mode_ == DeviceMode::kEnabled && filter_mode_ == FilterMode::kTrial) {
@@ -182,13 +157,42 @@ void DeviceLoop::ApplyControl(const QueuedControl& queued) {
     case ControlKind::kSetParticipantModel:
       break;  // built and handed over by PostControl
     default:
-      std::snprintf(why, sizeof why, "unknown control kind %u: expected 0..9",
-                    static_cast<unsigned>(c.kind));
+      std::snprintf(why, sizeof why, "unknown control kind %u: expected 0..%u",
+                    static_cast<unsigned>(c.kind),
+                    static_cast<unsigned>(ControlKind::kSetWorkspace));
       Acknowledge(c.command_id, false, why);
       return;
   }
   FeedLeases();
   Acknowledge(c.command_id, true, "");
+}
+
+bool DeviceLoop::SetWorkspace(const DeviceControl& c, const char* what,
+                              const std::array<double, 3>& shoulder_m,
+                              const WorkspaceLimits& limits) {
+  char why[160];
+  if (mode_ == DeviceMode::kEnabled) {
+    std::snprintf(why, sizeof why, "%s: only while disabled (disable first)", what);
+    Acknowledge(c.command_id, false, why);
+    return false;
+  }
+  if (auto refusal = CheckWorkspace(config_, shoulder_m, limits)) {
+    std::snprintf(why, sizeof why, "%s: %s", what, refusal->c_str());
+    Acknowledge(c.command_id, false, why);
+    return false;
+  }
+  if (p_m_[0] < limits.x_min_m || p_m_[0] > limits.x_max_m) {
+    std::snprintf(why, sizeof why,
+                  "%s: the handle at x=%.3f m is outside [%.3f, %.3f] (re-home first)", what,
+                  p_m_[0], limits.x_min_m, limits.x_max_m);
+    Acknowledge(c.command_id, false, why);
+    return false;
+  }
+  config_.hardware.shoulder_m = shoulder_m;
+  supervisor_.SetShoulder(shoulder_m);
+  config_.limits = limits;
+  supervisor_.SetLimits(limits);
+  return true;
 }
 
 void DeviceLoop::Acknowledge(std::uint64_t command_id, bool ok, const char* reason) {

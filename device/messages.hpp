@@ -61,6 +61,9 @@ enum class ControlKind : std::uint8_t {
   kSetParticipantModel = 7,
   kSetArmMass = 8,   ///< The participant's arm and end-effector mass in the admittance model.
   kSetShoulder = 9,  ///< The participant's shoulder centre (arm frame), measured per session.
+  /// The shoulder centre and the investigators' limits at once, checked as one pair: a session's
+  /// set-up sends this, since either alone is checked against the other one in force.
+  kSetWorkspace = 10,
 };
 
 /// Workspace limits on the cart axis set by the investigators (tighter than the hardware's).
@@ -76,9 +79,9 @@ struct DeviceControl {
   std::uint64_t command_id = 0;
   ControlKind kind = ControlKind::kDisable;
   double inertia_kg = 0.0;                   ///< kSetInertia: operator-set virtual inertia.
-  WorkspaceLimits limits;                    ///< kSetLimits.
+  WorkspaceLimits limits;                    ///< kSetLimits, kSetWorkspace.
   double arm_mass_kg = 0.0;                  ///< kSetArmMass.
-  std::array<double, 3> shoulder_m{};        ///< kSetShoulder: shoulder centre in the arm frame.
+  std::array<double, 3> shoulder_m{};        ///< kSetShoulder, kSetWorkspace (arm frame).
   std::array<char, 256> participant_spec{};  ///< kSetParticipantModel: "synthetic:skill=…,seed=…".
 };
 

@@ -21,7 +21,7 @@ class SafetySupervisor {
       : hardware_(hardware), limits_(limits) {}
 
   void SetLimits(const WorkspaceLimits& limits) { limits_ = limits; }
-  /// The shoulder must have passed CheckShoulder.
+  /// The shoulder must have passed CheckWorkspace.
   void SetShoulder(const Vec3& shoulder_m) { hardware_.shoulder_m = shoulder_m; }
   const WorkspaceLimits& limits() const { return limits_; }
   const HardwareLimits& hardware() const { return hardware_; }

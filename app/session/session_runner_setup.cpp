@@ -176,16 +176,14 @@ void SessionRunner::SetUpDevice(bool enable, bool walk_through) {
   step.command_ids.push_back(SendControlOrThrow(control, "set inertia"));
   EndStep(&report, std::move(step), link_.Status());
 
-  // The shoulder first: the limits are then checked against the workspace it implies.
+  // The shoulder and the limits in one control: the device checks them as a pair (the limits
+  // against the workspace about this shoulder), never either against the other's old value.
   step = BeginStep(SetupStep::kWorkspace, walk_through);
   control = {};
-  control.kind = device::ControlKind::kSetShoulder;
+  control.kind = device::ControlKind::kSetWorkspace;
   control.shoulder_m = setup.shoulder_m;
-  step.command_ids.push_back(SendControlOrThrow(control, "set shoulder position"));
-  control = {};
-  control.kind = device::ControlKind::kSetLimits;
   control.limits = setup.limits;
-  step.command_ids.push_back(SendControlOrThrow(control, "set workspace limits"));
+  step.command_ids.push_back(SendControlOrThrow(control, "set shoulder and limits"));
   EndStep(&report, std::move(step), link_.Status());
 
   step = BeginStep(SetupStep::kDisplayCheck, walk_through);

@@ -10,7 +10,7 @@ namespace {
 constexpr std::uint8_t kMaxDeviceMode = static_cast<std::uint8_t>(DeviceMode::kSafeHold);
 constexpr std::uint8_t kMaxFilterMode = static_cast<std::uint8_t>(FilterMode::kRehome);
 constexpr std::uint8_t kMaxFilterAction = static_cast<std::uint8_t>(core::FilterAction::kReplace);
-constexpr std::uint8_t kMaxControlKind = static_cast<std::uint8_t>(ControlKind::kSetShoulder);
+constexpr std::uint8_t kMaxControlKind = static_cast<std::uint8_t>(ControlKind::kSetWorkspace);
 
 template <std::size_t N, std::size_t M>
 void CopyText(const std::array<char, N>& in, eprosima::fastrtps::fixed_string<M>& out) {

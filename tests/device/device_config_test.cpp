@@ -59,7 +59,7 @@ TEST(CheckWorkspaceLimits, TheReachAboutTheShoulderBoundsTheCartAxis) {
   limits.x_max_m = x_reach + 1e-3;
   const auto why = CheckWorkspaceLimits(hardware, {0.0, 0.0, 0.0}, limits);
   ASSERT_TRUE(why.has_value());
-  EXPECT_NE(why->find("hardware workspace"), std::string::npos) << *why;
+  EXPECT_NE(why->find("reach about the shoulder"), std::string::npos) << *why;
   limits = WorkspaceLimits{};
   limits.x_min_m = 0.2;
   limits.x_max_m = 0.1;

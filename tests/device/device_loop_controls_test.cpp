@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -133,7 +134,9 @@ TEST(DeviceLoop, InvalidSettingsAreRefusedWithAReason) {
   limits.limits.x_max_m = 0.9;  // beyond the 0.6 m reach about the shoulder
   auto status = rig.Control(limits);
   EXPECT_FALSE(status.last_command_ok);
-  EXPECT_NE(std::string(status.last_command_reason.data()).find("hardware"), std::string::npos);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("reach about the shoulder"),
+            std::string::npos)
+      << status.last_command_reason.data();
   limits.limits = WorkspaceLimits{};
   limits.limits.max_force_n = 5000.0;  // more than the device can push
   EXPECT_FALSE(rig.Control(limits).last_command_ok);
@@ -246,7 +249,8 @@ TEST(DeviceLoop, SetShoulderMovesTheWorkspaceOrIsRefusedWhenTheLimitsFallOutside
   shoulder.shoulder_m = {0.0, -0.5, 0.0};  // the default ±0.5 m limits reach beyond 0.6 m
   status = rig.Control(shoulder);
   EXPECT_FALSE(status.last_command_ok);
-  EXPECT_NE(std::string(status.last_command_reason.data()).find("leave its workspace: expected x"),
+  EXPECT_NE(std::string(status.last_command_reason.data())
+                .find("workspace limit x=-0.5 m: outside the 0.6 m reach about the shoulder"),
             std::string::npos)
       << status.last_command_reason.data();
   shoulder.shoulder_m = {0.0, -0.2, std::nan("")};
@@ -267,6 +271,79 @@ TEST(DeviceLoop, SetShoulderMovesTheWorkspaceOrIsRefusedWhenTheLimitsFallOutside
   ASSERT_TRUE(status.last_command_ok) << status.last_command_reason.data();
   EXPECT_DOUBLE_EQ(status.limits.x_min_m, -0.4);
   EXPECT_DOUBLE_EQ(status.limits.x_max_m, 0.3);
+}
+
+// A pair valid together that neither control alone can set, in either order: each is checked
+// against the other's value in force. Shoulder y = −0.35 m reaches |x| ≤ √(0.6² − 0.35²) ≈
+// 0.487 m, so the default ±0.5 m limits refuse it; y = −0.2 m reaches 0.566 m, but limits of
+// ±0.55 m are refused against the default shoulder's 0.520 m.
+TEST(DeviceLoop, SetWorkspaceChecksTheShoulderAndTheLimitsAsOnePair) {
+  struct Pair {
+    std::array<double, 3> shoulder_m;
+    double left_m, right_m;
+  };
+  for (const Pair& pair :
+       {Pair{{0.0, -0.35, 0.0}, -0.4, 0.45}, Pair{{0.0, -0.2, 0.0}, -0.55, 0.55}}) {
+    Rig rig(test::LockstepConfig());
+    DeviceControl workspace;
+    workspace.kind = ControlKind::kSetWorkspace;
+    workspace.shoulder_m = pair.shoulder_m;
+    workspace.limits.x_min_m = pair.left_m;
+    workspace.limits.x_max_m = pair.right_m;
+    // One at a time, in either order, one of the two is refused.
+    DeviceControl shoulder = workspace;
+    shoulder.kind = ControlKind::kSetShoulder;
+    DeviceControl limits = workspace;
+    limits.kind = ControlKind::kSetLimits;
+    const bool shoulder_first = rig.Control(shoulder).last_command_ok;
+    Rig other(test::LockstepConfig());
+    const bool limits_first = other.Control(limits).last_command_ok;
+    EXPECT_FALSE(shoulder_first && limits_first) << pair.shoulder_m[1];
+    // Together they are set.
+    Rig fresh(test::LockstepConfig());
+    const auto status = fresh.Control(workspace);
+    ASSERT_TRUE(status.last_command_ok) << status.last_command_reason.data();
+    EXPECT_EQ(status.shoulder_m, pair.shoulder_m);
+    EXPECT_DOUBLE_EQ(status.limits.x_min_m, pair.left_m);
+    EXPECT_DOUBLE_EQ(status.limits.x_max_m, pair.right_m);
+  }
+}
+
+TEST(DeviceLoop, AnInvalidWorkspacePairIsRefusedNamingTheShoulderTheLimitAndTheReach) {
+  Rig rig(test::LockstepConfig());
+  DeviceControl workspace;
+  workspace.kind = ControlKind::kSetWorkspace;
+  workspace.shoulder_m = {0.0, -0.35, 0.0};
+  workspace.limits.x_min_m = -0.5;  // beyond the 0.487 m this shoulder reaches
+  workspace.limits.x_max_m = 0.45;
+  auto status = rig.Control(workspace);
+  EXPECT_FALSE(status.last_command_ok);
+  const double reach = std::sqrt(0.6 * 0.6 - 0.35 * 0.35);
+  char expected[160];
+  std::snprintf(expected, sizeof expected,
+                "set workspace: shoulder (0, -0.35, 0) m: workspace limit x=-0.5 m: outside the "
+                "0.6 m reach about the shoulder: expected x in [%.3g, %.3g] m",
+                -reach, reach);
+  EXPECT_EQ(std::string(status.last_command_reason.data()), expected);
+  EXPECT_DOUBLE_EQ(status.shoulder_m[1], -0.3) << "a refused pair changes neither";
+  EXPECT_DOUBLE_EQ(status.limits.x_min_m, -0.5);
+  EXPECT_DOUBLE_EQ(status.limits.x_max_m, 0.5);
+  // A shoulder in front of the start position is named as such.
+  workspace.shoulder_m = {0.0, 0.1, 0.0};
+  workspace.limits.x_min_m = -0.4;
+  status = rig.Control(workspace);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data())
+                .find("set workspace: shoulder (0, 0.1, 0) m: expected finite, y <= 0"),
+            std::string::npos)
+      << status.last_command_reason.data();
+  // Only while not enabled.
+  workspace.shoulder_m = {0.0, -0.35, 0.0};
+  rig.Control(ControlKind::kEnable);
+  status = rig.Control(workspace);
+  EXPECT_FALSE(status.last_command_ok);
+  EXPECT_NE(std::string(status.last_command_reason.data()).find("only while disabled"),
+            std::string::npos);
 }
 
 /// Notes the device time of each trial start it hears of.

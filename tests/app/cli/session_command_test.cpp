@@ -320,10 +320,23 @@ TEST(SessionCommand, ASetUpTheDeviceRefusesStopsBeforeAnyTrialAndWritesNothing) 
     ADD_FAILURE() << "a session ran with limits outside the hardware workspace";
   } catch (const CommandError& e) {
     const std::string what = e.what();
-    EXPECT_NE(what.find("set workspace limits: refused"), std::string::npos) << what;
+    EXPECT_NE(what.find("set shoulder and limits: refused"), std::string::npos) << what;
     EXPECT_NE(what.find("x=0.59"), std::string::npos) << what;
     EXPECT_NE(what.find("expected x in ["), std::string::npos) << what;
     EXPECT_NE(what.find("nothing stored"), std::string::npos) << what;
+  }
+  // A pair refused together: this shoulder reaches |x| <= 0.487 m, so -0.5 is out.
+  options.shoulder = "0,-0.35,0";
+  options.limits = "-0.5,0.45";
+  try {
+    RunSession(options, out);
+    ADD_FAILURE() << "a session ran with limits outside the workspace about its shoulder";
+  } catch (const CommandError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("shoulder (0, -0.35, 0) m: workspace limit x=-0.5 m: outside the 0.6 m "
+                        "reach about the shoulder: expected x in [-0.487, 0.487] m"),
+              std::string::npos)
+        << what;
   }
   storage::Database db = OpenStation(station.db, "test");
   const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");

@@ -656,7 +656,7 @@ TEST(SessionRunner, TheSetUpRunsEveryStepBeforeTheFirstTrialAndReportsWhatTheDev
   EXPECT_EQ(reported.incarnation_id, device->Health().incarnation_id);
   // Every step, in order, scripted, each with the controls the device acknowledged.
   ASSERT_EQ(reported.steps.size(), static_cast<std::size_t>(kSetupStepCount));
-  const std::size_t controls_per_step[] = {1, 2, 2, 0};
+  const std::size_t controls_per_step[] = {1, 2, 1, 0};
   for (int i = 0; i < kSetupStepCount; ++i) {
     const SetupStepRecord& step = reported.steps[static_cast<std::size_t>(i)];
     EXPECT_EQ(step.step, static_cast<SetupStep>(i));
@@ -671,8 +671,8 @@ TEST(SessionRunner, TheSetUpRunsEveryStepBeforeTheFirstTrialAndReportsWhatTheDev
   const std::vector<device::ControlKind> expected = {
       device::ControlKind::kDisable,    device::ControlKind::kSetParticipantModel,
       device::ControlKind::kZeroSensor, device::ControlKind::kSetArmMass,
-      device::ControlKind::kSetInertia, device::ControlKind::kSetShoulder,
-      device::ControlKind::kSetLimits,  device::ControlKind::kEnable};
+      device::ControlKind::kSetInertia, device::ControlKind::kSetWorkspace,
+      device::ControlKind::kEnable};
   ASSERT_GE(link.controls.size(), expected.size());
   EXPECT_TRUE(std::equal(expected.begin(), expected.end(), link.controls.begin()));
   // The trials run with the set-up the device acknowledged.
@@ -687,14 +687,14 @@ TEST(SessionRunner, ARefusedSetUpStepStopsBeforeAnyTrialWithTheDevicesReasonAndR
     device::ControlKind last_sent;
   };
   const std::vector<Case> cases = {
-      {[](DeviceSetup& s) { s.limits.x_max_m = 0.9; }, "set workspace limits: refused",
-       device::ControlKind::kSetLimits},
+      {[](DeviceSetup& s) { s.limits.x_max_m = 0.9; }, "set shoulder and limits: refused",
+       device::ControlKind::kSetWorkspace},
       {[](DeviceSetup& s) { s.arm_mass_kg = 25.0; }, "set arm mass: refused",
        device::ControlKind::kSetArmMass},
       {[](DeviceSetup& s) {
          s.shoulder_m = {0.0, 0.2, 0.0};
        },
-       "set shoulder position: refused", device::ControlKind::kSetShoulder},
+       "set shoulder and limits: refused", device::ControlKind::kSetWorkspace},
   };
   for (const Case& c : cases) {
     auto device = LockstepDevice("none");

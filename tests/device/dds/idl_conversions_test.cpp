@@ -318,8 +318,8 @@ TEST(IdlConversions, UnknownControlKindsPassThroughForTheDeviceToRefuse) {
   ASSERT_EQ(FromIdl(wire, out), WireError::kOk);
   EXPECT_EQ(static_cast<int>(out.kind), 42);
   EXPECT_FALSE(IsKnownControlKind(42));
-  EXPECT_FALSE(IsKnownControlKind(10));
-  for (int kind = 0; kind <= 9; ++kind)
+  EXPECT_FALSE(IsKnownControlKind(11));
+  for (int kind = 0; kind <= 10; ++kind)
     EXPECT_TRUE(IsKnownControlKind(static_cast<std::uint8_t>(kind)));
 }
 
