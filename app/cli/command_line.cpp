@@ -203,7 +203,8 @@ void AddDeviceOptions(CLI::App* sub, SessionRunOptions& session) {
   sub->add_option("--arm", session.arm,
                   "who moves the handle: robot (default), or a person with mouse or gamepad on the "
                   "simulated arm (mouse:spring=N/m,damping=Ns/m; gamepad:force=N,deadzone=F); "
-                  "needs --display window")
+                  "the person watches the participant window: session run needs --display "
+                  "window, hsc station opens its own")
       ->capture_default_str();
   sub->add_option("--clock", session.clock, "realtime or lockstep")
       ->check(CLI::IsMember({"realtime", "lockstep"}));

@@ -244,6 +244,19 @@ void SessionPage::BuildForm(QWidget* form) {
   profile_->setObjectName("session_profile");
   profile_->setPlaceholderText("empty: loopback only");
   device_form->addRow("DDS pro&file (XML):", profile_);
+  // At a site the station's folder (--site, its key and grant: the station PC's identity, given
+  // where `hsc station` is started) sets the domain and the DDS Security profile, and the robot
+  // PC runs the device: shown, and the fields it replaces are off, as the options exclude them.
+  if (!defaults.site.empty()) {
+    auto* site = new QLabel(QString::fromStdString(defaults.site));
+    site->setObjectName("session_site");
+    site->setWordWrap(true);
+    device_form->addRow("Site (DDS Security):", site);
+    spawn_device_->setChecked(false);
+    for (QWidget* replaced : std::initializer_list<QWidget*>{spawn_device_, domain_, profile_}) {
+      replaced->setEnabled(false);
+    }
+  }
   clock_ = new QComboBox;
   clock_->setObjectName("session_clock");
   clock_->addItem("real time", "realtime");

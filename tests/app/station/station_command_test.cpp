@@ -121,5 +121,21 @@ TEST(StationCommand, TheDeviceOptionsAreSessionRunsOwnWithItsChecksAndMessages) 
   EXPECT_EQ(ParseError(&AddStationCommand, good), "");
 }
 
+// `--arm` is written once (AddDeviceOptions) and true for both: `session run` shows the
+// participant in its --display window, the station in its own participant window.
+TEST(StationCommand, TheArmOptionSaysWhereThePersonWatchesForBothCommands) {
+  CLI::App app("hsc");
+  // Kept while asked: they hold the options.
+  const SubCommand station = AddStationCommand(app, nullptr);
+  const SubCommand session = AddSessionCommand(app, nullptr);
+  const std::string at_station =
+      app.get_subcommand("station")->get_option("--arm")->get_description();
+  const std::string at_session =
+      app.get_subcommand("session")->get_subcommand("run")->get_option("--arm")->get_description();
+  EXPECT_EQ(at_station, at_session);
+  EXPECT_NE(at_station.find("session run needs --display window"), std::string::npos) << at_station;
+  EXPECT_NE(at_station.find("hsc station opens its own"), std::string::npos) << at_station;
+}
+
 }  // namespace
 }  // namespace hsc::app::station
