@@ -155,24 +155,31 @@ target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOU
 # the device lost, a full disk (a tmpfs; skipped when not root).
 hsc_add_gtest(NAME hsc_station_session_tests LABEL station NO_MAIN USES_FAST_DDS
   SOURCES station/session_page_test.cpp
-  LIBS hsc_station hsc_test_support Qt5::Test
+  LIBS hsc_station hsc_test_support Qt5::Test SDL2::SDL2
   TIMEOUT 300)
 target_compile_definitions(hsc_station_session_tests PRIVATE
   HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
   HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_station_session_tests nact3d-device)
-add_executable(hsc_station_screens_tests station/station_screens_test.cpp)
-hsc_target_warnings(hsc_station_screens_tests)
-hsc_sanitizer_defaults(hsc_station_screens_tests)
-target_link_libraries(hsc_station_screens_tests PRIVATE hsc_station hsc_test_support Qt5::Test
-                      GTest::gtest)
-target_compile_definitions(hsc_station_screens_tests PRIVATE
-  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-  HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
-add_test(NAME StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor
-  COMMAND xvfb-run -a -s "-screen 0 1400x800x24" $<TARGET_FILE:hsc_station_screens_tests>)
-set_tests_properties(StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor PROPERTIES
-  LABELS station TIMEOUT 300
-  # Under the sanitizer build, as the other window tests: libxkbcommon-x11 reads past a string
-  # through strndup (third-party), so that one interceptor is off.
-  ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp;ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:intercept_strndup=0")
+# A station test binary with its own main, run under xvfb-run on a 1400 x 800 screen as one CTest
+# test of label station. Under the sanitizer build, as the other window tests: libxkbcommon-x11
+# reads past a string through strndup (third-party), so that one interceptor is off.
+function(hsc_add_station_xvfb_test target source test_name)
+  add_executable(${target} ${source})
+  hsc_target_warnings(${target})
+  hsc_sanitizer_defaults(${target})
+  target_link_libraries(${target} PRIVATE hsc_station hsc_test_support Qt5::Test GTest::gtest)
+  target_compile_definitions(${target} PRIVATE
+    HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+  add_test(NAME ${test_name}
+    COMMAND xvfb-run -a -s "-screen 0 1400x800x24" $<TARGET_FILE:${target}>)
+  set_tests_properties(${test_name} PROPERTIES
+    LABELS station TIMEOUT 300
+    ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp;ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:intercept_strndup=0")
+endfunction()
+hsc_add_station_xvfb_test(hsc_station_screens_tests station/station_screens_test.cpp
+  StationScreens.EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor)
+# A person's mouse at the station, the X pointer moved by xdotool.
+hsc_add_station_xvfb_test(hsc_station_mouse_tests station/station_mouse_test.cpp
+  StationMouse.APersonsMouseOverTheParticipantWindowPushesTheStoredCartRightThenLeft)

@@ -35,7 +35,7 @@ add_dependencies(hsc_ui_tests hsc_ui_window_probe)
 find_package(SDL2 REQUIRED)
 hsc_add_gtest(NAME hsc_ui_human_input_tests LABEL human-input
   SOURCES gamepad_input_test.cpp
-  LIBS hsc_ui SDL2::SDL2)
+  LIBS hsc_ui hsc_test_support SDL2::SDL2)
 
 # Draw times and video throughput (run by hand; figures in ui/README.md).
 add_executable(hsc_ui_benchmarks ui_benchmark.cpp)

@@ -10,40 +10,12 @@
 #include <stdexcept>
 #include <string>
 
+#include "hsc/tests/ui/virtual_pad.hpp"
+
 namespace hsc::ui {
 namespace {
 
-// A virtual pad SDL maps as a game controller: axes in SDL's order (left x first).
-class VirtualPad {
- public:
-  VirtualPad() {
-    SDL_SetHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
-    if (SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER) != 0) throw std::runtime_error(SDL_GetError());
-    index_ = SDL_JoystickAttachVirtual(SDL_JOYSTICK_TYPE_GAMECONTROLLER, SDL_CONTROLLER_AXIS_MAX,
-                                       SDL_CONTROLLER_BUTTON_MAX, 0);
-    if (index_ < 0) throw std::runtime_error(SDL_GetError());
-    joystick_ = SDL_JoystickOpen(index_);
-    if (joystick_ == nullptr) throw std::runtime_error(SDL_GetError());
-  }
-  ~VirtualPad() {
-    if (joystick_ != nullptr) SDL_JoystickClose(joystick_);
-    Unplug();
-    SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER);
-  }
-  void SetLeftX(Sint16 value) { SDL_JoystickSetVirtualAxis(joystick_, 0, value); }
-  void Unplug() {
-    if (joystick_ != nullptr) {
-      SDL_JoystickClose(joystick_);
-      joystick_ = nullptr;
-    }
-    if (index_ >= 0) SDL_JoystickDetachVirtual(index_);
-    index_ = -1;
-  }
-
- private:
-  int index_ = -1;
-  SDL_Joystick* joystick_ = nullptr;
-};
+using test::VirtualPad;
 
 // Polls until the reading satisfies `done` (SDL applies a virtual axis at its next update).
 template <typename Done>

@@ -22,6 +22,7 @@
 
 #include "hsc/app/cli/participant_input.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
+#include "hsc/tests/app/cli/station_fixture.hpp"
 #include "hsc/tests/support/child_process.hpp"
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
@@ -119,20 +120,6 @@ ui::SceneGeometry DemoGeometry() {
   config.params = protocol.controller.model;
   config.track_half_length_m = protocol.task.track_half_length_m;
   return ui::MakeSceneGeometry(config);
-}
-
-// A short copy of the demo protocol in `dir`: one trial of `trial_s` a set, short pauses.
-std::string ShortProtocol(const TempDir& dir, double trial_s) {
-  const std::string protocol = (dir / "short.json").string();
-  std::ifstream in(kDemoProtocol);
-  nlohmann::json json = nlohmann::json::parse(in);
-  json["timing"]["trial_duration_s"] = trial_s;
-  json["timing"]["countdown_s"] = 1.0;
-  json["timing"]["rest_between_trials_s"] = 1.0;
-  json["timing"]["rest_between_sets_s"] = 1.0;
-  for (auto& set : json["sessions"][0]["sets"]) set["trials"] = 1;
-  std::ofstream(protocol) << json.dump(2);
-  return protocol;
 }
 
 // A station database with `protocol`'s study and two participants, one of each group, made
@@ -240,7 +227,7 @@ TEST(MouseArmConsole, ThePointerOutsideTheParticipantWindowIsShownAsPointerOut) 
 TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt) {
   TempDir dir{"hsc-mouse-arm"};
   const std::string db = (dir / "hsc.db").string();
-  const std::string assisted = MakeStation(dir, db, ShortProtocol(dir, 5.0));
+  const std::string assisted = MakeStation(dir, db, app::test::ShortDemoProtocol(dir.path(), 5.0));
   ASSERT_FALSE(assisted.empty()) << "blocks of two: one of each group";
 
   HscUnderXvfb run("session run --db " + db + " --code " + assisted +
@@ -378,7 +365,7 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
 TEST(MouseArm, OverDdsTheDeviceProcessGetsThePointerAndTheSessionIsStored) {
   TempDir dir{"hsc-mouse-dds"};
   const std::string db = (dir / "hsc.db").string();
-  const std::string assisted = MakeStation(dir, db, ShortProtocol(dir, 3.0));
+  const std::string assisted = MakeStation(dir, db, app::test::ShortDemoProtocol(dir.path(), 3.0));
   ASSERT_FALSE(assisted.empty());
   const hsc::test::DomainLease domain;
   HscUnderXvfb run("session run --db " + db + " --code " + assisted +
@@ -421,7 +408,7 @@ TEST(MouseArm, OverDdsTheDeviceProcessGetsThePointerAndTheSessionIsStored) {
 // `hsc play`: a newcomer's one practice trial of the demo protocol in a window, stored nowhere.
 TEST(Play, ANewcomerPlaysOnePracticeTrialWithTheMouseAndNothingIsStored) {
   TempDir dir{"hsc-play"};
-  const std::string protocol = ShortProtocol(dir, 3.0);
+  const std::string protocol = app::test::ShortDemoProtocol(dir.path(), 3.0);
   const std::filesystem::path cwd = dir / "cwd";
   std::filesystem::create_directories(cwd);
   HscUnderXvfb run("play --arm mouse --protocol " + protocol + " --participant-window " +

@@ -28,6 +28,7 @@
 #include "hsc/device/in_process_device_link.hpp"
 #include "hsc/protocols/protocol_loader.hpp"
 #include "hsc/tests/support/temp_dir.hpp"
+#include "hsc/tests/ui/virtual_pad.hpp"
 
 // Last: the real device for a test (tests/device/dds).
 #include "device_process.hpp"
@@ -37,32 +38,7 @@ namespace {
 
 using std::chrono::milliseconds;
 
-class VirtualPad {
- public:
-  VirtualPad() {
-    SDL_SetHint(SDL_HINT_JOYSTICK_ALLOW_BACKGROUND_EVENTS, "1");
-    if (SDL_InitSubSystem(SDL_INIT_GAMECONTROLLER) != 0) throw std::runtime_error(SDL_GetError());
-    index_ = SDL_JoystickAttachVirtual(SDL_JOYSTICK_TYPE_GAMECONTROLLER, SDL_CONTROLLER_AXIS_MAX,
-                                       SDL_CONTROLLER_BUTTON_MAX, 0);
-    joystick_ = SDL_JoystickOpen(index_);
-    if (joystick_ == nullptr) throw std::runtime_error(SDL_GetError());
-  }
-  ~VirtualPad() {
-    Unplug();
-    SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER);
-  }
-  void SetLeftX(Sint16 value) { SDL_JoystickSetVirtualAxis(joystick_, 0, value); }
-  void Unplug() {
-    if (joystick_ != nullptr) SDL_JoystickClose(joystick_);
-    joystick_ = nullptr;
-    if (index_ >= 0) SDL_JoystickDetachVirtual(index_);
-    index_ = -1;
-  }
-
- private:
-  int index_ = -1;
-  SDL_Joystick* joystick_ = nullptr;
-};
+using ui::test::VirtualPad;
 
 // Keeps each trial's end and the extremes of its ticks' inputs, by attempt.
 class EndSink final : public TrialSink {

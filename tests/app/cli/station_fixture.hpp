@@ -4,6 +4,9 @@
 // runs, for the app's command tests.
 
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
 
@@ -14,6 +17,21 @@ namespace hsc::app::test {
 
 inline std::string DemoProtocol() {
   return std::string(HSC_SOURCE_DIR) + "/assets/protocols/demo.json";
+}
+
+/// A short copy of the demo protocol in `dir` (short.json): one trial of `trial_s` a set, a
+/// second's countdown and rests; returns its path.
+inline std::string ShortDemoProtocol(const std::filesystem::path& dir, double trial_s) {
+  const std::string protocol = (dir / "short.json").string();
+  std::ifstream in(DemoProtocol());
+  nlohmann::json json = nlohmann::json::parse(in);
+  json["timing"]["trial_duration_s"] = trial_s;
+  json["timing"]["countdown_s"] = 1.0;
+  json["timing"]["rest_between_trials_s"] = 1.0;
+  json["timing"]["rest_between_sets_s"] = 1.0;
+  for (auto& set : json["sessions"][0]["sets"]) set["trials"] = 1;
+  std::ofstream(protocol) << json.dump(2);
+  return protocol;
 }
 
 /// The statistician's blocks-of-two table for the demo protocol, written to `out_path`.

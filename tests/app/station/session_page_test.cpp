@@ -12,6 +12,7 @@
 #include <QMouseEvent>
 #include <QPlainTextEdit>
 #include <QTableWidget>
+#include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -29,23 +30,25 @@
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
 #include "hsc/tests/support/small_file_system.hpp"
+#include "hsc/tests/ui/virtual_pad.hpp"
 
 namespace hsc::app::station {
 namespace {
 
-using app::test::Station;
 using test::Answers;
 using test::Choose;
 using test::Click;
 using test::Find;
+using test::SessionsOf;
 using test::Text;
+using test::TrialsOf;
 using test::Type;
 using test::WaitFor;
 
 // A lease long enough for a loaded machine (and a sanitizer build), as the DDS command tests'.
 constexpr int kLeaseMs = 500;
 
-StationOptions Options(const std::string& db) {
+StationOptions Options(const std::string& db = {}) {
   StationOptions options{db, "therapist", "station-1", {}};
   options.device.liveliness_lease_ms = kLeaseMs;
   return options;
@@ -60,19 +63,6 @@ void LocalDeviceOverDds(StationWindow& window, int domain) {
   Type(window, "session_profile", QString::fromStdString(hsc::test::TestDdsProfile().xml_file));
   Choose(window, "session_clock", "lockstep");
   Type(window, "session_participant_model", "synthetic:skill=0.5,seed=3");
-}
-
-std::vector<storage::SessionRecord> SessionsOf(const std::string& db_path,
-                                               const std::string& code) {
-  storage::Database db = OpenStation(db_path, "test");
-  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, code);
-  if (!p) return {};
-  return db.ListSessions(p->id);
-}
-
-std::vector<storage::TrialRecord> TrialsOf(const std::string& db_path, std::int64_t session) {
-  storage::Database db = OpenStation(db_path, "test");
-  return db.ListTrialsOfSession(session);
 }
 
 // The line the session printed that starts with `prefix`, the last one; empty when none.
@@ -94,18 +84,17 @@ pid_t SpawnedDevicePid(StationWindow& window) {
 
 TEST(SessionPage, ASessionOverDdsWithALocalDeviceShowsTheSetUpTheDeviceAcknowledged) {
   const hsc::test::DomainLease domain;
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window(Options(station.db), answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({"P01"}, Options());
+  StationWindow& window = opened.window;
+  const app::test::Station& station = opened.station;
   window.session_page().Select("P01", false);
   LocalDeviceOverDds(window, domain.id());
-  // Set-up values other than the defaults, so that what is shown is what was sent back.
+  // Set-up values other than the defaults, so that what is shown is what was sent back. This
+  // shoulder reaches |x| <= 0.487 m: the default limits (+-0.5 m) do not fit it, these do; the
+  // device takes the pair together, never the shoulder against the old limits.
   Find<QDoubleSpinBox>(window, "session_arm_mass")->setValue(2.5);
   Find<QDoubleSpinBox>(window, "session_inertia")->setValue(1.5);
-  Type(window, "session_shoulder", "0,-0.25,0");
+  Type(window, "session_shoulder", "0,-0.35,0");
   Type(window, "session_limits", "-0.4,0.45");
   Find<QCheckBox>(window, "session_unattended")->setChecked(true);
   Click(window, "session_start");
@@ -135,7 +124,7 @@ TEST(SessionPage, ASessionOverDdsWithALocalDeviceShowsTheSetUpTheDeviceAcknowled
   const QString shown = Text(window, "live_acknowledged");
   EXPECT_EQ(shown.toStdString(), AcknowledgedSetupText(acknowledged));
   EXPECT_TRUE(shown.contains("arm mass 2.5 kg, inertia 1.5 kg")) << shown.toStdString();
-  EXPECT_TRUE(shown.contains("shoulder (0, -0.25, 0) m, limits -0.4 .. 0.45 m"))
+  EXPECT_TRUE(shown.contains("shoulder (0, -0.35, 0) m, limits -0.4 .. 0.45 m"))
       << shown.toStdString();
 
   int complete = 0;
@@ -150,12 +139,10 @@ TEST(SessionPage, ASessionOverDdsWithALocalDeviceShowsTheSetUpTheDeviceAcknowled
 TEST(SessionPageFaults,
      ADeviceKilledMidTrialIsShownAsTheCommandLineReportsItAndNothingStoredIsLost) {
   const hsc::test::DomainLease domain;
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window(Options(station.db), answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({"P01"}, Options());
+  StationWindow& window = opened.window;
+  const app::test::Station& station = opened.station;
+  Answers& answers = opened.answers;
   window.session_page().Select("P01", false);
   LocalDeviceOverDds(window, domain.id());
   // At the console's keys (a scripted session would end itself on the loss): Space for each
@@ -226,19 +213,11 @@ TEST(SessionPageFaults,
 // the form reaches the device and each stored trial's parameters, and the handle follows the
 // pointer (held right of the centre, the cart is stored right of it).
 TEST(SessionPage, AParticipantsMouseOverTheParticipantWindowMovesTheArmAndIsStoredWithEachTrial) {
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window(Options(station.db), answers.Dialogs());
-  window.show();
-  window.session_page().Select("P01", false);
-  Choose(window, "session_device", "inprocess");
-  Choose(window, "session_clock", "lockstep");
-  Find<QComboBox>(window, "session_arm")->setCurrentText("mouse");
-  Find<QCheckBox>(window, "session_unattended")->setChecked(true);
-  Click(window, "session_start");
-  ASSERT_TRUE(window.session_page().running()) << Text(window, "session_error").toStdString();
+  test::StationOnATempDatabase opened({"P01"}, Options());
+  StationWindow& window = opened.window;
+  const app::test::Station& station = opened.station;
+  ASSERT_TRUE(test::BeginWithAPersonAtTheHandle(window, "mouse", "lockstep"))
+      << Text(window, "session_error").toStdString();
   ParticipantWindow& participant = window.session_page().participant_window();
   ASSERT_TRUE(WaitFor([&] { return !participant.frame().isNull(); }));
   // Three quarters of the way across the window, at mid height: right of the track's centre.
@@ -271,6 +250,55 @@ TEST(SessionPage, AParticipantsMouseOverTheParticipantWindowMovesTheArmAndIsStor
   for (const storage::SampleRecord& sample : samples) right_of_centre += sample.x_c_m > 0 ? 1 : 0;
   EXPECT_GT(right_of_centre, static_cast<int>(samples.size()) / 2)
       << "of " << samples.size() << " samples, the last at x_c " << samples.back().x_c_m;
+}
+
+// A participant's gamepad (`--arm gamepad`), chosen on the form: SDL's virtual pad, its stick
+// held right once the first trial runs (not before: the set-up's zeroing would take the push for
+// the sensor's offset), drives the simulated arm; every trial stores the pad as its participant,
+// and the last trial's every tick the pad's push to the right.
+TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
+  ui::test::VirtualPad pad;
+  test::StationOnATempDatabase opened({"P01"}, Options());
+  StationWindow& window = opened.window;
+  ASSERT_TRUE(test::BeginWithAPersonAtTheHandle(window, "gamepad", "lockstep"))
+      << Text(window, "session_error").toStdString();
+  ASSERT_TRUE(WaitFor([&] { return Text(window, "live_state") == "TRIAL RUNNING"; }))
+      << Text(window, "session_error").toStdString();
+  constexpr Sint16 kStick = 16384;  // half way to the right
+  pad.SetLeftX(kStick);
+  EXPECT_TRUE(
+      WaitFor([&] { return Text(window, "live_device").contains("Input: gamepad (12 N)"); }, 10000))
+      << Text(window, "live_device").toStdString();
+  ASSERT_TRUE(WaitFor([&] { return !window.session_page().running(); }));
+  EXPECT_TRUE(Text(window, "session_error").isEmpty())
+      << Text(window, "session_error").toStdString();
+
+  const auto sessions = SessionsOf(opened.station.db, "P01");
+  ASSERT_EQ(sessions.size(), 1u);
+  EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
+  const auto trials = TrialsOf(opened.station.db, sessions[0].id);
+  ASSERT_EQ(trials.size(), 9u);
+  const std::optional<device::HumanInputParams> gamepad = ParseArm("gamepad");
+  ASSERT_TRUE(gamepad);
+  for (const storage::TrialRecord& t : trials) {
+    const nlohmann::json parameters = nlohmann::json::parse(t.parameters_json);
+    EXPECT_EQ(parameters.at("device").at("participant_model"), device::HumanInputSpec(*gamepad));
+  }
+  // The pad's push, by the spec's own arithmetic: past the 0.1 dead zone, scaled to 12 N at
+  // full deflection.
+  const double axis = kStick / 32767.0;
+  const double expected_n = (axis - gamepad->dead_zone) / (1.0 - gamepad->dead_zone) * 12.0;
+  storage::Database db = OpenStation(opened.station.db, "test");
+  const std::vector<storage::SampleRecord> samples = db.LoadSamples(trials.back().id);
+  ASSERT_EQ(samples.size(), 1800u);
+  int pushed = 0;
+  for (const storage::SampleRecord& sample : samples) {
+    // Within five times the simulated sensor's noise (sigma 0.05 N).
+    pushed += std::abs(sample.handle_force_n - expected_n) < 0.25 && sample.u_user_m_s2 > 0 ? 1 : 0;
+  }
+  EXPECT_GT(pushed, 0.95 * static_cast<double>(samples.size()))
+      << "of " << samples.size() << " ticks; the first " << samples.front().handle_force_n
+      << " N, expected " << expected_n << " N";
 }
 
 // A station database of the demo study with P01 enrolled, in `dir`.

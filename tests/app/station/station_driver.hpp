@@ -16,10 +16,15 @@
 #include <QTest>
 #include <deque>
 #include <functional>
+#include <sstream>
 #include <string>
 #include <vector>
 
+#include "hsc/app/cli/station.hpp"
+#include "hsc/app/cli/station_commands.hpp"
 #include "hsc/app/station/station_window.hpp"
+#include "hsc/storage/database.hpp"
+#include "hsc/tests/app/cli/station_fixture.hpp"
 
 namespace hsc::app::station::test {
 
@@ -46,6 +51,49 @@ struct Answers {
     return d;
   }
 };
+
+/// The opening the station's tests share: a temporary station database of the demo study (or
+/// of `protocol`), the participants `enrolled` enrolled as `hsc enroll` enrols them, the test's
+/// answers to the station's questions, and the station's window on that database (`options`
+/// with the database's path), shown.
+struct StationOnATempDatabase {
+  explicit StationOnATempDatabase(const std::vector<std::string>& enrolled = {},
+                                  StationOptions options = {"", "therapist", "", {}},
+                                  const std::string& protocol = app::test::DemoProtocol())
+      : station(2, protocol),
+        window(WithDatabase(std::move(options), station.db, enrolled), answers.Dialogs()) {
+    window.show();
+  }
+
+  app::test::Station station;
+  Answers answers;
+  StationWindow window;
+
+ private:
+  StationOptions WithDatabase(StationOptions options, const std::string& db,
+                              const std::vector<std::string>& enrolled) {
+    options.db_path = db;
+    std::ostringstream out;
+    for (const std::string& code : enrolled) RunEnroll(station.Candidate(code), out);
+    return options;
+  }
+};
+
+/// The sessions of participant `code` as stored, oldest first (none for an unknown code).
+inline std::vector<storage::SessionRecord> SessionsOf(const std::string& db_path,
+                                                      const std::string& code) {
+  storage::Database db = OpenStation(db_path, "test");
+  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, code);
+  if (!p) return {};
+  return db.ListSessions(p->id);
+}
+
+/// The trials of a stored session, in the order they ran.
+inline std::vector<storage::TrialRecord> TrialsOf(const std::string& db_path,
+                                                  std::int64_t session_id) {
+  storage::Database db = OpenStation(db_path, "test");
+  return db.ListTrialsOfSession(session_id);
+}
 
 template <typename T>
 T* Find(QWidget& window, const char* name) {
@@ -95,6 +143,21 @@ inline void SimulatedLockstep(QWidget& window, const QString& model) {
   Choose(window, "session_device", "inprocess");
   Choose(window, "session_clock", "lockstep");
   Type(window, "session_participant_model", model);
+}
+
+/// Begins P01's session scripted on the simulated arm in this program, in `clock` ("lockstep"
+/// or "realtime"), with a person at the handle (`arm`: "mouse", "gamepad", with parameters as
+/// the option's). True when it runs; false with the form's error.
+inline bool BeginWithAPersonAtTheHandle(StationWindow& window, const QString& arm,
+                                        const QString& clock) {
+  window.tabs().setCurrentWidget(&window.session_page());
+  window.session_page().Select("P01", false);
+  Choose(window, "session_device", "inprocess");
+  Choose(window, "session_clock", clock);
+  Find<QComboBox>(window, "session_arm")->setCurrentText(arm);
+  Find<QCheckBox>(window, "session_unattended")->setChecked(true);
+  Click(window, "session_start");
+  return window.session_page().running();
 }
 
 /// Runs the session as an operator at the console does: Space when the live view waits for

@@ -62,10 +62,10 @@ void EnrolOnTheForm(StationWindow& window, const QString& code, int age) {
 }
 
 TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
-  Station station;
-  Answers answers;
-  StationWindow window({station.db, "therapist", "station-1", {}}, answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({}, {"", "therapist", "station-1", {}});
+  Answers& answers = opened.answers;
+  const Station& station = opened.station;
+  StationWindow& window = opened.window;
 
   // Enrolment: a 60-year-old is refused with the command line's words; then two are enrolled
   // and their group shown only once saved.
@@ -168,12 +168,10 @@ TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
 }
 
 TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({"P01"});
+  const Station& station = opened.station;
+  Answers& answers = opened.answers;
+  StationWindow& window = opened.window;
   window.activateWindow();
   window.tabs().setCurrentWidget(&window.session_page());
   window.session_page().Select("P01", false);
@@ -225,12 +223,10 @@ TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
 }
 
 TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConsolesKeys) {
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({"P01"});
+  const Station& station = opened.station;
+  Answers& answers = opened.answers;
+  StationWindow& window = opened.window;
   window.tabs().setCurrentWidget(&window.session_page());
   window.session_page().Select("P01", false);
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
@@ -303,11 +299,10 @@ TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConso
 }
 
 TEST(StationWindow, SetUpValuesOutOfRangeAreShownInTheCommandLinesWordsAndNothingRuns) {
-  Station station;
+  test::StationOnATempDatabase opened({"P01"});
+  const Station& station = opened.station;
+  StationWindow& window = opened.window;
   std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
   window.session_page().Select("P01", false);
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");
   Find<QDoubleSpinBox>(window, "session_arm_mass")->setValue(-1.0);
@@ -443,10 +438,9 @@ std::vector<std::pair<QKeySequence, QString>> VisibleMnemonics(StationWindow& wi
 }
 
 TEST(StationWindow, EveryActionIsReachableByKeyboardInASaneTabOrder) {
-  Station station;
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened;
+  const Station& station = opened.station;
+  StationWindow& window = opened.window;
   QApplication::setActiveWindow(&window);
   ASSERT_TRUE(QTest::qWaitForWindowActive(&window));
 
@@ -561,13 +555,10 @@ TEST(StationWindow, EveryActionIsReachableByKeyboardInASaneTabOrder) {
 }
 
 TEST(StationWindow, WithdrawOnTodayAsksForAReasonConfirmsAndIsAuditedAsFromTheCommandLine) {
-  Station station;
-  std::ostringstream out;
-  RunEnroll(station.Candidate("P01"), out);
-  RunEnroll(station.Candidate("P02"), out);
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
-  window.show();
+  test::StationOnATempDatabase opened({"P01", "P02"});
+  const Station& station = opened.station;
+  Answers& answers = opened.answers;
+  StationWindow& window = opened.window;
   window.tabs().setCurrentIndex(0);
   window.Refresh();
   auto* table = Find<QTableWidget>(window, "today_table");
@@ -617,10 +608,31 @@ TEST(StationWindow, WithdrawOnTodayAsksForAReasonConfirmsAndIsAuditedAsFromTheCo
   EXPECT_EQ(audited, 1);
 }
 
+// At a site (`hsc station --site DIR`) the station's site folder gives the DDS domain and the
+// DDS Security profile and the robot PC runs the device: the form shows the folder and turns off
+// the fields it replaces, as the command line's options exclude them.
+TEST(StationWindow, AtASiteTheSiteFolderIsShownAndTheFieldsItReplacesAreOff) {
+  SessionRunOptions device;
+  device.site = "/etc/hsc/site/station";
+  test::StationOnATempDatabase at_site({}, {"", "therapist", "", device});
+  StationWindow& window = at_site.window;
+  EXPECT_EQ(Text(window, "session_site"), "/etc/hsc/site/station");
+  for (const char* replaced : {"session_spawn_device", "session_domain", "session_profile"}) {
+    EXPECT_FALSE(Find<QWidget>(window, replaced)->isEnabled()) << replaced;
+  }
+  const SessionRunOptions run = window.session_page().OptionsFromFields();
+  EXPECT_EQ(run.site, "/etc/hsc/site/station") << "every session runs with it";
+  EXPECT_FALSE(run.spawn_device);
+  // Without a site: no such line, and the fields are the operator's.
+  test::StationOnATempDatabase plain;
+  EXPECT_EQ(plain.window.findChild<QLabel*>("session_site"), nullptr);
+  EXPECT_TRUE(Find<QWidget>(plain.window, "session_domain")->isEnabled());
+}
+
 TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
-  Station station;
-  Answers answers;
-  StationWindow window({station.db, "therapist", "", {}}, answers.Dialogs());
+  test::StationOnATempDatabase opened;
+  const Station& station = opened.station;
+  StationWindow& window = opened.window;
   std::string expected;
   {
     storage::Database held = OpenStation(station.db, "another hsc");
