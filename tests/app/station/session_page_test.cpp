@@ -30,6 +30,7 @@
 #include "hsc/tests/support/dds_domain.hpp"
 #include "hsc/tests/support/dds_test_profile.hpp"
 #include "hsc/tests/support/small_file_system.hpp"
+#include "hsc/tests/support/temp_dir.hpp"
 #include "hsc/tests/ui/virtual_pad.hpp"
 
 namespace hsc::app::station {
@@ -255,12 +256,16 @@ TEST(SessionPage, AParticipantsMouseOverTheParticipantWindowMovesTheArmAndIsStor
 // A participant's gamepad (`--arm gamepad`), chosen on the form: SDL's virtual pad, its stick
 // held right once the first trial runs (not before: the set-up's zeroing would take the push for
 // the sensor's offset), drives the simulated arm; every trial stores the pad as its participant,
-// and the last trial's every tick the pad's push to the right.
+// and the last trial's every tick the pad's push to the right. In real time (a short protocol), so
+// that the last trial starts well after the window saw the first (a lockstep session outruns the
+// window on a loaded machine).
 TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
   ui::test::VirtualPad pad;
-  test::StationOnATempDatabase opened({"P01"}, Options());
+  const hsc::test::TempDir protocol_dir("hsc-station-pad");
+  test::StationOnATempDatabase opened({"P01"}, Options(),
+                                      app::test::ShortDemoProtocol(protocol_dir.path(), 3.0));
   StationWindow& window = opened.window;
-  ASSERT_TRUE(test::BeginWithAPersonAtTheHandle(window, "gamepad", "lockstep"))
+  ASSERT_TRUE(test::BeginWithAPersonAtTheHandle(window, "gamepad", "realtime"))
       << Text(window, "session_error").toStdString();
   ASSERT_TRUE(WaitFor([&] { return Text(window, "live_state") == "TRIAL RUNNING"; }))
       << Text(window, "session_error").toStdString();
@@ -277,7 +282,7 @@ TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
   const auto trials = TrialsOf(opened.station.db, sessions[0].id);
-  ASSERT_EQ(trials.size(), 9u);
+  ASSERT_EQ(trials.size(), 3u);
   const std::optional<device::HumanInputParams> gamepad = ParseArm("gamepad");
   ASSERT_TRUE(gamepad);
   for (const storage::TrialRecord& t : trials) {
@@ -290,7 +295,7 @@ TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
   const double expected_n = (axis - gamepad->dead_zone) / (1.0 - gamepad->dead_zone) * 12.0;
   storage::Database db = OpenStation(opened.station.db, "test");
   const std::vector<storage::SampleRecord> samples = db.LoadSamples(trials.back().id);
-  ASSERT_EQ(samples.size(), 1800u);
+  ASSERT_GT(samples.size(), 120u) << "3 s at 60 Hz, less what a loaded machine misses";
   int pushed = 0;
   for (const storage::SampleRecord& sample : samples) {
     // Within five times the simulated sensor's noise (sigma 0.05 N).
