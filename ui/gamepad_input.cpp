@@ -64,6 +64,9 @@ GamepadInput::~GamepadInput() {
   if (controller_ != nullptr)
     SDL_GameControllerClose(static_cast<SDL_GameController*>(controller_));
   SDL_QuitSubSystem(SDL_INIT_GAMECONTROLLER);
+  // SDL keeps per-thread state for the thread that polled (the station's session thread ends
+  // with its session): freed here, on that thread.
+  SDL_TLSCleanup();
 }
 
 GamepadReading GamepadInput::Poll() {
