@@ -5,6 +5,17 @@
 #include <limits>
 #include <numbers>
 
+// The lane loops are compiled twice, for SSE2 and for AVX2, and the processor's own is chosen
+// when the program loads (GCC's function multiversioning): four lanes fill one AVX2 register
+// instead of two SSE2 ones. Both do the same IEEE operations in the same order (no FMA: the
+// library is built with -ffp-contract=off), so the same bits; the lane tests compare them with
+// the one-at-a-time functions with ==.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define HSC_LANES_TARGETS __attribute__((target_clones("avx2", "default")))
+#else
+#define HSC_LANES_TARGETS
+#endif
+
 namespace hsc::core {
 namespace {
 
@@ -328,9 +339,10 @@ bool SimulateHorizon(const CartPendulumParams& model, const CostParams& cost, do
   return accumulated < cost_limit;
 }
 
-int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, double r_control,
-                       const Horizon& nominal, std::span<const CandidateSchedule> candidates,
-                       double cost_limit, std::span<Horizon* const> out) {
+HSC_LANES_TARGETS int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost,
+                                         double r_control, const Horizon& nominal,
+                                         std::span<const CandidateSchedule> candidates,
+                                         double cost_limit, std::span<Horizon* const> out) {
   using L = Lanes<kCandidateLanes>;
   const Coefficients k = CoefficientsOf(model);
   const double h = nominal.step_s;
@@ -411,8 +423,9 @@ int SimulateCandidates(const CartPendulumParams& model, const CostParams& cost, 
 namespace {
 
 template <int N>
-void SimulateHorizonsIn(const CartPendulumParams& model, const CostParams& cost,
-                        std::span<const double> r_control, std::span<Horizon* const> horizons) {
+HSC_LANES_TARGETS void SimulateHorizonsIn(const CartPendulumParams& model, const CostParams& cost,
+                                          std::span<const double> r_control,
+                                          std::span<Horizon* const> horizons) {
   const int count = static_cast<int>(horizons.size());
   const Coefficients k = CoefficientsOf(model);
   const double h = horizons[0]->step_s;
@@ -522,9 +535,9 @@ void ComputeAdjoint(const CartPendulumParams& model, const CostParams& cost, con
 namespace {
 
 template <int N>
-void ComputeAdjointsIn(const CartPendulumParams& model, const CostParams& cost,
-                       std::span<const Horizon* const> horizons,
-                       std::span<const std::span<State>> rho) {
+HSC_LANES_TARGETS void ComputeAdjointsIn(const CartPendulumParams& model, const CostParams& cost,
+                                         std::span<const Horizon* const> horizons,
+                                         std::span<const std::span<State>> rho) {
   const int count = static_cast<int>(horizons.size());
   const Coefficients k = CoefficientsOf(model);
   const double h = horizons[0]->step_s;

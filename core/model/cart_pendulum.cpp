@@ -73,11 +73,42 @@ void DynamicsJacobians(const CartPendulumParams& params, const State& x, double 
   (*b)[kCartVel] = 1.0;
 }
 
+namespace {
+
+// Dynamics with the parameters' quotients taken once: the same operations on the same values,
+// so the same bits.
+struct DynamicsOf {
+  explicit DynamicsOf(const CartPendulumParams& params)
+      : g_over_l(params.gravity_mps2 / params.length_m),
+        viscous(params.damping / (params.mass_kg * params.length_m * params.length_m)),
+        length_m(params.length_m),
+        paper(params.coupling == Coupling::kPaper) {}
+
+  State operator()(const State& x, double u) const {
+    const double c = std::cos(x[kTheta]);
+    const double coupling = paper ? u * c : -u * c / length_m;
+    State f;
+    f[kTheta] = x[kThetaDot];
+    f[kThetaDot] = g_over_l * std::sin(x[kTheta]) + coupling - viscous * x[kThetaDot];
+    f[kCartPos] = x[kCartVel];
+    f[kCartVel] = u;
+    return f;
+  }
+
+  double g_over_l;
+  double viscous;
+  double length_m;
+  bool paper;
+};
+
+}  // namespace
+
 State Rk4Step(const CartPendulumParams& params, const State& x, double u, double dt_s) {
-  const State k1 = Dynamics(params, x, u);
-  const State k2 = Dynamics(params, x + 0.5 * dt_s * k1, u);
-  const State k3 = Dynamics(params, x + 0.5 * dt_s * k2, u);
-  const State k4 = Dynamics(params, x + dt_s * k3, u);
+  const DynamicsOf dynamics(params);
+  const State k1 = dynamics(x, u);
+  const State k2 = dynamics(x + 0.5 * dt_s * k1, u);
+  const State k3 = dynamics(x + 0.5 * dt_s * k2, u);
+  const State k4 = dynamics(x + dt_s * k3, u);
   State next = x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   next[kTheta] = WrapAngle(next[kTheta]);
   return next;

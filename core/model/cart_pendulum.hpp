@@ -49,11 +49,26 @@ struct CartPendulumParams {
 void Validate(const CartPendulumParams& params);
 
 /// Wraps an angle to (−π, π]. Inline: the horizon integrators call it at every node.
+///
+/// The value is that of fmod(θ + π, 2π), moved into (0, 2π], minus π. Within two turns of the
+/// interval fmod's exact remainder is a ± 2π, which the subtraction gives exactly (Sterbenz:
+/// |a| is within a factor two of 2π), so those angles (the unwrapped horizons') skip the call
+/// with the same bits.
 inline double WrapAngle(double angle_rad) {
   constexpr double kPi = std::numbers::pi;
   constexpr double kTwoPi = 2.0 * std::numbers::pi;
   if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
-  double wrapped = std::fmod(angle_rad + kPi, kTwoPi);
+  const double a = angle_rad + kPi;
+  double wrapped;
+  if (a >= kTwoPi && a <= 2.0 * kTwoPi) {
+    wrapped = a - kTwoPi;
+  } else if (a > -kTwoPi && a <= 0.0) {
+    wrapped = a;
+  } else if (a > -2.0 * kTwoPi && a <= -kTwoPi) {
+    wrapped = a + kTwoPi;
+  } else {
+    wrapped = std::fmod(a, kTwoPi);
+  }
   if (wrapped <= 0.0) wrapped += kTwoPi;
   return wrapped - kPi;
 }

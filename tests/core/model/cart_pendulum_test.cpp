@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <vector>
 
 namespace hsc::core {
 namespace {
@@ -51,6 +52,41 @@ TEST(WrapAngle, MapsIntoHalfOpenIntervalMinusPiToPi) {
   EXPECT_NEAR(WrapAngle(2.0 * kPi + 0.25), 0.25, 1e-12);
   EXPECT_NEAR(WrapAngle(-2.0 * kPi - 0.25), -0.25, 1e-12);
   EXPECT_NEAR(WrapAngle(7.5), 7.5 - 2.0 * kPi, 1e-12);
+}
+
+// The definition: fmod(θ + π, 2π) moved into (0, 2π], minus π.
+double WrapAngleByFmod(double angle_rad) {
+  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
+  double wrapped = std::fmod(angle_rad + kPi, 2.0 * kPi);
+  if (wrapped <= 0.0) wrapped += 2.0 * kPi;
+  return wrapped - kPi;
+}
+
+TEST(WrapAngle, GivesTheFmodDefinitionsBitsWithinAndBeyondTwoTurns) {
+  std::vector<double> angles;
+  for (int turns = -6; turns <= 6; ++turns) {
+    for (const double base : {-kPi, kPi, 0.0, 0.5 * kPi}) {
+      const double edge = base + turns * 2.0 * kPi;
+      double below = edge;
+      double above = edge;
+      for (int ulp = 0; ulp < 4; ++ulp) {
+        angles.push_back(below);
+        angles.push_back(above);
+        below = std::nextafter(below, -1e9);
+        above = std::nextafter(above, 1e9);
+      }
+    }
+  }
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> any(-40.0, 40.0);
+  for (int i = 0; i < 200000; ++i) angles.push_back(any(rng));
+  for (const double a : angles) {
+    const double wrapped = WrapAngle(a);
+    const double expected = WrapAngleByFmod(a);
+    EXPECT_EQ(std::signbit(wrapped), std::signbit(expected)) << a;
+    ASSERT_EQ(wrapped, expected) << std::hexfloat << a;
+  }
+  EXPECT_TRUE(std::isnan(WrapAngle(std::nan(""))));
 }
 
 TEST(Dynamics, MatchesPaperEquationFourTermByTerm) {
@@ -128,6 +164,27 @@ TEST(Rk4Step, ConvergesAtFourthOrderOnTheFreePendulum) {
   // Halving the step shrinks the error by about 2⁴ = 16.
   EXPECT_GT(coarse / fine, 12.0);
   EXPECT_LT(coarse / fine, 20.0);
+}
+
+TEST(Rk4Step, IsTheClassicalSchemeOnDynamicsBitForBit) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> any(-4.0, 4.0);
+  for (const Coupling coupling : {Coupling::kPaper, Coupling::kPhysical}) {
+    const CartPendulumParams params = ParamsWith(coupling);
+    for (int i = 0; i < 2000; ++i) {
+      const State x(any(rng), any(rng), any(rng), any(rng));
+      const double u = 5.0 * any(rng);
+      const double dt = 1e-3;
+      const State k1 = Dynamics(params, x, u);
+      const State k2 = Dynamics(params, x + 0.5 * dt * k1, u);
+      const State k3 = Dynamics(params, x + 0.5 * dt * k2, u);
+      const State k4 = Dynamics(params, x + dt * k3, u);
+      State expected = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+      expected[kTheta] = WrapAngle(expected[kTheta]);
+      const State next = Rk4Step(params, x, u, dt);
+      for (int c = 0; c < 4; ++c) ASSERT_EQ(next[c], expected[c]) << i << " component " << c;
+    }
+  }
 }
 
 TEST(Rk4Step, CartIntegratesConstantAccelerationExactly) {
