@@ -161,7 +161,7 @@ void DeviceLoop::SetRealTimeGrant(const RealTimeGrant& grant) {
 void DeviceLoop::RunTicks(int n) {
   for (int i = 0; i < n; ++i) {
     clock_.SleepUntilNs(next_deadline_ns_);
-    Step(next_deadline_ns_);
+    Step(next_deadline_ns_, i + 1 == n);
   }
 }
 

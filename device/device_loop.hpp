@@ -133,10 +133,13 @@ class DeviceLoop {
   /// One tick: controls and commands, arm read, sensor check, supervisor, admittance or
   /// re-homing or hold, velocity command, sample, status. `deadline_ns` is when the tick was
   /// due on `clock` (the period error is now − deadline). Never allocates, locks, logs,
-  /// throws or does I/O.
-  void Step(std::int64_t deadline_ns);
+  /// throws or does I/O. `publish_status` false leaves the status as the previous tick
+  /// published it (RunTicks: nobody reads it between ticks).
+  void Step(std::int64_t deadline_ns, bool publish_status = true);
 
-  /// Runs n ticks on the simulated clock (sleeping to each deadline): lockstep and tests.
+  /// Runs n ticks on the simulated clock (sleeping to each deadline): lockstep and tests. The
+  /// status is published once, after the last tick: the caller is the only one stepping the
+  /// loop, and another thread reading the status (DDS, a console) reads the newest anyway.
   void RunTicks(int n);
 
   // --- inspection (loop thread, or host thread in lockstep) -------------------------------

@@ -26,7 +26,7 @@ double Norm(const Vec3& v) {
 
 }  // namespace
 
-void DeviceLoop::Step(std::int64_t deadline_ns) {
+void DeviceLoop::Step(std::int64_t deadline_ns, bool publish_status) {
   std::uint32_t faults = kFaultNone;
   // Period error: how late this tick started.
   const double error_s = static_cast<double>(clock_.NowNs() - deadline_ns) * 1e-9;
@@ -116,7 +116,12 @@ void DeviceLoop::Step(std::int64_t deadline_ns) {
   arm_.CommandVelocity(command);
 
   EmitSample(reading.position_m, force, faults);
-  PublishStatus();
+  if (publish_status) {
+    PublishStatus();
+  } else {
+    // The quantiles count ticks: the next publication refreshes them when they are due.
+    --stats_refresh_countdown_;
+  }
 }
 
 void DeviceLoop::UpdateModel(const Vec3& force_n) {
