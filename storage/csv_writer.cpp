@@ -28,27 +28,39 @@ std::string ShortestDouble(double value) {
   return std::string(buffer, result.ptr);
 }
 
+namespace {
+
+constexpr std::size_t kBlockBytes = std::size_t{1} << 16;
+
+}  // namespace
+
 CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::string>& header)
-    : path_(path), buffer_(1 << 16), columns_(header.size()) {
-  out_.rdbuf()->pubsetbuf(buffer_.data(), static_cast<std::streamsize>(buffer_.size()));
+    : path_(path), columns_(header.size()) {
+  pending_.reserve(kBlockBytes + 1024);
   out_.open(path, std::ios::binary | std::ios::trunc);
   if (!out_) throw StorageError("cannot create export file " + path.string());
   for (const std::string& name : header) Text(name);
   EndRow();
 }
 
+void CsvWriter::Append(std::string_view text) { pending_.append(text); }
+
+void CsvWriter::Flush() {
+  out_.write(pending_.data(), static_cast<std::streamsize>(pending_.size()));
+  pending_.clear();
+}
+
 void CsvWriter::Separator() {
-  if (field_ > 0) out_.put(',');
+  if (field_ > 0) pending_.push_back(',');
   ++field_;
 }
 
 CsvWriter& CsvWriter::Text(std::string_view text) {
   Separator();
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) {
-    out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+    Append(text);
   } else {
-    const std::string quoted = CsvField(text);
-    out_.write(quoted.data(), static_cast<std::streamsize>(quoted.size()));
+    Append(CsvField(text));
   }
   return *this;
 }
@@ -56,13 +68,12 @@ CsvWriter& CsvWriter::Text(std::string_view text) {
 CsvWriter& CsvWriter::Number(double value) {
   Separator();
   if (!std::isfinite(value)) {
-    const std::string text = ShortestDouble(value);
-    out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+    Append(ShortestDouble(value));
     return *this;
   }
   char buffer[32];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out_.write(buffer, result.ptr - buffer);
+  Append(std::string_view(buffer, static_cast<std::size_t>(result.ptr - buffer)));
   return *this;
 }
 
@@ -74,7 +85,7 @@ CsvWriter& CsvWriter::Integer(std::int64_t value) {
   Separator();
   char buffer[24];
   const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-  out_.write(buffer, result.ptr - buffer);
+  Append(std::string_view(buffer, static_cast<std::size_t>(result.ptr - buffer)));
   return *this;
 }
 
@@ -93,11 +104,13 @@ void CsvWriter::EndRow() {
                  field_, columns_);
     std::abort();
   }
-  out_.write("\r\n", 2);
+  pending_.append("\r\n");
   field_ = 0;
+  if (pending_.size() >= kBlockBytes) Flush();
 }
 
 std::uintmax_t CsvWriter::Close() {
+  Flush();
   out_.close();
   if (out_.fail())
     throw StorageError("cannot write export file " + path_.string() + " (disk full?)");

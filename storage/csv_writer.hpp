@@ -12,7 +12,9 @@ namespace hsc::storage {
 
 /// Writes one RFC 4180 CSV file: CRLF line ends, fields quoted when they hold a comma, quote,
 /// CR or LF (quotes doubled), an empty field for a missing value. Numbers are written in the
-/// shortest form that reads back to the same double.
+/// shortest form that reads back to the same double. Rows are formatted into the writer's own
+/// buffer and written to the file in blocks of about 64 KiB (a stream call per field cost an
+/// export of a whole study about a tenth of its time).
 class CsvWriter {
  public:
   /// Creates (truncates) `path` and writes the header row.
@@ -34,10 +36,12 @@ class CsvWriter {
 
  private:
   void Separator();
+  void Append(std::string_view text);
+  void Flush();
 
   std::filesystem::path path_;
   std::ofstream out_;
-  std::vector<char> buffer_;
+  std::string pending_;  // formatted, not yet written
   std::size_t columns_ = 0;
   std::size_t field_ = 0;
 };

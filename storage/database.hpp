@@ -20,6 +20,28 @@ class Connection;
 class DatabaseLock;
 class TrialStore;
 
+/// Reads trials' samples on a connection of its own, so that another thread can read while the
+/// Database's own thread goes on: WAL lets readers run beside the writer, and the connection is
+/// `query_only`, so it can never write. Made by Database::OpenSampleReader; one thread at a time
+/// uses a reader. Each read sees what was committed when it began.
+class SampleReader {
+ public:
+  SampleReader(SampleReader&&) noexcept;
+  SampleReader& operator=(SampleReader&&) noexcept;
+  ~SampleReader();
+
+  /// As Database::LoadSamples.
+  std::vector<SampleRecord> LoadSamples(std::int64_t trial_id);
+  /// As Database::LoadDeviceSamples.
+  std::vector<core::DeviceSample> LoadDeviceSamples(std::int64_t trial_id);
+
+ private:
+  friend class Database;
+  explicit SampleReader(std::unique_ptr<Connection> connection);
+
+  std::unique_ptr<Connection> connection_;
+};
+
 /// How to open the clinic's database.
 struct OpenOptions {
   /// Name written into the lock file, shown to a second program ("in use by …").
@@ -146,6 +168,10 @@ class Database {
   /// The 1 kHz device samples of a trial in order, decoded: the stored members only, time_s
   /// since the trial's start (record_fields.hpp, kDeviceSampleFields).
   std::vector<core::DeviceSample> LoadDeviceSamples(std::int64_t trial_id);
+  /// Another, read-only connection to this file for reading samples on another thread (the
+  /// exports read trials on two threads).
+  /// @throws StorageError naming the file when SQLite cannot open it.
+  SampleReader OpenSampleReader() const;
 
   // --- audit log ----------------------------------------------------------------------------
 

@@ -239,12 +239,27 @@ std::vector<SampleRecord> Database::LoadSamples(std::int64_t trial_id) {
 }
 
 std::vector<core::DeviceSample> Database::LoadDeviceSamples(std::int64_t trial_id) {
-  std::vector<core::DeviceSample> samples;
-  for (const DeviceSampleChunk& chunk : ReadDeviceChunks(*connection_, trial_id)) {
-    const auto decoded = DecodeDeviceChunk(chunk);
-    samples.insert(samples.end(), decoded.begin(), decoded.end());
-  }
-  return samples;
+  return ReadDeviceSamples(*connection_, trial_id);
+}
+
+SampleReader Database::OpenSampleReader() const {
+  auto connection = std::make_unique<Connection>(path_, /*create=*/false);
+  connection->Exec("PRAGMA query_only = ON");
+  return SampleReader(std::move(connection));
+}
+
+SampleReader::SampleReader(std::unique_ptr<Connection> connection)
+    : connection_(std::move(connection)) {}
+SampleReader::SampleReader(SampleReader&&) noexcept = default;
+SampleReader& SampleReader::operator=(SampleReader&&) noexcept = default;
+SampleReader::~SampleReader() = default;
+
+std::vector<SampleRecord> SampleReader::LoadSamples(std::int64_t trial_id) {
+  return ReadSamples(*connection_, trial_id);
+}
+
+std::vector<core::DeviceSample> SampleReader::LoadDeviceSamples(std::int64_t trial_id) {
+  return ReadDeviceSamples(*connection_, trial_id);
 }
 
 }  // namespace hsc::storage

@@ -1,10 +1,14 @@
 #include "hsc/storage/exporter.hpp"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <fstream>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 
 #include "hsc/base/utc_time.hpp"
@@ -234,6 +238,72 @@ const std::vector<ColumnSpec>& DeviceSampleColumns() {
   return columns;
 }
 
+namespace {
+
+// One trial's sample (and device) files, and what writing them gave.
+struct TrialFiles {
+  const ParticipantRecord* participant = nullptr;
+  int session_number = 0;
+  TrialRecord trial;
+  std::string samples_file;
+  std::string device_file;  // empty: not exported
+  std::int64_t samples = 0;
+  std::int64_t device_samples = 0;
+  std::uintmax_t bytes = 0;
+  std::int64_t files = 0;
+};
+
+// Reads and writes every trial's files on two threads, each with its own read-only connection
+// (SampleReader), taking the trials in turn: reading a trial's rows is SQLite's work, formatting
+// and writing them about as much again, so on two cores the export takes half the time. The
+// files are the same whatever the order. The first error stops both threads and is rethrown.
+void WriteTrialFiles(const Database& database, const fs::path& directory,
+                     std::vector<TrialFiles>& trials) {
+  constexpr unsigned kThreads = 2;
+  std::atomic<std::size_t> next{0};
+  std::atomic<bool> failed{false};
+  std::mutex error_mutex;
+  std::exception_ptr error;
+  auto work = [&](SampleReader reader) {
+    try {
+      for (std::size_t i = next++; i < trials.size() && !failed; i = next++) {
+        TrialFiles& files = trials[i];
+        const std::vector<SampleRecord> samples = reader.LoadSamples(files.trial.id);
+        CsvWriter csv(directory / files.samples_file, Names(SampleColumns()));
+        for (const SampleRecord& x : samples) {
+          WriteFields(csv, kSampleFields, x);
+          csv.EndRow();
+        }
+        files.bytes += csv.Close();
+        ++files.files;
+        files.samples = static_cast<std::int64_t>(samples.size());
+        if (files.device_file.empty()) continue;
+        const std::vector<core::DeviceSample> device = reader.LoadDeviceSamples(files.trial.id);
+        CsvWriter device_csv(directory / files.device_file, Names(DeviceSampleColumns()));
+        for (const core::DeviceSample& d : device) {
+          WriteFields(device_csv, kDeviceSampleFields, d);
+          device_csv.EndRow();
+        }
+        files.bytes += device_csv.Close();
+        ++files.files;
+        files.device_samples = static_cast<std::int64_t>(device.size());
+      }
+    } catch (...) {
+      const std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<SampleReader> readers;  // all opened before any thread starts
+  for (unsigned t = 0; t < kThreads; ++t) readers.push_back(database.OpenSampleReader());
+  std::vector<std::thread> threads;
+  for (SampleReader& reader : readers) threads.emplace_back(work, std::move(reader));
+  for (std::thread& t : threads) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+}  // namespace
+
 ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::path& directory,
                           const ExportOptions& options) {
   std::optional<StudyRecord> study;
@@ -259,6 +329,7 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
   };
 
   const std::vector<ParticipantRecord> participants = database.ListParticipants(study_id);
+  std::vector<TrialFiles> trial_files;
   CsvWriter participants_csv(directory / "participants.csv", Names(ParticipantsColumns()));
   CsvWriter sessions_csv(directory / "sessions.csv", Names(SessionsColumns()));
   CsvWriter trials_csv(directory / "trials.csv", Names(TrialsColumns()));
@@ -305,64 +376,56 @@ ExportSummary ExportStudy(Database& database, std::int64_t study_id, const fs::p
         throw StorageError("cannot create export directory " + (directory / session_dir).string() +
                            ": " + error.message());
       }
-      for (const TrialRecord& t : database.ListTrialsOfSession(s.id)) {
+      for (TrialRecord& t : database.ListTrialsOfSession(s.id)) {
         std::string stem =
             session_dir + "/sub-" + p.code + "_ses-" + std::to_string(s.session_number);
         if (run > 1) stem += "_run-" + std::to_string(run);
         stem += "_set-" + std::to_string(t.set_number) + "_trial-" +
                 std::to_string(t.trial_number) + "_att-" + std::to_string(t.attempt);
-        const std::string samples_file = stem + "_samples.csv";
-        const std::vector<SampleRecord> samples = database.LoadSamples(t.id);
-        {
-          CsvWriter csv(directory / samples_file, Names(SampleColumns()));
-          for (const SampleRecord& x : samples) {
-            WriteFields(csv, kSampleFields, x);
-            csv.EndRow();
-          }
-          close(csv);
-        }
-        summary.samples += static_cast<std::int64_t>(samples.size());
-        std::string device_file;
-        if (options.device_samples) {
-          device_file = stem + "_device.csv";
-          const std::vector<core::DeviceSample> device = database.LoadDeviceSamples(t.id);
-          CsvWriter csv(directory / device_file, Names(DeviceSampleColumns()));
-          for (const core::DeviceSample& d : device) {
-            WriteFields(csv, kDeviceSampleFields, d);
-            csv.EndRow();
-          }
-          close(csv);
-          summary.device_samples += static_cast<std::int64_t>(device.size());
-        }
-        for (const TrialsColumn& c : TrialsLayout()) {
-          switch (c.extra) {
-            case TrialsExtra::kField:
-              WriteField(trials_csv, *c.field, t);
-              break;
-            case TrialsExtra::kParticipant:
-              trials_csv.Text(p.code);
-              break;
-            case TrialsExtra::kGroup:
-              trials_csv.Text(p.group_code);
-              break;
-            case TrialsExtra::kSession:
-              trials_csv.Integer(s.session_number);
-              break;
-            case TrialsExtra::kSamples:
-              trials_csv.Integer(static_cast<std::int64_t>(samples.size()));
-              break;
-            case TrialsExtra::kSamplesFile:
-              trials_csv.Text(samples_file);
-              break;
-            case TrialsExtra::kDeviceFile:
-              trials_csv.Text(device_file);
-              break;
-          }
-        }
-        trials_csv.EndRow();
-        ++summary.trials;
+        TrialFiles& files = trial_files.emplace_back();
+        files.participant = &p;
+        files.session_number = s.session_number;
+        files.trial = std::move(t);
+        files.samples_file = stem + "_samples.csv";
+        if (options.device_samples) files.device_file = stem + "_device.csv";
       }
     }
+  }
+  WriteTrialFiles(database, directory, trial_files);
+  for (const TrialFiles& files : trial_files) {
+    const ParticipantRecord& p = *files.participant;
+    const TrialRecord& t = files.trial;
+    summary.samples += files.samples;
+    summary.device_samples += files.device_samples;
+    summary.bytes += files.bytes;
+    summary.files += files.files;
+    for (const TrialsColumn& c : TrialsLayout()) {
+      switch (c.extra) {
+        case TrialsExtra::kField:
+          WriteField(trials_csv, *c.field, t);
+          break;
+        case TrialsExtra::kParticipant:
+          trials_csv.Text(p.code);
+          break;
+        case TrialsExtra::kGroup:
+          trials_csv.Text(p.group_code);
+          break;
+        case TrialsExtra::kSession:
+          trials_csv.Integer(files.session_number);
+          break;
+        case TrialsExtra::kSamples:
+          trials_csv.Integer(files.samples);
+          break;
+        case TrialsExtra::kSamplesFile:
+          trials_csv.Text(files.samples_file);
+          break;
+        case TrialsExtra::kDeviceFile:
+          trials_csv.Text(files.device_file);
+          break;
+      }
+    }
+    trials_csv.EndRow();
+    ++summary.trials;
   }
   close(participants_csv);
   close(sessions_csv);

@@ -183,4 +183,13 @@ std::vector<DeviceSampleChunk> ReadDeviceChunks(Connection& connection, std::int
   return chunks;
 }
 
+std::vector<core::DeviceSample> ReadDeviceSamples(Connection& connection, std::int64_t trial_id) {
+  std::vector<core::DeviceSample> samples;
+  for (const DeviceSampleChunk& chunk : ReadDeviceChunks(connection, trial_id)) {
+    const auto decoded = DecodeDeviceChunk(chunk);
+    samples.insert(samples.end(), decoded.begin(), decoded.end());
+  }
+  return samples;
+}
+
 }  // namespace hsc::storage

@@ -71,4 +71,7 @@ std::vector<SampleRecord> ReadSamples(Connection& connection, std::int64_t trial
 /// All device chunks of a trial in order.
 std::vector<DeviceSampleChunk> ReadDeviceChunks(Connection& connection, std::int64_t trial_id);
 
+/// All device samples of a trial in order, decoded from its chunks.
+std::vector<core::DeviceSample> ReadDeviceSamples(Connection& connection, std::int64_t trial_id);
+
 }  // namespace hsc::storage

@@ -3,6 +3,7 @@
 
 #include <span>
 #include <stdexcept>
+#include <thread>
 
 #include "hsc/storage/database.hpp"
 #include "hsc/storage/sqlite_connection.hpp"
@@ -125,6 +126,56 @@ TEST(Database, DiskFullIsReportedAndEarlierDataIsIntact) {
   db.SetMaxPageCount(1 << 30);
   db.AppendSamples(id, 60, big);
   EXPECT_EQ(db.LoadSamples(id).size(), 6060u);
+}
+
+TEST(Database, ASampleReaderOnAnotherThreadReadsWhatIsCommittedWhileTheDatabaseWrites) {
+  TempDir dir("hsc-storage");
+  Database db = Database::Open(dir / "hsc.db");
+  const StudyRecord study = MakeStudy(db);
+  const ParticipantRecord p = MakeParticipant(db, study.id, "P001");
+  const SessionRecord s = MakeSession(db, p.id, 1);
+  const std::int64_t first = db.BeginTrial(MakeTrial(s.id, 1, 1));
+  std::vector<SampleRecord> samples;
+  for (int i = 0; i < 600; ++i) samples.push_back(MakeSample(first, i));
+  std::vector<core::DeviceSample> device;
+  for (int i = 0; i < 1000; ++i) device.push_back(MakeDeviceSample(first, i));
+  const DeviceSampleChunk chunk = EncodeDeviceChunk(device, DeviceEncoding::kZlibFloat32);
+  db.AppendSamples(first, 0, samples, &chunk, 0);
+  db.EndTrial(first, MakeOutcome(first));
+
+  SampleReader reader = db.OpenSampleReader();
+  std::vector<SampleRecord> read;
+  std::vector<core::DeviceSample> read_device;
+  // The reader's thread reads the first trial again and again while this thread writes another.
+  std::thread other([&] {
+    for (int round = 0; round < 20; ++round) {
+      read = reader.LoadSamples(first);
+      read_device = reader.LoadDeviceSamples(first);
+    }
+  });
+  const std::int64_t second = db.BeginTrial(MakeTrial(s.id, 1, 2));
+  for (int chunk_index = 0; chunk_index < 10; ++chunk_index) {
+    std::vector<SampleRecord> more;
+    for (int i = 0; i < 60; ++i) more.push_back(MakeSample(second, 60 * chunk_index + i));
+    db.AppendSamples(second, 60 * chunk_index, more);
+  }
+  other.join();
+
+  EXPECT_EQ(read.size(), samples.size());
+  for (std::size_t i = 0; i < std::min(read.size(), samples.size()); ++i) {
+    EXPECT_EQ(read[i].theta_rad, samples[i].theta_rad) << i;
+    EXPECT_EQ(read[i].u_c_m_s2, samples[i].u_c_m_s2) << i;
+    EXPECT_EQ(read[i].criterion_value, samples[i].criterion_value) << i;
+  }
+  const std::vector<core::DeviceSample> expected_device = db.LoadDeviceSamples(first);
+  ASSERT_EQ(read_device.size(), expected_device.size());
+  for (std::size_t i = 0; i < read_device.size(); ++i) {
+    EXPECT_EQ(read_device[i].force_n[0], expected_device[i].force_n[0]) << i;
+    EXPECT_EQ(read_device[i].p_m, expected_device[i].p_m) << i;
+  }
+  // Committed on the other connection: the reader sees it on its next read.
+  EXPECT_EQ(reader.LoadSamples(second).size(), 600u);
+  EXPECT_TRUE(reader.LoadSamples(first + 99).empty());
 }
 
 }  // namespace
