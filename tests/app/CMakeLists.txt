@@ -161,24 +161,26 @@ hsc_add_gtest(NAME hsc_station_tests LABEL station NO_MAIN
   SOURCES
     station/station_command_test.cpp
     station/station_window_test.cpp
+    station/qt_test_main.cpp
   LIBS hsc_station hsc_test_support Qt5::Test
   TIMEOUT 300)
-target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(hsc_station_tests PRIVATE HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_QT_OFFSCREEN)
 # The Session screen against a real nact3d-device over DDS (the test profile, a leased domain),
 # the device lost, a full disk (a tmpfs; skipped when not root).
 hsc_add_gtest(NAME hsc_station_session_tests LABEL station NO_MAIN USES_FAST_DDS
-  SOURCES station/session_page_test.cpp
+  SOURCES station/session_page_test.cpp station/qt_test_main.cpp
   LIBS hsc_station hsc_test_support Qt5::Test SDL2::SDL2
   TIMEOUT 300)
 target_compile_definitions(hsc_station_session_tests PRIVATE
-  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  HSC_SOURCE_DIR="${CMAKE_SOURCE_DIR}" HSC_QT_OFFSCREEN
   HSC_DEVICE_BIN="$<TARGET_FILE:nact3d-device>")
 add_dependencies(hsc_station_session_tests nact3d-device)
 # A station test binary with its own main, run under xvfb-run on a 1400 x 800 screen as one CTest
 # test of label station. Under the sanitizer build, as the other window tests: libxkbcommon-x11
 # reads past a string through strndup (third-party), so that one interceptor is off.
 function(hsc_add_station_xvfb_test target source test_name)
-  add_executable(${target} ${source})
+  add_executable(${target} ${source} station/qt_test_main.cpp)
   hsc_target_warnings(${target})
   hsc_sanitizer_defaults(${target})
   target_link_libraries(${target} PRIVATE hsc_station hsc_test_support Qt5::Test GTest::gtest)

@@ -282,7 +282,7 @@ TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
   const auto trials = TrialsOf(opened.station.db, sessions[0].id);
-  ASSERT_EQ(trials.size(), 3u);
+  ASSERT_EQ(trials.size(), 3u) << test::Describe(trials);
   const std::optional<device::HumanInputParams> gamepad = ParseArm("gamepad");
   ASSERT_TRUE(gamepad);
   for (const storage::TrialRecord& t : trials) {
@@ -380,12 +380,3 @@ TEST(SessionPageFaults,
 
 }  // namespace
 }  // namespace hsc::app::station
-
-int main(int argc, char** argv) {
-  qputenv("QT_QPA_PLATFORM", "offscreen");
-  // The session's own nact3d-device (--spawn-device): this build's.
-  setenv("HSC_DEVICE_BIN", HSC_DEVICE_BIN, 1);
-  QApplication application(argc, argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

@@ -95,6 +95,17 @@ inline std::vector<storage::TrialRecord> TrialsOf(const std::string& db_path,
   return db.ListTrialsOfSession(session_id);
 }
 
+/// One line per trial: set, trial, attempt, status and reason (for a failure's message).
+inline std::string Describe(const std::vector<storage::TrialRecord>& trials) {
+  std::string text;
+  for (const storage::TrialRecord& t : trials) {
+    text += "\n  set " + std::to_string(t.set_number) + " trial " + std::to_string(t.trial_number) +
+            " attempt " + std::to_string(t.attempt) + ": " + std::string(core::ToString(t.status)) +
+            (t.status_reason.empty() ? "" : " (" + t.status_reason + ")");
+  }
+  return text;
+}
+
 template <typename T>
 T* Find(QWidget& window, const char* name) {
   T* widget = window.findChild<T*>(name);

@@ -117,7 +117,7 @@ TEST(StationMouse, APersonsMouseOverTheParticipantWindowPushesTheStoredCartRight
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
   const auto trials = test::TrialsOf(opened.station.db, sessions[0].id);
-  ASSERT_EQ(trials.size(), 3u);
+  ASSERT_EQ(trials.size(), 3u) << test::Describe(trials);
   const std::optional<device::HumanInputParams> mouse = ParseArm("mouse");
   ASSERT_TRUE(mouse);
   for (const storage::TrialRecord& t : trials) {
@@ -147,9 +147,3 @@ TEST(StationMouse, APersonsMouseOverTheParticipantWindowPushesTheStoredCartRight
 
 }  // namespace
 }  // namespace hsc::app::station
-
-int main(int argc, char** argv) {
-  QApplication application(argc, argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

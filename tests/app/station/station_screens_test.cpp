@@ -124,9 +124,3 @@ TEST(StationScreens, EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor) {
 
 }  // namespace
 }  // namespace hsc::app::station
-
-int main(int argc, char** argv) {
-  QApplication application(argc, argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}

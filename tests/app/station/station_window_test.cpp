@@ -207,14 +207,13 @@ TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
   EXPECT_TRUE(Text(window, "session_error").contains("ended early"))
       << Text(window, "session_error").toStdString();
 
-  storage::Database db = OpenStation(station.db, "test");
-  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
-  const auto sessions = db.ListSessions(p->id);
+  const auto sessions = test::SessionsOf(station.db, "P01");
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete);
-  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  const auto trials = test::TrialsOf(station.db, sessions[0].id);
   ASSERT_EQ(trials.size(), 1u) << "paused in the first trial";
   EXPECT_EQ(trials[0].status, core::TrialStatus::kAborted) << "a pause aborts the trial";
+  storage::Database db = OpenStation(station.db, "test");
   int confirmed = 0;
   for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
     confirmed += e.what.rfind("session setup: ", 0) == 0 && e.who == "operator:therapist" ? 1 : 0;
@@ -260,14 +259,12 @@ TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConso
   ASSERT_EQ(step, 4) << Text(window, "live_state").toStdString() << " | "
                      << Text(window, "live_message").toStdString();
 
-  storage::Database db = OpenStation(station.db, "test");
-  const auto p = db.FindParticipant(LoadStudy(db, "").study.id, "P01");
-  const auto sessions = db.ListSessions(p->id);
+  const auto sessions = test::SessionsOf(station.db, "P01");
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete);
   // Lockstep trials run faster than the window is polled, so which later trial the e-stop hit
   // varies; what each one did does not.
-  const auto trials = db.ListTrialsOfSession(sessions[0].id);
+  const auto trials = test::TrialsOf(station.db, sessions[0].id);
   ASSERT_GE(trials.size(), 2u);
   EXPECT_EQ(trials[0].status, core::TrialStatus::kAborted);
   EXPECT_EQ(trials[0].status_reason, "aborted by the operator");
@@ -288,6 +285,7 @@ TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConso
   EXPECT_TRUE(answers.questions.back().contains("End the session now?"))
       << answers.questions.back().toStdString();
   // Audited as `hsc session run` audits it: the session's end, early, by the operator.
+  storage::Database db = OpenStation(station.db, "test");
   int ended = 0;
   for (const storage::AuditEvent& e : db.ListEvents({.session_id = sessions[0].id})) {
     if (e.what != "session end") continue;
@@ -651,11 +649,3 @@ TEST(StationWindow, TodayShowsTheCommandLinesErrorWhenTheDatabaseIsInUse) {
 
 }  // namespace
 }  // namespace hsc::app::station
-
-int main(int argc, char** argv) {
-  // The offscreen platform: no display needed (the screenshots are station_screens_test's).
-  qputenv("QT_QPA_PLATFORM", "offscreen");
-  QApplication application(argc, argv);
-  ::testing::InitGoogleTest(&argc, argv);
-  return RUN_ALL_TESTS();
-}
