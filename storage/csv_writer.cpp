@@ -43,7 +43,9 @@ CsvWriter::CsvWriter(const std::filesystem::path& path, const std::vector<std::s
   EndRow();
 }
 
-void CsvWriter::Append(std::string_view text) { pending_.append(text); }
+void CsvWriter::Append(std::string_view text) {
+  pending_.append(text);
+}
 
 void CsvWriter::Flush() {
   out_.write(pending_.data(), static_cast<std::streamsize>(pending_.size()));
