@@ -281,11 +281,15 @@ TEST(SessionPage, AGamepadChosenOnTheFormPushesTheArmAndIsStoredWithEachTrial) {
   const auto sessions = SessionsOf(opened.station.db, "P01");
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
-  const auto trials = TrialsOf(opened.station.db, sessions[0].id);
-  ASSERT_EQ(trials.size(), 3u) << test::Describe(trials);
+  const auto attempts = TrialsOf(opened.station.db, sessions[0].id);
+  const auto trials = test::CompletedAfterWatchdogRetries(attempts);
+  ASSERT_EQ(trials.size(), 3u) << test::Describe(attempts);
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    EXPECT_EQ(trials[i].set_number, static_cast<int>(i) + 1) << test::Describe(attempts);
+  }
   const std::optional<device::HumanInputParams> gamepad = ParseArm("gamepad");
   ASSERT_TRUE(gamepad);
-  for (const storage::TrialRecord& t : trials) {
+  for (const storage::TrialRecord& t : attempts) {
     const nlohmann::json parameters = nlohmann::json::parse(t.parameters_json);
     EXPECT_EQ(parameters.at("device").at("participant_model"), device::HumanInputSpec(*gamepad));
   }

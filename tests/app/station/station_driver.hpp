@@ -4,6 +4,8 @@
 // object names, buttons clicked, events processed until the window shows what is awaited; the
 // dialogs answered by the test (every question it was asked is kept).
 
+#include <gtest/gtest.h>
+
 #include <QAbstractButton>
 #include <QApplication>
 #include <QCheckBox>
@@ -104,6 +106,25 @@ inline std::string Describe(const std::vector<storage::TrialRecord>& trials) {
             (t.status_reason.empty() ? "" : " (" + t.status_reason + ")");
   }
   return text;
+}
+
+/// The trials of a real-time session that completed, in order, once each attempt that did not
+/// is checked to have been aborted by the device's watchdog. On a virtual machine the host can
+/// stop a virtual CPU for about 100 ms (app/README.md, "Real time under load"); the watchdog then
+/// holds the arm and the trial runs again as a new attempt, as it must. The tests that use this
+/// are about who is at the handle, not about that machine: any other end fails them.
+inline std::vector<storage::TrialRecord> CompletedAfterWatchdogRetries(
+    const std::vector<storage::TrialRecord>& trials) {
+  std::vector<storage::TrialRecord> complete;
+  for (const storage::TrialRecord& t : trials) {
+    if (t.status == core::TrialStatus::kComplete) {
+      complete.push_back(t);
+    } else {
+      EXPECT_EQ(t.status, core::TrialStatus::kAborted) << Describe(trials);
+      EXPECT_NE(t.status_reason.find("watchdog"), std::string::npos) << Describe(trials);
+    }
+  }
+  return complete;
 }
 
 template <typename T>

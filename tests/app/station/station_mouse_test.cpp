@@ -116,16 +116,22 @@ TEST(StationMouse, APersonsMouseOverTheParticipantWindowPushesTheStoredCartRight
   const auto sessions = test::SessionsOf(opened.station.db, "P01");
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kComplete);
-  const auto trials = test::TrialsOf(opened.station.db, sessions[0].id);
-  ASSERT_EQ(trials.size(), 3u) << test::Describe(trials);
+  const auto attempts = test::TrialsOf(opened.station.db, sessions[0].id);
+  const auto trials = test::CompletedAfterWatchdogRetries(attempts);
+  ASSERT_EQ(trials.size(), 3u) << test::Describe(attempts);
+  for (std::size_t i = 0; i < trials.size(); ++i) {
+    EXPECT_EQ(trials[i].set_number, static_cast<int>(i) + 1) << test::Describe(attempts);
+  }
   const std::optional<device::HumanInputParams> mouse = ParseArm("mouse");
   ASSERT_TRUE(mouse);
-  for (const storage::TrialRecord& t : trials) {
+  for (const storage::TrialRecord& t : attempts) {
     const nlohmann::json parameters = nlohmann::json::parse(t.parameters_json);
     EXPECT_EQ(parameters.at("device").at("participant_model"), device::HumanInputSpec(*mouse));
   }
   storage::Database db = OpenStation(opened.station.db, "test");
-  const std::vector<storage::SampleRecord> samples = db.LoadSamples(trials[0].id);
+  // The first attempt is the one the pointer moved in (a retry after a watchdog abort starts
+  // later).
+  const std::vector<storage::SampleRecord> samples = db.LoadSamples(attempts.front().id);
   // 4 s at 60 Hz, less what a loaded machine misses.
   ASSERT_GT(samples.size(), 150u);
   double first_push_n = 0.0;
