@@ -189,8 +189,10 @@ function(hsc_add_station_xvfb_test target source test_name)
     HSC_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
   add_test(NAME ${test_name}
     COMMAND xvfb-run -a -s "-screen 0 1400x800x24" $<TARGET_FILE:${target}>)
+  # A GTEST_SKIP is reported by CTest as skipped, not passed.
   set_tests_properties(${test_name} PROPERTIES
     LABELS station TIMEOUT 300
+    SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]"
     ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/ui/window_probe.lsan.supp;ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:intercept_strndup=0")
 endfunction()
 hsc_add_station_xvfb_test(hsc_station_screens_tests station/station_screens_test.cpp

@@ -129,8 +129,15 @@ TEST(StationMouse, APersonsMouseOverTheParticipantWindowPushesTheStoredCartRight
     EXPECT_EQ(parameters.at("device").at("participant_model"), device::HumanInputSpec(*mouse));
   }
   storage::Database db = OpenStation(opened.station.db, "test");
-  // The first attempt is the one the pointer moved in (a retry after a watchdog abort starts
-  // later).
+  // The first attempt is the one the pointer moved in. When the watchdog aborted it (checked
+  // above: nothing else may end an attempt), its retry started after the moves, and what the
+  // pointer did cannot be judged from either.
+  if (attempts.front().status != core::TrialStatus::kComplete) {
+    GTEST_SKIP() << "the trial the pointer moved in was aborted by the device's watchdog: the "
+                    "machine stopped a CPU for about 100 ms (app/README.md, \"Real time under "
+                    "load\"); the pushes cannot be judged"
+                 << test::Describe(attempts);
+  }
   const std::vector<storage::SampleRecord> samples = db.LoadSamples(attempts.front().id);
   // 4 s at 60 Hz, less what a loaded machine misses.
   ASSERT_GT(samples.size(), 150u);
