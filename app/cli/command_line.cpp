@@ -208,6 +208,11 @@ void AddDeviceOptions(CLI::App* sub, SessionRunOptions& session) {
       ->capture_default_str();
   sub->add_option("--clock", session.clock, "realtime or lockstep")
       ->check(CLI::IsMember({"realtime", "lockstep"}));
+  sub->add_option("--lockstep-speed", session.lockstep_speed,
+                  "lockstep: at most this many times real time, so a person can follow it "
+                  "(0: as fast as it runs)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   sub->add_option("--liveliness-lease-ms", session.liveliness_lease_ms,
                   "DDS liveliness lease, 10..60000 ms (must match the device's)")
       ->check(CLI::Range(10, 60000));

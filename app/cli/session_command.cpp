@@ -122,6 +122,12 @@ DisplayMode CheckRunOptions(const SessionRunOptions& options) {
   if (options.clock != "realtime" && options.clock != "lockstep") {
     throw CommandError("--clock '" + options.clock + "': expected realtime or lockstep");
   }
+  if (!(options.lockstep_speed >= 0.0) ||
+      (options.lockstep_speed > 0.0 && options.clock != "lockstep")) {
+    throw CommandError("--lockstep-speed " + std::to_string(options.lockstep_speed) +
+                       ": expected 0 (as fast as it runs) or a speed-up over real time with "
+                       "--clock lockstep");
+  }
   if (options.force && options.force_reason.empty()) {
     throw CommandError("--force needs --reason TEXT (a forced schedule override is audited)");
   }
@@ -249,6 +255,7 @@ RunnerOptions RunnerOptionsFrom(const SessionRunOptions& options) {
   runner_options.setup = DeviceSetupFrom(options);
   runner_options.scripted = options.auto_start;
   runner_options.confirm_enable = options.confirm_enable;
+  runner_options.lockstep_speed = options.lockstep_speed;
   if (options.auto_start) runner_options.lost_device_give_up = std::chrono::milliseconds(20000);
   return runner_options;
 }

@@ -37,6 +37,7 @@ struct SessionRunOptions {
   SessionView* view = nullptr;
   std::string participant_window;  ///< window: "X,Y" of the participant window; empty: default
   std::string clock = "realtime";  ///< realtime | lockstep
+  double lockstep_speed = 0.0;     ///< lockstep: at most this many times real time; 0: unpaced
   std::string operator_name = "operator";
   std::string station;
   bool force = false;  ///< run a session outside its window (needs force_reason; audited)

@@ -49,6 +49,9 @@ struct RunnerOptions {
   bool confirm_enable = false;
   /// Give up waiting for a lost device after this long (0: wait for the operator).
   std::chrono::milliseconds lost_device_give_up{0};
+  /// Lockstep: at most this many times real time (the thread sleeps to each period's share of
+  /// wall time), so a person can follow a simulated session; 0: as fast as it runs.
+  double lockstep_speed = 0.0;
   /// Called on the runner's thread once every set-up step has been confirmed and acknowledged
   /// by the device, before the device is enabled and before any trial: the place to store the
   /// session with its setup. When it throws, the device stays disabled and Run() throws.

@@ -60,6 +60,14 @@ bool SessionRunner::ExchangeLockstep() {
     return false;
   }
   step_loss_reported_ = false;
+  if (options_.lockstep_speed > 0.0) {
+    // Paced: each period takes its share of wall time; a period that ran late is not made up.
+    const auto share = std::chrono::duration_cast<Clock::duration>(
+        std::chrono::duration<double>(plan_.metrics.sample_period_s / options_.lockstep_speed));
+    const Clock::time_point now = Clock::now();
+    next_deadline_ = std::max(next_deadline_ + share, now);
+    std::this_thread::sleep_until(next_deadline_);
+  }
   if (hold) {
     batch_.count = 0;
     if (!storage_hold_) {

@@ -4,6 +4,7 @@
 #include <stdlib.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -96,6 +97,37 @@ TEST(SessionCommand, AnUnknownCodeAndForceWithoutAReasonAreClearErrors) {
   SessionRunOptions forced = InProcess(station, "P01");
   forced.force = true;
   EXPECT_THROW(RunSession(forced, out), CommandError);
+}
+
+// Paced lockstep (--lockstep-speed S) sleeps each period to its share of wall time, so a
+// session takes at least its simulated time over S: here the 9 trials' 270 s at 400 times real
+// time, at least 0.675 s (a lower bound: a sleep never ends early). Without lockstep, or with a
+// negative speed, it is refused before anything is written.
+TEST(SessionCommand, APacedLockstepSessionTakesAtLeastItsTimeOverTheSpeedAndOtherwiseIsRefused) {
+  Station station;
+  std::ostringstream out;
+  RunEnroll(station.Candidate("P01"), out);
+  for (const auto& [clock, speed] : {std::pair{"realtime", 10.0}, std::pair{"lockstep", -1.0}}) {
+    SessionRunOptions refused = InProcess(station, "P01");
+    refused.clock = clock;
+    refused.lockstep_speed = speed;
+    try {
+      RunSession(refused, out);
+      ADD_FAILURE() << clock << " " << speed;
+    } catch (const CommandError& e) {
+      EXPECT_NE(std::string(e.what()).find("--lockstep-speed"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("--clock lockstep"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(TrialsOf(station.db, "P01").empty());
+  SessionRunOptions paced = InProcess(station, "P01");
+  paced.lockstep_speed = 400.0;
+  const auto begin = std::chrono::steady_clock::now();
+  EXPECT_EQ(RunSession(paced, out), 0) << out.str();
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - begin).count();
+  EXPECT_EQ(TrialsOf(station.db, "P01").size(), 9u);
+  EXPECT_GE(wall_s, 9 * 30.0 / 400.0);
 }
 
 TEST(SessionCommand, AWindowWithoutADisplayIsRefusedBeforeAnythingIsWritten) {

@@ -338,7 +338,10 @@ TEST(SessionPageFaults,
   hsc::test::SmallFileSystem disk(96u << 20);
   const std::string db = StationIn(disk.path());
   Answers answers;
-  StationWindow window(Options(db), answers.Dialogs());
+  // Paced (test::FollowableLockstep's speed), so the disk fills while the session still runs.
+  StationOptions options = Options(db);
+  options.device.lockstep_speed = test::FollowableLockstep().device.lockstep_speed;
+  StationWindow window(options, answers.Dialogs());
   window.show();
   window.session_page().Select("P01", false);
   test::SimulatedLockstep(window, "synthetic:skill=0.5,seed=3");

@@ -169,6 +169,15 @@ inline bool WaitFor(const std::function<bool()>& done, int timeout_ms = 240000) 
   return true;
 }
 
+/// Station options whose lockstep sessions run at 20 times real time (RunnerOptions::
+/// lockstep_speed): a 30-s trial takes 1.5 s, so a key pressed when the live view first shows
+/// it reaches that trial, as it would at the console, instead of racing an unpaced simulation.
+inline StationOptions FollowableLockstep(const std::string& station_name = "") {
+  StationOptions options{"", "therapist", station_name, {}};
+  options.device.lockstep_speed = 20.0;
+  return options;
+}
+
 /// The session page's fields for a fast run: the simulated arm in this program, lockstep, a
 /// synthetic participant.
 inline void SimulatedLockstep(QWidget& window, const QString& model) {

@@ -62,7 +62,7 @@ void EnrolOnTheForm(StationWindow& window, const QString& code, int age) {
 }
 
 TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
-  test::StationOnATempDatabase opened({}, {"", "therapist", "station-1", {}});
+  test::StationOnATempDatabase opened({}, test::FollowableLockstep("station-1"));
   Answers& answers = opened.answers;
   const Station& station = opened.station;
   StationWindow& window = opened.window;
@@ -157,8 +157,20 @@ TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
       }
       if (e.what == "note") {
         ++notes;
-        EXPECT_EQ(e.why.rfind("participant reports a tired shoulder (at set 1, trial 1", 0), 0u)
+        // Where it was typed: the first trial, at a time inside it.
+        int set = 0, trial = 0, attempt = 0;
+        double at_s = -1.0;
+        ASSERT_EQ(std::sscanf(e.why.c_str(),
+                              "participant reports a tired shoulder (at set %d, trial %d, "
+                              "attempt %d, trial time %lf s)",
+                              &set, &trial, &attempt, &at_s),
+                  4)
             << e.why;
+        EXPECT_EQ(set, 1) << e.why;
+        EXPECT_EQ(trial, 1) << e.why;
+        EXPECT_EQ(attempt, 1) << e.why;
+        EXPECT_GE(at_s, 0.0) << e.why;
+        EXPECT_LE(at_s, 30.0) << e.why;
       }
     }
     EXPECT_EQ(setup_steps, 4) << code;
@@ -168,7 +180,7 @@ TEST(StationWindow, AClinicDayEnrolsTwoRunsBothSessionsWithANoteAndExportsIt) {
 }
 
 TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
-  test::StationOnATempDatabase opened({"P01"});
+  test::StationOnATempDatabase opened({"P01"}, test::FollowableLockstep());
   const Station& station = opened.station;
   Answers& answers = opened.answers;
   StationWindow& window = opened.window;
@@ -222,7 +234,7 @@ TEST(StationWindow, TheConsolesKeysWorkOnTheLiveViewAndQuitAsksFirst) {
 }
 
 TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConsolesKeys) {
-  test::StationOnATempDatabase opened({"P01"});
+  test::StationOnATempDatabase opened({"P01"}, test::FollowableLockstep());
   const Station& station = opened.station;
   Answers& answers = opened.answers;
   StationWindow& window = opened.window;
@@ -262,8 +274,8 @@ TEST(StationWindow, AbortEmergencyStopAndResetFromTheLiveViewsButtonsAreTheConso
   const auto sessions = test::SessionsOf(station.db, "P01");
   ASSERT_EQ(sessions.size(), 1u);
   EXPECT_EQ(sessions[0].status, storage::SessionStatus::kIncomplete);
-  // Lockstep trials run faster than the window is polled, so which later trial the e-stop hit
-  // varies; what each one did does not.
+  // Paced (FollowableLockstep), each key reaches the trial the live view showed: the abort the
+  // first attempt, the e-stop the next trial the window saw running.
   const auto trials = test::TrialsOf(station.db, sessions[0].id);
   ASSERT_GE(trials.size(), 2u);
   EXPECT_EQ(trials[0].status, core::TrialStatus::kAborted);
