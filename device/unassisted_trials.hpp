@@ -50,8 +50,8 @@ class UnassistedTrials {
   /// Rest (re-home), countdown and one trial; returns its samples, one per filter period
   /// (valid until the next call). @throws std::runtime_error when the device faults.
   const std::vector<core::MetricSample>& RunTrial();
-  /// The decisions of the last trial's periods, one per sample (everything accepted and u_c 0
-  /// without assistance).
+  /// The decisions of the last trial's periods, one per sample (without assistance everything
+  /// accepted and the controller not run).
   const std::vector<core::Decision>& decisions() const;
 
  private:

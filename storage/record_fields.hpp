@@ -89,6 +89,10 @@ struct Field {
   std::string_view sql_constraint = {};  ///< e.g. "REFERENCES sessions(session_id)"
   unsigned written = kWrittenAtStart;    ///< FieldWrite bits
   std::string_view export_name = {};     ///< CSV header when it is not `name`
+  /// The schema version from which an optional member's column may be NULL, when the member
+  /// became optional after its column was added (its column was NOT NULL before); 0 when it was
+  /// optional from the start.
+  int optional_since = 0;
 
   constexpr std::string_view csv_name() const { return export_name.empty() ? name : export_name; }
 };
@@ -107,7 +111,18 @@ inline constexpr std::array<Field<SampleRecord>, 13> kSampleFields{{
     {"x_c_dot_m_s", "m/s", "number", "cart velocity", &SampleRecord::x_c_dot_m_s},
     {"u_user_m_s2", "m/s^2", "number", "participant's input (cart acceleration)",
      &SampleRecord::u_user_m_s2},
-    {"u_c_m_s2", "m/s^2", "number", "controller's suggested input", &SampleRecord::u_c_m_s2},
+    {"u_c_m_s2",
+     "m/s^2",
+     "number",
+     "controller's suggested input; empty when no decision used the controller (unassisted, or "
+     "MIG with the zero nominal): the offline re-evaluation gives it from the stored states",
+     &SampleRecord::u_c_m_s2,
+     1,
+     {},
+     {},
+     kWrittenAtStart,
+     {},
+     4},
     {"u_applied_m_s2", "m/s^2", "number", "input that drove the cart",
      &SampleRecord::u_applied_m_s2},
     {"accepted", "1", "boolean", "1 when the applied criterion accepted u_user",

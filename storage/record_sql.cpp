@@ -88,12 +88,13 @@ std::string Assignments(std::span<const Field<Record>> fields, FieldSet which, i
 }
 
 template <typename Record>
-std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_indent) {
+std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_indent, int version) {
   return VisitFieldType(field, [&](auto type) {
     using T = typename decltype(type)::type;
     std::string out(SqlType<T>());
+    const bool nullable = IsOptional<T>::value && field.optional_since <= version;
     // The row id (INTEGER PRIMARY KEY) is never NULL without saying so.
-    if (!IsOptional<T>::value && field.sql_constraint != "PRIMARY KEY") out += " NOT NULL";
+    if (!nullable && field.sql_constraint != "PRIMARY KEY") out += " NOT NULL";
     if (!field.sql_default.empty()) out += " DEFAULT " + std::string(field.sql_default);
     if (!field.sql_constraint.empty()) out += " " + std::string(field.sql_constraint);
     if constexpr (std::is_same_v<T, core::TrialStatus>) {
@@ -117,7 +118,7 @@ std::string ColumnDefinitions(std::span<const Field<Record>> fields, int version
     if (!out.empty()) out += ",\n";
     const std::size_t pad = f.name.size() < width ? width - f.name.size() : 0;
     out += "  " + std::string(f.name) + std::string(pad + 1, ' ') +
-           ColumnDeclaration(f, 2 + width + 1);
+           ColumnDeclaration(f, 2 + width + 1, version);
   }
   return out;
 }
@@ -129,7 +130,7 @@ std::string AddedColumns(std::string_view table, std::span<const Field<Record>> 
   for (const Field<Record>& f : fields) {
     if (f.since != version) continue;
     out += "ALTER TABLE " + std::string(table) + " ADD COLUMN " + std::string(f.name) + " " +
-           ColumnDeclaration(f) + ";\n";
+           ColumnDeclaration(f, 1, version) + ";\n";
   }
   return out;
 }
@@ -220,7 +221,7 @@ void ReadFields(const Statement& statement, int first_column, std::span<const Fi
   template std::string ColumnList(std::span<const Field<Record>>, FieldSet);                \
   template std::string Placeholders(std::span<const Field<Record>>, FieldSet);              \
   template std::string Assignments(std::span<const Field<Record>>, FieldSet, int);          \
-  template std::string ColumnDeclaration(const Field<Record>&, std::size_t);                \
+  template std::string ColumnDeclaration(const Field<Record>&, std::size_t, int);           \
   template std::string ColumnDefinitions(std::span<const Field<Record>>, int, std::size_t); \
   template std::string AddedColumns(std::string_view, std::span<const Field<Record>>, int); \
   template int BindFields(Statement&, int, std::span<const Field<Record>>, const Record&,   \

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -32,10 +33,13 @@ std::string Placeholders(std::span<const Field<Record>> fields, FieldSet which =
 template <typename Record>
 std::string Assignments(std::span<const Field<Record>> fields, FieldSet which, int first_index);
 
-/// The column's declaration, e.g. "REAL NOT NULL", "TEXT NOT NULL DEFAULT ''". A check of an
-/// enumeration's values goes on a line of its own indented by `check_indent` spaces.
+/// The column's declaration at schema version `version` (by default the latest), e.g. "REAL NOT
+/// NULL", "TEXT NOT NULL DEFAULT ''": NOT NULL unless the member is optional (and, for a member
+/// that became optional later, its `optional_since` ≤ `version`). A check of an enumeration's
+/// values goes on a line of its own indented by `check_indent` spaces.
 template <typename Record>
-std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_indent = 1);
+std::string ColumnDeclaration(const Field<Record>& field, std::size_t check_indent = 1,
+                              int version = std::numeric_limits<int>::max());
 
 /// The column definitions of the fields with `since` ≤ `version`, one per line
 /// ("  name<padded to width> declaration"), joined by ",\n", without a trailing separator.

@@ -151,8 +151,8 @@ struct SampleRecord {
   double x_c_m = 0.0;
   double x_c_dot_m_s = 0.0;
   double u_user_m_s2 = 0.0;
-  double u_c_m_s2 = 0.0;        ///< the controller's suggestion
-  double u_applied_m_s2 = 0.0;  ///< what drove the cart
+  std::optional<double> u_c_m_s2;  ///< the controller's suggestion; empty when it did not run
+  double u_applied_m_s2 = 0.0;     ///< what drove the cart
   bool accepted = true;
   std::optional<double> criterion_value;  ///< empty when no criterion was applied
   std::optional<bool> shadow_accepted;    ///< empty when no shadow criterion ran

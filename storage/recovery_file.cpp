@@ -44,7 +44,11 @@ namespace {
 
 // The layout is documented in storage/README.md ("Recovery files"); keep both in step.
 constexpr char kMagic[8] = {'H', 'S', 'C', 'R', 'E', 'C', '\r', '\n'};
-constexpr std::uint32_t kVersion = 1;
+// Version 2 is version 1's layout with one more flag bit (u_c absent), which a version-1 file
+// leaves 0: this program reads both and writes 2, which a program that knows only 1 refuses
+// rather than read an absent u_c as 0.
+constexpr std::uint32_t kVersion = 2;
+constexpr std::uint32_t kOldestVersion = 1;
 constexpr std::size_t kHeaderBytes = 64;
 constexpr std::size_t kCrcBytes = 4;
 constexpr std::uint32_t kHasOutcome = 1U << 0;
@@ -123,9 +127,9 @@ RecoveryData DecodeRecoveryFile(std::span<const std::uint8_t> bytes, const std::
   Reader r(bytes);
   r.Skip(sizeof kMagic);
   const std::uint32_t version = r.U32();
-  if (version != kVersion) {
-    fail("has format version " + std::to_string(version) + "; this program reads version " +
-         std::to_string(kVersion));
+  if (version < kOldestVersion || version > kVersion) {
+    fail("has format version " + std::to_string(version) + "; this program reads versions " +
+         std::to_string(kOldestVersion) + " to " + std::to_string(kVersion));
   }
   const std::uint32_t flags = r.U32();
   RecoveryData data;

@@ -99,6 +99,16 @@ CREATE TRIGGER events_no_delete BEFORE DELETE ON events
 BEGIN SELECT RAISE(ABORT, 'events is an append-only audit log: DELETE refused'); END;
 )sql";
 
+// The samples table as version `version` creates it.
+std::string SamplesTable(int version) {
+  std::string sql = "CREATE TABLE samples (\n";
+  sql += "  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),\n";
+  sql += "  seq             INTEGER NOT NULL,\n";
+  sql += ColumnDefinitions<SampleRecord>(kSampleFields, version, kSamplesWidth);
+  sql += ",\n  PRIMARY KEY (trial_id, seq)\n) WITHOUT ROWID;";
+  return sql;
+}
+
 std::string Version1() {
   std::string sql(kVersion1Head);
   sql += ColumnDefinitions<SessionSetup>(kSessionSetupFields, 1, kSessionsWidth);
@@ -108,11 +118,7 @@ std::string Version1() {
   sql += ColumnDefinitions<TrialRecord>(kTrialFields, 1, kTrialsWidth);
   sql += ",\n  UNIQUE (" + ColumnList<TrialRecord>(kTrialKeyFields) + ")\n);\n";
   sql += "CREATE INDEX trials_by_status ON trials(status);\n";
-  sql += "CREATE TABLE samples (\n";
-  sql += "  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),\n";
-  sql += "  seq             INTEGER NOT NULL,\n";
-  sql += ColumnDefinitions<SampleRecord>(kSampleFields, 1, kSamplesWidth);
-  sql += ",\n  PRIMARY KEY (trial_id, seq)\n) WITHOUT ROWID;";
+  sql += SamplesTable(1);
   sql += kVersion1Tail;
   return sql;
 }
@@ -154,6 +160,18 @@ std::string Version3() {
   return sql;
 }
 
+// Version 4 lets samples.u_c_m_s2 be NULL: the controller runs only in a tick whose decision uses
+// it (core/filter/shared_control.hpp). SQLite cannot drop a NOT NULL constraint in place, so the
+// table is made again and the rows copied (SQLite's documented way to change a table's
+// definition, done inside the step's transaction: a failure leaves version 3 as it was). Every
+// stored value is kept; nothing refers to samples, and it has no index besides its key.
+std::string Version4() {
+  std::string sql = "\nALTER TABLE samples RENAME TO samples_v3;\n";
+  sql += SamplesTable(4);
+  sql += "\nINSERT INTO samples SELECT * FROM samples_v3;\nDROP TABLE samples_v3;\n";
+  return sql;
+}
+
 }  // namespace
 
 std::string MigrationSql(int to) {
@@ -164,6 +182,8 @@ std::string MigrationSql(int to) {
       return Version2();
     case 3:
       return Version3();
+    case 4:
+      return Version4();
     default:
       std::fprintf(stderr, "MigrationSql: no migration to schema version %d\n", to);
       std::abort();

@@ -11,7 +11,8 @@ class Connection;
 ///   2: device_samples (1 kHz BLOB chunks), participants.synthetic_skill, trials' dropped-sample
 ///      counts
 ///   3: trials.shadow_rejected_actions (filled in for the earlier trials where derivable)
-inline constexpr int kSchemaVersion = 3;
+///   4: samples.u_c_m_s2 may be NULL (the controller did not run: nothing in that tick used it)
+inline constexpr int kSchemaVersion = 4;
 
 /// The SQL that takes a database from version `to - 1` to version `to` (1 ≤ to ≤ kSchemaVersion).
 /// The columns of sessions' setup, trials and samples come from the field tables

@@ -126,6 +126,9 @@ const std::vector<std::pair<std::string, TimingBudget>>& DefaultTimingBudgets() 
       {"decision_mig_median", {"p50", 50.0}},
       {"decision_mig_p999", {"p999", 250.0}},
       {"decision_mig_allocations", {"count", 0.0}},
+      {"decision_sac_mig_median", {"p50", 50.0}},
+      {"decision_sac_mig_p999", {"p999", 250.0}},
+      {"decision_sac_mig_allocations", {"count", 0.0}},
       {"decision_ocip_median", {"p50", 50.0}},
       {"decision_ocip_p999", {"p999", 250.0}},
       {"decision_ocip_allocations", {"count", 0.0}},
@@ -194,7 +197,7 @@ int RunCheckTiming(const CheckTimingOptions& options, std::ostream& out) {
     out << "measuring " << what << "...\n" << std::flush;
     measure(options, budgets, &figures);
   };
-  step("filter decisions (SAC + MIG, SAC + OCIP)", check_timing::MeasureDecisionFigures);
+  step("filter decisions (MIG, SAC + MIG, SAC + OCIP)", check_timing::MeasureDecisionFigures);
   step("participant frame draw", check_timing::MeasureFrameFigure);
   step("chunk commit and trial close", check_timing::MeasureStorageFigures);
   const char* dds_what = "DDS step round trip and bare ping-pong";

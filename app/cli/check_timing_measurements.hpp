@@ -14,7 +14,7 @@ namespace hsc::app::check_timing {
 
 using Budgets = std::map<std::string, TimingBudget>;
 
-/// Latency and heap allocations of `SharedControl::Decide` (SAC + MIG, SAC + OCIP) over the
+/// Latency and heap allocations of `SharedControl::Decide` (MIG, SAC + MIG, SAC + OCIP) over the
 /// recorded SAC-phase states (check_timing_decisions.cpp).
 void MeasureDecisionFigures(const CheckTimingOptions& o, const Budgets& budgets,
                             std::vector<Figure>* figures);

@@ -131,7 +131,7 @@ bool StorageTrialSink::Push(const TickRecord& r) {
   s.x_c_m = r.x[core::kCartPos];
   s.x_c_dot_m_s = r.x[core::kCartVel];
   s.u_user_m_s2 = r.u_user;
-  s.u_c_m_s2 = r.decision.u_c;
+  if (r.decision.controller_evaluated) s.u_c_m_s2 = r.decision.u_c;
   s.u_applied_m_s2 = r.decision.u_applied;
   s.accepted = r.decision.accepted;
   if (criterion_) s.criterion_value = r.decision.criterion_value;

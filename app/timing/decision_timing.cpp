@@ -36,7 +36,7 @@ DecisionTiming MeasureDecisions(const core::SharedControlParams& params,
     const AllocationStats after = ThreadAllocationStats();
     result.allocations += after.allocations - before.allocations;
     result.durations_us.push_back(std::chrono::duration<double, std::micro>(end - begin).count());
-    result.non_sac += d.controller_mode != core::ControllerMode::kSac;
+    result.non_sac += d.controller_evaluated && d.controller_mode != core::ControllerMode::kSac;
   }
   return result;
 }

@@ -2,11 +2,26 @@
 
 namespace hsc::core {
 
+namespace {
+
+bool UsesController(const CriterionParams& c) {
+  return c.kind == CriterionKind::kOcip ||
+         (c.kind == CriterionKind::kMig && c.mig_nominal == MigNominal::kController);
+}
+
+}  // namespace
+
+bool NeedsController(const SharedControlParams& params) {
+  return UsesController(params.criterion) || UsesController(params.shadow) ||
+         params.filter.on_reject == RejectAction::kReplaceWithController;
+}
+
 SharedControl::SharedControl(const SharedControlParams& params)
     : params_(params),
       controller_(params.controller),
       criterion_(params.criterion, params.controller),
-      shadow_(params.shadow, params.controller) {}
+      shadow_(params.shadow, params.controller),
+      runs_controller_(NeedsController(params)) {}
 
 void SharedControl::Reset() {
   controller_.Reset();
@@ -14,14 +29,20 @@ void SharedControl::Reset() {
 
 Decision SharedControl::Decide(const State& x, double u_user) {
   Decision decision;
-  // A MIG zero nominal's trajectory from x is simulated beside SAC's own, in SIMD lanes.
   MigWorkspace* zero = criterion_.ZeroInputWorkspace();
   if (zero == nullptr) zero = shadow_.ZeroInputWorkspace();
-  CompanionHorizon companion;
-  if (zero != nullptr) companion = {&zero->zero_plan, zero->rho};
-  decision.u_c = controller_.Step(x, zero != nullptr ? &companion : nullptr);
-  if (zero != nullptr) zero->zero_plan_ready = companion.computed;
-  decision.controller_mode = controller_.mode();
+  if (runs_controller_) {
+    // A MIG zero nominal's trajectory from x is simulated beside SAC's own, in SIMD lanes.
+    CompanionHorizon companion;
+    if (zero != nullptr) companion = {&zero->zero_plan, zero->rho};
+    decision.u_c = controller_.Step(x, zero != nullptr ? &companion : nullptr);
+    if (zero != nullptr) zero->zero_plan_ready = companion.computed;
+    decision.controller_mode = controller_.mode();
+  } else {
+    // The MIG zero nominal then simulates its own trajectory (the same bits as in the lane).
+    if (zero != nullptr) zero->zero_plan_ready = false;
+    decision.controller_evaluated = false;
+  }
   const CriterionResult applied = criterion_.Evaluate(controller_, x, decision.u_c, u_user);
   decision.accepted = applied.accepted;
   decision.criterion_value = applied.value;

@@ -4,6 +4,13 @@
 // criterion on u_user, the hybrid filter, and optionally a shadow criterion that is evaluated
 // and recorded but never applied. Deterministic and, after construction, free of heap
 // allocation: Decide is real-time safe.
+//
+// The nominal controller runs only in a tick whose decision uses it (RunsController): OCIP,
+// MIG with the `controller` nominal, applied or as the shadow, or a filter that replaces a
+// rejected input with u_c. Unassisted with no shadow, or MIG `zero` alone, it does not run and
+// u_c is not computed (Decision::controller_evaluated false). Nothing is lost by that: SAC's and
+// LQR's outputs depend on the states alone, never on u_user, so ReEvaluateTrial with a criterion
+// that uses the controller gives, from the stored states, the very u_c it would have had.
 
 #include "hsc/core/control/nominal_controller.hpp"
 #include "hsc/core/filter/criterion.hpp"
@@ -23,10 +30,11 @@ struct SharedControlParams {
 struct Decision {
   bool accepted = true;                         ///< The applied criterion's verdict.
   double criterion_value = 0.0;                 ///< MIG integral, OCIP inner product, 0 for None.
-  double u_c = 0.0;                             ///< Nominal controller output (m/s²).
+  bool controller_evaluated = true;             ///< Whether the nominal controller ran.
+  double u_c = 0.0;                             ///< Its output (m/s²); 0 when it did not run.
   double u_applied = 0.0;                       ///< What the filter lets through (m/s²).
   FilterAction action = FilterAction::kAccept;  ///< How: accepted, saturated, rejected, replaced.
-  ControllerMode controller_mode = ControllerMode::kSac;
+  ControllerMode controller_mode = ControllerMode::kSac;  ///< When it ran.
   bool shadow_evaluated = false;
   bool shadow_accepted = true;
   double shadow_value = 0.0;
@@ -43,6 +51,9 @@ class SharedControl {
   /// One tick at state x with the participant's input u_user (m/s²). Real-time safe.
   Decision Decide(const State& x, double u_user);
 
+  /// Whether Decide runs the nominal controller (fixed by the parameters; header comment).
+  bool RunsController() const { return runs_controller_; }
+
   const NominalController& controller() const { return controller_; }
   const SharedControlParams& params() const { return params_; }
 
@@ -51,6 +62,10 @@ class SharedControl {
   NominalController controller_;
   Criterion criterion_;
   Criterion shadow_;
+  bool runs_controller_;
 };
+
+/// Whether a tick with these parameters needs the nominal controller's output (header comment).
+bool NeedsController(const SharedControlParams& params);
 
 }  // namespace hsc::core

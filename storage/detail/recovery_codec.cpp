@@ -39,6 +39,7 @@ void PutSample(Writer& w, const SampleRecord& s) {
     ++bit;
   };
   for (const auto& f : kSampleFields) {
+    if (f.optional_since > 0) continue;
     VisitField(f, s, [&](const auto& v) {
       using T = std::remove_cvref_t<decltype(v)>;
       if constexpr (std::is_same_v<T, bool>) {
@@ -49,6 +50,15 @@ void PutSample(Writer& w, const SampleRecord& s) {
         put(v.has_value());
         put(v.value_or(false));
       }
+    });
+  }
+  // A value that became optional after format 1: its bit, after format 1's, says it is absent,
+  // so the bit a format-1 file leaves 0 reads as present.
+  for (const auto& f : kSampleFields) {
+    if (f.optional_since == 0) continue;
+    VisitField(f, s, [&](const auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, std::optional<double>>) put(!v.has_value());
     });
   }
   w.U8(bits);
@@ -71,6 +81,7 @@ SampleRecord GetSample(Reader& r) {
   unsigned bit = 0;
   auto get = [&] { return (bits & (1U << bit++)) != 0; };
   for (std::size_t i = 0; i < kSampleFields.size(); ++i) {
+    if (kSampleFields[i].optional_since > 0) continue;
     VisitField(kSampleFields[i], s, [&](auto& v) {
       using T = std::remove_cvref_t<decltype(v)>;
       if constexpr (std::is_same_v<T, bool>) {
@@ -81,6 +92,15 @@ SampleRecord GetSample(Reader& r) {
         const bool present = get();
         const bool value = get();
         if (present) v = value;
+      }
+    });
+  }
+  for (std::size_t i = 0; i < kSampleFields.size(); ++i) {
+    if (kSampleFields[i].optional_since == 0) continue;
+    VisitField(kSampleFields[i], s, [&](auto& v) {
+      using T = std::remove_cvref_t<decltype(v)>;
+      if constexpr (std::is_same_v<T, std::optional<double>>) {
+        if (!get()) v = optional_values[i];
       }
     });
   }

@@ -48,7 +48,7 @@ constexpr std::size_t kSampleBytes = SampleBytes();
 constexpr std::size_t kDeviceBytes = DeviceBytes();
 static_assert(SampleFlagBits() <= 8, "the filter sample's flag bits are one byte");
 static_assert(kSampleBytes == 11 * 8 + 1 && kDeviceBytes == 8 + 5 * 4 + 4,
-              "recovery file format version 1 (storage/README.md); a new layout is a new version");
+              "recovery file formats 1 and 2 (storage/README.md); a new layout is a new version");
 
 /// The schema version of the programs that first wrote recovery format 1. The metadata names the
 /// trial row's fields by their field tables; a field a later version added may be absent from a

@@ -151,6 +151,9 @@ TEST(RecoveryFile, AFileOfTheProgramBeforeSchemaThreeReadsWithItsRowItsEndAndIts
   EXPECT_EQ(back.row->started_at, base::ParseUtc("2026-05-28T20:26:40.125Z"));
   ASSERT_EQ(back.samples.size(), 2u);
   EXPECT_EQ(back.samples[1].theta_rad, MakeSample(9, 1).theta_rad);
+  for (const SampleRecord& sample : back.samples) {
+    EXPECT_TRUE(sample.u_c_m_s2) << "a format-1 file has every u_c";
+  }
   ASSERT_TRUE(back.outcome);
   EXPECT_EQ(back.outcome->status, core::TrialStatus::kComplete);
   ASSERT_TRUE(back.outcome->metrics);

@@ -185,6 +185,30 @@ UPDATE trials
   WHERE shadow_pra IS NOT NULL AND pra IS NOT NULL AND actions IS NOT NULL;
 )sql";
 
+constexpr std::string_view kFrozenVersion4 = R"sql(
+ALTER TABLE samples RENAME TO samples_v3;
+CREATE TABLE samples (
+  trial_id        INTEGER NOT NULL REFERENCES trials(trial_id),
+  seq             INTEGER NOT NULL,
+  t_s             REAL NOT NULL,
+  theta_rad       REAL NOT NULL,
+  theta_dot_rad_s REAL NOT NULL,
+  x_c_m           REAL NOT NULL,
+  x_c_dot_m_s     REAL NOT NULL,
+  u_user_m_s2     REAL NOT NULL,
+  u_c_m_s2        REAL,
+  u_applied_m_s2  REAL NOT NULL,
+  accepted        INTEGER NOT NULL,
+  criterion_value REAL,
+  shadow_accepted INTEGER,
+  shadow_value    REAL,
+  handle_force_n  REAL NOT NULL,
+  PRIMARY KEY (trial_id, seq)
+) WITHOUT ROWID;
+INSERT INTO samples SELECT * FROM samples_v3;
+DROP TABLE samples_v3;
+)sql";
+
 // Every schema object's text as sqlite keeps it, and every column as PRAGMA table_info reports
 // it (cid, name, type, notnull, default, pk), one line each.
 std::vector<std::string> SchemaOf(Connection& c) {
@@ -290,7 +314,7 @@ TEST(Schema, MigrationToVersion3FromVersion2FillsInTheShadowsRejectedActionsWher
     )sql");
   }
   Database db = Database::Open(dir / "hsc.db");
-  EXPECT_EQ(db.schema_version(), 3);
+  EXPECT_EQ(db.schema_version(), kSchemaVersion);
   Connection& c = db.connection();
   EXPECT_EQ(c.QueryTexts("SELECT coalesce(shadow_rejected_actions, 'NULL') FROM trials ORDER BY "
                          "trial_id"),
@@ -310,6 +334,56 @@ TEST(Schema, MigrationToVersion3FromVersion2FillsInTheShadowsRejectedActionsWher
   EXPECT_FALSE(db.GetTrial(4).metrics);
 }
 
+// Version 4 makes the samples table again so that u_c may be NULL: every row a version-3 program
+// stored comes through with every value, and the new rows may leave u_c empty.
+TEST(Schema, MigrationToVersion4FromVersion3KeepsEverySampleAndLetsTheControllersInputBeEmpty) {
+  TempDir dir("hsc-storage");
+  const std::string columns =
+      "trial_id || ' ' || seq || ' ' || t_s || ' ' || theta_rad || ' ' || theta_dot_rad_s || ' ' "
+      "|| x_c_m || ' ' || x_c_dot_m_s || ' ' || u_user_m_s2 || ' ' || "
+      "coalesce(u_c_m_s2, 'NULL') || ' ' || u_applied_m_s2 || ' ' || accepted || ' ' || "
+      "coalesce(criterion_value, 'NULL') || ' ' || coalesce(shadow_accepted, 'NULL') || ' ' || "
+      "coalesce(shadow_value, 'NULL') || ' ' || handle_force_n";
+  std::vector<std::string> before;
+  {
+    Connection c(dir / "hsc.db", true);
+    Migrate(c, 3);
+    c.Exec(R"sql(
+      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
+      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
+        group_code, consent_version, consent_at, enrolled_at)
+        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
+                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
+      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
+        operator_name, station, software_version)
+        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
+      INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
+        parameters_json, started_at, status)
+        VALUES (1, 1, 1, 1, 1, 'mig', '{}', '2026-01-02T00:01:00.000Z', 'complete');
+      INSERT INTO samples VALUES
+        (1, 0, 0.0, 3.1, -0.25, 0.5, 0.125, 2.5, -7.75, 2.5, 1, -0.375, NULL, NULL, 1.5),
+        (1, 1, 0.0166, 3.0, -0.5, 0.5625, 0.25, -4.0, 6.5, 0.0, 0, 0.0625, 1, 0.03125, -2.0);
+    )sql");
+    EXPECT_THROW(c.Exec("INSERT INTO samples VALUES (1, 2, 0.03, 3.0, 0, 0, 0, 0, NULL, 0, 1, "
+                        "NULL, NULL, NULL, 0)"),
+                 StorageError)
+        << "version 3's u_c is NOT NULL";
+    before = c.QueryTexts("SELECT " + columns + " FROM samples ORDER BY trial_id, seq");
+  }
+  Database db = Database::Open(dir / "hsc.db");
+  EXPECT_EQ(db.schema_version(), 4);
+  Connection& c = db.connection();
+  EXPECT_EQ(c.QueryTexts("SELECT " + columns + " FROM samples ORDER BY trial_id, seq"), before);
+  EXPECT_FALSE(Has(Tables(c), "samples_v3"));
+  c.Exec(
+      "INSERT INTO samples VALUES (1, 2, 0.03, 3.0, 0, 0, 0, 0, NULL, 0, 1, NULL, NULL, NULL, 0)");
+  const std::vector<SampleRecord> samples = db.LoadSamples(1);
+  ASSERT_EQ(samples.size(), 3u);
+  EXPECT_EQ(samples[0].u_c_m_s2, -7.75);
+  EXPECT_EQ(samples[1].u_c_m_s2, 6.5);
+  EXPECT_FALSE(samples[2].u_c_m_s2);
+}
+
 TEST(Schema, EveryStepBumpsTheVersionAndMigrationIsIdempotent) {
   TempDir dir("hsc-storage");
   Connection c(dir / "hsc.db", true);
@@ -326,7 +400,8 @@ TEST(Schema, GeneratedMigrationsGiveTheHandWrittenSchemaAtEveryVersion) {
   TempDir dir("hsc-storage");
   Connection generated(dir / "generated.db", true);
   Connection frozen(dir / "frozen.db", true);
-  const std::string_view steps[] = {kFrozenVersion1, kFrozenVersion2, kFrozenVersion3};
+  const std::string_view steps[] = {kFrozenVersion1, kFrozenVersion2, kFrozenVersion3,
+                                    kFrozenVersion4};
   static_assert(std::size(steps) == kSchemaVersion, "a frozen text for every version");
   for (int to = 1; to <= kSchemaVersion; ++to) {
     Migrate(generated, to);

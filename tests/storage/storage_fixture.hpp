@@ -90,7 +90,7 @@ inline SampleRecord MakeSample(std::int64_t key, std::int64_t i) {
   s.x_c_m = 0.001 * x - 0.1 * k;
   s.x_c_dot_m_s = 1.0 / (1.0 + x) + k;
   s.u_user_m_s2 = std::sin(x) * 7.0;
-  s.u_c_m_s2 = std::cos(x) * 5.0;
+  if (i % 11 != 10) s.u_c_m_s2 = std::cos(x) * 5.0;  // absent where the controller did not run
   s.accepted = (i + key) % 4 != 0;
   s.u_applied_m_s2 = s.accepted ? s.u_user_m_s2 : 0.0;
   if (i % 5 != 0) s.criterion_value = -0.5 + 1e-3 * x;

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -82,7 +83,8 @@ Stored Load(const std::string& db_path) {
           std::ostringstream sample;
           sample.precision(17);
           sample << x.t_s << " " << x.theta_rad << " " << x.theta_dot_rad_s << " " << x.x_c_m << " "
-                 << x.x_c_dot_m_s << " " << x.u_user_m_s2 << " " << x.u_c_m_s2 << " "
+                 << x.x_c_dot_m_s << " " << x.u_user_m_s2 << " "
+                 << x.u_c_m_s2.value_or(std::numeric_limits<double>::quiet_NaN()) << " "
                  << x.u_applied_m_s2 << " " << x.accepted << " " << x.criterion_value.value_or(-1)
                  << " " << x.shadow_accepted.value_or(false) << " " << x.shadow_value.value_or(-1)
                  << " " << x.handle_force_n;

@@ -95,6 +95,8 @@ SharedControlParams Criterion(CriterionKind kind, MigNominal nominal) {
   return params;
 }
 
+// MIG zero alone, as a MIG set decides: the controller does not run (nothing uses u_c); with
+// the OCIP shadow below it does, and the MIG's nominal goes in the lane beside SAC's (SAC + MIG).
 void BM_MigDecision(benchmark::State& state) {
   RunDecisions(state, Criterion(CriterionKind::kMig, MigNominal::kZero));
 }

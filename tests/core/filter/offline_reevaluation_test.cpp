@@ -41,6 +41,7 @@ RecordedTrial RecordLiveTrial(const SharedControlParams& params, int ticks) {
 
 void ExpectBitIdentical(const Decision& a, const Decision& b, std::size_t k) {
   EXPECT_EQ(a.accepted, b.accepted) << k;
+  EXPECT_EQ(a.controller_evaluated, b.controller_evaluated) << k;
   EXPECT_EQ(std::bit_cast<std::uint64_t>(a.criterion_value),
             std::bit_cast<std::uint64_t>(b.criterion_value))
       << k;
@@ -80,6 +81,9 @@ INSTANTIATE_TEST_SUITE_P(
                       std::make_tuple(CriterionKind::kMig, MigNominal::kController),
                       std::make_tuple(CriterionKind::kOcip, MigNominal::kZero)));
 
+// Live MIG zero does not run the controller (nothing there uses u_c); judged offline by OCIP,
+// the same inputs get the controller's outputs along the stored states, which are the bits a
+// controller run live along them gives: they depend on the states alone.
 TEST(OfflineReEvaluation, AnotherCriterionIsJudgedOnTheSameInputsAndControllerOutputs) {
   SharedControlParams live;
   live.criterion.kind = CriterionKind::kMig;
@@ -87,12 +91,18 @@ TEST(OfflineReEvaluation, AnotherCriterionIsJudgedOnTheSameInputsAndControllerOu
   SharedControlParams other = live;
   other.criterion.kind = CriterionKind::kOcip;
   const std::vector<Decision> ocip = ReEvaluateTrial(other, trial.states, trial.u_user);
-  int differ = 0;
+  NominalController controller(live.controller);
+  controller.Reset();
+  int differ = 0, nonzero = 0;
   for (std::size_t k = 0; k < ocip.size(); ++k) {
-    // The nominal controller does not depend on the criterion.
-    EXPECT_EQ(ocip[k].u_c, trial.live[k].u_c) << k;
+    EXPECT_FALSE(trial.live[k].controller_evaluated) << k;
+    ASSERT_TRUE(ocip[k].controller_evaluated) << k;
+    const double u_c = controller.Step(trial.states[k]);
+    EXPECT_EQ(std::bit_cast<std::uint64_t>(ocip[k].u_c), std::bit_cast<std::uint64_t>(u_c)) << k;
+    nonzero += u_c != 0.0;
     differ += ocip[k].accepted != trial.live[k].accepted;
   }
+  EXPECT_GT(nonzero, 100);
   EXPECT_GT(differ, 0);
 }
 

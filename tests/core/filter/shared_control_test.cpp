@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 #include <random>
 #include <string>
@@ -39,24 +41,25 @@ TEST_P(AllocationTest, ADecisionAllocatesNothingAfterConstruction) {
   params.shadow.kind = shadow;
   SharedControl filter(params);
   filter.Reset();
+  // The plant is driven by a controller of its own, so the run covers both controller modes
+  // whether or not the filter's controller runs.
+  NominalController driver(params.controller);
+  driver.Reset();
   SyntheticInput input;
   State x(std::numbers::pi, 0.0, 0.0, 0.0);
-  double u_c = 0.0;
-  // Through the swing-up (SAC), the handover and the LQR phase.
   std::uint64_t allocations = 0;
   int sac_ticks = 0, lqr_ticks = 0;
   for (int k = 0; k < 900; ++k) {
-    const double u_user = input.Next(u_c);
-    Decision decision;
+    const double u_drive = driver.Step(x);
+    const double u_user = input.Next(u_drive);
     {
       hsc::test::ScopedAllocationCounter counter;
-      decision = filter.Decide(x, u_user);
+      const Decision decision = filter.Decide(x, u_user);
       allocations += counter.allocations();
+      EXPECT_EQ(decision.controller_evaluated, filter.RunsController());
     }
-    (decision.controller_mode == ControllerMode::kSac ? sac_ticks : lqr_ticks)++;
-    u_c = decision.u_c;
-    // Drive the plant with u_c so the run covers both controller modes.
-    x = Rk4Step(params.controller.model, x, decision.u_c, params.controller.period_s);
+    (driver.mode() == ControllerMode::kSac ? sac_ticks : lqr_ticks)++;
+    x = Rk4Step(params.controller.model, x, u_drive, params.controller.period_s);
   }
   EXPECT_EQ(allocations, 0u);
   EXPECT_GT(sac_ticks, 50);
@@ -139,14 +142,15 @@ TEST(SharedControl, ShadowCriterionIsRecordedButNeverApplied) {
   EXPECT_GT(shadow_rejections, 30);
 }
 
-// The MIG zero nominal's trajectory is simulated beside SAC's own in SIMD lanes; its values must
-// be the bits of a MIG evaluated on its own (its own scalar simulation and adjoint) after the
-// same controller step, applied or as the shadow, through swing-up and balance.
+// The MIG zero nominal's trajectory is simulated beside SAC's own in SIMD lanes when the
+// controller runs (here for an OCIP beside it); its values must be the bits of a MIG evaluated on
+// its own (its own scalar simulation and adjoint) after the same controller step, applied or as
+// the shadow, through swing-up and balance.
 TEST(SharedControl, MigZeroBesideTheControllerGivesTheBitsOfAMigOnItsOwn) {
   for (const bool as_shadow : {false, true}) {
     SharedControlParams params =
         WithCriterion(as_shadow ? CriterionKind::kOcip : CriterionKind::kMig);
-    if (as_shadow) params.shadow.kind = CriterionKind::kMig;
+    params.shadow.kind = as_shadow ? CriterionKind::kMig : CriterionKind::kOcip;
     SharedControl filter(params);
     filter.Reset();
     NominalController controller(params.controller);
@@ -169,6 +173,95 @@ TEST(SharedControl, MigZeroBesideTheControllerGivesTheBitsOfAMigOnItsOwn) {
                   params.controller.period_s);
     }
     EXPECT_GT(sac_ticks, 100);
+  }
+}
+
+// The controller runs exactly when a decision uses its output: OCIP, MIG with the controller
+// nominal (applied or shadow), or the replace filter; never unassisted or for MIG zero alone.
+TEST(SharedControl, RunsTheControllerOnlyWhenADecisionUsesItsOutput) {
+  struct Case {
+    CriterionKind applied;
+    MigNominal nominal;
+    CriterionKind shadow;
+    RejectAction on_reject;
+    bool runs;
+  };
+  const Case cases[] = {
+      {CriterionKind::kNone, MigNominal::kZero, CriterionKind::kNone, RejectAction::kZero, false},
+      {CriterionKind::kMig, MigNominal::kZero, CriterionKind::kNone, RejectAction::kZero, false},
+      {CriterionKind::kNone, MigNominal::kZero, CriterionKind::kMig, RejectAction::kZero, false},
+      {CriterionKind::kMig, MigNominal::kController, CriterionKind::kNone, RejectAction::kZero,
+       true},
+      {CriterionKind::kOcip, MigNominal::kZero, CriterionKind::kNone, RejectAction::kZero, true},
+      {CriterionKind::kNone, MigNominal::kZero, CriterionKind::kOcip, RejectAction::kZero, true},
+      {CriterionKind::kMig, MigNominal::kZero, CriterionKind::kNone,
+       RejectAction::kReplaceWithController, true},
+  };
+  for (const Case& c : cases) {
+    SharedControlParams params = WithCriterion(c.applied, c.nominal);
+    params.shadow.kind = c.shadow;
+    params.filter.on_reject = c.on_reject;
+    SharedControl filter(params);
+    filter.Reset();
+    const std::string what =
+        std::string(ToString(c.applied)) + "/" + std::string(ToString(c.shadow));
+    EXPECT_EQ(filter.RunsController(), c.runs) << what;
+    // Far from upright SAC's first pushes are not all zero.
+    State x(std::numbers::pi - 0.3, 0.5, 0.0, 0.0);
+    bool nonzero = false;
+    for (int k = 0; k < 120; ++k) {
+      const Decision d = filter.Decide(x, 1.0);
+      EXPECT_EQ(d.controller_evaluated, c.runs) << what;
+      if (!c.runs) {
+        EXPECT_EQ(d.u_c, 0.0) << what;
+      }
+      nonzero = nonzero || d.u_c != 0.0;
+      x = Rk4Step(params.controller.model, x, d.u_applied, params.controller.period_s);
+    }
+    EXPECT_EQ(nonzero, c.runs) << what;
+  }
+}
+
+// Without the controller, a MIG zero simulates its nominal on its own: every decision is the
+// bits of the same MIG beside a running controller (its nominal then in the SIMD lane), applied
+// or as the shadow.
+TEST(SharedControl, MigZeroWithoutTheControllerDecidesTheBitsItDecidesBesideIt) {
+  for (const bool as_shadow : {false, true}) {
+    SharedControlParams alone_params =
+        WithCriterion(as_shadow ? CriterionKind::kNone : CriterionKind::kMig);
+    if (as_shadow) alone_params.shadow.kind = CriterionKind::kMig;
+    SharedControlParams beside_params = alone_params;
+    (as_shadow ? beside_params.criterion : beside_params.shadow).kind = CriterionKind::kOcip;
+    SharedControl alone(alone_params), beside(beside_params);
+    ASSERT_FALSE(alone.RunsController());
+    ASSERT_TRUE(beside.RunsController());
+    alone.Reset();
+    beside.Reset();
+    SyntheticInput input;
+    State x(std::numbers::pi, 0.0, 0.0, 0.0);
+    double u_prev = 0.0;
+    int rejected = 0;
+    for (int k = 0; k < 900; ++k) {
+      const double u_user = input.Next(u_prev);
+      const Decision a = alone.Decide(x, u_user);
+      const Decision b = beside.Decide(x, u_user);
+      const double a_value = as_shadow ? a.shadow_value : a.criterion_value;
+      const double b_value = as_shadow ? b.shadow_value : b.criterion_value;
+      ASSERT_EQ(std::bit_cast<std::uint64_t>(a_value), std::bit_cast<std::uint64_t>(b_value))
+          << "tick " << k;
+      ASSERT_EQ(as_shadow ? a.shadow_accepted : a.accepted,
+                as_shadow ? b.shadow_accepted : b.accepted)
+          << "tick " << k;
+      if (!as_shadow) {
+        ASSERT_EQ(a.u_applied, b.u_applied) << "tick " << k;
+      }
+      EXPECT_FALSE(a.controller_evaluated);
+      rejected += as_shadow ? !a.shadow_accepted : !a.accepted;
+      u_prev = b.u_c;
+      x = Rk4Step(alone_params.controller.model, x, 0.5 * (u_user + b.u_c),
+                  alone_params.controller.period_s);
+    }
+    EXPECT_GT(rejected, 30);
   }
 }
 

@@ -48,7 +48,7 @@ TEST(RecoveryCodec, Crc32IsTheStandardCheckValue) {
 }
 
 TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) {
-  for (std::int64_t i = 0; i < 35; ++i) {  // every combination of absent optionals
+  for (std::int64_t i = 0; i < 5 * 7 * 11; ++i) {  // every combination of absent optionals
     const SampleRecord s = MakeSample(3, i);
     const core::DeviceSample d = MakeDeviceSample(3, i);
     std::vector<std::uint8_t> bytes;
@@ -62,6 +62,7 @@ TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) 
     EXPECT_EQ(back.theta_rad, s.theta_rad) << i;
     EXPECT_EQ(back.handle_force_n, s.handle_force_n) << i;
     EXPECT_EQ(back.accepted, s.accepted) << i;
+    EXPECT_EQ(back.u_c_m_s2, s.u_c_m_s2) << i;
     EXPECT_EQ(back.criterion_value, s.criterion_value) << i;
     EXPECT_EQ(back.shadow_accepted, s.shadow_accepted) << i;
     EXPECT_EQ(back.shadow_value, s.shadow_value) << i;
@@ -71,6 +72,29 @@ TEST(RecoveryCodec, SamplesTakeTheirLayoutsBytesAndReadBackWithAbsentOptionals) 
     EXPECT_EQ(device.mode, d.mode) << i;
     EXPECT_EQ(device.faults, d.faults) << i;
   }
+}
+
+// Format 2's one new bit: u_c absent is bit 5 of the flag byte, after format 1's five, so the 0
+// every format-1 file has there reads as present; its f64 slot (the seventh) holds 0 then.
+TEST(RecoveryCodec, AnAbsentControllerInputIsBitFiveAndAFormatOneSampleHasItsValue) {
+  SampleRecord s = MakeSample(3, 1);
+  ASSERT_TRUE(s.u_c_m_s2);
+  std::vector<std::uint8_t> present;
+  Writer wp(present);
+  PutSample(wp, s);
+  s.u_c_m_s2.reset();
+  std::vector<std::uint8_t> absent;
+  Writer wa(absent);
+  PutSample(wa, s);
+  ASSERT_EQ(absent.size(), kSampleBytes);
+  EXPECT_EQ(present.back() & 0x20, 0);
+  EXPECT_EQ(absent.back(), present.back() | 0x20);
+  for (std::size_t b = 6 * 8; b < 7 * 8; ++b) EXPECT_EQ(absent[b], 0) << b;
+  Reader ra(absent);
+  EXPECT_FALSE(GetSample(ra).u_c_m_s2);
+  // The bytes of a format-1 program: bit 5 was never set.
+  Reader rp(present);
+  EXPECT_EQ(GetSample(rp).u_c_m_s2, MakeSample(3, 1).u_c_m_s2);
 }
 
 // Format version 1's device sample, written out by hand (storage/README.md, "Recovery files"):
