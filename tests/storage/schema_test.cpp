@@ -209,6 +209,19 @@ INSERT INTO samples SELECT * FROM samples_v3;
 DROP TABLE samples_v3;
 )sql";
 
+// A study, a participant and a session 1 as every version since 1 stores them (ids 1), for the
+// migration tests' trials and samples.
+constexpr const char* kStudyParticipantAndSession = R"sql(
+      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
+      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
+        group_code, consent_version, consent_at, enrolled_at)
+        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
+                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
+      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
+        operator_name, station, software_version)
+        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
+)sql";
+
 // Every schema object's text as sqlite keeps it, and every column as PRAGMA table_info reports
 // it (cid, name, type, notnull, default, pk), one line each.
 std::vector<std::string> SchemaOf(Connection& c) {
@@ -242,15 +255,8 @@ TEST(Schema, MigrationToVersion2FromVersion1KeepsEveryRowAndAddsTheNewColumns) {
     Connection c(dir / "hsc.db", true);
     Migrate(c, 1);
     // Data as a version-1 program wrote it.
+    c.Exec(kStudyParticipantAndSession);
     c.Exec(R"sql(
-      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
-      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
-        group_code, consent_version, consent_at, enrolled_at)
-        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
-                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
-      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
-        operator_name, station, software_version)
-        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
       INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
         parameters_json, started_at, status, success, time_to_success_s, balance_time_s,
         rms_error, ergodic_metric, pra, shadow_pra, actions, rejected_actions)
@@ -288,15 +294,8 @@ TEST(Schema, MigrationToVersion3FromVersion2FillsInTheShadowsRejectedActionsWher
     // Trials as a version-2 program stored them: 1 MIG applied with an OCIP shadow (the shadow
     // rejected 67 of its 180 actions), 2 unassisted with a MIG shadow, 3 MIG without a shadow,
     // 4 aborted before its metrics.
+    c.Exec(kStudyParticipantAndSession);
     c.Exec(R"sql(
-      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
-      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
-        group_code, consent_version, consent_at, enrolled_at)
-        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
-                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
-      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
-        operator_name, station, software_version)
-        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
       INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
         shadow_criterion, parameters_json, started_at, status, success, time_to_success_s,
         balance_time_s, rms_error, ergodic_metric, pra, shadow_pra, actions, rejected_actions)
@@ -348,15 +347,8 @@ TEST(Schema, MigrationToVersion4FromVersion3KeepsEverySampleAndLetsTheController
   {
     Connection c(dir / "hsc.db", true);
     Migrate(c, 3);
+    c.Exec(kStudyParticipantAndSession);
     c.Exec(R"sql(
-      INSERT INTO studies VALUES (1, 's', 't', '{}', 'abc', NULL, '2026-01-01T00:00:00.000Z');
-      INSERT INTO participants (participant_id, study_id, code, sex, age_band, handedness, stratum,
-        group_code, consent_version, consent_at, enrolled_at)
-        VALUES (1, 1, 'P1', 'F', '18-29', 'right', 'all', 'control', 'v1',
-                '2026-01-01T00:00:00.000Z', '2026-01-01T00:00:00.000Z');
-      INSERT INTO sessions (session_id, participant_id, session_number, started_at, status,
-        operator_name, station, software_version)
-        VALUES (1, 1, 1, '2026-01-02T00:00:00.000Z', 'complete', 'op', 'st', '0.0.1');
       INSERT INTO trials (trial_id, session_id, set_number, trial_number, attempt, assistance,
         parameters_json, started_at, status)
         VALUES (1, 1, 1, 1, 1, 'mig', '{}', '2026-01-02T00:01:00.000Z', 'complete');
