@@ -172,7 +172,9 @@ class DeviceLoop {
   /// clock less the stalls the loop resynchronised after).
   std::int64_t DeviceTimeNs() const { return tick_ * period_ns_; }
   void FeedLeases();
-  void CheckLeases();
+  /// Which leases a check reads: the lockstep wall-clock lease only between step requests.
+  enum class LeaseCheck { kAll, kWithinStep };
+  void CheckLeases(LeaseCheck which = LeaseCheck::kAll);
   void PublishStatus();
   void UpdateModel(const Vec3& force_n);
   void HoldModel(double decel_mps2);

@@ -29,7 +29,11 @@ void DeviceLoop::FeedLeases() {
 // in its own host's queues, which its host's threads deliver once they run again. Without a
 // stall the device time is the wall clock's. In real time the loop's own clock bounds this at
 // kStallBoundLeases leases, so a loop that keeps falling behind still holds the arm.
-void DeviceLoop::CheckLeases() {
+// The lockstep wall-clock lease catches an app that stopped asking for steps, so it is checked
+// between requests (Service, a refused request) and not by the ticks of a step just requested:
+// a request has just fed it, and a step whose own ticks outlast it is this host's stall, which the
+// device lease above does not count either.
+void DeviceLoop::CheckLeases(LeaseCheck which) {
   if (mode_ != DeviceMode::kEnabled) return;
   char why[160];
   if (device_lease_.Expired(DeviceTimeNs())) {
@@ -43,7 +47,7 @@ void DeviceLoop::CheckLeases() {
                   "behind)",
                   static_cast<double>(stall_bound_lease_.lease_ns()) * 1e-6);
     Latch(kFaultWatchdog, why);
-  } else if (config_.clock_mode == ClockMode::kLockstep &&
+  } else if (config_.clock_mode == ClockMode::kLockstep && which == LeaseCheck::kAll &&
              wall_lease_.Expired(wall_clock_.NowNs())) {
     std::snprintf(why, sizeof why, "lockstep: no step request for %.0f ms of wall-clock time",
                   static_cast<double>(wall_lease_.lease_ns()) * 1e-6);

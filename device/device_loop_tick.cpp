@@ -43,7 +43,7 @@ void DeviceLoop::Step(std::int64_t deadline_ns, bool publish_status) {
 
   // Inputs (lockstep: taken by Lockstep() before the ticks), then the leases they feed.
   if (config_.clock_mode == ClockMode::kRealTime) DrainInputs(true);
-  CheckLeases();
+  CheckLeases(LeaseCheck::kWithinStep);
 
   // Sensors.
   ArmReading reading;

@@ -46,6 +46,13 @@ class Rng {
     return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
   }
 
+  /// Advances the state exactly as Normal() does, without computing the value: for a draw
+  /// that is multiplied by zero, so that the draws after it stay the same.
+  void SkipNormal() {
+    NextU64();
+    NextU64();
+  }
+
  private:
   static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
   std::uint64_t state_[4]{};

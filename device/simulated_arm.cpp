@@ -54,8 +54,22 @@ void SimulatedArm::Read(ArmReading* reading) {
   const double force_noise_n = active_->IsSensorRecording() ? 0.0 : params_.force_noise_n;
   for (int i = 0; i < 3; ++i) {
     reading->force_n[i] = push[i] + external_force_n_[i] + force_noise_n * rng_.Normal();
-    reading->position_m[i] = position_m_[i] + params_.position_noise_m * rng_.Normal();
+    reading->position_m[i] = WithPositionNoise(position_m_[i]);
   }
+}
+
+// The encoder's noise, and without it (σ = 0, the default) the same bits as p + 0·n, n being the
+// normal drawn: p + (±0) is p for every finite p but −0, whose sum's sign depends on n's. So the
+// normal is then only skipped (its draws taken, its logarithm and cosine not computed) and the
+// noise of the force sensor after it is the same as if it had been computed.
+double SimulatedArm::WithPositionNoise(double p) {
+  const bool exact_without_draw =
+      params_.position_noise_m == 0.0 && std::isfinite(p) && !(p == 0.0 && std::signbit(p));
+  if (exact_without_draw) {
+    rng_.SkipNormal();
+    return p;
+  }
+  return p + params_.position_noise_m * rng_.Normal();
 }
 
 void SimulatedArm::CommandVelocity(const Vec3& velocity_mps) {

@@ -51,6 +51,7 @@ class SimulatedArm final : public ArmHardware, public ParticipantPort {
 
  private:
   void TakePendingParticipant();
+  double WithPositionNoise(double position_m);
 
   SimulatedArmParams params_;
   double alpha_;  // exp(−dt/τ)

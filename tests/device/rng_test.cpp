@@ -42,5 +42,15 @@ TEST(Rng, UniformAndNormalHaveTheirMoments) {
   EXPECT_NEAR(sum_n2 / kN, 1.0, 2e-2);
 }
 
+TEST(Rng, SkippingANormalLeavesTheStreamAsDrawingItWould) {
+  Rng drawn(11);
+  Rng skipped(11);
+  for (int i = 0; i < 1000; ++i) {
+    (void)drawn.Normal();
+    skipped.SkipNormal();
+    ASSERT_EQ(drawn.Normal(), skipped.Normal()) << "after " << i + 1 << " skips";
+  }
+}
+
 }  // namespace
 }  // namespace hsc::device

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
 #include <stdexcept>
+
+#include "hsc/device/rng.hpp"
 
 namespace hsc::device {
 namespace {
@@ -59,6 +62,40 @@ TEST(SimulatedArm, SensorNoiseIsSeededWithTheGivenSpread) {
   }
   EXPECT_NEAR(sum / kN, 0.0, 0.02);
   EXPECT_NEAR(std::sqrt(sum2 / kN), 0.5, 0.02);
+}
+
+// Without encoder noise (the default) the readings are the bits p + σ_f·n_f and p + 0·n_p of a
+// generator that draws both normals of every axis, in that order, whatever the arm skips. The
+// second axis starts at −0, the one position whose sum's sign follows the normal's (an arm's
+// first reading; the first velocity step makes it +0).
+TEST(SimulatedArm, ReadingsWithoutEncoderNoiseAreTheDrawsOfEveryNormal) {
+  int negative_zeros = 0;
+  for (std::uint64_t seed = 1; seed <= 64; ++seed) {
+    SimulatedArmParams params;
+    params.force_noise_n = 0.5;
+    params.position_noise_m = 0.0;
+    params.seed = seed;
+    params.start_position_m = {0.1, -0.0, 0.0};
+    SimulatedArm arm(params, std::make_unique<ConstantPush>(3.0));
+    Rng reference(seed);
+    for (int k = 0; k < 50; ++k) {
+      ArmReading reading;
+      arm.Read(&reading);
+      for (int i = 0; i < 3; ++i) {
+        const double push = i == 0 ? 3.0 : 0.0;
+        const double force = push + 0.0 + params.force_noise_n * reference.Normal();
+        const double position = arm.position_m()[i] + 0.0 * reference.Normal();
+        ASSERT_EQ(reading.force_n[i], force) << "seed " << seed << " tick " << k << " axis " << i;
+        ASSERT_EQ(reading.position_m[i], position)
+            << "seed " << seed << " tick " << k << " axis " << i;
+        ASSERT_EQ(std::signbit(reading.position_m[i]), std::signbit(position))
+            << "seed " << seed << " tick " << k << " axis " << i;
+        negative_zeros += reading.position_m[i] == 0.0 && std::signbit(reading.position_m[i]);
+      }
+      arm.CommandVelocity({0.05, 0.0, 0.0});
+    }
+  }
+  EXPECT_GT(negative_zeros, 0) << "no −0 reading: the −0 start was not exercised";
 }
 
 TEST(SimulatedArm, ReplacedParticipantPushesFromTheNextRead) {
