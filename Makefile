@@ -8,6 +8,7 @@ SHELL := /bin/bash
 
 BUILD_DIR ?= build/release
 ASAN_DIR  ?= build/asan
+LINT_DIR  ?= build/lint
 DEMO_DIR  ?= out/demo
 JOBS      ?= $(shell nproc)
 CTEST_ARGS ?=
@@ -64,9 +65,15 @@ format:
 format-check: deps
 	@clang-format --dry-run --Werror $(SOURCES) && echo "format-check: $(words $(SOURCES)) files formatted"
 
-lint: configure
-	cppcheck --project=$(BUILD_DIR)/compile_commands.json --enable=warning,performance,portability \
-	  --library=googletest --library=posix --inline-suppr --error-exitcode=1 --quiet -i$(BUILD_DIR) --suppress='*:/usr/*'
+# cppcheck reads every source as its own translation unit: the lint tree is configured without
+# unity batches (only the generated IDL headers are built in it).
+$(LINT_DIR)/build.ninja:
+	$(CMAKE_CONFIGURE) -B $(LINT_DIR) -DCMAKE_BUILD_TYPE=RelWithDebInfo -DHSC_UNITY_BUILD=OFF
+
+lint: deps $(LINT_DIR)/build.ninja
+	cmake --build $(LINT_DIR) --target hsc_device_idl_sources
+	cppcheck --project=$(LINT_DIR)/compile_commands.json --enable=warning,performance,portability \
+	  --library=googletest --library=posix --inline-suppr --error-exitcode=1 --quiet -i$(LINT_DIR) --suppress='*:/usr/*'
 
 clean:
 	rm -rf build out

@@ -27,6 +27,8 @@ add_library(hsc_device STATIC
   synthetic_participant.cpp
   synthetic_population.cpp
   unassisted_trials.cpp)
+# The earlier participant model keeps its own constants, named as the person model's are.
+set_source_files_properties(synthetic_participant.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 hsc_include_root(hsc_device device PUBLIC)
 hsc_target_warnings(hsc_device)
 find_package(Threads REQUIRED)

@@ -285,7 +285,7 @@ std::vector<std::pair<double, double>> Runs(const std::vector<SampleRecord>& x, 
   return runs;
 }
 
-struct Event {
+struct TsvEvent {
   double onset_s;
   double duration_s;
   std::string trial_type;
@@ -295,10 +295,10 @@ struct Event {
 // each run of rejected ticks of the applied and of the shadow criterion. As BIDS counts onsets
 // from the first data point, they are seconds since the run's first filter tick (t_s of its
 // first row; the trial's own clock is the LATENCY channel t_s).
-std::vector<Event> TrialEvents(const TrialRecord& t, const std::vector<SampleRecord>& x,
-                               double period_s) {
+std::vector<TsvEvent> TrialEvents(const TrialRecord& t, const std::vector<SampleRecord>& x,
+                                  double period_s) {
   const double t0_s = x.front().t_s;
-  std::vector<Event> events;
+  std::vector<TsvEvent> events;
   events.push_back({0.0, static_cast<double>(x.size()) * period_s, "trial"});
   if (t.metrics && t.metrics->success) {
     events.push_back({0.0, std::max(0.0, t.metrics->time_to_success_s - t0_s), "swing_up"});
@@ -314,7 +314,7 @@ std::vector<Event> TrialEvents(const TrialRecord& t, const std::vector<SampleRec
     events.push_back({run.first, run.second, "shadow_rejection"});
   }
   std::stable_sort(events.begin(), events.end(),
-                   [](const Event& a, const Event& b) { return a.onset_s < b.onset_s; });
+                   [](const TsvEvent& a, const TsvEvent& b) { return a.onset_s < b.onset_s; });
   return events;
 }
 
@@ -402,7 +402,7 @@ json SessionsJson() {
 
 // participants.tsv: the BIDS label, then the participant's columns that describe the person
 // (pseudonym, group, sex, age band, handedness, synthetic skill), as the CSV export names them.
-constexpr std::array<std::string_view, 6> kParticipantColumns = {
+constexpr std::array<std::string_view, 6> kParticipantsTsvColumns = {
     "participant", "group", "sex", "age_band", "handedness", "synthetic_skill"};
 
 std::string ParticipantCell(const ParticipantRecord& p, std::string_view column) {
@@ -418,8 +418,8 @@ json ParticipantsJson() {
   json j = {
       {"participant_id", {{"Description", "sub-<label>: the pseudonym without '-' and '_'"}}}};
   for (const ColumnSpec& c : ParticipantsColumns()) {
-    if (std::find(kParticipantColumns.begin(), kParticipantColumns.end(), c.name) !=
-        kParticipantColumns.end()) {
+    if (std::find(kParticipantsTsvColumns.begin(), kParticipantsTsvColumns.end(), c.name) !=
+        kParticipantsTsvColumns.end()) {
       j[c.name] = ColumnJson(c.description, c.unit);
     }
   }
@@ -508,13 +508,13 @@ BidsExportSummary ExportBids(Database& database, std::int64_t study_id, const fs
 
   Tsv participants_tsv([] {
     std::vector<std::string> header = {"participant_id"};
-    for (std::string_view c : kParticipantColumns) header.emplace_back(c);
+    for (std::string_view c : kParticipantsTsvColumns) header.emplace_back(c);
     return header;
   }());
   for (const ParticipantRecord& p : participants) {
     const std::string sub = "sub-" + BidsLabel(p.code);
     std::vector<std::string> row = {sub};
-    for (std::string_view c : kParticipantColumns) row.push_back(ParticipantCell(p, c));
+    for (std::string_view c : kParticipantsTsvColumns) row.push_back(ParticipantCell(p, c));
     participants_tsv.Row(row);
     ++summary.subjects;
 
@@ -650,7 +650,7 @@ BidsExportSummary ExportBids(Database& database, std::int64_t study_id, const fs
 
           // The run's events.
           Tsv events({"onset", "duration", "trial_type"});
-          for (const Event& e : TrialEvents(t, samples, *period_s)) {
+          for (const TsvEvent& e : TrialEvents(t, samples, *period_s)) {
             events.Row({ShortestDouble(e.onset_s), ShortestDouble(e.duration_s), e.trial_type});
             ++summary.events;
           }

@@ -8,17 +8,17 @@ namespace hsc::ui {
 namespace {
 
 // In the order of the enumerators (runner_state_test checks every name).
-constexpr const char* kNames[] = {"ready",  "countdown", "trial", "rest", "set break",
-                                  "paused", "faulted",   "done",  "quit"};
-static_assert(static_cast<std::size_t>(RunnerState::kQuit) + 1 == std::size(kNames),
+constexpr const char* kStateNames[] = {"ready",  "countdown", "trial", "rest", "set break",
+                                       "paused", "faulted",   "done",  "quit"};
+static_assert(static_cast<std::size_t>(RunnerState::kQuit) + 1 == std::size(kStateNames),
               "one name per runner state");
 
 }  // namespace
 
 const char* RunnerStateName(RunnerState state) {
   const auto index = static_cast<std::size_t>(state);
-  if (index >= std::size(kNames)) return "unknown";
-  return kNames[index];
+  if (index >= std::size(kStateNames)) return "unknown";
+  return kStateNames[index];
 }
 
 }  // namespace hsc::ui

@@ -4,13 +4,12 @@
 #include <boost/math/distributions/chi_squared.hpp>
 #include <boost/math/distributions/fisher_f.hpp>
 #include <cmath>
-#include <limits>
 #include <stdexcept>
+
+#include "hsc/app/cli/science_statistics.hpp"
 
 namespace hsc::app::science {
 namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // NaN where the degrees of freedom are not positive (a Huynh–Feldt ε below zero, which its
 // formula gives for very few participants).

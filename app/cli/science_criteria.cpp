@@ -4,7 +4,6 @@
 #include <atomic>
 #include <cmath>
 #include <exception>
-#include <limits>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <thread>
@@ -16,11 +15,6 @@
 #include "hsc/core/filter/offline_reevaluation.hpp"
 
 namespace hsc::app::science {
-namespace {
-
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-}  // namespace
 
 const std::array<const char*, kCriteria> kCriterionNames = {"MIG zero", "MIG controller",
                                                             "OCIP strict", "OCIP dead-band"};

@@ -6,9 +6,13 @@
 // distributions (Student's t, noncentral t, normal) come from Boost.Math.
 
 #include <cstddef>
+#include <limits>
 #include <span>
 
 namespace hsc::app::science {
+
+/// What a statistic is when it is undefined (too few values, a zero variance).
+inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 /// The arithmetic mean; NaN when there are no values.
 double Mean(std::span<const double> v);

@@ -10,7 +10,7 @@
 namespace hsc::app {
 namespace {
 
-using json = nlohmann::ordered_json;
+using OrderedJson = nlohmann::ordered_json;
 
 std::vector<double> ParseNumbers(const std::string& text, const char* option, std::size_t count,
                                  const char* form) {
@@ -78,7 +78,7 @@ std::string SetupStepPrompt(SetupStep step, const DeviceSetup& setup) {
 }
 
 std::string DeviceReportedJson(SetupStep step, const device::DeviceStatus& status) {
-  json j = json::object();
+  OrderedJson j = OrderedJson::object();
   switch (step) {
     case SetupStep::kZeroSensor:
       j["force_offset_n"] = {status.force_offset_n[0], status.force_offset_n[1],
@@ -103,17 +103,19 @@ std::string DeviceReportedJson(SetupStep step, const device::DeviceStatus& statu
 }
 
 std::string StepJson(const SetupStepRecord& step) {
-  const json j = {
-      {"step", SetupStepName(step.step)},      {"scripted", step.scripted},
-      {"confirmed_at", step.confirmed_at_utc}, {"acknowledged_at", step.acknowledged_at_utc},
-      {"device_commands", step.command_ids},   {"device_reported", json::parse(step.values_json)}};
+  const OrderedJson j = {{"step", SetupStepName(step.step)},
+                         {"scripted", step.scripted},
+                         {"confirmed_at", step.confirmed_at_utc},
+                         {"acknowledged_at", step.acknowledged_at_utc},
+                         {"device_commands", step.command_ids},
+                         {"device_reported", OrderedJson::parse(step.values_json)}};
   return j.dump();
 }
 
 std::string SetupJson(const SetupReport& report,
                       const std::vector<std::pair<std::string, std::string>>& extra) {
   const DeviceSetup& a = report.acknowledged;
-  json j;
+  OrderedJson j;
   for (const auto& [key, value] : extra) j[key] = value;
   j["arm_mass_kg"] = a.arm_mass_kg;
   j["inertia_kg"] = a.inertia_kg;
@@ -131,8 +133,9 @@ std::string SetupJson(const SetupReport& report,
   j["device_incarnation"] = std::to_string(report.incarnation_id);
   if (!report.filter_thread.empty()) j["filter_thread"] = report.filter_thread;
   if (!report.fault_cleared.empty()) j["fault_cleared_at_setup"] = report.fault_cleared;
-  json steps = json::array();
-  for (const SetupStepRecord& step : report.steps) steps.push_back(json::parse(StepJson(step)));
+  OrderedJson steps = OrderedJson::array();
+  for (const SetupStepRecord& step : report.steps)
+    steps.push_back(OrderedJson::parse(StepJson(step)));
   j["setup_steps"] = steps;
   return j.dump();
 }

@@ -11,7 +11,7 @@
 namespace hsc::core {
 namespace {
 
-void RequireWeight(const char* field, double value) {
+void RequireLqrWeight(const char* field, double value) {
   if (!std::isfinite(value) || value < 0.0) {
     throw std::invalid_argument(std::string("LQR parameter ") + field + " = " +
                                 std::to_string(value) + ": expected a finite weight >= 0");
@@ -56,10 +56,10 @@ Eigen::MatrixXd SolveLyapunov(const Eigen::MatrixXd& m, const Eigen::MatrixXd& c
 }  // namespace
 
 void Validate(const LqrParams& params) {
-  RequireWeight("q_theta", params.q_theta);
-  RequireWeight("q_theta_dot", params.q_theta_dot);
-  RequireWeight("q_cart_pos", params.q_cart_pos);
-  RequireWeight("q_cart_vel", params.q_cart_vel);
+  RequireLqrWeight("q_theta", params.q_theta);
+  RequireLqrWeight("q_theta_dot", params.q_theta_dot);
+  RequireLqrWeight("q_cart_pos", params.q_cart_pos);
+  RequireLqrWeight("q_cart_vel", params.q_cart_vel);
   if (!std::isfinite(params.r_control) || params.r_control <= 0.0) {
     throw std::invalid_argument("LQR parameter r_control = " + std::to_string(params.r_control) +
                                 ": expected a finite weight > 0");

@@ -20,6 +20,9 @@ add_custom_command(
   COMMENT "fastddsgen device_topics.idl"
   VERBATIM)
 
+# The generated sources alone (the lint build needs their headers, not their objects).
+add_custom_target(hsc_device_idl_sources DEPENDS ${idl_sources})
+
 # Internal to device/: only device/dds sources and its tests/benchmarks include these.
 add_library(hsc_device_idl STATIC ${idl_sources})
 target_include_directories(hsc_device_idl SYSTEM PUBLIC ${idl_out})
@@ -37,6 +40,10 @@ add_library(hsc_device_dds STATIC
   round_trip_timing.cpp
   site_profile.cpp
   topic_qos.cpp)
+# Their Impl classes hold listener types of an anonymous namespace, which GCC's
+# -Wsubobject-linkage refuses in a file that is not the translation unit's main file.
+set_source_files_properties(device_node.cpp round_trip_timing.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 hsc_target_warnings(hsc_device_dds)
 target_link_libraries(hsc_device_dds PUBLIC hsc_device PRIVATE hsc_device_idl fastrtps fastcdr)
 target_compile_definitions(hsc_device_dds PRIVATE

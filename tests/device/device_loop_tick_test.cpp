@@ -208,9 +208,9 @@ TEST(DeviceLoop, TheForceIsUsedAtTheFloat32PrecisionItIsStoredWithNeverRoundedUp
 }
 
 /// Pushes with a fixed force, whatever it sees.
-class ConstantPush final : public Participant {
+class ConstantPushAtTick final : public Participant {
  public:
-  explicit ConstantPush(const Vec3& force_n) : force_n_(force_n) {}
+  explicit ConstantPushAtTick(const Vec3& force_n) : force_n_(force_n) {}
   void ObserveTaskState(const core::TaskState&) override {}
   Vec3 HandleForce(const HandleState&) override { return force_n_; }
 
@@ -232,7 +232,7 @@ TEST(DeviceLoop, WallsAndLimitsHoldAgainstMaximalPushesInEveryDirection) {
         const double n = std::sqrt(static_cast<double>(ix * ix + iy * iy + iz * iz));
         const Vec3 push{4700.0 * ix / n, 4700.0 * iy / n, 4700.0 * iz / n};
         SimulatedArmParams arm_params;
-        SimulatedArm arm(arm_params, std::make_unique<ConstantPush>(push));
+        SimulatedArm arm(arm_params, std::make_unique<ConstantPushAtTick>(push));
         Rig rig(config, &arm, &arm);
         rig.Control(ControlKind::kEnable);
         for (const auto& s : rig.Run(3000)) {

@@ -15,9 +15,9 @@ namespace {
 
 /// Pushes a constant force (N) while a trial runs (the display's trial clock is past 0), so
 /// the sensor is zeroed with a relaxed hand.
-class ConstantPush final : public Participant {
+class SteadyPusher final : public Participant {
  public:
-  explicit ConstantPush(double force_n) : force_n_(force_n) {}
+  explicit SteadyPusher(double force_n) : force_n_(force_n) {}
   void ObserveTaskState(const core::TaskState& state) override {
     ++frames;
     last_seen = state;
@@ -52,8 +52,8 @@ TEST(UnassistedTrials, NobodyPushingLeavesThePendulumHangingForTheWholeTrial) {
 }
 
 TEST(UnassistedTrials, APushMovesTheCartAndSwingsThePendulumAsTheModelSays) {
-  auto person = std::make_unique<ConstantPush>(2.0);
-  ConstantPush* seen = person.get();
+  auto person = std::make_unique<SteadyPusher>(2.0);
+  SteadyPusher* seen = person.get();
   UnassistedTrials trials(ShortTrials(), std::move(person));
   const auto& samples = trials.RunTrial();
   ASSERT_FALSE(samples.empty());

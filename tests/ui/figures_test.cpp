@@ -13,8 +13,6 @@
 namespace hsc::ui {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // The pixel a data point must land on, from the plot area and the axis ranges alone.
 PixelPoint Expected(const FigureGeometry& g, double x, double y) {
   const PixelRect& p = g.plot_area;
@@ -122,13 +120,14 @@ TEST(ComputeDensity, MatchesABruteForceCountAndIntegratesToTheFractionInside) {
   bins.theta_dot_limit_radps = 4.0;
   // θ bins are π/4 wide from −π; θ̇ bins 2 rad/s wide from −4.
   const std::vector<PhaseTrajectory> sets = {
-      {{0.1, 0.5}, {0.2, 0.7}, {-3.0, -3.5}, {kPi, 1.0}},
-      {{2.0 * kPi + 0.1, 0.5}, {0.0, 9.0}},  // the first wraps to 0.1; the second is outside
+      {{0.1, 0.5}, {0.2, 0.7}, {-3.0, -3.5}, {std::numbers::pi, 1.0}},
+      {{2.0 * std::numbers::pi + 0.1, 0.5},
+       {0.0, 9.0}},  // the first wraps to 0.1; the second is outside
   };
   const DensityHistogram h = ComputeDensity(sets, bins);
   EXPECT_EQ(h.samples, 6u);
   EXPECT_EQ(h.outside, 1u);
-  const double area = (kPi / 4.0) * 2.0;
+  const double area = (std::numbers::pi / 4.0) * 2.0;
   auto expect_count = [&](int t, int v, int count) {
     EXPECT_NEAR(h.At(t, v) * 6.0 * area, count, 1e-12) << "bin " << t << ", " << v;
   };
@@ -171,21 +170,23 @@ TEST(DrawDensity, AxesSpanThePhasePlaneAndTheDensestBinHasTheTopColour) {
   const DensityHistogram h = ComputeDensity(sets, bins);
   Image out(1000, 700);
   const FigureGeometry g = DrawDensity(h, "Unassisted", &out);
-  EXPECT_DOUBLE_EQ(g.x_axis.min, -kPi);
-  EXPECT_DOUBLE_EQ(g.x_axis.max, kPi);
+  EXPECT_DOUBLE_EQ(g.x_axis.min, -std::numbers::pi);
+  EXPECT_DOUBLE_EQ(g.x_axis.max, std::numbers::pi);
   EXPECT_DOUBLE_EQ(g.y_axis.min, -5.0);
   EXPECT_DOUBLE_EQ(g.y_axis.max, 5.0);
   ASSERT_TRUE(g.colour_bar.has_value());
   const ColourBar& bar = *g.colour_bar;
   EXPECT_DOUBLE_EQ(bar.min, 0.0);
   EXPECT_DOUBLE_EQ(bar.max, h.At(8, 6));
-  EXPECT_DOUBLE_EQ(bar.max, 30.0 / (40.0 * (2.0 * kPi / 16.0) * 1.0));
+  EXPECT_DOUBLE_EQ(bar.max, 30.0 / (40.0 * (2.0 * std::numbers::pi / 16.0) * 1.0));
   // Centre of bin (8, 6) in data units → pixels; its colour is the colour bar's top row.
-  const PixelPoint dense = Expected(g, -kPi + 8.5 * (2.0 * kPi / 16.0), -5.0 + 6.5 * 1.0);
+  const PixelPoint dense =
+      Expected(g, -std::numbers::pi + 8.5 * (2.0 * std::numbers::pi / 16.0), -5.0 + 6.5 * 1.0);
   const Bgr top = out.At(bar.rect.x + bar.rect.width / 2, bar.rect.y);
   const Bgr bottom = out.At(bar.rect.x + bar.rect.width / 2, bar.rect.y + bar.rect.height - 1);
   EXPECT_EQ(out.At(dense.x, dense.y), top);
-  const PixelPoint empty = Expected(g, -kPi + 3.5 * (2.0 * kPi / 16.0), -5.0 + 2.5);
+  const PixelPoint empty =
+      Expected(g, -std::numbers::pi + 3.5 * (2.0 * std::numbers::pi / 16.0), -5.0 + 2.5);
   EXPECT_EQ(out.At(empty.x, empty.y), bottom);
   EXPECT_NE(top, bottom);
 }
@@ -204,10 +205,11 @@ TEST(DrawDensityDifference, DivergingAroundWhiteWithASymmetricColourBar) {
   ASSERT_TRUE(g.colour_bar.has_value());
   EXPECT_DOUBLE_EQ(g.colour_bar->min, -g.colour_bar->max);
   EXPECT_GT(g.colour_bar->max, 0.0);
-  const double w = 2.0 * kPi / 8.0;
-  const Bgr more = out.At(Expected(g, -kPi + 4.5 * w, 0.5).x, Expected(g, 0.0, 0.5).y);
-  const Bgr less = out.At(Expected(g, -kPi + 0.5 * w, -5.0).x, Expected(g, 0.0, -5.0).y);
-  const Bgr same = out.At(Expected(g, -kPi + 6.5 * w, 5.0).x, Expected(g, 0.0, 5.0).y);
+  const double w = 2.0 * std::numbers::pi / 8.0;
+  const Bgr more = out.At(Expected(g, -std::numbers::pi + 4.5 * w, 0.5).x, Expected(g, 0.0, 0.5).y);
+  const Bgr less =
+      out.At(Expected(g, -std::numbers::pi + 0.5 * w, -5.0).x, Expected(g, 0.0, -5.0).y);
+  const Bgr same = out.At(Expected(g, -std::numbers::pi + 6.5 * w, 5.0).x, Expected(g, 0.0, 5.0).y);
   EXPECT_GT(more.r, more.b + 50);  // assisted denser: red
   EXPECT_GT(less.b, less.r + 50);  // unassisted denser: blue
   EXPECT_EQ(same, (Bgr{255, 255, 255}));

@@ -13,7 +13,6 @@
 namespace hsc::ui {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 using test::FindColour;
 
 ParticipantScreen TrialAt(const core::State& x, double t_s = 4.0) {
@@ -35,7 +34,8 @@ void ExpectBobAt(const SceneGeometry& g, const Image& frame, double x_c, double 
   EXPECT_NEAR(bob.centroid_y, expected_y, 1.5);
   // A filled disc of the bob's radius (its antialiased rim is not exactly the colour).
   const double r = g.bob_radius_px;
-  EXPECT_NEAR(static_cast<double>(bob.count), kPi * r * r, 2.0 * kPi * r * 1.5);
+  EXPECT_NEAR(static_cast<double>(bob.count), std::numbers::pi * r * r,
+              2.0 * std::numbers::pi * r * 1.5);
 }
 
 TEST(ParticipantDisplay, BobCartAndGoalAreWhereTheGeometryPredicts) {
@@ -43,7 +43,7 @@ TEST(ParticipantDisplay, BobCartAndGoalAreWhereTheGeometryPredicts) {
   const SceneGeometry& g = display.geometry();
   Image frame = display.MakeFrame();
   for (const core::State& x : {core::State(0.7, 0.0, 1.5, 0.0), core::State(-2.2, 1.0, -3.0, 0.0),
-                               core::State(kPi, 0.0, 0.0, 0.0)}) {
+                               core::State(std::numbers::pi, 0.0, 0.0, 0.0)}) {
     SCOPED_TRACE(testing::Message() << "state " << x.transpose());
     display.Draw(TrialAt(x), &frame);
     ExpectBobAt(g, frame, x[core::kCartPos], x[core::kTheta], -1.0);
@@ -55,7 +55,7 @@ TEST(ParticipantDisplay, BobCartAndGoalAreWhereTheGeometryPredicts) {
     EXPECT_NEAR(cart.max_x - cart.min_x, 2 * g.cart_half_width_px, 1.0);
   }
   // The goal ring, free of the rod when the pendulum hangs: centred l above the pivot.
-  const core::State down(kPi, 0.0, 2.0, 0.0);
+  const core::State down(std::numbers::pi, 0.0, 2.0, 0.0);
   display.Draw(TrialAt(down), &frame);
   const test::ColourBlob goal = FindColour(frame, palette::kGoal);
   ASSERT_GT(goal.count, 50u);
@@ -112,7 +112,7 @@ TEST(ParticipantDisplay, SameStateGivesTheSameFrameWhateverWasThereBefore) {
 
 TEST(ParticipantDisplay, ScreensDifferFromTheTrialScreenAndFromEachOther) {
   const ParticipantDisplay display(DisplayConfig{});
-  const core::State start(kPi, 0.0, 0.0, 0.0);
+  const core::State start(std::numbers::pi, 0.0, 0.0, 0.0);
   std::vector<ParticipantScreen> screens;
   screens.push_back(TrialAt(start, 0.0));
   for (ScreenKind kind : {ScreenKind::kCountdown, ScreenKind::kRest, ScreenKind::kSetBreak,
@@ -146,7 +146,7 @@ TEST(ParticipantDisplay, ScreensDifferFromTheTrialScreenAndFromEachOther) {
 // The clock shows whole seconds left: the text rows change when the second changes, not before.
 TEST(ParticipantDisplay, ClockTextChangesOncePerSecond) {
   const ParticipantDisplay display(DisplayConfig{});
-  const core::State x(kPi, 0.0, 0.0, 0.0);
+  const core::State x(std::numbers::pi, 0.0, 0.0, 0.0);
   Image a = display.MakeFrame();
   Image b = display.MakeFrame();
   Image c = display.MakeFrame();

@@ -9,8 +9,6 @@
 namespace hsc::ui {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 TEST(SceneGeometry, TrackEndsSitAtPlusMinusHalfLengthAndEverythingFits) {
   const DisplayConfig config;
   const SceneGeometry g = MakeSceneGeometry(config);
@@ -42,7 +40,7 @@ TEST(SceneGeometry, BobFollowsTheCouplingsOffset) {
 
 TEST(SceneGeometry, HangingBobIsBelowThePivotAndGoalAboveIt) {
   const SceneGeometry g = MakeSceneGeometry(DisplayConfig{});
-  const core::State down(kPi, 0.0, -2.0, 0.0);
+  const core::State down(std::numbers::pi, 0.0, -2.0, 0.0);
   const PixelPoint cart = CartPixel(g, down);
   const PixelPoint bob = BobPixel(g, down);
   const PixelPoint goal = GoalPixel(g, down);

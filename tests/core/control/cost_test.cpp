@@ -10,8 +10,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 TEST(StateCost, IsHalfTheWeightedSquaredErrorWithTheDesignDefaults) {
   const CostParams params;
   const State x(0.5, 2.0, -1.0, 0.25);
@@ -25,12 +23,12 @@ TEST(StateCost, WrapsTheAngleSoFullTurnsCostNothing) {
   const CostParams params;
   const State x(0.3, 0.1, 0.2, 0.0);
   State turned = x;
-  turned[kTheta] += 4.0 * kPi;
+  turned[kTheta] += 4.0 * std::numbers::pi;
   EXPECT_NEAR(StateCost(params, turned), StateCost(params, x), 1e-9);
   EXPECT_NEAR(StateCostGradient(params, turned)[kTheta], 200.0 * 0.3, 1e-9);
   // Hanging down is the most expensive angle, approached from either side.
-  EXPECT_NEAR(StateCost(params, State(kPi - 1e-9, 0, 0, 0)),
-              StateCost(params, State(-kPi + 1e-9, 0, 0, 0)), 1e-6);
+  EXPECT_NEAR(StateCost(params, State(std::numbers::pi - 1e-9, 0, 0, 0)),
+              StateCost(params, State(-std::numbers::pi + 1e-9, 0, 0, 0)), 1e-6);
 }
 
 TEST(StateCostGradient, MatchesCentralDifferencesAwayFromTheKink) {
@@ -55,8 +53,8 @@ TEST(StateCostGradient, MatchesCentralDifferencesAwayFromTheKink) {
 
 TEST(StateCostGradient, JumpsSignAcrossHangingDown) {
   const CostParams params;
-  EXPECT_GT(StateCostGradient(params, State(kPi - 0.01, 0, 0, 0))[kTheta], 600.0);
-  EXPECT_LT(StateCostGradient(params, State(-kPi + 0.01, 0, 0, 0))[kTheta], -600.0);
+  EXPECT_GT(StateCostGradient(params, State(std::numbers::pi - 0.01, 0, 0, 0))[kTheta], 600.0);
+  EXPECT_LT(StateCostGradient(params, State(-std::numbers::pi + 0.01, 0, 0, 0))[kTheta], -600.0);
 }
 
 TEST(TerminalCost, UsesTheTerminalWeights) {

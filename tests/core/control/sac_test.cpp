@@ -13,7 +13,7 @@ namespace hsc::core {
 namespace {
 
 constexpr double kPeriod = 1.0 / 60.0;
-constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 // Golden-section search for the minimiser of a convex function on [lo, hi].
 template <typename F>
@@ -50,7 +50,7 @@ TEST(SacOptimalAction, EqualsABruteForceMinimiserOfTheStepFiveObjective) {
     const State x(angle(rng), rate(rng), rate(rng), rate(rng));
     for (double& u : horizon.u) u = input(rng);
     SetHorizonStart(x, &horizon);
-    SimulateHorizon(model, cost, cost.r_control, 0, kInf, &horizon);
+    SimulateHorizon(model, cost, cost.r_control, 0, kInfinity, &horizon);
     ComputeAdjoint(model, cost, horizon, rho);
     const double alpha_d = params.gamma * horizon.cost;
     for (int k = 0; k < steps; k += 9) {
@@ -98,7 +98,7 @@ TEST(SacStep, KeepsAScheduleCheaperThanTheNominalOrTheNominalItself) {
     ResizeHorizon(kept.steps, kept.step_s, &check);
     check.u = kept.u;
     SetHorizonStart(x, &check);
-    SimulateHorizon(model, cost, cost.r_control, 0, kInf, &check);
+    SimulateHorizon(model, cost, cost.r_control, 0, kInfinity, &check);
     EXPECT_NEAR(check.cost, info.kept_cost, 1e-9 * info.kept_cost);
     if (info.inserted) {
       ++inserted;
@@ -153,7 +153,7 @@ TEST(SacStep, EarlyStoppedLineSearchKeepsWhatTheFullLineSearchKeeps) {
     // Nominal schedule after a reset is zero.
     std::fill(full.u.begin(), full.u.end(), 0.0);
     SetHorizonStart(x, &full);
-    SimulateHorizon(model, cost, cost.r_control, 0, kInf, &full);
+    SimulateHorizon(model, cost, cost.r_control, 0, kInfinity, &full);
     const double j1 = full.cost;
     int chosen = 0;
     for (int i = 0; i < params.line_search_steps; ++i) {
@@ -164,7 +164,7 @@ TEST(SacStep, EarlyStoppedLineSearchKeepsWhatTheFullLineSearchKeeps) {
       std::fill(full.u.begin(), full.u.end(), 0.0);
       std::fill(full.u.begin() + begin, full.u.begin() + end, info.action);
       SetHorizonStart(x, &full);
-      SimulateHorizon(model, cost, cost.r_control, 0, kInf, &full);
+      SimulateHorizon(model, cost, cost.r_control, 0, kInfinity, &full);
       if (full.cost < j1) {
         chosen = end - begin;
         EXPECT_NEAR(full.cost, info.kept_cost, 1e-9 * j1);

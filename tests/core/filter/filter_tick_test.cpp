@@ -15,7 +15,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kTick = 1e-3;
 
 // A device tick record with the members a filter period reads (the device's DeviceSample has
@@ -78,7 +77,7 @@ TEST(FilterTick, SmallSwingAboutHangingDownMatchesTheDampedOscillatorClosedForm)
   const FilterTickParams params = Params();
   FilterTick tick(params);
   const double phi0 = 1e-3;
-  tick.BeginTrial(nullptr, State(kPi + phi0, 0.0, 0.0, 0.0));
+  tick.BeginTrial(nullptr, State(std::numbers::pi + phi0, 0.0, 0.0, 0.0));
   // Linearised about θ = π: φ̈ = −(g/l) φ − c φ̇ with c = b/(m l²).
   const CartPendulumParams& model = params.model;
   const double w0 = std::sqrt(model.gravity_mps2 / model.length_m);
@@ -92,14 +91,14 @@ TEST(FilterTick, SmallSwingAboutHangingDownMatchesTheDampedOscillatorClosedForm)
     t += 17 * kTick;
     const double phi =
         phi0 * std::exp(-zeta * w0 * t) * (std::cos(wd * t) + zeta * w0 / wd * std::sin(wd * t));
-    const double got = WrapAngle(tick.state()[kTheta] - kPi);
+    const double got = WrapAngle(tick.state()[kTheta] - std::numbers::pi);
     ASSERT_NEAR(got, phi, 2e-7) << "at t = " << t;
   }
 }
 
 TEST(FilterTick, TakesTheCartColumnsFromTheNewestDeviceTick) {
   FilterTick tick(Params());
-  tick.BeginTrial(nullptr, State(kPi, 0.0, 9.0, 9.0));
+  tick.BeginTrial(nullptr, State(std::numbers::pi, 0.0, 9.0, 9.0));
   const State& x = StepState(tick, Batch(16, 2.0, 0.25));
   EXPECT_DOUBLE_EQ(x[kCartPos], 0.25 + 0.01 * 15);
   EXPECT_DOUBLE_EQ(x[kCartVel], 0.5 + 15);
@@ -138,14 +137,14 @@ TEST(FilterTick, AnEmptyBatchDecidesNothingAndLeavesTheState) {
 
 TEST(FilterTick, BeginTrialWrapsTheAngle) {
   FilterTick tick(Params());
-  tick.BeginTrial(nullptr, State(3.0 * kPi, 0.0, 0.0, 0.0));
-  EXPECT_NEAR(tick.state()[kTheta], kPi, 1e-12);
+  tick.BeginTrial(nullptr, State(3.0 * std::numbers::pi, 0.0, 0.0, 0.0));
+  EXPECT_NEAR(tick.state()[kTheta], std::numbers::pi, 1e-12);
 }
 
 TEST(FilterTick, WithoutAControlEveryInputIsAcceptedSaturatedAndNoCriterionJudgesIt) {
   const FilterTickParams params = Params();
   FilterTick tick(params);
-  tick.BeginTrial(nullptr, State(kPi, 0.0, 0.0, 0.0));
+  tick.BeginTrial(nullptr, State(std::numbers::pi, 0.0, 0.0, 0.0));
   const std::vector<TestTick> batch = Batch(17, 0.0, 0.0, 35.0);
   const PeriodResult* period = tick.Step(std::span<const TestTick>(batch));
   ASSERT_NE(period, nullptr);
@@ -167,7 +166,7 @@ TEST(FilterTick, DecidesAtTheIntegratedStateAndCountsAsComputeTrialMetricsDoes) 
   SharedControl control(control_params);
   SharedControl reference(control_params);
   FilterTick tick(params);
-  const State x0(kPi, 0.0, 0.0, 0.0);
+  const State x0(std::numbers::pi, 0.0, 0.0, 0.0);
   tick.BeginTrial(&control, x0);
   reference.Reset();
 
@@ -235,9 +234,10 @@ TEST(FilterTick, APeriodAllocatesNothingAfterConstruction) {
   std::uint64_t allocations = 0;
   {
     hsc::test::ScopedAllocationCounter counter;
-    tick.BeginTrial(&control, State(kPi, 0.0, 0.0, 0.0));
+    tick.BeginTrial(&control, State(std::numbers::pi, 0.0, 0.0, 0.0));
     for (int k = 0; k < 600; ++k) tick.Step(std::span<const TestTick>(batch));
-    (void)FilterTick::Rest(State(kPi, 0.0, 0.0, 0.0), std::span<const TestTick>(batch));
+    (void)FilterTick::Rest(State(std::numbers::pi, 0.0, 0.0, 0.0),
+                           std::span<const TestTick>(batch));
     (void)tick.metrics().Result();
     allocations = counter.allocations();
   }
@@ -247,11 +247,13 @@ TEST(FilterTick, APeriodAllocatesNothingAfterConstruction) {
 
 TEST(FilterTick, RestShowsTheRestingPendulumOverTheNewestCart) {
   const std::vector<TestTick> batch = Batch(16, 0.0, 0.3);
-  const State x = FilterTick::Rest(State(kPi, 0.0, 0.0, 0.0), std::span<const TestTick>(batch));
-  EXPECT_EQ(x, State(kPi, 0.0, 0.3 + 0.01 * 15, 0.5 + 15));
+  const State x =
+      FilterTick::Rest(State(std::numbers::pi, 0.0, 0.0, 0.0), std::span<const TestTick>(batch));
+  EXPECT_EQ(x, State(std::numbers::pi, 0.0, 0.3 + 0.01 * 15, 0.5 + 15));
   const std::vector<TestTick> none;
-  EXPECT_EQ(FilterTick::Rest(State(kPi, 1.0, 2.0, 3.0), std::span<const TestTick>(none)),
-            State(kPi, 1.0, 2.0, 3.0));
+  EXPECT_EQ(
+      FilterTick::Rest(State(std::numbers::pi, 1.0, 2.0, 3.0), std::span<const TestTick>(none)),
+      State(std::numbers::pi, 1.0, 2.0, 3.0));
 }
 
 TEST(FilterTick, RefusesADeviceTickThatIsNotPositive) {

@@ -10,8 +10,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 // ---- OCIP ------------------------------------------------------------------------------------
 
 CriterionParams Ocip() {
@@ -49,7 +47,7 @@ TEST(Ocip, ZeroControllerOutputRejectsByDefaultAndAcceptsWithTheIndifferenceBand
 
 TEST(Ocip, TwoDimensionalInputOutsideANarrowConeIsRejectedDespiteAPositiveInnerProduct) {
   CriterionParams params = Ocip();
-  params.ocip_cone_angle_rad = kPi / 6.0;  // 30°
+  params.ocip_cone_angle_rad = std::numbers::pi / 6.0;  // 30°
   const std::array<double, 2> u_c = {1.0, 0.0};
   const std::array<double, 2> outside = {std::cos(0.8), std::sin(0.8)};  // 45.8°, ⟨⟩ > 0
   const std::array<double, 2> inside = {std::cos(0.4), -std::sin(0.4)};  // 22.9°

@@ -17,7 +17,8 @@
 namespace hsc::core {
 namespace {
 
-SharedControlParams WithCriterion(CriterionKind kind, MigNominal nominal = MigNominal::kZero) {
+SharedControlParams ParamsWithCriterion(CriterionKind kind,
+                                        MigNominal nominal = MigNominal::kZero) {
   SharedControlParams params;
   params.controller = NominalControllerDefaults();
   params.criterion.kind = kind;
@@ -37,7 +38,7 @@ class AllocationTest
 
 TEST_P(AllocationTest, ADecisionAllocatesNothingAfterConstruction) {
   const auto [kind, nominal, shadow] = GetParam();
-  SharedControlParams params = WithCriterion(kind, nominal);
+  SharedControlParams params = ParamsWithCriterion(kind, nominal);
   params.shadow.kind = shadow;
   SharedControl filter(params);
   filter.Reset();
@@ -91,7 +92,7 @@ State AdvanceToNonZeroOutput(SharedControl* filter) {
 }
 
 TEST(SharedControl, AppliesTheCriterionsVerdictThroughTheFilter) {
-  SharedControl filter(WithCriterion(CriterionKind::kOcip));
+  SharedControl filter(ParamsWithCriterion(CriterionKind::kOcip));
   const State x = AdvanceToNonZeroOutput(&filter);
   SharedControl probe = filter;
   const double u_c = probe.Decide(x, 0.0).u_c;
@@ -109,7 +110,7 @@ TEST(SharedControl, AppliesTheCriterionsVerdictThroughTheFilter) {
 }
 
 TEST(SharedControl, ReplaceModeAppliesTheControllerOutput) {
-  SharedControlParams params = WithCriterion(CriterionKind::kOcip);
+  SharedControlParams params = ParamsWithCriterion(CriterionKind::kOcip);
   params.filter.on_reject = RejectAction::kReplaceWithController;
   SharedControl filter(params);
   const State x = AdvanceToNonZeroOutput(&filter);
@@ -122,7 +123,7 @@ TEST(SharedControl, ReplaceModeAppliesTheControllerOutput) {
 }
 
 TEST(SharedControl, ShadowCriterionIsRecordedButNeverApplied) {
-  SharedControlParams params = WithCriterion(CriterionKind::kNone);
+  SharedControlParams params = ParamsWithCriterion(CriterionKind::kNone);
   params.shadow.kind = CriterionKind::kMig;
   SharedControl filter(params);
   filter.Reset();
@@ -149,7 +150,7 @@ TEST(SharedControl, ShadowCriterionIsRecordedButNeverApplied) {
 TEST(SharedControl, MigZeroBesideTheControllerGivesTheBitsOfAMigOnItsOwn) {
   for (const bool as_shadow : {false, true}) {
     SharedControlParams params =
-        WithCriterion(as_shadow ? CriterionKind::kOcip : CriterionKind::kMig);
+        ParamsWithCriterion(as_shadow ? CriterionKind::kOcip : CriterionKind::kMig);
     params.shadow.kind = as_shadow ? CriterionKind::kMig : CriterionKind::kOcip;
     SharedControl filter(params);
     filter.Reset();
@@ -198,7 +199,7 @@ TEST(SharedControl, RunsTheControllerOnlyWhenADecisionUsesItsOutput) {
        RejectAction::kReplaceWithController, true},
   };
   for (const Case& c : cases) {
-    SharedControlParams params = WithCriterion(c.applied, c.nominal);
+    SharedControlParams params = ParamsWithCriterion(c.applied, c.nominal);
     params.shadow.kind = c.shadow;
     params.filter.on_reject = c.on_reject;
     SharedControl filter(params);
@@ -228,7 +229,7 @@ TEST(SharedControl, RunsTheControllerOnlyWhenADecisionUsesItsOutput) {
 TEST(SharedControl, MigZeroWithoutTheControllerDecidesTheBitsItDecidesBesideIt) {
   for (const bool as_shadow : {false, true}) {
     SharedControlParams alone_params =
-        WithCriterion(as_shadow ? CriterionKind::kNone : CriterionKind::kMig);
+        ParamsWithCriterion(as_shadow ? CriterionKind::kNone : CriterionKind::kMig);
     if (as_shadow) alone_params.shadow.kind = CriterionKind::kMig;
     SharedControlParams beside_params = alone_params;
     (as_shadow ? beside_params.criterion : beside_params.shadow).kind = CriterionKind::kOcip;
@@ -266,7 +267,7 @@ TEST(SharedControl, MigZeroWithoutTheControllerDecidesTheBitsItDecidesBesideIt) 
 }
 
 TEST(SharedControl, RejectsBadCriterionParametersNamingTheField) {
-  SharedControlParams params = WithCriterion(CriterionKind::kOcip);
+  SharedControlParams params = ParamsWithCriterion(CriterionKind::kOcip);
   params.shadow.ocip_indifference_mps2 = -1.0;
   try {
     SharedControl filter(params);

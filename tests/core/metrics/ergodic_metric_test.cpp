@@ -11,8 +11,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 TEST(ErgodicMetric, UniformSpreadOverTheDomainLeavesOnlyTheGoalsCoefficients) {
   const MetricParams params;
   // Midpoints of a 40 × 40 grid over [−π, π] × [−10, 10]: the time average of every
@@ -21,7 +19,8 @@ TEST(ErgodicMetric, UniformSpreadOverTheDomainLeavesOnlyTheGoalsCoefficients) {
   const int n = 40;
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) {
-      states.emplace_back(-kPi + (i + 0.5) * 2.0 * kPi / n, -10.0 + (j + 0.5) * 20.0 / n, 0, 0);
+      states.emplace_back(-std::numbers::pi + (i + 0.5) * 2.0 * std::numbers::pi / n,
+                          -10.0 + (j + 0.5) * 20.0 / n, 0, 0);
     }
   }
   const int k_max = params.ergodic_basis_per_dim;
@@ -33,9 +32,10 @@ TEST(ErgodicMetric, UniformSpreadOverTheDomainLeavesOnlyTheGoalsCoefficients) {
   for (int i = 0; i < k_max; ++i) {
     for (int j = 0; j < k_max; ++j) {
       if (i == 0 && j == 0) continue;
-      const double h =
-          std::sqrt((i == 0 ? 2.0 : 1.0) * kPi) * std::sqrt((j == 0 ? 2.0 : 1.0) * 10.0);
-      const double phi = std::cos(i * kPi / 2.0) * std::cos(j * kPi / 2.0) / h;
+      const double h = std::sqrt((i == 0 ? 2.0 : 1.0) * std::numbers::pi) *
+                       std::sqrt((j == 0 ? 2.0 : 1.0) * 10.0);
+      const double phi =
+          std::cos(i * std::numbers::pi / 2.0) * std::cos(j * std::numbers::pi / 2.0) / h;
       expected += std::pow(1.0 + i * i + j * j, -1.5) * phi * phi;
     }
   }
@@ -52,12 +52,13 @@ TEST(ErgodicMetric, StayingHangingDownMatchesTheClosedForm) {
   // At (π, 0) the basis is cos(k_θ π) cos(k_θ̇ π / 2) / h_k, at the goal cos(k_θ π / 2) cos(k_θ̇ π /
   // 2) / h_k: the difference (−1)^k_θ − cos(k_θ π / 2) is ±1 for odd k_θ, 2 for k_θ ≡ 2 (mod 4), 0
   // for k_θ ≡ 0 (mod 4), and only even k_θ̇ count.
-  const std::vector<State> states(50, State(kPi, 0.0, 0.0, 0.0));
+  const std::vector<State> states(50, State(std::numbers::pi, 0.0, 0.0, 0.0));
   const double difference_squared[10] = {0, 1, 4, 1, 0, 1, 4, 1, 0, 1};
   double expected = 0.0;
   for (int i = 0; i < 10; ++i) {
     for (int j = 0; j < 10; j += 2) {
-      const double h_squared = (i == 0 ? 2.0 : 1.0) * kPi * (j == 0 ? 2.0 : 1.0) * 10.0;
+      const double h_squared =
+          (i == 0 ? 2.0 : 1.0) * std::numbers::pi * (j == 0 ? 2.0 : 1.0) * 10.0;
       expected += std::pow(1.0 + i * i + j * j, -1.5) * difference_squared[i] / h_squared;
     }
   }
@@ -72,7 +73,7 @@ TEST(ErgodicMetric, ScalesInverselyWithTheDomainArea) {
   // the value on a unit-box domain.
   MetricParams wide;
   wide.ergodic_theta_dot_half_range_radps = 20.0;
-  const std::vector<State> states(10, State(kPi, 0.0, 0.0, 0.0));
+  const std::vector<State> states(10, State(std::numbers::pi, 0.0, 0.0, 0.0));
   EXPECT_NEAR(ErgodicMetric(wide, states), ErgodicMetric(MetricParams{}, states) / 2.0, 1e-14);
   std::vector<State> scaled;
   std::vector<State> unscaled;
@@ -101,21 +102,23 @@ TEST(ErgodicCoefficients, MatchBruteForceEvaluationOfTheDefinition) {
       double h2 = 0.0;
       for (int a = 0; a < m; ++a) {
         for (int b = 0; b < m; b += 50) {
-          const double x = -kPi + (a + 0.5) * 2.0 * kPi / m;
+          const double x = -std::numbers::pi + (a + 0.5) * 2.0 * std::numbers::pi / m;
           const double y = -10.0 + (b + 0.5) * 20.0 / m;
           const double f =
-              std::cos(i * kPi * (x + kPi) / (2.0 * kPi)) * std::cos(j * kPi * (y + 10.0) / 20.0);
-          h2 += f * f * (2.0 * kPi / m) * (20.0 / m) * 50.0;
+              std::cos(i * std::numbers::pi * (x + std::numbers::pi) / (2.0 * std::numbers::pi)) *
+              std::cos(j * std::numbers::pi * (y + 10.0) / 20.0);
+          h2 += f * f * (2.0 * std::numbers::pi / m) * (20.0 / m) * 50.0;
         }
       }
       const double h = std::sqrt(h2);
       EXPECT_NEAR(ErgodicBasisNorm(params, i, j), h, 1e-9 * h);
       double sum = 0.0;
       for (const State& s : states) {
-        const double theta = std::remainder(s[kTheta], 2.0 * kPi);
+        const double theta = std::remainder(s[kTheta], 2.0 * std::numbers::pi);
         const double rate_clamped = std::fmax(-10.0, std::fmin(10.0, s[kThetaDot]));
-        sum += std::cos(i * kPi * (theta + kPi) / (2.0 * kPi)) *
-               std::cos(j * kPi * (rate_clamped + 10.0) / 20.0);
+        sum +=
+            std::cos(i * std::numbers::pi * (theta + std::numbers::pi) / (2.0 * std::numbers::pi)) *
+            std::cos(j * std::numbers::pi * (rate_clamped + 10.0) / 20.0);
       }
       const double brute = sum / states.size() / ErgodicBasisNorm(params, i, j);
       EXPECT_NEAR(c[i * 7 + j], brute, 1e-12) << i << "," << j;

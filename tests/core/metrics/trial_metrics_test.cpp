@@ -11,7 +11,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
 constexpr double kPeriod = 1.0 / 60.0;
 
 std::vector<MetricSample> Constant(const State& x, int n) {
@@ -29,7 +28,7 @@ TEST(MetricParams, DefaultsAreThePapers) {
   EXPECT_EQ(m.region_theta_dot_radps, 0.6);
   EXPECT_EQ(m.rms_variant, RmsVariant::kAngleOnly);
   EXPECT_EQ(m.ergodic_basis_per_dim, 10);
-  EXPECT_EQ(m.ergodic_theta_half_range_rad, kPi);
+  EXPECT_EQ(m.ergodic_theta_half_range_rad, std::numbers::pi);
   EXPECT_EQ(m.ergodic_theta_dot_half_range_radps, 10.0);
   EXPECT_EQ(m.pra_deadband_mps2, 0.5);
 }
@@ -60,7 +59,8 @@ TEST(TrialMetrics, ConstantTrajectoryAtTheGoal) {
 }
 
 TEST(TrialMetrics, HangingDownHasRmsOneAndNeverSucceeds) {
-  const TrialMetrics m = ComputeTrialMetrics(Constant(State(kPi, 0, 0, 0), 600), MetricParams{});
+  const TrialMetrics m =
+      ComputeTrialMetrics(Constant(State(std::numbers::pi, 0, 0, 0), 600), MetricParams{});
   EXPECT_FALSE(m.success);
   EXPECT_NEAR(m.time_to_success_s, 10.0, 1e-9);
   EXPECT_EQ(m.balance_time_s, 0.0);
@@ -72,7 +72,8 @@ TEST(TrialMetrics, UniformRotationHasAngleOnlyRmsOneOverRootThree) {
   const int n = 6000;
   std::vector<MetricSample> samples(n);
   for (int i = 0; i < n; ++i) {
-    samples[i].x = State(-kPi + (i + 0.5) * 2.0 * kPi / n, 2.0 * kPi / (n * kPeriod), 0, 0);
+    samples[i].x = State(-std::numbers::pi + (i + 0.5) * 2.0 * std::numbers::pi / n,
+                         2.0 * std::numbers::pi / (n * kPeriod), 0, 0);
   }
   const TrialMetrics m = ComputeTrialMetrics(samples, MetricParams{});
   EXPECT_NEAR(m.rms_error, 1.0 / std::sqrt(3.0), 1e-6);
@@ -82,7 +83,7 @@ TEST(TrialMetrics, FullStateRmsIncludesEveryComponent) {
   MetricParams params;
   params.rms_variant = RmsVariant::kFullState;
   const TrialMetrics m = ComputeTrialMetrics(Constant(State(0.3, 0.4, 1.2, 0.0), 10), params);
-  EXPECT_NEAR(m.rms_error, std::sqrt(0.09 + 0.16 + 1.44) / kPi, 1e-12);
+  EXPECT_NEAR(m.rms_error, std::sqrt(0.09 + 0.16 + 1.44) / std::numbers::pi, 1e-12);
   EXPECT_EQ(ParseRmsVariant(ToString(RmsVariant::kFullState)), RmsVariant::kFullState);
 }
 

@@ -10,8 +10,6 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPi = std::numbers::pi;
-
 CartPendulumParams ParamsWith(Coupling coupling) {
   CartPendulumParams params;
   params.coupling = coupling;
@@ -46,27 +44,27 @@ TEST(CartPendulumParams, EqualityComparesEveryField) {
 
 TEST(WrapAngle, MapsIntoHalfOpenIntervalMinusPiToPi) {
   EXPECT_DOUBLE_EQ(WrapAngle(0.3), 0.3);
-  EXPECT_DOUBLE_EQ(WrapAngle(kPi), kPi);
-  EXPECT_DOUBLE_EQ(WrapAngle(-kPi), kPi);
-  EXPECT_NEAR(WrapAngle(3.0 * kPi), kPi, 1e-12);
-  EXPECT_NEAR(WrapAngle(2.0 * kPi + 0.25), 0.25, 1e-12);
-  EXPECT_NEAR(WrapAngle(-2.0 * kPi - 0.25), -0.25, 1e-12);
-  EXPECT_NEAR(WrapAngle(7.5), 7.5 - 2.0 * kPi, 1e-12);
+  EXPECT_DOUBLE_EQ(WrapAngle(std::numbers::pi), std::numbers::pi);
+  EXPECT_DOUBLE_EQ(WrapAngle(-std::numbers::pi), std::numbers::pi);
+  EXPECT_NEAR(WrapAngle(3.0 * std::numbers::pi), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(WrapAngle(2.0 * std::numbers::pi + 0.25), 0.25, 1e-12);
+  EXPECT_NEAR(WrapAngle(-2.0 * std::numbers::pi - 0.25), -0.25, 1e-12);
+  EXPECT_NEAR(WrapAngle(7.5), 7.5 - 2.0 * std::numbers::pi, 1e-12);
 }
 
 // The definition: fmod(θ + π, 2π) moved into (0, 2π], minus π.
 double WrapAngleByFmod(double angle_rad) {
-  if (angle_rad > -kPi && angle_rad <= kPi) return angle_rad;
-  double wrapped = std::fmod(angle_rad + kPi, 2.0 * kPi);
-  if (wrapped <= 0.0) wrapped += 2.0 * kPi;
-  return wrapped - kPi;
+  if (angle_rad > -std::numbers::pi && angle_rad <= std::numbers::pi) return angle_rad;
+  double wrapped = std::fmod(angle_rad + std::numbers::pi, 2.0 * std::numbers::pi);
+  if (wrapped <= 0.0) wrapped += 2.0 * std::numbers::pi;
+  return wrapped - std::numbers::pi;
 }
 
 TEST(WrapAngle, GivesTheFmodDefinitionsBitsWithinAndBeyondTwoTurns) {
   std::vector<double> angles;
   for (int turns = -6; turns <= 6; ++turns) {
-    for (const double base : {-kPi, kPi, 0.0, 0.5 * kPi}) {
-      const double edge = base + turns * 2.0 * kPi;
+    for (const double base : {-std::numbers::pi, std::numbers::pi, 0.0, 0.5 * std::numbers::pi}) {
+      const double edge = base + turns * 2.0 * std::numbers::pi;
       double below = edge;
       double above = edge;
       for (int ulp = 0; ulp < 4; ++ulp) {
@@ -124,7 +122,7 @@ class JacobianTest : public ::testing::TestWithParam<Coupling> {};
 TEST_P(JacobianTest, AnalyticJacobiansMatchCentralDifferencesAtRandomStates) {
   const CartPendulumParams params = ParamsWith(GetParam());
   std::mt19937 rng(7);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
+  std::uniform_real_distribution<double> angle(-std::numbers::pi, std::numbers::pi);
   std::uniform_real_distribution<double> rate(-8.0, 8.0);
   std::uniform_real_distribution<double> input(-20.0, 20.0);
   constexpr double kStep = 1e-6;
@@ -189,7 +187,7 @@ TEST(Rk4Step, IsTheClassicalSchemeOnDynamicsBitForBit) {
 
 TEST(Rk4Step, CartIntegratesConstantAccelerationExactly) {
   const CartPendulumParams params;
-  State x(kPi, 0.0, 0.5, 1.0);
+  State x(std::numbers::pi, 0.0, 0.5, 1.0);
   for (int i = 0; i < 60; ++i) x = Rk4Step(params, x, 2.0, 1.0 / 60.0);
   EXPECT_NEAR(x[kCartPos], 0.5 + 1.0 + 0.5 * 2.0, 1e-12);
   EXPECT_NEAR(x[kCartVel], 1.0 + 2.0, 1e-12);

@@ -23,9 +23,9 @@ namespace {
 using std::chrono::milliseconds;
 using namespace test_support;
 
-constexpr milliseconds kAckTimeout(3000);
+constexpr milliseconds kHandleAckTimeout(3000);
 
-DeviceControl Control(ControlKind kind) {
+DeviceControl HandleControl(ControlKind kind) {
   DeviceControl control;
   control.kind = kind;
   return control;
@@ -48,7 +48,7 @@ class HandleInputOverDds : public testing::TestWithParam<bool> {
     ASSERT_NE(device_, nullptr) << why;
     link_ = std::make_unique<DdsDeviceLink>(TestLinkOptions(domain_.id(), GetParam()));
     ASSERT_EQ(link_->WaitForDevice(milliseconds(15000)), LinkResult::kOk);
-    ASSERT_EQ(link_->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+    ASSERT_EQ(link_->SendControl(HandleControl(ControlKind::kEnable), kHandleAckTimeout).result,
               LinkResult::kOk);
   }
   void TearDown() override {

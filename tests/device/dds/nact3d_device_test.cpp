@@ -25,20 +25,20 @@ using std::chrono::milliseconds;
 using namespace test_support;
 using WallClock = std::chrono::steady_clock;
 
-constexpr milliseconds kAckTimeout(5000);
+constexpr milliseconds kProcessAckTimeout(5000);
 constexpr milliseconds kFaultBound(10000);
 
 double MsSince(WallClock::time_point start) {
   return std::chrono::duration<double, std::milli>(WallClock::now() - start).count();
 }
 
-DeviceControl Control(ControlKind kind) {
+DeviceControl ProcessControl(ControlKind kind) {
   DeviceControl control;
   control.kind = kind;
   return control;
 }
 
-FilterCommand Command(std::uint64_t seq, std::uint32_t ticks) {
+FilterCommand IdleCommand(std::uint64_t seq, std::uint32_t ticks) {
   FilterCommand command;
   command.seq = seq;
   command.mode = FilterMode::kIdle;
@@ -111,10 +111,10 @@ TEST(Nact3dDevice, SigtermBringsTheDeviceToASafeHoldAndExitsCleanly) {
   Rig rig("realtime", kQuietWatchdog, {"--participant", "synthetic:skill=0.5,seed=3"});
   ASSERT_NE(rig.device, nullptr) << rig.why;
   ASSERT_TRUE(rig.connected);
-  ASSERT_EQ(rig.link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+  ASSERT_EQ(rig.link->SendControl(ProcessControl(ControlKind::kEnable), kProcessAckTimeout).result,
             LinkResult::kOk);
   for (std::uint64_t seq = 1; seq <= 20; ++seq) {
-    rig.link->SendCommand(Command(seq, 0));
+    rig.link->SendCommand(IdleCommand(seq, 0));
     std::this_thread::sleep_for(milliseconds(16));
   }
   const auto status = rig.device->Stop(milliseconds(5000));
@@ -128,10 +128,10 @@ TEST(Nact3dDevice, RealTimeAppThatStopsSendingLeavesTheDeviceInLatchedSafeHold) 
   Rig rig("realtime", kTightWatchdog);
   ASSERT_NE(rig.device, nullptr) << rig.why;
   ASSERT_TRUE(rig.connected);
-  ASSERT_EQ(rig.link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+  ASSERT_EQ(rig.link->SendControl(ProcessControl(ControlKind::kEnable), kProcessAckTimeout).result,
             LinkResult::kOk);
   for (std::uint64_t seq = 1; seq <= 20; ++seq) {
-    rig.link->SendCommand(Command(seq, 0));
+    rig.link->SendCommand(IdleCommand(seq, 0));
     std::this_thread::sleep_for(milliseconds(16));
   }
   ASSERT_EQ(rig.link->Status().mode, DeviceMode::kEnabled)
@@ -146,7 +146,7 @@ TEST(Nact3dDevice, RealTimeAppThatStopsSendingLeavesTheDeviceInLatchedSafeHold) 
       MsSince(stopped), kTightWatchdog.device_ms);
   EXPECT_GT(std::strlen(rig.link->Status().fault_reason.data()), 0u);
   // Latched: commands alone do not bring it back.
-  rig.link->SendCommand(Command(100, 0));
+  rig.link->SendCommand(IdleCommand(100, 0));
   std::this_thread::sleep_for(milliseconds(300));
   EXPECT_EQ(rig.link->Status().mode, DeviceMode::kSafeHold);
 }
@@ -155,11 +155,11 @@ TEST(Nact3dDevice, LockstepAppThatStopsSteppingLeavesTheDeviceInLatchedSafeHold)
   Rig rig("lockstep", kTightWatchdog);
   ASSERT_NE(rig.device, nullptr) << rig.why;
   ASSERT_TRUE(rig.connected);
-  ASSERT_EQ(rig.link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+  ASSERT_EQ(rig.link->SendControl(ProcessControl(ControlKind::kEnable), kProcessAckTimeout).result,
             LinkResult::kOk);
   DeviceSampleBatch reply;
   for (std::uint64_t seq = 1; seq <= 10; ++seq) {
-    ASSERT_EQ(rig.link->Step(Command(seq, 17), &reply, milliseconds(3000)), LinkResult::kOk);
+    ASSERT_EQ(rig.link->Step(IdleCommand(seq, 17), &reply, milliseconds(3000)), LinkResult::kOk);
   }
   ASSERT_EQ(rig.link->Status().mode, DeviceMode::kEnabled);
   const auto stopped = WallClock::now();
@@ -170,7 +170,7 @@ TEST(Nact3dDevice, LockstepAppThatStopsSteppingLeavesTheDeviceInLatchedSafeHold)
       "[latency] lockstep: app silent -> safe hold seen by the app after %.1f ms "
       "(wall-clock lease %d ms)\n",
       MsSince(stopped), kTightWatchdog.lockstep_wall_ms);
-  EXPECT_EQ(rig.link->Step(Command(11, 17), &reply, milliseconds(3000)), LinkResult::kOk);
+  EXPECT_EQ(rig.link->Step(IdleCommand(11, 17), &reply, milliseconds(3000)), LinkResult::kOk);
   EXPECT_EQ(rig.link->Status().mode, DeviceMode::kSafeHold) << "latched until reset";
 }
 
@@ -212,7 +212,7 @@ void KilledDeviceIsReportedAndItsRestartIsFoundDisabled(const std::string& mode)
   Rig rig(mode, kQuietWatchdog);
   ASSERT_NE(rig.device, nullptr) << rig.why;
   ASSERT_TRUE(rig.connected);
-  ASSERT_EQ(rig.link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+  ASSERT_EQ(rig.link->SendControl(ProcessControl(ControlKind::kEnable), kProcessAckTimeout).result,
             LinkResult::kOk);
   const std::uint64_t first = rig.link->Health().incarnation_id;
 
@@ -226,8 +226,8 @@ void KilledDeviceIsReportedAndItsRestartIsFoundDisabled(const std::string& mode)
       mode.c_str(), MsSince(killed), kTestLivelinessLeaseMs);
   EXPECT_EQ(rig.link->Health().lost_count, 1u);
   DeviceSampleBatch reply;
-  EXPECT_EQ(mode == "lockstep" ? rig.link->Step(Command(1, 17), &reply, milliseconds(200))
-                               : rig.link->SendCommand(Command(1, 0)),
+  EXPECT_EQ(mode == "lockstep" ? rig.link->Step(IdleCommand(1, 17), &reply, milliseconds(200))
+                               : rig.link->SendCommand(IdleCommand(1, 0)),
             LinkResult::kDeviceLost);
 
   std::string why;
@@ -247,7 +247,7 @@ void KilledDeviceIsReportedAndItsRestartIsFoundDisabled(const std::string& mode)
   EXPECT_EQ(rig.link->Status().mode, DeviceMode::kDisabled) << "never re-enabled by itself";
   // Only an explicit command enables it.
   ASSERT_EQ(rig.link->WaitForDevice(milliseconds(10000)), LinkResult::kOk);
-  EXPECT_EQ(rig.link->SendControl(Control(ControlKind::kEnable), kAckTimeout).result,
+  EXPECT_EQ(rig.link->SendControl(ProcessControl(ControlKind::kEnable), kProcessAckTimeout).result,
             LinkResult::kOk);
   EXPECT_TRUE(hsc::test::WaitUntil([&] { return rig.link->Status().mode == DeviceMode::kEnabled; },
                                    milliseconds(5000)));

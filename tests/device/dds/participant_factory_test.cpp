@@ -23,7 +23,7 @@ namespace {
 namespace rtps = eprosima::fastrtps::rtps;
 using std::chrono::milliseconds;
 
-DdsProfile TestProfile() {
+DdsProfile FactoryTestProfile() {
   return {test::TestDdsProfile().xml_file, test::TestDdsProfile().participant_profile};
 }
 
@@ -90,7 +90,7 @@ void ExpectLoopbackOnly(const DdsProfile& profile) {
 }
 
 TEST(ParticipantFactory, TestProfileParticipantsAnnounceAndListenOnLoopbackOnly) {
-  ExpectLoopbackOnly(TestProfile());
+  ExpectLoopbackOnly(FactoryTestProfile());
 }
 
 TEST(ParticipantFactory, DefaultProfileParticipantsAnnounceAndListenOnLoopbackOnly) {
@@ -156,8 +156,8 @@ TEST(ParticipantFactory, AnUnknownProfileNameIsAnErrorNamingIt) {
 }
 
 TEST(ParticipantFactory, ADomainIdOutOfRangeIsRefused) {
-  EXPECT_THROW(CreateParticipant(TestProfile(), 233), std::invalid_argument);
-  EXPECT_THROW(CreateParticipant(TestProfile(), -1), std::invalid_argument);
+  EXPECT_THROW(CreateParticipant(FactoryTestProfile(), 233), std::invalid_argument);
+  EXPECT_THROW(CreateParticipant(FactoryTestProfile(), -1), std::invalid_argument);
 }
 
 }  // namespace
