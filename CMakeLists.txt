@@ -20,13 +20,14 @@ endif()
 option(HSC_WERROR "Treat compiler warnings in our own code as errors" ON)
 option(HSC_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(HSC_BUILD_TESTS "Build the GoogleTest suite" ON)
-# Unity builds: each target's sources are compiled eight at a time as one translation unit, so
+# Unity builds: each target's sources are compiled 16 at a time as one translation unit, so
 # the headers most of them include (Eigen, nlohmann-json, GoogleTest) are parsed once a batch
 # instead of once a file, which halves the build. Each source must still compile on its own
 # (HSC_UNITY_BUILD=OFF builds it so); a name file-local to two sources of one target must
 # therefore differ, or the source opts out (SKIP_UNITY_BUILD_INCLUSION, saying why).
 option(HSC_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
 set(CMAKE_UNITY_BUILD ${HSC_UNITY_BUILD})
+set(CMAKE_UNITY_BUILD_BATCH_SIZE 16)
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 include(HscTargets)

@@ -21,7 +21,7 @@ using detail::PutText;
 using detail::ToScalar;
 
 constexpr Bgr kChartBackground{255, 255, 255};
-constexpr Bgr kInk{0, 0, 0};
+constexpr Bgr kChartInk{0, 0, 0};
 constexpr Bgr kUserColour{180, 119, 31};     // blue
 constexpr Bgr kAppliedColour{14, 127, 255};  // orange
 constexpr Bgr kAccepted{120, 200, 120};
@@ -158,7 +158,7 @@ void ReplayRenderer::DrawFrame(int index, Image* out) const {
   for (const auto& e : entries) {
     cv::rectangle(mat, cv::Point(lx, ly - 8), cv::Point(lx + 24, ly + 2), ToScalar(e.colour),
                   cv::FILLED, cv::LINE_8);
-    PutText(mat, e.name, lx + 32, ly + 2, ts * 1.1, kInk, 1);
+    PutText(mat, e.name, lx + 32, ly + 2, ts * 1.1, kChartInk, 1);
     ly += step;
   }
 }

@@ -11,7 +11,7 @@
 namespace hsc::core {
 namespace {
 
-constexpr double kPeriod = 1.0 / 60.0;
+constexpr double kFilterPeriodS = 1.0 / 60.0;
 
 std::vector<MetricSample> Constant(const State& x, int n) {
   std::vector<MetricSample> samples(n);
@@ -23,7 +23,7 @@ std::vector<MetricSample> Constant(const State& x, int n) {
 // design text.
 TEST(MetricParams, DefaultsAreThePapers) {
   const MetricParams m;
-  EXPECT_EQ(m.sample_period_s, kPeriod);
+  EXPECT_EQ(m.sample_period_s, kFilterPeriodS);
   EXPECT_EQ(m.region_theta_rad, 0.15);
   EXPECT_EQ(m.region_theta_dot_radps, 0.6);
   EXPECT_EQ(m.rms_variant, RmsVariant::kAngleOnly);
@@ -73,7 +73,7 @@ TEST(TrialMetrics, UniformRotationHasAngleOnlyRmsOneOverRootThree) {
   std::vector<MetricSample> samples(n);
   for (int i = 0; i < n; ++i) {
     samples[i].x = State(-std::numbers::pi + (i + 0.5) * 2.0 * std::numbers::pi / n,
-                         2.0 * std::numbers::pi / (n * kPeriod), 0, 0);
+                         2.0 * std::numbers::pi / (n * kFilterPeriodS), 0, 0);
   }
   const TrialMetrics m = ComputeTrialMetrics(samples, MetricParams{});
   EXPECT_NEAR(m.rms_error, 1.0 / std::sqrt(3.0), 1e-6);
