@@ -280,8 +280,9 @@ TEST(MouseArm, APersonAtTheMouseMovesTheCartThroughTheSpringAndARejectionHoldsIt
   // scripted pointer places: the pointer each force implies is one of them.
   const std::vector<Tick> set1 = ReadTicks(db, assisted, 1);
   // 5 s at 60 Hz (300 periods), less the periods a loaded machine misses (counted, never stored
-  // twice): under a sanitizer beside other builds, up to a third of them.
-  constexpr std::size_t kFewestPeriods = 200;
+  // twice): under a sanitizer beside the suite's heaviest tests, up to two fifths of them (178
+  // stored once). Half of them still hold both pointer places many times over.
+  constexpr std::size_t kFewestPeriods = 150;
   ASSERT_GT(set1.size(), kFewestPeriods);
   int at_right = 0;
   int at_left = 0;
