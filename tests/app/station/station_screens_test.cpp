@@ -56,9 +56,14 @@ void ExpectDrawn(const QImage& image, const QWidget& widget, const std::string& 
 
 TEST(StationScreens, EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor) {
   ASSERT_EQ(QGuiApplication::platformName(), "xcb") << "run under xvfb-run";
-  Station station;
+  // One trial a set (a short day's pictures), paced so that the picture of the first trial is
+  // taken while it runs.
+  const hsc::test::TempDir protocol_dir("hsc-station-screens");
+  Station station(2, app::test::ShortDemoProtocol(protocol_dir.path(), 30.0));
   test::Answers answers;
-  StationWindow window({station.db, "therapist", "station-1", {}}, answers.Dialogs());
+  StationOptions options = test::FollowableLockstep("station-1");
+  options.db_path = station.db;
+  StationWindow window(options, answers.Dialogs());
   window.show();
   ASSERT_TRUE(QTest::qWaitForWindowExposed(&window));
 
@@ -91,10 +96,11 @@ TEST(StationScreens, EachScreenOfAClinicDayIsDrawnShowingWhatItIsFor) {
   Click(window, "session_start");
   bool grabbed = false;
   ASSERT_TRUE(test::OperateSession(window, [&] {
+    EXPECT_TRUE(Text(window, "live_heading").contains("P01, session 1, set 1 of 3"))
+        << Text(window, "live_heading").toStdString();
     QTest::qWait(50);
     const QImage live = Save(window, "session");
     ExpectDrawn(live, window, "session");
-    EXPECT_TRUE(Text(window, "live_heading").contains("P01, session 1, set 1 of 3"));
     EXPECT_TRUE(Text(window, "live_acknowledged").startsWith("Device acknowledged: arm mass 2 kg"))
         << Text(window, "live_acknowledged").toStdString();
     QLabel* console = Find<QLabel>(window, "live_console_image");
