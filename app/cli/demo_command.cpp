@@ -2,7 +2,10 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <exception>
 #include <fstream>
+#include <sstream>
+#include <thread>
 
 #include "hsc/app/cli/device_process.hpp"
 #include "hsc/app/cli/report_command.hpp"
@@ -143,12 +146,31 @@ int RunDemo(const DemoOptions& options, std::ostream& out) {
     }
     if (replay_trial != 0) replay_video = out_dir / "videos" / replay_name;
   }
+  // The two videos are independent (one draws the stored trial, the other the controller alone)
+  // and each is one thread's drawing and encoding, so they are written side by side.
+  fs::create_directories(out_dir / "videos");
+  int replay_frames = 0;
+  std::exception_ptr replay_error;
+  std::ostringstream task_demo_out;
+  {
+    std::jthread replay;
+    if (replay_trial != 0) {
+      replay = std::jthread([&] {
+        try {
+          replay_frames = WriteTrialReplay(db, replay_trial, replay_video);
+        } catch (...) {
+          replay_error = std::current_exception();
+        }
+      });
+    }
+    RunTaskDemo(protocol.string(), out_dir / "videos", task_demo_out);
+  }
+  if (replay_error) std::rethrow_exception(replay_error);
   if (replay_trial != 0) {
-    const int frames = WriteTrialReplay(db, replay_trial, replay_video);
-    out << "replay of an assisted trial: " << replay_video.string() << " (" << frames
+    out << "replay of an assisted trial: " << replay_video.string() << " (" << replay_frames
         << " frames)\n";
   }
-  RunTaskDemo(protocol.string(), out_dir / "videos", out);
+  out << task_demo_out.str();
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   out << "== done in " << static_cast<int>(seconds) << " s. Everything is in " << out_dir.string()
