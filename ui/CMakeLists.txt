@@ -1,6 +1,7 @@
 # hsc_ui: participant display, operator console, report figures, replay video.
 # May depend on: hsc_core, OpenCV (PRIVATE: the public headers speak hsc::ui::Image, not cv::Mat).
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs videoio highgui)
+include(HscOpenCV)
+hsc_find_opencv(core imgproc imgcodecs videoio highgui)
 add_library(hsc_ui STATIC
   detail/cv_image.cpp
   detail/plot.cpp
@@ -19,8 +20,8 @@ add_library(hsc_ui STATIC
   window_sink.cpp)
 hsc_include_root(hsc_ui ui PUBLIC)
 hsc_target_warnings(hsc_ui)
-target_link_libraries(hsc_ui PUBLIC hsc_core PRIVATE ${OpenCV_LIBS})
-target_include_directories(hsc_ui SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(hsc_ui PUBLIC hsc_core PRIVATE hsc::opencv_core hsc::opencv_imgproc
+                      hsc::opencv_imgcodecs hsc::opencv_videoio hsc::opencv_highgui)
 # The participant's gamepad (ui/gamepad_input): SDL2's game-controller API, no window.
 find_package(SDL2 REQUIRED)
 target_link_libraries(hsc_ui PRIVATE SDL2::SDL2)

@@ -1,5 +1,6 @@
 # Tests of ui/ (label ui): one test file per source file, mirroring its path.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs videoio)
+include(HscOpenCV)
+hsc_find_opencv(core imgcodecs videoio)
 find_package(benchmark REQUIRED)
 
 # Opens the participant and console windows and reports the keys it receives (window tests).
@@ -24,8 +25,7 @@ hsc_add_gtest(NAME hsc_ui_tests LABEL ui TIMEOUT 180
     replay_video_test.cpp
     scene_geometry_test.cpp
     window_sink_test.cpp
-  LIBS hsc_ui hsc_test_support ${OpenCV_LIBS})
-target_include_directories(hsc_ui_tests SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+  LIBS hsc_ui hsc_test_support hsc::opencv_core hsc::opencv_imgcodecs hsc::opencv_videoio)
 target_compile_definitions(hsc_ui_tests PRIVATE
   HSC_UI_WINDOW_PROBE="$<TARGET_FILE:hsc_ui_window_probe>"
   HSC_UI_PROBE_LSAN_SUPPRESSIONS="${CMAKE_CURRENT_SOURCE_DIR}/window_probe.lsan.supp")
