@@ -113,6 +113,7 @@ struct DeviceStatus {
   // offset (N, x y z) the latest one measured and now subtracts.
   std::uint64_t zero_count = 0;
   bool zeroing = false;
+  std::uint32_t zero_ticks_left = 0;  ///< Ticks the running zeroing still averages (0 if none).
   std::array<double, 3> force_offset_n{};
 };
 

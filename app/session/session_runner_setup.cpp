@@ -82,32 +82,61 @@ void SessionRunner::EndStep(SetupReport* report, SetupStepRecord record,
 void SessionRunner::WaitForZeroing(std::uint64_t zero_count_before) {
   // The device averages the relaxed arm's force over its zeroing ticks after acknowledging
   // the command; the offset is known once its status counts the zeroing done. A lockstep
-  // device only ticks when stepped: step it (disabled, idle) until then.
+  // device only ticks when stepped: it is stepped (disabled, idle) 16 ticks at a time for as
+  // many steps as cover the ticks the zeroing needs, counted here from the status that shows
+  // it begun. Stepping until a status shows it done instead would, over DDS, sometimes send one
+  // step more (that status can arrive after the next step has gone), and a step more or less
+  // before the first trial shifts every random stream of the simulated session after it.
+  constexpr std::uint32_t kTicksAStep = 16;
   const Clock::time_point give_up = Clock::now() + options_.control_timeout;
-  while (true) {
-    const device::DeviceStatus status = link_.Status();
-    if (status.zero_count > zero_count_before && !status.zeroing) return;
+  const auto check_time = [&] {
     if (Clock::now() > give_up) {
       throw std::runtime_error(
           "device setup: zero the force sensor: the device did not report "
           "the zeroing done within " +
           std::to_string(options_.control_timeout.count()) + " ms");
     }
+  };
+  const auto done = [&](const device::DeviceStatus& status) {
+    return status.zero_count > zero_count_before && !status.zeroing;
+  };
+  // Steps a lockstep device by `ticks` (0: feeds its lease, runs nothing).
+  const auto step = [&](std::uint32_t ticks) {
+    device::FilterCommand command;
+    command.seq = ++seq_;
+    command.mode = device::FilterMode::kIdle;
+    command.ticks_to_advance = ticks;
+    command.task_state = displayed_;
+    const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
+    if (result != device::LinkResult::kOk && result != device::LinkResult::kTimeout) {
+      throw std::runtime_error(std::string("device setup: zero the force sensor: lockstep step ") +
+                               device::Describe(result));
+    }
+  };
+  const auto pause = [&] {
     if (link_.lockstep()) {
-      device::FilterCommand command;
-      command.seq = ++seq_;
-      command.mode = device::FilterMode::kIdle;
-      command.ticks_to_advance = 16;
-      command.task_state = displayed_;
-      const device::LinkResult result = link_.Step(command, &batch_, options_.step_timeout);
-      if (result != device::LinkResult::kOk && result != device::LinkResult::kTimeout) {
-        throw std::runtime_error(
-            std::string("device setup: zero the force sensor: lockstep step ") +
-            device::Describe(result));
-      }
+      step(0);
     } else {
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+  };
+  if (link_.lockstep()) {
+    std::uint32_t ticks_needed = 0;
+    while (true) {
+      const device::DeviceStatus status = link_.Status();
+      if (done(status)) return;
+      if (status.zeroing && status.zero_ticks_left > 0) {
+        ticks_needed = status.zero_ticks_left;
+        break;
+      }
+      check_time();
+      pause();
+    }
+    for (std::uint32_t run = 0; run < ticks_needed; run += kTicksAStep) step(kTicksAStep);
+  }
+  while (!done(link_.Status())) {
+    check_time();
+    pause();
   }
 }
 

@@ -101,6 +101,16 @@ find_package(X11 REQUIRED)
 target_link_libraries(hsc_human_input_latency PRIVATE hsc_app X11::X11)
 hsc_sanitizer_defaults(hsc_human_input_latency)
 
+# The session runner against the real nact3d-device in lockstep over DDS.
+hsc_add_gtest(NAME hsc_app_dds_tests LABEL app USES_FAST_DDS
+  SOURCES session/session_runner_setup_test.cpp
+  LIBS hsc_app hsc_device_dds hsc_test_support_dds
+  TIMEOUT 180)
+target_include_directories(hsc_app_dds_tests PRIVATE ${CMAKE_SOURCE_DIR}/tests/device/dds)
+target_compile_definitions(hsc_app_dds_tests PRIVATE
+  HSC_NACT3D_DEVICE="$<TARGET_FILE:nact3d-device>")
+add_dependencies(hsc_app_dds_tests nact3d-device)
+
 # The display loop with a gamepad through SDL's virtual joystick (label human-input).
 find_package(SDL2 REQUIRED)
 hsc_add_gtest(NAME hsc_human_input_app_tests LABEL human-input USES_FAST_DDS
