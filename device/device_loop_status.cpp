@@ -67,7 +67,6 @@ void DeviceLoop::PublishStatus() {
   s.shoulder_m = config_.hardware.shoulder_m;
   s.limits = config_.limits;
   s.zero_count = zero_count_;
-  s.zeroing = zero_ticks_left_ > 0;
   s.zero_ticks_left = static_cast<std::uint32_t>(zero_ticks_left_);
   s.force_offset_n = force_offset_n_;
   status_out_.Publish(s);

@@ -109,12 +109,13 @@ struct DeviceStatus {
   double inertia_kg = 0.0;
   std::array<double, 3> shoulder_m{};
   WorkspaceLimits limits;
-  // Force-sensor zeroing: completed zeroings since start, whether one is running, and the
+  // Force-sensor zeroing: completed zeroings since start, the ticks of the one running, and the
   // offset (N, x y z) the latest one measured and now subtracts.
   std::uint64_t zero_count = 0;
-  bool zeroing = false;
   std::uint32_t zero_ticks_left = 0;  ///< Ticks the running zeroing still averages (0 if none).
   std::array<double, 3> force_offset_n{};
+
+  bool zeroing() const { return zero_ticks_left > 0; }
 };
 
 }  // namespace hsc::device

@@ -98,7 +98,7 @@ void SessionRunner::WaitForZeroing(std::uint64_t zero_count_before) {
     }
   };
   const auto done = [&](const device::DeviceStatus& status) {
-    return status.zero_count > zero_count_before && !status.zeroing;
+    return status.zero_count > zero_count_before && !status.zeroing();
   };
   // Steps a lockstep device by `ticks` (0: feeds its lease, runs nothing).
   const auto step = [&](std::uint32_t ticks) {
@@ -125,7 +125,7 @@ void SessionRunner::WaitForZeroing(std::uint64_t zero_count_before) {
     while (true) {
       const device::DeviceStatus status = link_.Status();
       if (done(status)) return;
-      if (status.zeroing && status.zero_ticks_left > 0) {
+      if (status.zeroing()) {
         ticks_needed = status.zero_ticks_left;
         break;
       }

@@ -36,7 +36,7 @@ bool Changed(const DeviceStatus& a, const DeviceStatus& b) {
          a.latched_faults != b.latched_faults ||
          a.last_acked_command_id != b.last_acked_command_id ||
          a.last_command_ok != b.last_command_ok || a.commands_ignored != b.commands_ignored ||
-         a.zero_count != b.zero_count || a.zeroing != b.zeroing;
+         a.zero_count != b.zero_count || a.zeroing() != b.zeroing();
 }
 
 // Counts QoS events of the app's FilterCommand writer (deadline, liveliness).

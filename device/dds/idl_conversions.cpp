@@ -130,7 +130,6 @@ void ToIdl(const DeviceStatus& in, idl::DeviceStatus& out) {
   out.limits().max_speed_mps(in.limits.max_speed_mps);
   out.limits().max_force_n(in.limits.max_force_n);
   out.zero_count(in.zero_count);
-  out.zeroing(in.zeroing);
   out.zero_ticks_left(in.zero_ticks_left);
   out.force_offset_n(in.force_offset_n);
 }
@@ -229,7 +228,6 @@ WireError FromIdl(const idl::DeviceStatus& in, DeviceStatus& out) {
   out.limits.max_speed_mps = in.limits().max_speed_mps();
   out.limits.max_force_n = in.limits().max_force_n();
   out.zero_count = in.zero_count();
-  out.zeroing = in.zeroing();
   out.zero_ticks_left = in.zero_ticks_left();
   out.force_offset_n = in.force_offset_n();
   return WireError::kOk;

@@ -51,11 +51,13 @@ TEST(DeviceLoop, ZeroSensorReportsItsOffsetAndCompletionInTheStatus) {
   const auto started = rig.Control(ControlKind::kZeroSensor);
   ASSERT_TRUE(started.last_command_ok);
   EXPECT_EQ(started.zero_count, 0u);
-  EXPECT_TRUE(started.zeroing);
+  EXPECT_TRUE(started.zeroing());
+  EXPECT_EQ(started.zero_ticks_left, static_cast<std::uint32_t>(config.zero_sensor_ticks));
   rig.Run(config.zero_sensor_ticks);
   const DeviceStatus done = rig.loop->Status();
   EXPECT_EQ(done.zero_count, 1u);
-  EXPECT_FALSE(done.zeroing);
+  EXPECT_FALSE(done.zeroing());
+  EXPECT_EQ(done.zero_ticks_left, 0u);
   EXPECT_NEAR(done.force_offset_n[0], 3.0, 1e-12);
   EXPECT_NEAR(done.force_offset_n[1], -2.0, 1e-12);
   EXPECT_NEAR(done.force_offset_n[2], 1.0, 1e-12);

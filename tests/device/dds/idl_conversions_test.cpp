@@ -205,7 +205,6 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   in.shoulder_m = {0.01, -0.28, 0.03};
   in.limits = {-0.35, 0.4, 0.9, 55.0};
   in.zero_count = 2;
-  in.zeroing = true;
   in.zero_ticks_left = 37;
   in.force_offset_n = {0.4, -0.2, 1.5};
   idl::DeviceStatus wire;
@@ -235,7 +234,6 @@ TEST(IdlConversions, DeviceStatusSurvivesTheWire) {
   EXPECT_EQ(out.limits.max_speed_mps, 0.9);
   EXPECT_EQ(out.limits.max_force_n, 55.0);
   EXPECT_EQ(out.zero_count, 2u);
-  EXPECT_TRUE(out.zeroing);
   EXPECT_EQ(out.zero_ticks_left, 37u);
   EXPECT_EQ(out.force_offset_n, in.force_offset_n);
   EXPECT_EQ(out.sensor_faults, 6u);
