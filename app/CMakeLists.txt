@@ -53,6 +53,9 @@ add_library(hsc_app STATIC
 hsc_include_root(hsc_app app PUBLIC)
 hsc_target_warnings(hsc_app)
 target_compile_definitions(hsc_app PRIVATE HSC_ASSETS_DIR="${CMAKE_SOURCE_DIR}/assets")
+# The program's version, stored with every session (sessions.software_version) and shown by
+# `hsc --version`: the project's own, written once in the top-level CMakeLists.txt.
+target_compile_definitions(hsc_app PUBLIC HSC_SOFTWARE_VERSION="hsc-trainer ${PROJECT_VERSION}")
 target_link_libraries(hsc_app
   PUBLIC hsc_base hsc_core hsc_protocols hsc_storage hsc_device hsc_device_dds hsc_ui Threads::Threads
   PRIVATE nlohmann_json::nlohmann_json)

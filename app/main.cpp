@@ -34,7 +34,7 @@ int main(int argc, char** argv) {
   using namespace hsc::app;
   CLI::App app{"HSC Trainer: robot-mediated motor training with hybrid shared control"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "hsc-trainer 0.1.0");
+  app.set_version_flag("--version", HSC_SOFTWARE_VERSION);
 
   std::vector<SubCommand> commands = AddSubCommands(app, &g_interrupted);
   commands.push_back(hsc::app::station::AddStationCommand(app, &g_interrupted));

@@ -158,7 +158,7 @@ std::string_view ParticipantModelVersion(ParticipantKind kind) {
     case ParticipantKind::kNone:
       return "none";
     case ParticipantKind::kSynthetic:
-      return "synthetic/1";
+      return "synthetic/2";
     case ParticipantKind::kReplay:
       return "replay/1";
     case ParticipantKind::kPerson:

@@ -46,7 +46,7 @@ struct ParticipantSpec {
 /// @throws std::invalid_argument naming the spec, the bad part and what was expected.
 ParticipantSpec ParseParticipantSpec(std::string_view text);
 
-/// The model and its version, recorded with every trial: "none", "synthetic/1", "person/1",
+/// The model and its version, recorded with every trial: "none", "synthetic/2", "person/2",
 /// "replay/1", "human-input/1".
 std::string_view ParticipantModelVersion(ParticipantKind kind);
 

@@ -43,7 +43,7 @@
 namespace hsc::device {
 
 /// The model's name and version as recorded with every trial (participant_model_version).
-inline constexpr std::string_view kPersonModelVersion = "person/1";
+inline constexpr std::string_view kPersonModelVersion = "person/2";
 
 /// What practice has built up so far (two-state model, both ≥ 0; their sum, ≤ 1, is the
 /// fraction of the gap between initial skill and 1 that has been learned).

@@ -1,13 +1,13 @@
 #pragma once
 
 // A small, seeded, platform-independent random source (xoshiro256** seeded by splitmix64,
-// Box–Muller normals). Its whole state lives in the object, so two devices built with the
-// same seeds produce bit-identical samples; std::normal_distribution is avoided because its
-// algorithm differs between standard libraries. Real-time safe.
+// normals by Marsaglia's polar method, two from each accepted pair of uniforms). Its whole state
+// lives in the object, so two devices built with the same seeds produce bit-identical samples;
+// std::normal_distribution is avoided because its algorithm differs between standard libraries.
+// Real-time safe.
 
 #include <cmath>
 #include <cstdint>
-#include <numbers>
 
 namespace hsc::device {
 
@@ -39,23 +39,62 @@ class Rng {
   /// Uniform in [0, 1).
   double Uniform() { return static_cast<double>(NextU64() >> 11) * 0x1.0p-53; }
 
-  /// Standard normal (Box–Muller; one value per call, no cached pair).
+  /// Standard normal by Marsaglia's polar method: a point (v1, v2) uniform in the unit disc
+  /// (pairs outside it redrawn) gives two independent normals v·√(−2 ln s / s), s = v1² + v2².
+  /// The first is returned, the second kept for the next call: one logarithm and one square root
+  /// for two normals, and no trigonometry (Box–Muller's cosine took most of a normal's time).
   double Normal() {
-    const double u1 = 1.0 - Uniform();  // (0, 1]: log is finite
-    const double u2 = Uniform();
-    return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * std::numbers::pi * u2);
+    if (spare_ == Spare::kValue) {
+      spare_ = Spare::kNone;
+      return spare_value_;
+    }
+    if (spare_ == Spare::kPending) {
+      spare_ = Spare::kNone;
+      return pending_v_ * PolarScale(pending_s_);
+    }
+    double v1, v2, s;
+    DrawPolarPoint(&v1, &v2, &s);
+    const double scale = PolarScale(s);
+    spare_value_ = v2 * scale;
+    spare_ = Spare::kValue;
+    return v1 * scale;
   }
 
   /// Advances the state exactly as Normal() does, without computing the value: for a draw
-  /// that is multiplied by zero, so that the draws after it stay the same.
+  /// that is multiplied by zero, so that the draws after it stay the same. A skipped first
+  /// normal of a pair keeps the pair's point, and its second is computed only if it is drawn.
   void SkipNormal() {
-    NextU64();
-    NextU64();
+    if (spare_ != Spare::kNone) {
+      spare_ = Spare::kNone;
+      return;
+    }
+    double v1;
+    DrawPolarPoint(&v1, &pending_v_, &pending_s_);
+    spare_ = Spare::kPending;
   }
 
  private:
+  // What the second normal of the last pair is: none, computed, or its point kept uncomputed.
+  enum class Spare : std::uint8_t { kNone, kValue, kPending };
+
   static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+
+  // A point uniform in the open unit disc without its centre; s = v1² + v2² in (0, 1).
+  void DrawPolarPoint(double* v1, double* v2, double* s) {
+    do {
+      *v1 = 2.0 * Uniform() - 1.0;
+      *v2 = 2.0 * Uniform() - 1.0;
+      *s = *v1 * *v1 + *v2 * *v2;
+    } while (!(*s < 1.0) || *s == 0.0);
+  }
+
+  static double PolarScale(double s) { return std::sqrt(-2.0 * std::log(s) / s); }
+
   std::uint64_t state_[4]{};
+  Spare spare_ = Spare::kNone;
+  double spare_value_ = 0.0;
+  double pending_v_ = 0.0;
+  double pending_s_ = 0.0;
 };
 
 }  // namespace hsc::device

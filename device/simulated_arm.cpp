@@ -52,10 +52,13 @@ void SimulatedArm::Read(ArmReading* reading) {
   const HandleState handle{time_s_, position_m_, velocity_mps_};
   const Vec3 push = active_->HandleForce(handle);
   const double force_noise_n = active_->IsSensorRecording() ? 0.0 : params_.force_noise_n;
+  // The three forces' normals first, then the three encoders': the normals come in pairs
+  // (Rng::Normal), so the forces take one and a half pairs and the encoders, skipped at their
+  // σ of 0, the rest without a logarithm.
   for (int i = 0; i < 3; ++i) {
     reading->force_n[i] = push[i] + external_force_n_[i] + force_noise_n * rng_.Normal();
-    reading->position_m[i] = WithPositionNoise(position_m_[i]);
   }
+  for (int i = 0; i < 3; ++i) reading->position_m[i] = WithPositionNoise(position_m_[i]);
 }
 
 // The encoder's noise, and without it (σ = 0, the default) the same bits as p + 0·n, n being the

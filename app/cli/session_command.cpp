@@ -35,7 +35,7 @@
 namespace hsc::app {
 namespace {
 
-constexpr const char* kSoftwareVersion = "hsc-trainer 0.1.0";
+constexpr const char* kSoftwareVersion = HSC_SOFTWARE_VERSION;
 
 std::string HostName() {
   char name[256] = {};

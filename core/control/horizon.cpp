@@ -5,6 +5,8 @@
 #include <limits>
 #include <numbers>
 
+#include "hsc/core/model/sin_cos_shift.hpp"
+
 // The lane loops are compiled twice, for SSE2 and for AVX2, and the processor's own is chosen
 // when the program loads (GCC's function multiversioning): four lanes fill one AVX2 register
 // instead of two SSE2 ones. Both do the same IEEE operations in the same order (no FMA: the
@@ -30,41 +32,6 @@ Coefficients CoefficientsOf(const CartPendulumParams& model) {
   const double l = model.length_m;
   return {model.gravity_mps2 / l, model.coupling == Coupling::kPaper ? 1.0 : -1.0 / l,
           model.damping / (model.mass_kg * l * l)};
-}
-
-// sin d and cos d by their Taylor series, for |d| ≤ 0.25 (truncation below 1e-19); d2 = d².
-inline double SinOfSmall(double d, double d2) {
-  return d * (1.0 - d2 * (1.0 / 6.0) *
-                        (1.0 - d2 * (1.0 / 20.0) *
-                                   (1.0 - d2 * (1.0 / 42.0) *
-                                              (1.0 - d2 * (1.0 / 72.0) *
-                                                         (1.0 - d2 * (1.0 / 110.0) *
-                                                                    (1.0 - d2 * (1.0 / 156.0)))))));
-}
-
-inline double CosOfSmall(double d2) {
-  return 1.0 -
-         d2 * 0.5 *
-             (1.0 -
-              d2 * (1.0 / 12.0) *
-                  (1.0 - d2 * (1.0 / 30.0) *
-                             (1.0 - d2 * (1.0 / 56.0) *
-                                        (1.0 - d2 * (1.0 / 90.0) * (1.0 - d2 * (1.0 / 132.0))))));
-}
-
-// sin and cos of θ + d from those of θ: angle addition with the series above, std::sin/std::cos
-// for larger steps.
-inline void ShiftSinCos(double theta, double s, double c, double d, double* s_out, double* c_out) {
-  if (std::abs(d) <= 0.25) {
-    const double d2 = d * d;
-    const double sin_d = SinOfSmall(d, d2);
-    const double cos_d = CosOfSmall(d2);
-    *s_out = s * cos_d + c * sin_d;
-    *c_out = c * cos_d - s * sin_d;
-  } else {
-    *s_out = std::sin(theta + d);
-    *c_out = std::cos(theta + d);
-  }
 }
 
 // θ̈ = g_over_l sin θ + coupling u cos θ − viscous θ̇.
@@ -172,7 +139,7 @@ inline SinCosLanes<N> ShiftSinCosLanes(const Lanes<N>& theta, const Lanes<N>& s,
   // A lane whose increment is beyond the series' range (or not a number) takes ShiftSinCos's
   // other branch.
   for (int j = 0; j < N; ++j) {
-    if (!(std::abs(d[j]) <= 0.25)) {
+    if (!(std::abs(d[j]) <= kSinCosShiftSeriesLimit)) {
       out.s[j] = std::sin(theta[j] + d[j]);
       out.c[j] = std::cos(theta[j] + d[j]);
     }

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "hsc/core/model/sin_cos_shift.hpp"
+
 namespace hsc::core {
 
 std::string_view ToString(Coupling coupling) {
@@ -75,8 +77,8 @@ void DynamicsJacobians(const CartPendulumParams& params, const State& x, double 
 
 namespace {
 
-// Dynamics with the parameters' quotients taken once: the same operations on the same values,
-// so the same bits.
+// Dynamics with the parameters' quotients taken once, at an angle given by its sine s and
+// cosine c (θ itself does not enter f).
 struct DynamicsOf {
   explicit DynamicsOf(const CartPendulumParams& params)
       : g_over_l(params.gravity_mps2 / params.length_m),
@@ -84,12 +86,11 @@ struct DynamicsOf {
         length_m(params.length_m),
         paper(params.coupling == Coupling::kPaper) {}
 
-  State operator()(const State& x, double u) const {
-    const double c = std::cos(x[kTheta]);
+  State operator()(const State& x, double s, double c, double u) const {
     const double coupling = paper ? u * c : -u * c / length_m;
     State f;
     f[kTheta] = x[kThetaDot];
-    f[kThetaDot] = g_over_l * std::sin(x[kTheta]) + coupling - viscous * x[kThetaDot];
+    f[kThetaDot] = g_over_l * s + coupling - viscous * x[kThetaDot];
     f[kCartPos] = x[kCartVel];
     f[kCartVel] = u;
     return f;
@@ -105,10 +106,20 @@ struct DynamicsOf {
 
 State Rk4Step(const CartPendulumParams& params, const State& x, double u, double dt_s) {
   const DynamicsOf dynamics(params);
-  const State k1 = dynamics(x, u);
-  const State k2 = dynamics(x + 0.5 * dt_s * k1, u);
-  const State k3 = dynamics(x + 0.5 * dt_s * k2, u);
-  const State k4 = dynamics(x + dt_s * k3, u);
+  const double half_dt = 0.5 * dt_s;
+  const double theta = x[kTheta];
+  // The stages' angles are θ plus a fraction of a step: their sines and cosines by angle
+  // addition from those of θ (sin_cos_shift.hpp), one libm call a step instead of four.
+  const double s1 = std::sin(theta);
+  const double c1 = std::cos(theta);
+  double s2, c2, s3, c3, s4, c4;
+  const State k1 = dynamics(x, s1, c1, u);
+  ShiftSinCos(theta, s1, c1, half_dt * k1[kTheta], &s2, &c2);
+  const State k2 = dynamics(x + half_dt * k1, s2, c2, u);
+  ShiftSinCos(theta, s1, c1, half_dt * k2[kTheta], &s3, &c3);
+  const State k3 = dynamics(x + half_dt * k2, s3, c3, u);
+  ShiftSinCos(theta, s1, c1, dt_s * k3[kTheta], &s4, &c4);
+  const State k4 = dynamics(x + dt_s * k3, s4, c4, u);
   State next = x + dt_s / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
   next[kTheta] = WrapAngle(next[kTheta]);
   return next;

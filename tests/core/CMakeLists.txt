@@ -21,6 +21,7 @@ hsc_add_gtest(NAME hsc_core_tests LABEL core TIMEOUT 300
     metrics/trial_metrics_test.cpp
     metrics/trial_metrics_accumulator_test.cpp
     model/cart_pendulum_test.cpp
+    model/sin_cos_shift_test.cpp
     records/trial_status_test.cpp
   LIBS hsc_core hsc_test_support)
 target_include_directories(hsc_core_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

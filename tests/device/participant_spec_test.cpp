@@ -67,8 +67,8 @@ TEST(ParticipantSpec, TheCanonicalTextParsesBackToTheSameSpecExactly) {
 }
 
 TEST(ParticipantSpec, EveryModelNamesItsVersion) {
-  EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kPerson), "person/1");
-  EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kSynthetic), "synthetic/1");
+  EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kPerson), "person/2");
+  EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kSynthetic), "synthetic/2");
   EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kReplay), "replay/1");
   EXPECT_EQ(ParticipantModelVersion(ParticipantKind::kNone), "none");
 }

@@ -231,15 +231,19 @@ TEST(PersonSanity, TheControllersOwnInputIsAcceptedByOcip) {
   UnassistedTrials run(setup.options,
                        std::make_unique<ControllerParticipant>(
                            ParticipantContextFor(setup.options.config), setup.protocol.controller));
+  // Its push reaches the cart a display frame late and through the arm's force noise, so it
+  // disagrees with u_c only near u_c's changes of sign: about 5 % of its actions (5.0 % and
+  // 5.7 % over 40 trials with version 0.1.0's and 0.2.0's random streams; a single trial from
+  // about 3 to 14 %), where an input unrelated to u_c would disagree half the time.
   int actions = 0;
   int rejected = 0;
-  for (int trial = 0; trial < 3; ++trial) {
+  for (int trial = 0; trial < 10; ++trial) {
     const core::TrialMetrics m = core::ComputeTrialMetrics(run.RunTrial(), setup.metrics);
     actions += m.actions;
     rejected += m.rejected_actions.value_or(0);
   }
-  ASSERT_GT(actions, 100);
-  EXPECT_LT(static_cast<double>(rejected) / actions, 0.05) << rejected << " of " << actions;
+  ASSERT_GT(actions, 1000);
+  EXPECT_LT(static_cast<double>(rejected) / actions, 0.1) << rejected << " of " << actions;
 }
 
 TEST(PersonSanity, OutcomesRiseWithSkill) {

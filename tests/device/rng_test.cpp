@@ -43,13 +43,44 @@ TEST(Rng, UniformAndNormalHaveTheirMoments) {
 }
 
 TEST(Rng, SkippingANormalLeavesTheStreamAsDrawingItWould) {
+  // Every pattern of skips: first or second of a pair, one or several in a row.
   Rng drawn(11);
   Rng skipped(11);
-  for (int i = 0; i < 1000; ++i) {
-    (void)drawn.Normal();
-    skipped.SkipNormal();
-    ASSERT_EQ(drawn.Normal(), skipped.Normal()) << "after " << i + 1 << " skips";
+  Rng pattern(12);
+  int compared = 0;
+  for (int i = 0; i < 20000; ++i) {
+    const double value = drawn.Normal();
+    if (pattern.Uniform() < 0.5) {
+      skipped.SkipNormal();
+    } else {
+      ASSERT_EQ(skipped.Normal(), value) << "draw " << i;
+      ++compared;
+    }
   }
+  EXPECT_GT(compared, 9000);
+}
+
+// The tails and the independence of the two normals of a pair, against the standard normal's
+// own numbers: P(|n| > 1.96) = 0.05, P(|n| > 3) = 0.0027, and no correlation between a draw
+// and the next (the pair's two) or between pairs.
+TEST(Rng, NormalsHaveTheStandardNormalsTailsAndAreUncorrelated) {
+  Rng rng(9);
+  constexpr int kN = 400000;
+  int beyond_196 = 0;
+  int beyond_3 = 0;
+  double sum_product = 0.0;
+  double previous = rng.Normal();
+  for (int i = 0; i < kN; ++i) {
+    const double n = rng.Normal();
+    beyond_196 += std::abs(n) > 1.959964 ? 1 : 0;
+    beyond_3 += std::abs(n) > 3.0 ? 1 : 0;
+    sum_product += n * previous;
+    previous = n;
+  }
+  // Standard errors: sqrt(0.05·0.95/N) = 3.4e-4, sqrt(0.0027/N) = 8.2e-5, 1/sqrt(N) = 1.6e-3.
+  EXPECT_NEAR(static_cast<double>(beyond_196) / kN, 0.05, 1.5e-3);
+  EXPECT_NEAR(static_cast<double>(beyond_3) / kN, 0.0027, 4e-4);
+  EXPECT_NEAR(sum_product / kN, 0.0, 7e-3);
 }
 
 }  // namespace

@@ -65,7 +65,8 @@ TEST(SimulatedArm, SensorNoiseIsSeededWithTheGivenSpread) {
 }
 
 // Without encoder noise (the default) the readings are the bits p + σ_f·n_f and p + 0·n_p of a
-// generator that draws both normals of every axis, in that order, whatever the arm skips. The
+// generator that draws every normal, the three forces' and then the three encoders', whatever
+// the arm skips (a skipped normal may be the first or the second of its pair). The
 // second axis starts at −0, the one position whose sum's sign follows the normal's (an arm's
 // first reading; the first velocity step makes it +0).
 TEST(SimulatedArm, ReadingsWithoutEncoderNoiseAreTheDrawsOfEveryNormal) {
@@ -81,11 +82,15 @@ TEST(SimulatedArm, ReadingsWithoutEncoderNoiseAreTheDrawsOfEveryNormal) {
     for (int k = 0; k < 50; ++k) {
       ArmReading reading;
       arm.Read(&reading);
+      double force_noise[3];
+      for (double& n : force_noise) n = reference.Normal();
       for (int i = 0; i < 3; ++i) {
         const double push = i == 0 ? 3.0 : 0.0;
-        const double force = push + 0.0 + params.force_noise_n * reference.Normal();
-        const double position = arm.position_m()[i] + 0.0 * reference.Normal();
+        const double force = push + 0.0 + params.force_noise_n * force_noise[i];
         ASSERT_EQ(reading.force_n[i], force) << "seed " << seed << " tick " << k << " axis " << i;
+      }
+      for (int i = 0; i < 3; ++i) {
+        const double position = arm.position_m()[i] + 0.0 * reference.Normal();
         ASSERT_EQ(reading.position_m[i], position)
             << "seed " << seed << " tick " << k << " axis " << i;
         ASSERT_EQ(std::signbit(reading.position_m[i]), std::signbit(position))

@@ -70,11 +70,22 @@ TEST(SyntheticParticipant, PushesInTheBalancingDirectionNearUpright) {
     // Linearised: θ̈ = (g/l) θ + b u; a push against the fall has sign −b θ.
     const double b = coupling == core::Coupling::kPaper ? 1.0 : -0.5;
     for (const double theta : {0.1, -0.1, 0.05, -0.2}) {
-      SyntheticParticipant person(Context(coupling), 1.0, 5);
-      const auto forces =
-          Watch(&person, core::State(theta, 0.0, 0.0, 0.0), FirstReactionTick(person));
-      EXPECT_TRUE(person.balancing());
-      EXPECT_GT(-forces.back() * b * theta, 0.0) << theta;
+      // One reaction is the policy's push plus motor noise, which at 0.05 rad can be the larger:
+      // the push of each of 16 people (seeds), their mean and most of them, against the fall.
+      constexpr int kPeople = 16;
+      double sum = 0.0;
+      int against = 0;
+      for (int seed = 1; seed <= kPeople; ++seed) {
+        SyntheticParticipant person(Context(coupling), 1.0, seed);
+        const auto forces =
+            Watch(&person, core::State(theta, 0.0, 0.0, 0.0), FirstReactionTick(person));
+        EXPECT_TRUE(person.balancing());
+        const double push = -forces.back() * b * theta;
+        sum += push;
+        against += push > 0.0 ? 1 : 0;
+      }
+      EXPECT_GT(sum / kPeople, 0.0) << theta;
+      EXPECT_GE(against, 12) << theta;
     }
   }
 }

@@ -271,7 +271,8 @@ TEST(SessionCommand, TheSetUpTheDeviceAcknowledgedIsStoredWithTheSessionAndAudit
 }
 
 // A view as an operator at a window: the start key whenever the console waits for one (a set-up
-// step, the start, a set break), and one typed note in the first trial.
+// step, the start, a set break), and one typed note in the first trial it shows (unpaced, a
+// whole trial can pass between two frames), with the moment its console showed then.
 class OperatorAtAView : public SessionView {
  public:
   void Show(const ui::ConsoleStatus& status, const ui::Image& participant,
@@ -286,6 +287,9 @@ class OperatorAtAView : public SessionView {
     if (status.runner_state == ui::RunnerState::kTrial && !noted_) {
       notes_.push_back("participant yawns");
       noted_ = true;
+      noted_at = "set " + std::to_string(status.set_number) + ", trial " +
+                 std::to_string(status.trial_number) + ", attempt 1, trial time " +
+                 std::to_string(status.trial_time_s) + " s";
     }
   }
   std::vector<OperatorIntent> TakeIntents() override { return std::exchange(pending_, {}); }
@@ -293,6 +297,7 @@ class OperatorAtAView : public SessionView {
 
   int frames = 0;
   bool drawn = false;
+  std::string noted_at;  ///< The console's moment when the note was typed.
 
  private:
   std::vector<OperatorIntent> pending_;
@@ -328,8 +333,7 @@ TEST(SessionCommand, AViewGetsEveryScreenAndItsKeysAndNotesReachTheSessionAsTheC
     }
     if (e.what == "note") {
       ++notes;
-      EXPECT_EQ(e.why.rfind("participant yawns (at set 1, trial 1, attempt 1, trial time ", 0), 0u)
-          << e.why;
+      EXPECT_EQ(e.why, "participant yawns (at " + view.noted_at + ")");
     }
   }
   EXPECT_EQ(steps, 4);

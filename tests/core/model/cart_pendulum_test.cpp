@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <random>
@@ -164,23 +165,57 @@ TEST(Rk4Step, ConvergesAtFourthOrderOnTheFreePendulum) {
   EXPECT_LT(coarse / fine, 20.0);
 }
 
-TEST(Rk4Step, IsTheClassicalSchemeOnDynamicsBitForBit) {
+// The classical scheme on f in long double (sinl/cosl at every stage): the truth Rk4Step's
+// double arithmetic, its stages' sines and cosines by angle addition included, rounds.
+State ClassicalRk4InLongDouble(const CartPendulumParams& p, const State& x, double u, double dt) {
+  using R = long double;
+  const R l = p.length_m;
+  const R g_over_l = static_cast<R>(p.gravity_mps2) / l;
+  const R viscous = static_cast<R>(p.damping) / (static_cast<R>(p.mass_kg) * l * l);
+  const auto f = [&](const R(&y)[4], R(&out)[4]) {
+    const R c = std::cos(y[0]);
+    const R coupling = p.coupling == Coupling::kPaper ? u * c : -u * c / l;
+    out[0] = y[1];
+    out[1] = g_over_l * std::sin(y[0]) + coupling - viscous * y[1];
+    out[2] = y[3];
+    out[3] = u;
+  };
+  const R h = dt;
+  R y0[4] = {x[0], x[1], x[2], x[3]};
+  R k1[4], k2[4], k3[4], k4[4], y[4];
+  f(y0, k1);
+  for (int i = 0; i < 4; ++i) y[i] = y0[i] + h / 2 * k1[i];
+  f(y, k2);
+  for (int i = 0; i < 4; ++i) y[i] = y0[i] + h / 2 * k2[i];
+  f(y, k3);
+  for (int i = 0; i < 4; ++i) y[i] = y0[i] + h * k3[i];
+  f(y, k4);
+  State next;
+  for (int i = 0; i < 4; ++i) {
+    next[i] = static_cast<double>(y0[i] + h / 6 * (k1[i] + 2 * k2[i] + 2 * k3[i] + k4[i]));
+  }
+  next[kTheta] = WrapAngle(next[kTheta]);
+  return next;
+}
+
+TEST(Rk4Step, IsTheClassicalSchemeOnDynamicsToRounding) {
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> any(-4.0, 4.0);
   for (const Coupling coupling : {Coupling::kPaper, Coupling::kPhysical}) {
     const CartPendulumParams params = ParamsWith(coupling);
-    for (int i = 0; i < 2000; ++i) {
-      const State x(any(rng), any(rng), any(rng), any(rng));
-      const double u = 5.0 * any(rng);
-      const double dt = 1e-3;
-      const State k1 = Dynamics(params, x, u);
-      const State k2 = Dynamics(params, x + 0.5 * dt * k1, u);
-      const State k3 = Dynamics(params, x + 0.5 * dt * k2, u);
-      const State k4 = Dynamics(params, x + dt * k3, u);
-      State expected = x + dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
-      expected[kTheta] = WrapAngle(expected[kTheta]);
-      const State next = Rk4Step(params, x, u, dt);
-      for (int c = 0; c < 4; ++c) ASSERT_EQ(next[c], expected[c]) << i << " component " << c;
+    for (const double dt : {1e-3, 1.0 / 60.0, 0.05}) {
+      for (int i = 0; i < 2000; ++i) {
+        const State x(any(rng), any(rng), any(rng), any(rng));
+        const double u = 5.0 * any(rng);
+        const State truth = ClassicalRk4InLongDouble(params, x, u, dt);
+        const State next = Rk4Step(params, x, u, dt);
+        // A few units in the last place of the state's own size (θ across ±π compared wrapped).
+        ASSERT_NEAR(WrapAngle(next[kTheta] - truth[kTheta]), 0.0, 4e-15 * 4.0) << i;
+        for (int c = 1; c < 4; ++c) {
+          ASSERT_NEAR(next[c], truth[c], 4e-15 * std::max(1.0, std::abs(truth[c])))
+              << i << " component " << c << " dt " << dt;
+        }
+      }
     }
   }
 }
