@@ -1,5 +1,7 @@
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "hsc/device/device_loop.hpp"
 
@@ -11,11 +13,13 @@ namespace hsc::device {
 
 namespace {
 
-// The nearest float32 no larger in magnitude (a clamped force stays within its limit).
+// The nearest float32 no larger in magnitude (a clamped force stays within its limit). A float
+// rounded away from zero is not 0 (nor a NaN), so the next one towards zero is its bit pattern
+// less one, whatever its sign (sign and magnitude): std::nextafter's value, without the call.
 double TowardZeroFloat32(double value) {
   float rounded = static_cast<float>(value);
   if (std::abs(static_cast<double>(rounded)) > std::abs(value)) {
-    rounded = std::nextafter(rounded, 0.0F);
+    rounded = std::bit_cast<float>(std::bit_cast<std::uint32_t>(rounded) - 1U);
   }
   return rounded;
 }
