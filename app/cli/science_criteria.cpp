@@ -1,8 +1,9 @@
 #include "hsc/app/cli/science_criteria.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
 #include <exception>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -208,45 +209,96 @@ CriteriaComparison CompareCriteriaOnDatabase(storage::Database& db, const StudyD
     results[i].resize(data.participants[i].trials.size());
     for (std::size_t j = 0; j < data.participants[i].trials.size(); ++j) all.emplace_back(i, j);
   }
+  // This thread reads the trials (it alone uses `db`) into a short queue while `jobs` threads
+  // re-evaluate them, each taking the next trial as soon as it is done with one: no core waits
+  // while samples are read, nor for another thread's last trial of a batch. Each trial's result
+  // goes to its own slot, so the order they finish in changes nothing.
   const std::size_t workers = static_cast<std::size_t>(std::max(1, jobs));
-  const std::size_t batch_size = 16 * workers;
-  for (std::size_t start = 0; start < all.size(); start += batch_size) {
-    std::vector<Job> batch;
-    for (std::size_t k = start; k < std::min(all.size(), start + batch_size); ++k) {
-      const auto [i, j] = all[k];
+  const std::size_t capacity = 4 * workers;
+  constexpr std::size_t kProgressEvery = 32;
+  std::deque<Job> queue;
+  std::mutex mutex;
+  std::condition_variable changed;
+  bool all_loaded = false;
+  std::size_t finished = 0;
+  std::exception_ptr failure;
+  const auto fail = [&](std::exception_ptr e) {
+    {
+      const std::lock_guard<std::mutex> lock(mutex);
+      if (!failure) failure = std::move(e);
+    }
+    changed.notify_all();
+  };
+  const auto work = [&] {
+    while (true) {
+      Job job;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        changed.wait(lock, [&] { return !queue.empty() || all_loaded || failure; });
+        if (failure || queue.empty()) return;
+        job = std::move(queue.front());
+        queue.pop_front();
+      }
+      changed.notify_all();
+      try {
+        results[job.participant][job.trial] =
+            ReEvaluateCriteria(job.params, job.deadband, job.samples);
+      } catch (...) {
+        fail(std::current_exception());
+        return;
+      }
+      {
+        const std::lock_guard<std::mutex> lock(mutex);
+        ++finished;
+      }
+      changed.notify_all();
+    }
+  };
+  std::vector<std::thread> threads;
+  for (std::size_t w = 0; w < workers; ++w) threads.emplace_back(work);
+  std::size_t reported = 0;
+  const auto report = [&](std::size_t done) {
+    if (progress == nullptr || done == reported) return;
+    if (done / kProgressEvery == reported / kProgressEvery && done != all.size()) return;
+    *progress << "re-evaluated " << done << " of " << all.size() << " trials\n" << std::flush;
+    reported = done;
+  };
+  try {
+    for (const auto& [i, j] : all) {
       const storage::TrialRecord record = db.GetTrial(data.participants[i].trials[j].trial_id);
       Job job{i, j, SharedControlFromJson(record.parameters_json), 0.5, {}};
       const nlohmann::json parameters = nlohmann::json::parse(record.parameters_json);
       job.deadband = parameters.at("metrics").at("pra_deadband_mps2").get<double>();
       job.samples = db.LoadSamples(record.id);
-      batch.push_back(std::move(job));
+      std::unique_lock<std::mutex> lock(mutex);
+      changed.wait(lock, [&] { return queue.size() < capacity || failure; });
+      if (failure) break;
+      queue.push_back(std::move(job));
+      const std::size_t done = finished;
+      lock.unlock();
+      changed.notify_all();
+      report(done);
     }
-    std::atomic<std::size_t> next{0};
-    std::exception_ptr failure;
-    std::mutex failure_mutex;
-    auto work = [&] {
-      for (std::size_t k = next++; k < batch.size(); k = next++) {
-        try {
-          const Job& job = batch[k];
-          results[job.participant][job.trial] =
-              ReEvaluateCriteria(job.params, job.deadband, job.samples);
-        } catch (...) {
-          const std::lock_guard<std::mutex> lock(failure_mutex);
-          if (!failure) failure = std::current_exception();
-        }
-      }
-    };
-    std::vector<std::thread> threads;
-    for (std::size_t w = 1; w < workers; ++w) threads.emplace_back(work);
-    work();
-    for (std::thread& t : threads) t.join();
-    if (failure) std::rethrow_exception(failure);
-    if (progress != nullptr) {
-      *progress << "re-evaluated " << std::min(all.size(), start + batch_size) << " of "
-                << all.size() << " trials\n"
-                << std::flush;
+  } catch (...) {
+    fail(std::current_exception());
+  }
+  {
+    std::unique_lock<std::mutex> lock(mutex);
+    all_loaded = true;
+    lock.unlock();
+    changed.notify_all();
+    lock.lock();
+    while (!failure && finished < all.size()) {
+      changed.wait(lock);
+      const std::size_t done = finished;
+      lock.unlock();
+      report(done);
+      lock.lock();
     }
   }
+  for (std::thread& t : threads) t.join();
+  if (failure) std::rethrow_exception(failure);
+  report(all.size());
   return CompareCriteria(data, results);
 }
 

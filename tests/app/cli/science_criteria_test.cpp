@@ -2,8 +2,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -57,6 +59,53 @@ TEST(ScienceCriteria, ReEvaluationReproducesTheLiveDecisionsAndGivesEveryCriteri
   EXPECT_EQ(checked, 2);
   EXPECT_EQ(applied, (std::set<std::string>{"mig", "none"})) << "one participant per group";
   EXPECT_GT(with_actions, 0);
+}
+
+// The trials are read on one thread and re-evaluated on others, each result in its own slot: one
+// thread or three (more than the queue holds: six trials, four a worker) give the same numbers,
+// and the progress counts up to every trial.
+TEST(ScienceCriteria, TheComparisonIsTheSameWhateverTheJobsAndCountsEveryTrial) {
+  RecordedStudy study;
+  storage::Database db = OpenStation(study.db, "test");
+  const StudyData data = LoadStudyData(db, "");
+  std::ostringstream progress_one;
+  std::ostringstream progress_three;
+  const CriteriaComparison one = CompareCriteriaOnDatabase(db, data, 1, &progress_one);
+  const CriteriaComparison three = CompareCriteriaOnDatabase(db, data, 3, &progress_three);
+  EXPECT_EQ(one.trials_reevaluated, 6);
+  EXPECT_EQ(three.trials_reevaluated, 6);
+  EXPECT_EQ(one.live_checked, three.live_checked);
+  EXPECT_EQ(one.live_reproduced, three.live_reproduced);
+  ASSERT_EQ(one.bins.size(), three.bins.size());
+  for (std::size_t b = 0; b < one.bins.size(); ++b) {
+    EXPECT_EQ(one.bins[b].trials, three.bins[b].trials);
+    for (std::size_t c = 0; c < kCriteria; ++c) {
+      // The same bits (a bin without actions has NaN in both).
+      const auto same = [](double a, double b) {
+        return a == b || (std::isnan(a) && std::isnan(b));
+      };
+      EXPECT_TRUE(same(one.bins[b].pooled_percent[c], three.bins[b].pooled_percent[c])) << b << c;
+      EXPECT_TRUE(same(one.bins[b].pra_percent[c].mean, three.bins[b].pra_percent[c].mean))
+          << b << c;
+    }
+  }
+  for (const std::ostringstream* progress : {&progress_one, &progress_three}) {
+    const std::string text = progress->str();
+    EXPECT_NE(text.find("re-evaluated 6 of 6 trials\n"), std::string::npos) << text;
+  }
+}
+
+// A trial that cannot be read stops the comparison with the storage's own error: the threads
+// re-evaluating the trials read before it end, and nothing waits for them forever.
+TEST(ScienceCriteria, ATrialThatCannotBeReadStopsTheComparisonWithItsError) {
+  RecordedStudy study;
+  storage::Database db = OpenStation(study.db, "test");
+  StudyData data = LoadStudyData(db, "");
+  ASSERT_EQ(data.participants.size(), 2u);
+  data.participants[1].trials[1].trial_id = 987654;
+  for (const int jobs : {1, 2}) {
+    EXPECT_THROW(CompareCriteriaOnDatabase(db, data, jobs, nullptr), std::exception) << jobs;
+  }
 }
 
 }  // namespace
