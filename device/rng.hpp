@@ -79,7 +79,9 @@ class Rng {
 
   static std::uint64_t Rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
 
-  // A point uniform in the open unit disc without its centre; s = v1² + v2² in (0, 1).
+  // A point uniform in the open unit disc without its centre; s = v1² + v2² in (0, 1). A pair
+  // outside is redrawn with probability 1 − π/4: 1.27 pairs on average, ten in a row once in
+  // about 5·10⁶ points, and no call can block.
   void DrawPolarPoint(double* v1, double* v2, double* s) {
     do {
       *v1 = 2.0 * Uniform() - 1.0;

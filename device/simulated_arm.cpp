@@ -63,8 +63,8 @@ void SimulatedArm::Read(ArmReading* reading) {
 
 // The encoder's noise, and without it (σ = 0, the default) the same bits as p + 0·n, n being the
 // normal drawn: p + (±0) is p for every finite p but −0, whose sum's sign depends on n's. So the
-// normal is then only skipped (its draws taken, its logarithm and cosine not computed) and the
-// noise of the force sensor after it is the same as if it had been computed.
+// normal is then only skipped (its draws taken, its logarithm not computed) and the draws
+// after it are the same as if it had been computed.
 double SimulatedArm::WithPositionNoise(double p) {
   const bool exact_without_draw =
       params_.position_noise_m == 0.0 && std::isfinite(p) && !(p == 0.0 && std::signbit(p));
