@@ -99,7 +99,7 @@ std::int64_t MakeTimingSession(storage::Database& db) {
   s.session_number = 1;
   s.operator_name = "hsc check-timing";
   s.station = "check-timing";
-  s.software_version = "0.1.0";
+  s.software_version = HSC_SOFTWARE_VERSION;
   return db.StartSession(s, actor).id;
 }
 

@@ -283,19 +283,20 @@ CriteriaComparison CompareCriteriaOnDatabase(storage::Database& db, const StudyD
     fail(std::current_exception());
   }
   {
-    std::unique_lock<std::mutex> lock(mutex);
+    const std::lock_guard<std::mutex> lock(mutex);
     all_loaded = true;
-    lock.unlock();
-    changed.notify_all();
-    lock.lock();
-    while (!failure && finished < all.size()) {
-      changed.wait(lock);
-      const std::size_t done = finished;
-      lock.unlock();
-      report(done);
-      lock.lock();
-    }
   }
+  changed.notify_all();
+  // The last trials' progress while the workers finish them.
+  std::unique_lock<std::mutex> lock(mutex);
+  while (!failure && finished < all.size()) {
+    changed.wait(lock);
+    const std::size_t done = finished;
+    lock.unlock();
+    report(done);
+    lock.lock();
+  }
+  lock.unlock();
   for (std::thread& t : threads) t.join();
   if (failure) std::rethrow_exception(failure);
   report(all.size());
